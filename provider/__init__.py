@@ -1,0 +1,1 @@
+"""Processing provider `rpcortho`: one algorithm per module."""

@@ -1,0 +1,41 @@
+"""The `rpcortho` Processing provider."""
+
+from __future__ import annotations
+
+import os
+
+from qgis.core import QgsProcessingProvider
+from qgis.PyQt.QtCore import QCoreApplication
+from qgis.PyQt.QtGui import QIcon
+
+PLUGIN_DIR = os.path.dirname(os.path.dirname(__file__))
+
+
+class RpcOrthoProvider(QgsProcessingProvider):
+    """Provider id `rpcortho`; algorithms are listed in `algorithm_classes()`."""
+
+    def id(self) -> str:
+        return "rpcortho"
+
+    def name(self) -> str:
+        return QCoreApplication.translate("RpcOrtho", "RPC Ortho")
+
+    def longName(self) -> str:  # noqa: N802
+        return self.name()
+
+    def icon(self) -> QIcon:
+        return QIcon(os.path.join(PLUGIN_DIR, "resources", "icon.svg"))
+
+    def helpId(self) -> str:  # noqa: N802
+        return "rpcortho"
+
+    def loadAlgorithms(self) -> None:  # noqa: N802
+        for cls in algorithm_classes():
+            self.addAlgorithm(cls())
+
+
+def algorithm_classes() -> list:
+    """Every algorithm class of the provider (each lives in its own module)."""
+    classes = []
+    # Algorithms register here as they land (see provider/*.py).
+    return classes

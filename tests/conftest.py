@@ -1,0 +1,36 @@
+"""Shared test set-up: the repository root is the plugin package `rpc_ortho`.
+
+The checkout's folder may be named anything, so tests import the plugin through a
+`rpc_ortho` symlink in a temporary plugins folder, and `core` directly from the root.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import tempfile
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+PLUGINS_DIR = os.path.join(tempfile.gettempdir(), f"rpc_ortho_test_plugins_{os.getuid()}")
+
+os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")
+if not os.environ.get("XDG_RUNTIME_DIR"):
+    runtime = os.path.join(tempfile.gettempdir(), f"rpc_ortho_runtime_{os.getuid()}")
+    os.makedirs(runtime, mode=0o700, exist_ok=True)
+    os.environ["XDG_RUNTIME_DIR"] = runtime
+
+
+def _link_plugin() -> str:
+    os.makedirs(PLUGINS_DIR, exist_ok=True)
+    link = os.path.join(PLUGINS_DIR, "rpc_ortho")
+    if os.path.islink(link) and os.readlink(link) != ROOT:
+        os.unlink(link)
+    if not os.path.lexists(link):
+        os.symlink(ROOT, link)
+    return PLUGINS_DIR
+
+
+_link_plugin()
+for p in (ROOT, PLUGINS_DIR):
+    if p not in sys.path:
+        sys.path.insert(0, p)
