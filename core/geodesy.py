@@ -1,0 +1,364 @@
+"""Geodesy for the orientation: CRS parsing, transforms, object frames, geoid heights.
+
+* `crs_from_user` turns what a user types (EPSG code, "EPSG:23700", WKT, PROJ string)
+  into a `pyproj.CRS`, or raises InputError.
+* `transformer(src, dst)` is a cached `pyproj.Transformer` with always_xy=True (x = east
+  or longitude, y = north or latitude). It is built by `proj_create_crs_to_crs`, which
+  picks per point the best *available* operation for the point's area of use — the same
+  choice GDAL's `OGRCoordinateTransformation` makes (tests/core/test_geodesy.py checks
+  the two agree to < 1 mm). Transformers are not thread-safe; use one thread per cache.
+* Object frames (`GroundFrame`): the Cartesian-like frame in which collinearity is
+  solved. `ProjectedFrame` uses projected coordinates and heights as they are (what the
+  published method does); `LocalEnuFrame` is a topocentric east-north-up frame through
+  ECEF, the rigorous choice for large footprints (method.md §4).
+* geodetic ↔ ECEF ↔ ENU on an ellipsoid (default WGS84), vectorized.
+* `projected_derivatives` — the two-sided numeric derivatives ∂(X, Y)/∂(φ, λ) of
+  method.md §5a, in metres per degree.
+* `HeightConverter` — orthometric ↔ ellipsoidal heights with a geoid grid
+  (Debian's proj-data ships egm96_15.gtx): h = H + N.
+
+Angles are degrees in every public function here; heights and coordinates metres.
+"""
+
+from __future__ import annotations
+
+import functools
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+import pyproj
+from pyproj.exceptions import CRSError, ProjError
+
+from .errors import InputError
+
+# --------------------------------------------------------------------------- CRS
+
+
+def crs_from_user(value) -> pyproj.CRS:
+    """A pyproj CRS from an EPSG int, "EPSG:xxxx", "xxxx", WKT, PROJ string or a CRS."""
+    if isinstance(value, pyproj.CRS):
+        return value
+    if value is None or (isinstance(value, str) and not value.strip()):
+        raise InputError("No coordinate reference system given; enter an EPSG code (e.g. EPSG:23700) or WKT.")
+    text = value
+    if isinstance(value, str):
+        text = value.strip()
+        if text.isdigit():
+            text = int(text)
+    elif hasattr(value, "toWkt"):  # a QgsCoordinateReferenceSystem handed through
+        text = value.toWkt()
+    try:
+        return pyproj.CRS.from_user_input(text)
+    except (CRSError, ProjError, TypeError, ValueError) as exc:
+        raise InputError(
+            f"Unknown coordinate reference system {value!r}: PROJ cannot interpret it. "
+            "Give an EPSG code such as EPSG:23700, a WKT or a PROJ string."
+        ) from exc
+
+
+@functools.lru_cache(maxsize=64)
+def _cached_transformer(src_wkt: str, dst_wkt: str) -> pyproj.Transformer:
+    return pyproj.Transformer.from_crs(
+        pyproj.CRS.from_wkt(src_wkt), pyproj.CRS.from_wkt(dst_wkt), always_xy=True
+    )
+
+
+def transformer(src, dst) -> pyproj.Transformer:
+    """Cached always_xy transformer src → dst (best available operation, as GDAL picks)."""
+    s = crs_from_user(src)
+    d = crs_from_user(dst)
+    try:
+        return _cached_transformer(s.to_wkt(), d.to_wkt())
+    except ProjError as exc:
+        raise InputError(f"No coordinate operation from {s.name} to {d.name}: {exc}") from exc
+
+
+def _same_crs(a: pyproj.CRS, b: pyproj.CRS) -> bool:
+    return a == b or a.equals(b, ignore_axis_order=True)
+
+
+def _xform(t: pyproj.Transformer, x, y, inverse: bool = False) -> tuple[np.ndarray, np.ndarray]:
+    x = np.asarray(x, float)
+    y = np.asarray(y, float)
+    direction = (
+        pyproj.enums.TransformDirection.INVERSE if inverse else pyproj.enums.TransformDirection.FORWARD
+    )
+    ox, oy = t.transform(x, y, direction=direction, errcheck=False)
+    ox = np.asarray(ox, float)
+    oy = np.asarray(oy, float)
+    bad = ~(np.isfinite(ox) & np.isfinite(oy))
+    if np.any(bad):
+        ox = np.where(bad, np.nan, ox)
+        oy = np.where(bad, np.nan, oy)
+    return ox, oy
+
+
+# --------------------------------------------------------------------------- ellipsoid
+
+
+@functools.lru_cache(maxsize=8)
+def ellipsoid_parameters(ellipsoid: str = "WGS84") -> tuple[float, float]:
+    """(a m, f) of a PROJ ellipsoid name ("WGS84", "GRS80", "intl", ...)."""
+    try:
+        g = pyproj.Geod(ellps=ellipsoid)
+    except (ProjError, CRSError, ValueError) as exc:
+        raise InputError(f"Unknown ellipsoid {ellipsoid!r}; use a PROJ name such as WGS84 or GRS80.") from exc
+    return float(g.a), float(g.f)
+
+
+def geodetic_to_ecef(lon, lat, h, ellipsoid: str = "WGS84") -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Geodetic (lon°, lat°, ellipsoidal h m) → ECEF (X, Y, Z) m."""
+    a, f = ellipsoid_parameters(ellipsoid)
+    e2 = f * (2 - f)
+    lam = np.radians(np.asarray(lon, float))
+    phi = np.radians(np.asarray(lat, float))
+    h = np.asarray(h, float)
+    sp, cp = np.sin(phi), np.cos(phi)
+    n = a / np.sqrt(1 - e2 * sp**2)
+    return (n + h) * cp * np.cos(lam), (n + h) * cp * np.sin(lam), (n * (1 - e2) + h) * sp
+
+
+def ecef_to_geodetic(x, y, z, ellipsoid: str = "WGS84") -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """ECEF (X, Y, Z) m → geodetic (lon°, lat°, h m): Bowring's start, then fixed-point
+    iteration to < 1e-14 rad (sub-nanometre for terrestrial and orbital heights)."""
+    a, f = ellipsoid_parameters(ellipsoid)
+    e2 = f * (2 - f)
+    b = a * (1 - f)
+    ep2 = e2 / (1 - e2)
+    x = np.asarray(x, float)
+    y = np.asarray(y, float)
+    z = np.asarray(z, float)
+    p = np.hypot(x, y)
+    lam = np.arctan2(y, x)
+    th = np.arctan2(z * a, p * b)
+    phi = np.arctan2(z + ep2 * b * np.sin(th) ** 3, p - e2 * a * np.cos(th) ** 3)
+    for _ in range(10):
+        sp, cp = np.sin(phi), np.cos(phi)
+        n = a / np.sqrt(1 - e2 * sp**2)
+        h = p * cp + z * sp - a * np.sqrt(1 - e2 * sp**2)
+        new = np.arctan2(z, p * (1 - e2 * n / (n + h)))
+        done = np.all(np.abs(new - phi) < 1e-14)
+        phi = new
+        if done:
+            break
+    sp, cp = np.sin(phi), np.cos(phi)
+    h = p * cp + z * sp - a * np.sqrt(1 - e2 * sp**2)
+    return np.degrees(lam), np.degrees(phi), h
+
+
+def enu_rotation(lon0: float, lat0: float) -> np.ndarray:
+    """3×3 matrix whose rows are the east, north and up unit vectors (ECEF) at lon0°, lat0°."""
+    lam, phi = np.radians(lon0), np.radians(lat0)
+    sl, cl, sp, cp = np.sin(lam), np.cos(lam), np.sin(phi), np.cos(phi)
+    return np.array([[-sl, cl, 0.0], [-sp * cl, -sp * sl, cp], [cp * cl, cp * sl, sp]])
+
+
+def ecef_to_enu(x, y, z, lon0: float, lat0: float, h0: float, ellipsoid: str = "WGS84"):
+    """ECEF (m) → local east, north, up (m) at the origin (lon0°, lat0°, h0 m)."""
+    o = np.array(geodetic_to_ecef(lon0, lat0, h0, ellipsoid), float)
+    r = enu_rotation(lon0, lat0)
+    d = np.stack([np.asarray(x, float) - o[0], np.asarray(y, float) - o[1], np.asarray(z, float) - o[2]])
+    e, n, u = np.tensordot(r, d, axes=1)
+    return e, n, u
+
+
+def enu_to_ecef(e, n, u, lon0: float, lat0: float, h0: float, ellipsoid: str = "WGS84"):
+    """Local east, north, up (m) at (lon0°, lat0°, h0 m) → ECEF (m)."""
+    o = np.array(geodetic_to_ecef(lon0, lat0, h0, ellipsoid), float)
+    r = enu_rotation(lon0, lat0)
+    v = np.stack(np.broadcast_arrays(np.asarray(e, float), np.asarray(n, float), np.asarray(u, float)))
+    x, y, z = np.tensordot(r.T, v, axes=1)
+    return x + o[0], y + o[1], z + o[2]
+
+
+# --------------------------------------------------------------------------- frames
+
+
+@runtime_checkable
+class GroundFrame(Protocol):
+    """The photo's object frame: a Cartesian-like (x, y, z) in metres."""
+
+    def from_geodetic(self, lon, lat, h) -> tuple[np.ndarray, np.ndarray, np.ndarray]: ...
+
+    def to_geodetic(self, x, y, z) -> tuple[np.ndarray, np.ndarray, np.ndarray]: ...
+
+    def from_crs(self, x, y, z, crs) -> tuple[np.ndarray, np.ndarray, np.ndarray]: ...
+
+    def to_crs(self, x, y, z, crs) -> tuple[np.ndarray, np.ndarray, np.ndarray]: ...
+
+
+class ProjectedFrame:
+    """Projected coordinates (m) with heights unchanged — the published method's frame.
+
+    Heights pass through as they are (consistent-datum mode, method.md §6): z = h.
+    """
+
+    def __init__(self, crs, geodetic_crs="EPSG:4326"):
+        self.crs = crs_from_user(crs)
+        self.geodetic_crs = crs_from_user(geodetic_crs)
+        if not self.crs.is_projected:
+            raise InputError(
+                f"{self.crs.name} is not a projected CRS: collinearity needs metres. Choose a "
+                "projected CRS (e.g. the national grid or UTM) or the local ENU frame."
+            )
+        if not self.geodetic_crs.is_geographic:
+            raise InputError(f"{self.geodetic_crs.name} is not a geographic CRS (longitude, latitude).")
+        self._to_proj = transformer(self.geodetic_crs, self.crs)
+
+    def __repr__(self) -> str:
+        return f"ProjectedFrame({self.crs.to_string()!r})"
+
+    def from_geodetic(self, lon, lat, h):
+        x, y = _xform(self._to_proj, lon, lat)
+        return x, y, np.asarray(h, float) + 0.0
+
+    def to_geodetic(self, x, y, z):
+        lon, lat = _xform(self._to_proj, x, y, inverse=True)
+        return lon, lat, np.asarray(z, float) + 0.0
+
+    def from_crs(self, x, y, z, crs):
+        c = crs_from_user(crs)
+        if _same_crs(c, self.crs):
+            return np.asarray(x, float) + 0.0, np.asarray(y, float) + 0.0, np.asarray(z, float) + 0.0
+        ox, oy = _xform(transformer(c, self.crs), x, y)
+        return ox, oy, np.asarray(z, float) + 0.0
+
+    def to_crs(self, x, y, z, crs):
+        c = crs_from_user(crs)
+        if _same_crs(c, self.crs):
+            return np.asarray(x, float) + 0.0, np.asarray(y, float) + 0.0, np.asarray(z, float) + 0.0
+        ox, oy = _xform(transformer(self.crs, c), x, y)
+        return ox, oy, np.asarray(z, float) + 0.0
+
+
+class LocalEnuFrame:
+    """Topocentric east-north-up frame (m) at (lon0°, lat0°, h0 m), through ECEF.
+
+    Heights are treated as ellipsoidal heights of `ellipsoid`; in consistent-datum mode
+    (orthometric heights) the geoid's slow variation only tilts the frame negligibly.
+    User coordinates reach it through `geodetic_crs` (horizontal only; z = h).
+    """
+
+    def __init__(
+        self, lon0: float, lat0: float, h0: float = 0.0, ellipsoid: str = "WGS84", geodetic_crs="EPSG:4326"
+    ):
+        vals = np.array([lon0, lat0, h0], float)
+        if not np.all(np.isfinite(vals)) or abs(lat0) > 90:
+            raise InputError(f"Invalid ENU origin lon={lon0!r}°, lat={lat0!r}°, h={h0!r} m.")
+        self.lon0, self.lat0, self.h0 = (float(v) for v in vals)
+        self.ellipsoid = ellipsoid
+        ellipsoid_parameters(ellipsoid)
+        self.geodetic_crs = crs_from_user(geodetic_crs)
+        if not self.geodetic_crs.is_geographic:
+            raise InputError(f"{self.geodetic_crs.name} is not a geographic CRS (longitude, latitude).")
+
+    def __repr__(self) -> str:
+        return f"LocalEnuFrame({self.lon0:.8f}, {self.lat0:.8f}, {self.h0:.3f}, {self.ellipsoid!r})"
+
+    @classmethod
+    def centred_on(cls, x, y, z, crs, ellipsoid: str = "WGS84", geodetic_crs="EPSG:4326") -> LocalEnuFrame:
+        """The ENU frame at the centroid of points given in `crs` (e.g. the GCPs)."""
+        x = np.asarray(x, float)
+        y = np.asarray(y, float)
+        z = np.asarray(z, float)
+        if x.size == 0 or not (np.all(np.isfinite(x)) and np.all(np.isfinite(y)) and np.all(np.isfinite(z))):
+            raise InputError("Cannot centre a local ENU frame: the points are empty or contain NaN.")
+        lon, lat = _xform(transformer(crs, geodetic_crs), [x.mean()], [y.mean()])
+        if not (np.isfinite(lon[0]) and np.isfinite(lat[0])):
+            raise InputError(
+                f"The points' centre cannot be transformed from {crs_from_user(crs).name} to "
+                "geographic coordinates; check the CRS."
+            )
+        return cls(float(lon[0]), float(lat[0]), float(z.mean()), ellipsoid, geodetic_crs)
+
+    def from_geodetic(self, lon, lat, h):
+        x, y, z = geodetic_to_ecef(lon, lat, h, self.ellipsoid)
+        return ecef_to_enu(x, y, z, self.lon0, self.lat0, self.h0, self.ellipsoid)
+
+    def to_geodetic(self, x, y, z):
+        ex, ey, ez = enu_to_ecef(x, y, z, self.lon0, self.lat0, self.h0, self.ellipsoid)
+        return ecef_to_geodetic(ex, ey, ez, self.ellipsoid)
+
+    def from_crs(self, x, y, z, crs):
+        lon, lat = _xform(transformer(crs, self.geodetic_crs), x, y)
+        return self.from_geodetic(lon, lat, np.asarray(z, float))
+
+    def to_crs(self, x, y, z, crs):
+        lon, lat, h = self.to_geodetic(x, y, z)
+        ox, oy = _xform(transformer(self.geodetic_crs, crs), lon, lat)
+        return ox, oy, h
+
+
+# --------------------------------------------------------------------------- derivatives
+
+
+def projected_derivatives(crs, lon, lat, step_deg: float = 1e-5, geodetic_crs="EPSG:4326") -> np.ndarray:
+    """Two-sided numeric derivatives of the projection at (lon°, lat°), metres per degree:
+
+        [[∂X/∂φ, ∂X/∂λ],
+         [∂Y/∂φ, ∂Y/∂λ]]     (φ = latitude, λ = longitude; method.md §5a)
+
+    Shape (2, 2) for scalars, (..., 2, 2) for arrays. Error O(step²).
+    """
+    t = transformer(geodetic_crs, crs)
+    lon = np.asarray(lon, float)
+    lat = np.asarray(lat, float)
+    xp, yp = _xform(t, lon, lat + step_deg)
+    xm, ym = _xform(t, lon, lat - step_deg)
+    xe, ye = _xform(t, lon + step_deg, lat)
+    xw, yw = _xform(t, lon - step_deg, lat)
+    h2 = 2.0 * step_deg
+    out = np.empty(lon.shape + (2, 2))
+    out[..., 0, 0] = (xp - xm) / h2
+    out[..., 0, 1] = (xe - xw) / h2
+    out[..., 1, 0] = (yp - ym) / h2
+    out[..., 1, 1] = (ye - yw) / h2
+    if np.any(~np.isfinite(out)):
+        raise InputError(
+            f"The projection {crs_from_user(crs).name} cannot be evaluated near the given point; "
+            "check that the point lies inside the CRS's area."
+        )
+    return out
+
+
+# --------------------------------------------------------------------------- heights
+
+
+class HeightConverter:
+    """Orthometric H ↔ ellipsoidal h with a geoid grid: h = H + N(lon, lat).
+
+    `grid` is a PROJ grid file name (searched in PROJ's data directories) or a path.
+    Longitudes and latitudes in degrees of the grid's geographic frame (WGS84 for EGM96).
+    """
+
+    def __init__(self, grid: str = "egm96_15.gtx"):
+        self.grid = grid
+        pipe = (
+            "+proj=pipeline +step +proj=unitconvert +xy_in=deg +xy_out=rad "
+            f"+step +proj=vgridshift +grids={grid} +multiplier=1 "
+            "+step +proj=unitconvert +xy_in=rad +xy_out=deg"
+        )
+        try:
+            self._t = pyproj.Transformer.from_pipeline(pipe)
+        except ProjError as exc:
+            raise InputError(
+                f"The geoid grid {grid!r} was not found or cannot be read "
+                f"(searched {pyproj.datadir.get_data_dir()}). "
+                "Install it (Debian: apt install proj-data, which ships egm96_15.gtx) or give the "
+                "grid file's full path."
+            ) from exc
+
+    def geoid_undulation(self, lon, lat) -> np.ndarray:
+        """N (m) at (lon°, lat°); NaN outside the grid."""
+        lon = np.asarray(lon, float)
+        lat = np.asarray(lat, float)
+        zero = np.zeros(np.broadcast(lon, lat).shape)
+        _, _, h = self._t.transform(lon + zero, lat + zero, zero, errcheck=False)
+        h = np.asarray(h, float)
+        return np.where(np.isfinite(h) & (np.abs(h) < 1e3), h, np.nan)
+
+    def orthometric_to_ellipsoidal(self, lon, lat, height_m) -> np.ndarray:
+        return np.asarray(height_m, float) + self.geoid_undulation(lon, lat)
+
+    def ellipsoidal_to_orthometric(self, lon, lat, height_m) -> np.ndarray:
+        return np.asarray(height_m, float) - self.geoid_undulation(lon, lat)
