@@ -1,0 +1,176 @@
+"""Read, validate and write push-broom scene metadata (JSON, docs/pushbroom-format.md).
+
+`read_pushbroom(path)` / `pushbroom_from_dict(doc)` return a `core.pushbroom.PushbroomModel`;
+every problem raises `SensorModelError` naming the offending key and the fix.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from typing import Any
+
+import numpy as np
+
+from .errors import SensorModelError
+from .pushbroom import Attitude, Ephemeris, LinearArray, PushbroomModel, parse_utc
+
+FORMAT_NAME = "rpcortho-pushbroom"
+FORMAT_VERSION = 1
+
+
+def _get(d: Any, key: str, where: str, kind=None, required: bool = True, default=None):
+    if not isinstance(d, dict):
+        raise SensorModelError(f"{where} must be a JSON object")
+    if key not in d:
+        if required:
+            raise SensorModelError(f"missing key '{where}.{key}'; see docs/pushbroom-format.md")
+        return default
+    v = d[key]
+    if kind is float:
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+            raise SensorModelError(f"'{where}.{key}' must be a finite number, got {v!r}")
+        return float(v)
+    if kind is int:
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or v != int(v):
+            raise SensorModelError(f"'{where}.{key}' must be an integer, got {v!r}")
+        return int(v)
+    if kind is not None and not isinstance(v, kind):
+        raise SensorModelError(f"'{where}.{key}' has the wrong type ({type(v).__name__})")
+    return v
+
+
+def _vec3(v, where: str) -> list:
+    if (
+        not isinstance(v, (list, tuple))
+        or len(v) != 3
+        or not all(isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) for x in v)
+    ):
+        raise SensorModelError(f"'{where}' must be a list of 3 finite numbers [x, y, z], got {v!r}")
+    return [float(x) for x in v]
+
+
+def pushbroom_from_dict(doc: dict) -> PushbroomModel:
+    """Validate a metadata document (already parsed JSON) and build the LOS model."""
+    if not isinstance(doc, dict):
+        raise SensorModelError("push-broom metadata must be a JSON object")
+    fmt = doc.get("format")
+    if fmt != FORMAT_NAME:
+        raise SensorModelError(
+            f"'format' must be '{FORMAT_NAME}', got {fmt!r}; is this a push-broom metadata file?"
+        )
+    version = _get(doc, "version", "$", int)
+    if version > FORMAT_VERSION:
+        raise SensorModelError(
+            f"metadata version {version} is newer than this plugin reads ({FORMAT_VERSION}); "
+            "update the plugin"
+        )
+    image = _get(doc, "image", "$", dict)
+    lines = _get(image, "lines", "image", int)
+    samples = _get(image, "samples", "image", int)
+
+    timing = _get(doc, "timing", "$", dict)
+    epoch = parse_utc(_get(timing, "epoch_utc", "timing", str))
+    first = _get(timing, "first_line_time_s", "timing", float, required=False, default=0.0)
+    if "line_period_s" in timing:
+        period = _get(timing, "line_period_s", "timing", float)
+    elif "line_rate_hz" in timing:
+        period = 1.0 / _get(timing, "line_rate_hz", "timing", float)
+    else:
+        raise SensorModelError("give 'timing.line_period_s' (or 'timing.line_rate_hz')")
+    if period <= 0:
+        raise SensorModelError("'timing.line_period_s' must be > 0")
+
+    sensor = _get(doc, "sensor", "$", dict)
+    ifov_urad = _get(sensor, "ifov_urad", "sensor", float, required=False)
+    array = LinearArray(
+        detectors=_get(sensor, "detectors", "sensor", int),
+        ifov_rad=None if ifov_urad is None else ifov_urad * 1e-6,
+        focal_length_mm=_get(sensor, "focal_length_mm", "sensor", float, required=False),
+        detector_pitch_um=_get(sensor, "detector_pitch_um", "sensor", float, required=False),
+        centre_detector=_get(sensor, "centre_detector", "sensor", float, required=False),
+        along_track_angle_rad=math.radians(
+            _get(sensor, "along_track_angle_deg", "sensor", float, required=False, default=0.0)
+        ),
+    )
+    align = _get(doc, "alignment_deg", "$", dict, required=False, default={})
+    alignment = tuple(
+        math.radians(_get(align, k, "alignment_deg", float, required=False, default=0.0))
+        for k in ("roll", "pitch", "yaw")
+    )
+
+    eph = _get(doc, "ephemeris", "$", dict)
+    _check_method(eph, "ephemeris")
+    eph_samples = _get(eph, "samples", "ephemeris", list)
+    if not eph_samples:
+        raise SensorModelError("'ephemeris.samples' is empty")
+    t_e, pos, vel = [], [], []
+    for i, s in enumerate(eph_samples):
+        w = f"ephemeris.samples[{i}]"
+        t_e.append(_get(s, "t_s", w, float))
+        pos.append(_vec3(_get(s, "position_m", w), w + ".position_m"))
+        vel.append(_vec3(_get(s, "velocity_m_s", w), w + ".velocity_m_s"))
+    ephemeris = Ephemeris(
+        np.array(t_e), np.array(pos), np.array(vel), points=_get(eph, "points", "ephemeris", int, False, 8)
+    )
+
+    att = _get(doc, "attitude", "$", dict)
+    _check_method(att, "attitude")
+    att_samples = _get(att, "samples", "attitude", list)
+    if not att_samples:
+        raise SensorModelError("'attitude.samples' is empty")
+    t_a, ang = [], []
+    for i, s in enumerate(att_samples):
+        w = f"attitude.samples[{i}]"
+        t_a.append(_get(s, "t_s", w, float))
+        ang.append([_get(s, k, w, float) for k in ("roll_deg", "pitch_deg", "yaw_deg")])
+    ang = np.radians(np.array(ang))
+    attitude = Attitude(
+        np.array(t_a), ang[:, 0], ang[:, 1], ang[:, 2], points=_get(att, "points", "attitude", int, False, 4)
+    )
+    mission = doc.get("mission", {}) if isinstance(doc.get("mission", {}), dict) else {}
+    name = " ".join(str(mission[k]) for k in ("satellite", "sensor", "scene_id") if k in mission)
+    return PushbroomModel(
+        lines=lines,
+        samples=samples,
+        epoch=epoch,
+        first_line_time_s=first,
+        line_period_s=period,
+        sensor=array,
+        ephemeris=ephemeris,
+        attitude=attitude,
+        alignment_rad=alignment,
+        name=name,
+    )
+
+
+def _check_method(d: dict, where: str) -> None:
+    method = d.get("interpolation", "lagrange")
+    if method != "lagrange":
+        raise SensorModelError(f"'{where}.interpolation' must be 'lagrange' (got {method!r})")
+
+
+def read_pushbroom(path: str) -> PushbroomModel:
+    """Read and validate a push-broom metadata JSON file."""
+    if not os.path.isfile(path):
+        raise SensorModelError(f"push-broom metadata file not found: {path}")
+    try:
+        with open(path, encoding="utf-8") as f:
+            doc = json.load(f)
+    except json.JSONDecodeError as exc:
+        raise SensorModelError(
+            f"{path} is not valid JSON ({exc.msg} at line {exc.lineno}); fix the file"
+        ) from exc
+    return pushbroom_from_dict(doc)
+
+
+def write_pushbroom(doc: dict, path: str, overwrite: bool = False) -> None:
+    """Write a metadata document as JSON (validated first). Refuses to overwrite unless asked."""
+    pushbroom_from_dict(doc)
+    if os.path.exists(path) and not overwrite:
+        raise SensorModelError(f"{path} exists; choose another name or allow overwriting")
+    tmp = path + ".tmp"
+    with open(tmp, "w", encoding="utf-8") as f:
+        json.dump(doc, f, indent=1)
+    os.replace(tmp, path)
