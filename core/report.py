@@ -1,0 +1,467 @@
+"""Accuracy reports of the RPC pipeline: a JSON dict, an HTML page and a residual-vector SVG.
+
+The JSON report is the single source of truth; the HTML is rendered from it and every
+number in its tables carries the JSON path it comes from (``data-key="a.b.c"``), so a
+test (or a user) can check that the page says what the file says.
+
+Report layout (all plain JSON types; units in the key names):
+
+* ``image``: path, width_px, height_px
+* ``interior``: model, rms_um, rms_px, sigma0_um, pixel_size_um, redundancy, mirrored,
+  marks [{id, dxi_um, deta_um, dcol_px, drow_px}]
+* ``exterior``: crs, x0_m, y0_m, z0_m, omega_deg, phi_deg, kappa_deg, std {same keys},
+  sigma0_um, iterations, redundancy, rotation_matrix
+* ``scale``: image_scale (the number S of 1:S), gsd_m
+* ``gcps`` / ``check_points``: [{id, col, row, dcol_px, drow_px, dx_m, dy_m,
+  rpc_dcol_px, rpc_drow_px, rpc_dx_m, rpc_dy_m, standardized, blunder}]
+  — residuals are *computed minus measured* through the rigorous model and the RPC
+* ``rpc``: method, order, use_distortion, height_min_m, height_max_m, check_grid
+  {rms_px, max_px, points}, err_bias_m, err_rand_m
+* ``accuracy``: the published table's three rows — rigorous, rpc, ortho — each
+  {count, rms_px, rms_m, rms_gsd}; ortho is null until check points are measured on
+  the orthophoto.
+"""
+
+from __future__ import annotations
+
+import html
+import json
+import math
+import os
+import tempfile
+from datetime import datetime, timezone
+
+import numpy as np
+
+REPORT_FORMAT = "rpc_ortho.accuracy_report"
+REPORT_VERSION = 1
+
+
+def _num(v):
+    """JSON-safe float (NaN/inf → None)."""
+    if v is None:
+        return None
+    try:
+        f = float(v)
+    except (TypeError, ValueError):
+        return None
+    return f if math.isfinite(f) else None
+
+
+def _rms(values) -> float | None:
+    a = np.asarray([v for v in values if v is not None], float)
+    return float(np.sqrt(np.mean(a**2))) if a.size else None
+
+
+def new_report(image_path: str = "", width_px: int = 0, height_px: int = 0) -> dict:
+    return {
+        "format": REPORT_FORMAT,
+        "version": REPORT_VERSION,
+        "created_utc": datetime.now(timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"),
+        "image": {"path": image_path, "width_px": int(width_px), "height_px": int(height_px)},
+        "interior": None,
+        "exterior": None,
+        "scale": None,
+        "gcps": [],
+        "check_points": [],
+        "rpc": None,
+        "accuracy": {"rigorous": None, "rpc": None, "ortho": None},
+        "outputs": {},
+        "notes": [],
+    }
+
+
+def accuracy_row(dcol_px, drow_px, dx_m, dy_m, gsd_m: float | None) -> dict | None:
+    """One row of the accuracy table from per-point residual components (px and m)."""
+    dcol = np.asarray([v for v in dcol_px if v is not None], float)
+    drow = np.asarray([v for v in drow_px if v is not None], float)
+    dx = np.asarray([v for v in dx_m if v is not None], float)
+    dy = np.asarray([v for v in dy_m if v is not None], float)
+    if dx.size == 0 and dcol.size == 0:
+        return None
+    rms_px = float(np.sqrt(np.mean(dcol**2 + drow**2))) if dcol.size else None
+    rms_m = float(np.sqrt(np.mean(dx**2 + dy**2))) if dx.size else None
+    return {
+        "count": int(max(dx.size, dcol.size)),
+        "rms_px": rms_px,
+        "rms_m": rms_m,
+        "rms_gsd": (rms_m / gsd_m) if (rms_m is not None and gsd_m) else None,
+    }
+
+
+def fill_accuracy(report: dict) -> dict:
+    """Recompute the rigorous and RPC rows from the per-GCP residuals (in place)."""
+    gsd = (report.get("scale") or {}).get("gsd_m")
+    g = report["gcps"]
+    report["accuracy"]["rigorous"] = accuracy_row(
+        [p.get("dcol_px") for p in g],
+        [p.get("drow_px") for p in g],
+        [p.get("dx_m") for p in g],
+        [p.get("dy_m") for p in g],
+        gsd,
+    )
+    report["accuracy"]["rpc"] = accuracy_row(
+        [p.get("rpc_dcol_px") for p in g],
+        [p.get("rpc_drow_px") for p in g],
+        [p.get("rpc_dx_m") for p in g],
+        [p.get("rpc_dy_m") for p in g],
+        gsd,
+    )
+    return report
+
+
+def set_ortho_accuracy(report: dict, measurement: dict, source: str) -> dict:
+    """Fill the third row from check points measured on the orthophoto (in place).
+
+    `measurement`: {points: [{id, dx_m, dy_m}], ...} as returned by
+    `core.scene.measure_ortho_check_points` or any other ortho measurement.
+    """
+    gsd = (report.get("scale") or {}).get("gsd_m") or measurement.get("gsd_m")
+    pts = measurement["points"]
+    row = accuracy_row([], [], [p["dx_m"] for p in pts], [p["dy_m"] for p in pts], gsd)
+    if row is not None:
+        row["source"] = source
+        row["max_m"] = float(max(math.hypot(p["dx_m"], p["dy_m"]) for p in pts))
+        if measurement.get("ortho_pixel_m"):
+            row["ortho_pixel_m"] = float(measurement["ortho_pixel_m"])
+    report["accuracy"]["ortho"] = row
+    by_id = {c["id"]: c for c in report["check_points"]}
+    for p in pts:
+        c = by_id.get(p["id"])
+        if c is None:
+            c = {"id": p["id"]}
+            report["check_points"].append(c)
+        c["ortho_dx_m"] = _num(p["dx_m"])
+        c["ortho_dy_m"] = _num(p["dy_m"])
+    return report
+
+
+# ------------------------------------------------------------------- text table
+def _fmt(v, digits: int = 3) -> str:
+    v = _num(v)
+    return "—" if v is None else f"{v:.{digits}f}"
+
+
+ACCURACY_LABELS = (
+    ("rigorous", "Rigorous model at GCPs (image residual × scale)"),
+    ("rpc", "RPC model at GCPs"),
+    ("ortho", "Orthophoto at check points"),
+)
+
+
+def format_accuracy_table(report: dict) -> str:
+    """The published accuracy table as plain text (for the console)."""
+    lines = [
+        f"{'':50s} {'n':>4s} {'RMS px':>9s} {'RMS m':>9s} {'RMS GSD':>9s}",
+    ]
+    for key, label in ACCURACY_LABELS:
+        r = report["accuracy"].get(key) or {}
+        n = str(r.get("count", "—")) if r else "—"
+        lines.append(
+            f"{label:50s} {n:>4s} {_fmt(r.get('rms_px')):>9s} {_fmt(r.get('rms_m')):>9s} "
+            f"{_fmt(r.get('rms_gsd')):>9s}"
+        )
+    sc = report.get("scale") or {}
+    if sc:
+        lines.append(f"image scale 1:{_fmt(sc.get('image_scale'), 0)}, GSD {_fmt(sc.get('gsd_m'))} m")
+    grid = (report.get("rpc") or {}).get("check_grid") or {}
+    if grid:
+        lines.append(
+            f"RPC vs rigorous on the check grid: RMS {_fmt(grid.get('rms_px'), 5)} px, "
+            f"max {_fmt(grid.get('max_px'), 5)} px ({grid.get('points', '—')} points)"
+        )
+    return "\n".join(lines)
+
+
+# ------------------------------------------------------------------------- SVG
+def residual_svg(report: dict, width_px: int = 640, which: str = "rigorous") -> str:
+    """Residual vectors over the image frame: GCPs (blue) and check points (orange).
+
+    Vectors are the rigorous-model (or `which="rpc"`) image residuals in pixels,
+    exaggerated so that the longest is ≈ 8 % of the picture; the scale bar says how many
+    pixels an arrow of that length means.
+    """
+    img = report["image"]
+    w_img = max(int(img.get("width_px") or 1), 1)
+    h_img = max(int(img.get("height_px") or 1), 1)
+    s = width_px / w_img
+    h_px = int(round(h_img * s))
+    pad = 30
+    kc, kr = ("dcol_px", "drow_px") if which == "rigorous" else ("rpc_dcol_px", "rpc_drow_px")
+    pts = [(p, "gcp") for p in report["gcps"]] + [(p, "check") for p in report["check_points"]]
+    lengths = [
+        math.hypot(p[kc], p[kr])
+        for p, _ in pts
+        if _num(p.get(kc)) is not None and _num(p.get(kr)) is not None and "col" in p
+    ]
+    longest = max(lengths) if lengths else 1.0
+    bar_px = _nice(longest)
+    exag = 0.08 * width_px / max(bar_px, 1e-12)
+    out = [
+        f'<svg xmlns="http://www.w3.org/2000/svg" width="{width_px + 2 * pad}" '
+        f'height="{h_px + 2 * pad + 30}" viewBox="0 0 {width_px + 2 * pad} {h_px + 2 * pad + 30}" '
+        'font-family="sans-serif" font-size="11">',
+        '<defs><marker id="ah" markerWidth="8" markerHeight="8" refX="6" refY="3" orient="auto">'
+        '<path d="M0,0 L6,3 L0,6 z" fill="context-stroke"/></marker></defs>',
+        f'<rect x="{pad}" y="{pad}" width="{width_px}" height="{h_px}" fill="#f7f7f7" stroke="#555"/>',
+        f'<text x="{pad}" y="{pad - 10}">Image residuals ({html.escape(which)} model), '
+        f"{w_img} × {h_img} px</text>",
+    ]
+    colours = {"gcp": "#1f5fbf", "check": "#e07000"}
+    for p, kind in pts:
+        if "col" not in p or _num(p.get(kc)) is None or _num(p.get(kr)) is None:
+            continue
+        x = pad + p["col"] * s
+        y = pad + p["row"] * s
+        x2 = x + p[kc] * exag
+        y2 = y + p[kr] * exag
+        c = colours[kind]
+        out.append(f'<circle cx="{x:.1f}" cy="{y:.1f}" r="2.5" fill="{c}"/>')
+        out.append(
+            f'<line x1="{x:.1f}" y1="{y:.1f}" x2="{x2:.1f}" y2="{y2:.1f}" stroke="{c}" '
+            'stroke-width="1.6" marker-end="url(#ah)"/>'
+        )
+        out.append(f'<text x="{x + 4:.1f}" y="{y - 4:.1f}" fill="{c}">{html.escape(str(p["id"]))}</text>')
+    yb = pad + h_px + 22
+    out.append(
+        f'<line x1="{pad}" y1="{yb}" x2="{pad + bar_px * exag:.1f}" y2="{yb}" '
+        'stroke="#000" stroke-width="2"/>'
+    )
+    out.append(
+        f'<text x="{pad + bar_px * exag + 8:.1f}" y="{yb + 4}">{bar_px:g} px residual  '
+        f'<tspan fill="{colours["gcp"]}">● GCP</tspan>  '
+        f'<tspan fill="{colours["check"]}">● check point</tspan>'
+        "</text>"
+    )
+    out.append("</svg>")
+    return "\n".join(out)
+
+
+def _nice(v: float) -> float:
+    """A round number ≥ v/2 for the scale bar (1, 2, 5 × 10^k)."""
+    if not v or not math.isfinite(v):
+        return 1.0
+    e = math.floor(math.log10(v))
+    for m in (1, 2, 5, 10):
+        if m * 10**e >= v * 0.5:
+            return float(m * 10**e)
+    return float(10 ** (e + 1))
+
+
+# ------------------------------------------------------------------------ HTML
+def _cell(report: dict, path: str, digits: int = 3) -> str:
+    v = _get(report, path)
+    return f'<td class="num" data-key="{html.escape(path)}">{_fmt(v, digits)}</td>'
+
+
+def _get(d, path: str):
+    cur = d
+    for part in path.split("."):
+        if cur is None:
+            return None
+        if isinstance(cur, list):
+            cur = cur[int(part)]
+        else:
+            cur = cur.get(part)
+    return cur
+
+
+CSS = """
+body{font-family:sans-serif;max-width:1000px;margin:2em auto;color:#222}
+table{border-collapse:collapse;margin:0.5em 0 1.5em}
+th,td{border:1px solid #bbb;padding:3px 8px}
+th{background:#eee}
+td.num{text-align:right;font-variant-numeric:tabular-nums}
+caption{text-align:left;font-weight:bold;padding:4px 0}
+.note{color:#666;font-size:90%}
+"""
+
+
+def render_html(report: dict, svg: str | None = None) -> str:
+    """The HTML report: accuracy table, residual picture, EO table, interior, per-point residuals."""
+    esc = html.escape
+    img = report["image"]
+    parts = [
+        "<!DOCTYPE html><html><head><meta charset='utf-8'>",
+        f"<title>RPC Ortho report — {esc(os.path.basename(img.get('path') or ''))}</title>",
+        f"<style>{CSS}</style></head><body>",
+        "<h1>RPC Ortho accuracy report</h1>",
+        f"<p>Image <code>{esc(img.get('path') or '')}</code>, {img.get('width_px')} × "
+        f"{img.get('height_px')} px; created {esc(report.get('created_utc', ''))}.</p>",
+    ]
+    sc = report.get("scale") or {}
+    parts.append(
+        "<p>Approximate image scale 1:"
+        f'<span data-key="scale.image_scale">{_fmt(sc.get("image_scale"), 0)}</span>, '
+        f'GSD <span data-key="scale.gsd_m">{_fmt(sc.get("gsd_m"))}</span> m.</p>'
+    )
+    parts.append('<table id="accuracy"><caption>Accuracy (the published table)</caption>')
+    parts.append("<tr><th></th><th>points</th><th>RMS (px)</th><th>RMS (m)</th><th>RMS (GSD)</th></tr>")
+    for key, label in ACCURACY_LABELS:
+        row = report["accuracy"].get(key)
+        if row is None:
+            parts.append(
+                f"<tr><th>{esc(label)}</th><td colspan='4' class='note'>not measured"
+                + (" — run Orthorectify and measure check points" if key == "ortho" else "")
+                + "</td></tr>"
+            )
+            continue
+        parts.append(
+            f"<tr><th>{esc(label)}</th>"
+            f'<td class="num" data-key="accuracy.{key}.count">{row.get("count")}</td>'
+            + _cell(report, f"accuracy.{key}.rms_px")
+            + _cell(report, f"accuracy.{key}.rms_m")
+            + _cell(report, f"accuracy.{key}.rms_gsd")
+            + "</tr>"
+        )
+    parts.append("</table>")
+    grid = (report.get("rpc") or {}).get("check_grid")
+    rpc = report.get("rpc") or {}
+    if rpc:
+        parts.append(
+            f"<p>RPC: method <b>{esc(str(rpc.get('method')))}</b>, order {rpc.get('order')}, "
+            f"lens distortion {'included' if rpc.get('use_distortion') else 'not included'}, heights "
+            f'<span data-key="rpc.height_min_m">{_fmt(rpc.get("height_min_m"), 1)}</span>–'
+            f'<span data-key="rpc.height_max_m">{_fmt(rpc.get("height_max_m"), 1)}</span> m.'
+        )
+        if grid:
+            parts.append(
+                " RPC vs rigorous model on an independent check grid: RMS "
+                f'<span data-key="rpc.check_grid.rms_px">{_fmt(grid.get("rms_px"), 5)}</span> px, max '
+                f'<span data-key="rpc.check_grid.max_px">{_fmt(grid.get("max_px"), 5)}</span> px.'
+            )
+        parts.append("</p>")
+    if svg is None:
+        svg = residual_svg(report)
+    parts.append("<h2>Residual vectors</h2>")
+    parts.append(svg)
+    eo = report.get("exterior")
+    if eo:
+        parts.append('<table id="exterior"><caption>Exterior orientation')
+        parts.append(f" ({esc(str(eo.get('crs') or 'object frame'))})</caption>")
+        parts.append("<tr><th>parameter</th><th>value</th><th>σ</th><th>unit</th></tr>")
+        for k, label, unit, digits in (
+            ("x0_m", "X0", "m", 3),
+            ("y0_m", "Y0", "m", 3),
+            ("z0_m", "Z0", "m", 3),
+            ("omega_deg", "ω", "°", 5),
+            ("phi_deg", "φ", "°", 5),
+            ("kappa_deg", "κ", "°", 5),
+        ):
+            parts.append(
+                f"<tr><th>{label}</th>"
+                + _cell(report, f"exterior.{k}", digits)
+                + _cell(report, f"exterior.std.{k}", digits)
+                + f"<td>{unit}</td></tr>"
+            )
+        parts.append("</table>")
+        parts.append(
+            f'<p>σ0 = <span data-key="exterior.sigma0_um">{_fmt(eo.get("sigma0_um"))}</span> µm, '
+            f"redundancy {eo.get('redundancy')}, {eo.get('iterations')} iterations.</p>"
+        )
+    io = report.get("interior")
+    if io:
+        parts.append('<table id="interior"><caption>Interior orientation (fiducials, ')
+        parts.append(f"{esc(str(io.get('model')))})</caption>")
+        parts.append(
+            "<tr><th>mark</th><th>dξ (µm)</th><th>dη (µm)</th><th>dcol (px)</th><th>drow (px)</th></tr>"
+        )
+        for i, m in enumerate(io.get("marks") or []):
+            parts.append(
+                f"<tr><th>{esc(str(m.get('id')))}</th>"
+                + "".join(
+                    _cell(report, f"interior.marks.{i}.{k}", 2)
+                    for k in ("dxi_um", "deta_um", "dcol_px", "drow_px")
+                )
+                + "</tr>"
+            )
+        parts.append("</table>")
+        parts.append(
+            f'<p>RMS <span data-key="interior.rms_um">{_fmt(io.get("rms_um"), 2)}</span> µm = '
+            f'<span data-key="interior.rms_px">{_fmt(io.get("rms_px"), 3)}</span> px; σ0 '
+            f'<span data-key="interior.sigma0_um">{_fmt(io.get("sigma0_um"), 2)}</span> µm; scan pixel '
+            f'<span data-key="interior.pixel_size_um">{_fmt(io.get("pixel_size_um"), 3)}</span> µm'
+            f"{'; the scan is MIRRORED' if io.get('mirrored') else ''}.</p>"
+        )
+    for key, title in (("gcps", "Ground control points"), ("check_points", "Check points (not adjusted)")):
+        pts = report.get(key) or []
+        if not pts:
+            continue
+        cols = [
+            ("dcol_px", "dcol rig. (px)"),
+            ("drow_px", "drow rig. (px)"),
+            ("dx_m", "dX rig. (m)"),
+            ("dy_m", "dY rig. (m)"),
+            ("rpc_dcol_px", "dcol RPC (px)"),
+            ("rpc_drow_px", "drow RPC (px)"),
+            ("ortho_dx_m", "dX ortho (m)"),
+            ("ortho_dy_m", "dY ortho (m)"),
+        ]
+        cols = [c for c in cols if any(_num(p.get(c[0])) is not None for p in pts)]
+        parts.append(f'<table id="{key}"><caption>{title}</caption><tr><th>id</th>')
+        parts.append("".join(f"<th>{esc(h)}</th>" for _, h in cols) + "<th>flag</th></tr>")
+        for i, p in enumerate(pts):
+            flag = "blunder?" if p.get("blunder") else ""
+            parts.append(
+                f"<tr><th>{esc(str(p.get('id')))}</th>"
+                + "".join(_cell(report, f"{key}.{i}.{k}", 3) for k, _ in cols)
+                + f"<td>{flag}</td></tr>"
+            )
+        parts.append("</table>")
+    for n in report.get("notes") or []:
+        parts.append(f"<p class='note'>{esc(str(n))}</p>")
+    parts.append(
+        "<p class='note'>Residuals are computed minus measured. No occlusion handling in the ortho.</p>"
+    )
+    parts.append("</body></html>")
+    return "\n".join(parts)
+
+
+def _atomic_write(path: str, text: str) -> None:
+    folder = os.path.dirname(os.path.abspath(path))
+    fd, tmp = tempfile.mkstemp(prefix=".tmp_", dir=folder)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
+            f.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def write_report(
+    report: dict, json_path: str | None, html_path: str | None, svg_path: str | None = None
+) -> None:
+    """Write the JSON, HTML and (optionally) a standalone SVG, each atomically."""
+    report.update(sanitize(report))
+    svg = residual_svg(report)
+    if svg_path:
+        report["outputs"]["residual_svg"] = svg_path
+    if json_path:
+        report["outputs"]["json_report"] = json_path
+    if html_path:
+        report["outputs"]["html_report"] = html_path
+    if json_path:
+        _atomic_write(json_path, json.dumps(report, indent=2, allow_nan=False))
+    if html_path:
+        _atomic_write(html_path, render_html(report, svg))
+    if svg_path:
+        _atomic_write(svg_path, svg)
+
+
+def sanitize(obj):
+    """Replace NaN/inf by None and numpy scalars by Python numbers, recursively."""
+    if isinstance(obj, dict):
+        return {k: sanitize(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [sanitize(v) for v in obj]
+    if isinstance(obj, (np.bool_, bool)):
+        return bool(obj)
+    if isinstance(obj, (np.integer,)):
+        return int(obj)
+    if isinstance(obj, (float, np.floating)):
+        return _num(obj)
+    if isinstance(obj, np.ndarray):
+        return sanitize(obj.tolist())
+    return obj
