@@ -657,3 +657,47 @@ def measure_ortho_check_points(
         "rms_gsd": rms_m / scene.gsd_m,
         "rms_px": rms_m / res,
     }
+
+
+def scene_project(scene: SyntheticScene, scan_path: str, dem_path: str | None = None):
+    """The orientation project (core.project.Project) a user would have built for this scan.
+
+    Camera from the calibration report (distortion *table*, not the coefficients),
+    fiducials and GCPs as measured (noisy), check points flagged `check`.
+    """
+    from . import project as pj
+
+    cam = scene.camera
+    table = cam.distortion_table()
+    camera = pj.CameraCalibration(
+        focal_mm=cam.focal_mm,
+        principal_point_mm=tuple(cam.principal_point_mm),
+        symmetry_point_mm=tuple(cam.symmetry_point_mm),
+        fiducials_mm={k: tuple(v) for k, v in cam.fiducials_mm.items()},
+        distortion=pj.DistortionTable(r_mm=[r for r, _ in table], delta_r_um=[d for _, d in table], sign=1),
+        name=cam.name,
+    )
+    fiducials = [pj.FiducialMeasurement(fid, c, r) for fid, (c, r) in scene.fiducials_px.items()]
+    gcps = [
+        pj.ControlPoint(p.id, p.col, p.row, p.x, p.y, p.z, check=p.check, z_source="gcp file")
+        for p in scene.gcps + scene.check_points
+    ]
+    settings = pj.Settings(dem=os.path.abspath(dem_path) if dem_path else None)
+    return pj.Project(
+        image=pj.ImageInfo(os.path.abspath(scan_path), scene.width, scene.height),
+        camera=camera,
+        object_crs=scene.crs,
+        fiducials=fiducials,
+        gcps=gcps,
+        settings=settings,
+    )
+
+
+def write_project(scene: SyntheticScene, paths: dict, project_path: str | None = None) -> str:
+    """Save the scene's orientation project beside the scan; returns its path."""
+    from . import project as pj
+
+    path = project_path or pj.default_project_path(paths["scan"])
+    pj.save(scene_project(scene, paths["scan"], paths.get("dem")), path)
+    paths["project"] = path
+    return path
