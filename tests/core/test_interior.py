@@ -264,3 +264,48 @@ def test_shape_ids_and_model_errors():
         InteriorOrientation.fit(FID_MM * 70, FID_MM, model="polynomial")
     with pytest.raises(OrientationError):
         InteriorOrientation.from_dict({"model": "affine", "parameters": {"a0": 1.0}})
+
+
+# --------------------------------------------------------------------------- least-squares optimality
+def _cosines(jac, v):
+    """|cos| between each Jacobian column and the residual vector (0 at a least-squares optimum)."""
+    jn = jac / np.linalg.norm(jac, axis=0)
+    return np.abs(jn.T @ v) / np.linalg.norm(v)
+
+
+def test_fits_are_least_squares_optima_in_image_space():
+    # At the least-squares solution the residual vector is orthogonal to every column of the
+    # model's Jacobian (written here from the model formulas, not from the implementation).
+    rng = np.random.default_rng(21)
+    h = scan_matrix(17000, 17000, 14.0, 8.0, False)
+    h[2, :2] = [2e-7, -1e-7]
+    px = _pixels_for(h, FID_MM) + rng.normal(0.0, 2.0, (8, 2))  # 2 px measuring noise
+    c, r = px[:, 0], px[:, 1]
+    one, zero = np.ones(8), np.zeros(8)
+
+    io = InteriorOrientation.fit(px, FID_MM, model="affine")
+    v = io.residuals_um.T.ravel()  # (vξ…, vη…)
+    jac = np.vstack(
+        [np.column_stack([one, c, r, zero, zero, zero]), np.column_stack([zero, zero, zero, one, c, r])]
+    )
+    assert np.max(_cosines(jac, v)) < 1e-9
+    assert io.rms_um > 10  # the noise is really there
+
+    io = InteriorOrientation.fit(px, FID_MM, model="similarity")
+    v = io.residuals_um.T.ravel()
+    # ordinary scan: ξ = a·col + b·row + tx, η = b·col − a·row + ty
+    jac = np.vstack([np.column_stack([c, r, one, zero]), np.column_stack([-r, c, zero, one])])
+    assert np.max(_cosines(jac, v)) < 1e-9
+
+    io = InteriorOrientation.fit(px, FID_MM, model="projective")
+    v = io.residuals_um.T.ravel()
+    m = io.matrix
+    w = m[2, 0] * c + m[2, 1] * r + m[2, 2]
+    xi, eta = io.pixel_to_image(c, r)
+    jac = np.vstack(
+        [
+            np.column_stack([c / w, r / w, one / w, zero, zero, zero, -xi * c / w, -xi * r / w]),
+            np.column_stack([zero, zero, zero, c / w, r / w, one / w, -eta * c / w, -eta * r / w]),
+        ]
+    )
+    assert np.max(_cosines(jac, v)) < 1e-8
