@@ -1,0 +1,578 @@
+"""Orientation of a project: fiducials → interior orientation, calibration table → radial
+distortion, GCPs → space resection, and the sensor model the RPC engine needs.
+
+This is the glue the Processing provider and the docks call; the photogrammetry lives
+in core/interior.py, core/camera.py, core/resection.py and core/geodesy.py.
+
+Steps of `solve_project` (method.md §2–4, §6):
+
+1. interior orientation from the enabled fiducial measurements whose ids the camera
+   calibrates (model from the project: affine, similarity or projective);
+2. radial distortion fitted to the calibration table (sign and terms from the project);
+   used in the resection and the sensor when `settings.use_distortion` is true;
+3. ground control: enabled GCPs with a height, each converted from its own CRS (if it
+   has one) to the project's object CRS (horizontal only); in ellipsoidal height mode
+   with a geoid grid the heights are converted orthometric → ellipsoidal (h = H + N);
+4. the object frame: `ProjectedFrame(object_crs)` (x, y projected, z the height) or, with
+   `settings.frame = "enu"`, a `LocalEnuFrame` at the GCPs' centroid;
+5. space resection (`core.resection.resect_photo`); check points are excluded and
+   reported separately.
+
+Every failure raises a subclass of `core.OrientationError` whose message names the
+problem and the fix. The exterior orientation is in the object frame; for the ENU
+frame the projection centre is also given in the object CRS (`centre_crs`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from .camera import FrameCamera, FramePhoto, RadialDistortion
+from .errors import InputError
+from .exterior import ExteriorOrientation
+from .geodesy import HeightConverter, LocalEnuFrame, ProjectedFrame, crs_from_user, transformer
+from .interior import InteriorOrientation
+from .project import Project
+from .resection import GroundControlPoint, ResectionResult, resect_photo
+
+_MIN_FIDUCIALS = {"affine": 3, "similarity": 3, "projective": 4}
+_MIN_GCPS = 3
+
+
+@dataclass
+class OrientationSolution:
+    """Everything `solve_project` found, in the object frame `frame`.
+
+    `gcps` are the resection's inputs (object CRS, heights as used); `heights` says which
+    height system the frame's z (and the RPC's h) is in: "as given" (consistent-datum
+    mode) or "ellipsoidal".
+    """
+
+    project: Project
+    interior: InteriorOrientation
+    camera: FrameCamera
+    distortion: RadialDistortion | None
+    resection: ResectionResult
+    photo: FramePhoto
+    frame: Any
+    object_crs: Any  # pyproj.CRS
+    gcps: list[GroundControlPoint]
+    heights: str
+    geoid: HeightConverter | None = None
+    unused_fiducials: list[str] = field(default_factory=list)
+    skipped_gcps: list[str] = field(default_factory=list)
+    warnings: list[str] = field(default_factory=list)
+
+    @property
+    def exterior(self) -> ExteriorOrientation:
+        return self.resection.exterior
+
+    @property
+    def centre_crs(self) -> np.ndarray:
+        """Projection centre (X0, Y0, Z0) in the object CRS (metres, or degrees if geographic)."""
+        return np.asarray(self.resection.centre_crs, float)
+
+    def sensor(self, **kwargs):
+        """The rigorous `FrameSensor` (core/framesensor.py) of the oriented photo for the RPC engine:
+        ground (lon°, lat°, h m in this solution's height system) ↔ GDAL pixel."""
+        from .framesensor import FrameSensor
+
+        return FrameSensor(self.photo, self.frame, **kwargs)
+
+
+# --------------------------------------------------------------------------- solve
+
+
+def fit_interior(project: Project) -> tuple[InteriorOrientation, list[str]]:
+    """Interior orientation from the project's enabled fiducials; returns it and the ids left out."""
+    model = project.interior_model
+    if model not in _MIN_FIDUCIALS:
+        raise InputError(
+            f"Unknown interior orientation model {model!r}; choose affine, similarity or projective."
+        )
+    calibrated = project.camera.fiducials_mm
+    unknown = [f.id for f in project.fiducials if f.id not in calibrated]
+    if unknown:
+        raise InputError(
+            f"Fiducial(s) {', '.join(unknown)} are measured but the camera calibration has no "
+            f"coordinates for them (it has {', '.join(calibrated) or 'none'}). Enter their calibrated "
+            "ξ, η (mm) or rename the measurements."
+        )
+    ids, pixel, image_mm = project.fiducial_pairs(enabled_only=True)
+    disabled = [f.id for f in project.fiducials if not f.enabled]
+    need = _MIN_FIDUCIALS[model]
+    if len(ids) < need:
+        enabled = f" ({', '.join(ids)})" if ids else ""
+        raise InputError(
+            f"{need} fiducials are needed for the {model} interior orientation, {len(ids)} "
+            f"{'is' if len(ids) == 1 else 'are'} enabled{enabled}. Measure or enable more fiducial marks"
+            + (f" (disabled: {', '.join(disabled)})." if disabled else ".")
+        )
+    interior = InteriorOrientation.fit(np.array(pixel), np.array(image_mm), model=model, ids=ids)
+    return interior, disabled
+
+
+def fit_distortion(project: Project) -> RadialDistortion | None:
+    """The radial distortion polynomial fitted to the project's calibration table (None if none)."""
+    table = project.camera.distortion
+    if table is None or not table.r_mm:
+        return None
+    return RadialDistortion.fit(
+        table.r_mm, table.delta_r_um, sign=table.sign, with_k0=table.with_k0, with_r7=table.with_r7
+    )
+
+
+def build_camera(project: Project, distortion: RadialDistortion | None) -> FrameCamera:
+    cam = project.camera
+    return FrameCamera(
+        focal_mm=cam.focal_mm,
+        principal_point_mm=tuple(cam.principal_point_mm),
+        symmetry_point_mm=None if cam.symmetry_point_mm is None else tuple(cam.symmetry_point_mm),
+        fiducials_mm=dict(cam.fiducials_mm),
+        distortion=distortion,
+        name=cam.name,
+    )
+
+
+def control_points(project: Project, object_crs) -> tuple[list[GroundControlPoint], list[str]]:
+    """Enabled GCPs as resection inputs in the object CRS; also the ids skipped for a missing z.
+
+    A GCP with its own `crs` is transformed horizontally into the object CRS (its z is
+    kept). Raises InputError when the adjustment would have fewer than 3 points.
+    """
+    enabled = [g for g in project.gcps if g.enabled]
+    no_z = [g.id for g in enabled if g.z is None]
+    usable = [g for g in enabled if g.z is not None]
+    out = []
+    for g in usable:
+        x, y = g.x, g.y
+        if g.crs:
+            src = crs_from_user(g.crs)
+            if not src.equals(object_crs, ignore_axis_order=True):
+                tx, ty = transformer(src, object_crs).transform(g.x, g.y, errcheck=False)
+                if not (math.isfinite(tx) and math.isfinite(ty)):
+                    raise InputError(
+                        f"GCP {g.id} ({g.x}, {g.y}) cannot be transformed from {src.name} to "
+                        f"{object_crs.name}; check its coordinates and CRS."
+                    )
+                x, y = float(tx), float(ty)
+        out.append(GroundControlPoint(g.id, g.col, g.row, x, y, g.z, True, g.check, g.z_source))
+    adjusted = [g.id for g in out if not g.check]
+    if len(adjusted) < _MIN_GCPS:
+        parts = [f"{len(adjusted)} {'is' if len(adjusted) == 1 else 'are'} enabled and not check points"]
+        if adjusted:
+            parts[0] += f" ({', '.join(adjusted)})"
+        checks = [g.id for g in out if g.check]
+        if checks:
+            parts.append(f"check points: {', '.join(checks)}")
+        if no_z:
+            parts.append(f"without a height: {', '.join(no_z)}")
+        disabled = [g.id for g in project.gcps if not g.enabled]
+        if disabled:
+            parts.append(f"disabled: {', '.join(disabled)}")
+        raise InputError(
+            f"{_MIN_GCPS} GCPs are needed for space resection, {'; '.join(parts)}. "
+            "Measure more GCPs, enable them, or give the missing heights."
+        )
+    return out, no_z
+
+
+def _to_ellipsoidal(gcps: list[GroundControlPoint], object_crs, grid: str) -> HeightConverter:
+    geoid = HeightConverter(grid)
+    x = np.array([g.x for g in gcps])
+    y = np.array([g.y for g in gcps])
+    lon, lat = transformer(object_crs, "EPSG:4326").transform(x, y, errcheck=False)
+    n = geoid.geoid_undulation(lon, lat)
+    bad = [g.id for g, v in zip(gcps, n) if not np.isfinite(v)]
+    if bad:
+        raise InputError(
+            f"GCP(s) {', '.join(bad)} lie outside the geoid grid {grid!r}; choose a grid that covers "
+            "the area or use consistent-datum height mode."
+        )
+    for g, v in zip(gcps, n):
+        g.z = float(g.z + v)
+    return geoid
+
+
+def solve_project(project: Project) -> OrientationSolution:
+    """Interior orientation, distortion and space resection of the project's photo."""
+    settings = project.settings
+    interior, disabled_fiducials = fit_interior(project)
+    distortion = fit_distortion(project)
+    camera = build_camera(project, distortion)
+    object_crs = crs_from_user(project.object_crs)
+
+    gcps, no_z = control_points(project, object_crs)
+    warnings = []
+    if no_z:
+        warnings.append(f"GCP(s) {', '.join(no_z)} have no height and were left out; take it from a DEM.")
+
+    geoid = None
+    heights = "as given"
+    if settings.height_mode == "ellipsoidal":
+        heights = "ellipsoidal"
+        if settings.geoid_grid:
+            geoid = _to_ellipsoidal(gcps, object_crs, settings.geoid_grid)
+    elif settings.height_mode != "consistent":
+        raise InputError(f"Unknown height mode {settings.height_mode!r}; use 'consistent' or 'ellipsoidal'.")
+
+    if settings.frame == "enu":
+        frame = LocalEnuFrame.centred_on(
+            [g.x for g in gcps], [g.y for g in gcps], [g.z for g in gcps], object_crs
+        )
+    elif settings.frame == "projected":
+        frame = ProjectedFrame(object_crs)
+    else:
+        raise InputError(f"Unknown ground frame {settings.frame!r}; use 'projected' or 'enu'.")
+
+    use_distortion = bool(settings.use_distortion and distortion is not None)
+    resection = resect_photo(
+        camera,
+        interior,
+        gcps,
+        frame=frame,
+        crs=object_crs,
+        width=project.image.width_px,
+        height=project.image.height_px,
+        use_distortion=use_distortion,
+        blunder_threshold=settings.blunder_threshold,
+        max_iterations=settings.max_iterations,
+    )
+    if interior.mirrored:
+        warnings.append(
+            "The scan is mirrored (the interior orientation's determinant is negative): "
+            "it was scanned through the film base or flipped. The orientation accounts for it."
+        )
+    if resection.blunders:
+        warnings.append(
+            f"GCP(s) {', '.join(resection.blunders)} look like blunders (standardized residual above "
+            f"{settings.blunder_threshold:g}); check their ids and positions, or disable them."
+        )
+    if np.isfinite(interior.rms_px) and interior.rms_px > 1.0:
+        warnings.append(
+            f"The fiducial residuals are large (RMS {interior.rms_px:.2f} px): check that each mark "
+            "has the right id (scan rotation) and is measured at its centre."
+        )
+    return OrientationSolution(
+        project=project,
+        interior=interior,
+        camera=camera,
+        distortion=distortion,
+        resection=resection,
+        photo=resection.photo,
+        frame=frame,
+        object_crs=object_crs,
+        gcps=gcps,
+        heights=heights,
+        geoid=geoid,
+        unused_fiducials=disabled_fiducials,
+        skipped_gcps=no_z,
+        warnings=warnings,
+    )
+
+
+# --------------------------------------------------------------------------- report
+
+
+def _f(v) -> float | None:
+    """JSON-safe float: NaN/inf → None."""
+    if v is None:
+        return None
+    v = float(v)
+    return v if math.isfinite(v) else None
+
+
+_K_UNITS = {
+    "k0": "k0_um",
+    "k1": "k1_um_per_mm",
+    "k2": "k2_um_per_mm3",
+    "k3": "k3_um_per_mm5",
+    "k4": "k4_um_per_mm7",
+}
+
+
+def _residual_dict(r) -> dict:
+    return {
+        "id": r.id,
+        "dxi_um": _f(r.dxi_um),
+        "deta_um": _f(r.deta_um),
+        "dcol_px": _f(r.dcol_px),
+        "drow_px": _f(r.drow_px),
+        "dx_m": _f(r.dx_m),
+        "dy_m": _f(r.dy_m),
+        "length_um": _f(r.length_um),
+        "length_px": _f(r.length_px),
+        "length_m": _f(r.length_m),
+        "standardized": _f(r.standardized),
+        "blunder": bool(r.blunder),
+    }
+
+
+def _centre_keys(object_crs) -> tuple[str, str, str]:
+    if object_crs.is_geographic:
+        return "lon_deg", "lat_deg", "h_m"
+    return "x_m", "y_m", "z_m"
+
+
+def orientation_report(solution: OrientationSolution) -> dict:
+    """The orientation as plain JSON types; every number's unit is in its key name.
+
+    Residuals are computed − measured. Angles are ω-φ-κ (method.md §4, R = Rω·Rφ·Rκ, camera
+    vector Rᵀ·(X − X0)) in the object frame; the rotation matrix is given too.
+    """
+    p = solution.project
+    io = solution.interior
+    res = solution.resection
+    eo = res.exterior
+    cam = solution.camera
+    std = np.asarray(res.std, float)
+    om, ph, ka = eo.angles_deg()
+
+    params = io.parameters
+    units = {"a0": "mm", "b0": "mm", "a1": "mm_per_px", "a2": "mm_per_px", "b1": "mm_per_px"}
+    units.update(b2="mm_per_px", c1="per_px", c2="per_px")
+    interior = {
+        "model": io.model,
+        "fiducial_count": len(io.ids or []),
+        "disabled_fiducials": list(solution.unused_fiducials),
+        "redundancy": int(io.redundancy),
+        "rms_um": _f(io.rms_um),
+        "rms_px": _f(io.rms_px),
+        "sigma0_um": _f(io.sigma0_um),
+        "pixel_size_um": _f(io.pixel_size_um),
+        "pixel_size_x_um": _f(io.pixel_size_um_xy[0]),
+        "pixel_size_y_um": _f(io.pixel_size_um_xy[1]),
+        "determinant_mm2_per_px2": _f(io.determinant),
+        "mirrored": bool(io.mirrored),
+        "parameters": {f"{k}_{units[k]}": _f(v) for k, v in params.items()},
+        "fiducials": [
+            {
+                "id": row["id"],
+                "col_px": _f(row["col"]),
+                "row_px": _f(row["row"]),
+                "xi_mm": _f(row["xi_mm"]),
+                "eta_mm": _f(row["eta_mm"]),
+                "dxi_um": _f(row["dxi_um"]),
+                "deta_um": _f(row["deta_um"]),
+                "dcol_px": _f(row["dcol_px"]),
+                "drow_px": _f(row["drow_px"]),
+            }
+            for row in io.residual_table()
+        ],
+    }
+
+    distortion = None
+    d = solution.distortion
+    if d is not None:
+        table = p.camera.distortion
+        fitted = d.delta_r_um(np.asarray(table.r_mm, float))
+        distortion = {
+            "used": bool(solution.photo.use_distortion),
+            "table_sign": int(table.sign),
+            "coefficients": {_K_UNITS[k]: _f(v) for k, v in d.k.items()},
+            "rms_um": _f(d.rms_um),
+            "table": [
+                {
+                    "r_mm": _f(r),
+                    "delta_r_um": _f(table.sign * dr),
+                    "fitted_um": _f(fv),
+                    "residual_um": _f(fv - table.sign * dr),
+                }
+                for r, dr, fv in zip(table.r_mm, table.delta_r_um, fitted)
+            ],
+        }
+
+    camera = {
+        "name": cam.name,
+        "focal_mm": _f(cam.focal_mm),
+        "ppa_xi_mm": _f(cam.principal_point_mm[0]),
+        "ppa_eta_mm": _f(cam.principal_point_mm[1]),
+        "pbs_xi_mm": _f(cam.symmetry_point_mm[0]),
+        "pbs_eta_mm": _f(cam.symmetry_point_mm[1]),
+        "distortion": distortion,
+    }
+
+    frame = {"kind": p.settings.frame, "object_crs": solution.object_crs.name}
+    if isinstance(solution.frame, LocalEnuFrame):
+        frame.update(
+            origin_lon_deg=_f(solution.frame.lon0),
+            origin_lat_deg=_f(solution.frame.lat0),
+            origin_h_m=_f(solution.frame.h0),
+        )
+    kx, ky, kz = _centre_keys(solution.object_crs)
+    c = solution.centre_crs
+    exterior = {
+        "frame": frame,
+        "heights": solution.heights,
+        "geoid_grid": solution.geoid.grid if solution.geoid is not None else None,
+        "x0_m": _f(eo.x0),
+        "y0_m": _f(eo.y0),
+        "z0_m": _f(eo.z0),
+        "omega_deg": _f(om),
+        "phi_deg": _f(ph),
+        "kappa_deg": _f(ka),
+        "sigma_x0_m": _f(std[0]),
+        "sigma_y0_m": _f(std[1]),
+        "sigma_z0_m": _f(std[2]),
+        "sigma_omega_deg": _f(math.degrees(std[3])),
+        "sigma_phi_deg": _f(math.degrees(std[4])),
+        "sigma_kappa_deg": _f(math.degrees(std[5])),
+        "rotation_matrix": [[_f(v) for v in row] for row in eo.rotation],
+        "centre_in_object_crs": {kx: _f(c[0]), ky: _f(c[1]), kz: _f(c[2])},
+        "converged": bool(res.converged),
+        "iterations": int(res.iterations),
+        "initial_values": res.initial_method,
+        "redundancy": int(res.redundancy),
+        "sigma0_um": _f(res.sigma0_um),
+        "image_scale_number": _f(res.scale),
+        "rms_um": _f(res.rms_um),
+        "rms_px": _f(res.rms_px),
+        "rms_m": _f(res.rms_m),
+        "check_rms_um": _f(res.check_rms_um),
+        "check_rms_px": _f(res.check_rms_px),
+        "check_rms_m": _f(res.check_rms_m),
+        "gcp_count": len(res.residuals),
+        "check_count": len(res.checks),
+        "blunders": list(res.blunders),
+        "skipped_gcps_without_height": list(solution.skipped_gcps),
+        "gcps": [_residual_dict(r) for r in res.residuals],
+        "checks": [_residual_dict(r) for r in res.checks],
+    }
+    return {
+        "format": "rpc_ortho.orientation_report",
+        "version": 1,
+        "image": {
+            "path": p.image.path,
+            "width_px": int(p.image.width_px),
+            "height_px": int(p.image.height_px),
+        },
+        "interior": interior,
+        "camera": camera,
+        "exterior": exterior,
+        "warnings": list(solution.warnings),
+    }
+
+
+def _n(v, fmt: str) -> str:
+    return "—" if v is None or (isinstance(v, float) and not math.isfinite(v)) else format(v, fmt)
+
+
+def format_orientation_report(solution: OrientationSolution) -> str:
+    """A plain-text report for users: tables with a unit on every number."""
+    rep = orientation_report(solution)
+    io, cam, eo = rep["interior"], rep["camera"], rep["exterior"]
+    out = []
+    w = out.append
+    w(f"Orientation report — {rep['image']['path']}")
+    w(f"Image: {rep['image']['width_px']} × {rep['image']['height_px']} px")
+    w("")
+    w(
+        f"Interior orientation ({io['model']}, {io['fiducial_count']} fiducials, "
+        f"redundancy {io['redundancy']})"
+    )
+    w(
+        f"  RMS {_n(io['rms_um'], '.2f')} µm = {_n(io['rms_px'], '.3f')} px,  "
+        f"σ0 {_n(io['sigma0_um'], '.2f')} µm"
+    )
+    w(
+        f"  scan pixel size {_n(io['pixel_size_um'], '.4f')} µm "
+        f"(x {_n(io['pixel_size_x_um'], '.4f')} µm, y {_n(io['pixel_size_y_um'], '.4f')} µm)"
+        f"{',  MIRRORED scan' if io['mirrored'] else ''}"
+    )
+    if io["disabled_fiducials"]:
+        w(f"  disabled fiducials: {', '.join(io['disabled_fiducials'])}")
+    w(
+        f"  {'mark':>6} {'col px':>11} {'row px':>11} {'ξ mm':>10} {'η mm':>10} {'vξ µm':>8} {'vη µm':>8} "
+        f"{'vcol px':>8} {'vrow px':>8}"
+    )
+    for f in io["fiducials"]:
+        w(
+            f"  {f['id']:>6} {_n(f['col_px'], '11.2f')} {_n(f['row_px'], '11.2f')} {_n(f['xi_mm'], '10.3f')} "
+            f"{_n(f['eta_mm'], '10.3f')} {_n(f['dxi_um'], '8.2f')} {_n(f['deta_um'], '8.2f')} "
+            f"{_n(f['dcol_px'], '8.3f')} {_n(f['drow_px'], '8.3f')}"
+        )
+    w("")
+    w(f"Camera {cam['name'] or '(unnamed)'}: focal length {_n(cam['focal_mm'], '.3f')} mm")
+    w(
+        f"  principal point (PPA) ξ {_n(cam['ppa_xi_mm'], '.4f')} mm, η {_n(cam['ppa_eta_mm'], '.4f')} mm;"
+        f"  symmetry point (PBS) ξ {_n(cam['pbs_xi_mm'], '.4f')} mm, η {_n(cam['pbs_eta_mm'], '.4f')} mm"
+    )
+    d = cam["distortion"]
+    if d is None:
+        w("  radial distortion: none")
+    else:
+        unit = {"k0_um": "µm", "k1_um_per_mm": "µm/mm", "k2_um_per_mm3": "µm/mm³", "k3_um_per_mm5": "µm/mm⁵"}
+        unit["k4_um_per_mm7"] = "µm/mm⁷"
+        ks = ",  ".join(f"{k.split('_')[0]} {_n(v, '.6g')} {unit[k]}" for k, v in d["coefficients"].items())
+        w(f"  radial distortion ({'used' if d['used'] else 'NOT used'}): {ks}")
+        w(f"  fit to the table: RMS {_n(d['rms_um'], '.3f')} µm over {len(d['table'])} rows")
+    w("")
+    fr = eo["frame"]
+    frame_txt = f"{fr['kind']} frame, {fr['object_crs']}"
+    if "origin_lat_deg" in fr:
+        frame_txt += (
+            f", ENU origin lat {_n(fr['origin_lat_deg'], '.6f')}°, lon {_n(fr['origin_lon_deg'], '.6f')}°, "
+            f"h {_n(fr['origin_h_m'], '.1f')} m"
+        )
+    w(f"Exterior orientation ({frame_txt}; heights {eo['heights']})")
+    w(
+        f"  converged: {'yes' if eo['converged'] else 'no'} after {eo['iterations']} iterations "
+        f"(initial values: {eo['initial_values']}), {eo['gcp_count']} GCPs, redundancy {eo['redundancy']}"
+    )
+    w(f"  X0    = {_n(eo['x0_m'], '14.3f')} m   ± {_n(eo['sigma_x0_m'], '.3f')} m")
+    w(f"  Y0    = {_n(eo['y0_m'], '14.3f')} m   ± {_n(eo['sigma_y0_m'], '.3f')} m")
+    w(f"  Z0    = {_n(eo['z0_m'], '14.3f')} m   ± {_n(eo['sigma_z0_m'], '.3f')} m")
+    w(f"  omega = {_n(eo['omega_deg'], '14.5f')} °   ± {_n(eo['sigma_omega_deg'], '.5f')} °")
+    w(f"  phi   = {_n(eo['phi_deg'], '14.5f')} °   ± {_n(eo['sigma_phi_deg'], '.5f')} °")
+    w(f"  kappa = {_n(eo['kappa_deg'], '14.5f')} °   ± {_n(eo['sigma_kappa_deg'], '.5f')} °")
+    if fr["kind"] == "enu":
+        cc = eo["centre_in_object_crs"]
+        u = "°" if "lon_deg" in cc else "m"
+        parts = []
+        for k, v in cc.items():
+            metres = u == "m" or k[0] in "hz"
+            parts.append(f"{k.split('_')[0]} {_n(v, '.3f' if metres else '.8f')} {'m' if metres else '°'}")
+        vals = ",  ".join(parts)
+        w(f"  projection centre in {fr['object_crs']}: {vals}")
+    w("  rotation matrix R = Rω·Rφ·Rκ (unitless):")
+    for row in eo["rotation_matrix"]:
+        w("    " + "  ".join(_n(v, "+.9f") for v in row))
+    w(
+        f"  σ0 {_n(eo['sigma0_um'], '.2f')} µm,  image scale 1:{_n(eo['image_scale_number'], '.0f')},  "
+        f"RMS {_n(eo['rms_um'], '.2f')} µm = {_n(eo['rms_px'], '.3f')} px = {_n(eo['rms_m'], '.3f')} m"
+    )
+    header = (
+        f"  {'GCP':>8} {'vξ µm':>8} {'vη µm':>8} {'vcol px':>8} {'vrow px':>8} {'vE m':>8} {'vN m':>8} "
+        f"{'w':>6}"
+    )
+    w(header)
+    for r in eo["gcps"]:
+        w(
+            f"  {r['id']:>8} {_n(r['dxi_um'], '8.2f')} {_n(r['deta_um'], '8.2f')} {_n(r['dcol_px'], '8.3f')} "
+            f"{_n(r['drow_px'], '8.3f')} {_n(r['dx_m'], '8.3f')} {_n(r['dy_m'], '8.3f')} "
+            f"{_n(r['standardized'], '6.2f')}{'  BLUNDER' if r['blunder'] else ''}"
+        )
+    if eo["checks"]:
+        w(
+            f"  check points ({eo['check_count']}): RMS {_n(eo['check_rms_um'], '.2f')} µm = "
+            f"{_n(eo['check_rms_px'], '.3f')} px = {_n(eo['check_rms_m'], '.3f')} m"
+        )
+        for r in eo["checks"]:
+            w(
+                f"  {r['id']:>8} {_n(r['dxi_um'], '8.2f')} {_n(r['deta_um'], '8.2f')} "
+                f"{_n(r['dcol_px'], '8.3f')} {_n(r['drow_px'], '8.3f')} {_n(r['dx_m'], '8.3f')} "
+                f"{_n(r['dy_m'], '8.3f')}   (check)"
+            )
+    if eo["skipped_gcps_without_height"]:
+        w(f"  left out (no height): {', '.join(eo['skipped_gcps_without_height'])}")
+    w("  (w = standardized residual; residuals are computed − measured)")
+    if rep["warnings"]:
+        w("")
+        w("Warnings:")
+        for m in rep["warnings"]:
+            w(f"  - {m}")
+    return "\n".join(out) + "\n"
