@@ -17,7 +17,8 @@ adjusted orientation minus the measured image point), in µm, pixels and metres
 |v| / (σ0,(i)·√r) of its two coordinates, r the redundancy number (diagonal of the
 residual cofactor matrix Qvv = I − A(AᵀA)⁻¹Aᵀ) and σ0,(i) the a-posteriori σ0 of the
 adjustment without the point. A point with standardized > `blunder_threshold` (and a
-residual above `blunder_floor_um`) is flagged as a blunder. Check points do not take
+residual above `blunder_floor_um`) is flagged as a blunder — only the largest one, because a
+blunder inflates its neighbours' residuals: remove it and re-run to test for another. Check points do not take
 part in the adjustment; their residuals come from projecting them with the result.
 """
 
@@ -314,6 +315,51 @@ def _initial_dlt(img: np.ndarray, ground: np.ndarray, focal_mm: float, pp) -> np
     return np.array([*centre, omega, phi, kappa])
 
 
+def _statistics(p, img, g, focal_mm, pp):
+    """Residuals v (N,2 mm), σ0 (mm), covariance (6,6), externally studentized w (N,) and
+    redundancy numbers (2N,); None if the adjustment is singular."""
+    n = len(g)
+    a, _ = _jacobian(p, g, focal_mm)
+    proj, _ = _project(p, g, focal_mm, pp)
+    v = proj - img  # computed − measured, mm (N,2)
+    redundancy = 2 * n - 6
+    uu, sv, vt = np.linalg.svd(a, full_matrices=False)
+    if sv[-1] <= 1e-12 * sv[0]:
+        return None
+    q_xx = (vt.T / sv**2) @ vt
+    vv = np.concatenate([v[:, 0], v[:, 1]])
+    omega_ss = float(vv @ vv)
+    sigma0 = float(np.sqrt(omega_ss / redundancy)) if redundancy > 0 else float("nan")
+    cov = sigma0**2 * q_xx if redundancy > 0 else np.full((6, 6), np.nan)
+    q_vv = np.eye(2 * n) - uu @ uu.T
+    rnum = np.clip(np.diag(q_vv), 0.0, None)
+    w = np.full(n, np.nan)
+    if redundancy > 2:
+        # Externally studentized residuals: remove each point's two observations in turn.
+        q11, q22, q12 = rnum[:n], rnum[n:], q_vv[np.arange(n), n + np.arange(n)]
+        v1, v2 = vv[:n], vv[n:]
+        det = q11 * q22 - q12**2
+        with np.errstate(divide="ignore", invalid="ignore"):
+            drop = (q22 * v1**2 - 2 * q12 * v1 * v2 + q11 * v2**2) / det
+            s2 = np.maximum(omega_ss - drop, 0.0) / (redundancy - 2)
+            wi = np.maximum(np.abs(v1) / np.sqrt(s2 * q11), np.abs(v2) / np.sqrt(s2 * q22))
+        w = np.where(det > 1e-14, wi, np.nan)
+    return v, sigma0, cov, w, rnum
+
+
+def _data_snooping(w, v, threshold, floor_um) -> np.ndarray:
+    """Blunder flag by data snooping: only the point with the largest studentized residual,
+    if above `threshold` (and its residual above `floor_um`). One blunder inflates its
+    neighbours' residuals, so only the largest is trusted; remove it and re-run to test
+    for a further blunder (the classic one-at-a-time procedure)."""
+    flags = np.zeros(len(w), bool)
+    vlen_um = 1000.0 * np.hypot(v[:, 0], v[:, 1])
+    cand = np.where(np.isfinite(w) & (vlen_um > floor_um), w, -np.inf)
+    if len(cand) and np.max(cand) > threshold:
+        flags[int(np.argmax(cand))] = True
+    return flags
+
+
 # --------------------------------------------------------------------------- checks
 
 
@@ -497,51 +543,32 @@ def resect(
         )
 
     # Statistics.
-    a, u = _jacobian(p, g, focal_mm)
-    proj, _ = _project(p, g, focal_mm, pp)
-    v = proj - img  # computed − measured, mm (N,2)
-    redundancy = 2 * n - 6
-    uu, sv, vt = np.linalg.svd(a, full_matrices=False)
-    if sv[-1] <= 1e-12 * sv[0]:
+    st = _statistics(p, img, g, focal_mm, pp)
+    if st is None:
         raise GeometryError(
             "The GCP configuration does not determine all six orientation parameters "
             "(singular adjustment). Add GCPs spread over the photo."
         )
-    q_xx = (vt.T / sv**2) @ vt
-    vv = np.concatenate([v[:, 0], v[:, 1]])
-    omega_ss = float(vv @ vv)
-    sigma0 = float(np.sqrt(omega_ss / redundancy)) if redundancy > 0 else float("nan")
-    cov = sigma0**2 * q_xx if redundancy > 0 else np.full((6, 6), np.nan)
+    v, sigma0, cov, w, rnum = st
+    redundancy = 2 * n - 6
     std = np.sqrt(np.diag(cov))
-
-    q_vv = np.eye(2 * n) - uu @ uu.T
-    rnum = np.clip(np.diag(q_vv), 0.0, None)
-    w = np.full(n, np.nan)
-    if redundancy > 2:
-        # Externally studentized residuals: remove each point's two observations in turn.
-        q11, q22, q12 = np.diag(q_vv)[:n], np.diag(q_vv)[n:], q_vv[np.arange(n), n + np.arange(n)]
-        v1, v2 = vv[:n], vv[n:]
-        det = q11 * q22 - q12**2
-        with np.errstate(divide="ignore", invalid="ignore"):
-            drop = (q22 * v1**2 - 2 * q12 * v1 * v2 + q11 * v2**2) / det
-            s2 = np.maximum(omega_ss - drop, 0.0) / (redundancy - 2)
-            wi = np.maximum(np.abs(v1) / np.sqrt(s2 * q11), np.abs(v2) / np.sqrt(s2 * q22))
-        w = np.where(det > 1e-14, wi, np.nan)
+    flagged = _data_snooping(w, v, blunder_threshold, blunder_floor_um)
     r_mat = rotation_matrix(p[3], p[4], p[5])
     scale = float((p[2] - g[:, 2].mean()) / focal_mm)  # metres per mm
     exterior = ExteriorOrientation.from_array(p + np.r_[origin, 0, 0, 0])
 
-    def residual_rows(vmm, idlist, wvals, rvals, is_check):
+    def residual_rows(vmm, idlist, wvals, rvals, is_check, flags):
         rows = []
         for k, pid in enumerate(idlist):
             dxi, deta = vmm[k] * 1000.0
-            ground_v = scale * (r_mat @ np.array([vmm[k, 0], vmm[k, 1], 0.0]))
+            ground_v = (r_mat @ np.array([vmm[k, 0], vmm[k, 1], 0.0]))[:2]
+            gl = float(np.hypot(*ground_v))
+            ground_v = ground_v * (scale * float(np.hypot(*vmm[k])) / gl) if gl > 0 else ground_v
             if pixel_size_um:
                 dc, dr = dxi / pixel_size_um, deta / pixel_size_um
             else:
                 dc = dr = float("nan")
             wk = float(wvals[k]) if wvals is not None else float("nan")
-            vlen = float(np.hypot(dxi, deta))
             rows.append(
                 PointResidual(
                     id=pid,
@@ -553,21 +580,27 @@ def resect(
                     dy_m=float(ground_v[1]),
                     standardized=wk,
                     redundancy=float(rvals[k]) if rvals is not None else float("nan"),
-                    blunder=bool(np.isfinite(wk) and wk > blunder_threshold and vlen > blunder_floor_um)
-                    or bool(np.isinf(wk) and vlen > blunder_floor_um),
+                    blunder=bool(flags[k]),
                     check=is_check,
                 )
             )
         return rows
 
     rmin = np.minimum(rnum[:n], rnum[n:])
-    residuals = residual_rows(v, adj_ids, w, rmin, False)
+    residuals = residual_rows(v, adj_ids, w, rmin, False, flagged)
     checks: list[PointResidual] = []
     if np.any(chk):
         cimg, cu = _project(p, gnd_all[chk] - origin, focal_mm, pp)
         if not np.all(cu[:, 2] < 0):
             raise GeometryError("A check point lies behind the camera; check its coordinates.")
-        checks = residual_rows(cimg - img_all[chk], [ids[i] for i in np.flatnonzero(chk)], None, None, True)
+        checks = residual_rows(
+            cimg - img_all[chk],
+            [ids[i] for i in np.flatnonzero(chk)],
+            None,
+            None,
+            True,
+            np.zeros(int(chk.sum()), bool),
+        )
 
     init_arr = first_start + np.r_[origin, 0, 0, 0] if first_start is not None else None
     return ResectionResult(
@@ -586,3 +619,99 @@ def resect(
         initial=ExteriorOrientation.from_array(init_arr) if init_arr is not None else None,
         initial_method=method,
     )
+
+
+def resect_photo(
+    camera,
+    interior,
+    gcps: list[GroundControlPoint],
+    frame=None,
+    crs=None,
+    width: int = 0,
+    height: int = 0,
+    use_distortion: bool = True,
+    initial: ExteriorOrientation | None = None,
+    blunder_threshold: float = 3.0,
+    max_iterations: int = 50,
+) -> ResectionResult:
+    """Space resection of a scanned photo from GCPs measured in pixels.
+
+    Measured (col, row) → image mm (interior.pixel_to_image) → ideal (camera.undistort,
+    if `use_distortion` and the camera has distortion). Ground coordinates are used as
+    they are when `frame` is None; otherwise they are in `crs` and are converted with
+    `frame.from_crs` (a core.geodesy GroundFrame). `frame="enu"` builds a
+    `LocalEnuFrame` at the GCPs' centroid (the rigorous option for large footprints).
+    Disabled GCPs are ignored; check points are reported in `result.checks`.
+    Pixel residuals are rigorous: projected pixel (distortion and IO applied) − measured.
+    `result.photo` is the oriented `FramePhoto` (exterior in the frame),
+    `result.frame` the frame and `result.centre_crs` the projection centre in `crs`.
+    """
+    from .camera import FramePhoto
+
+    pts = [g for g in gcps if g.enabled]
+    if len(pts) == 0:
+        raise InputError("No enabled GCPs: space resection needs at least 3. Enable or add GCPs.")
+    try:
+        ids = [str(g.id) for g in pts]
+        pix = np.array([[g.col, g.row] for g in pts], float)
+        xyz = np.array([[g.x, g.y, g.z] for g in pts], float)
+    except (TypeError, ValueError) as exc:
+        raise InputError(f"GCP coordinates must be numbers: {exc}") from exc
+    chk = np.array([bool(g.check) for g in pts])
+    bad = [
+        ids[i] for i in range(len(pts)) if not (np.all(np.isfinite(pix[i])) and np.all(np.isfinite(xyz[i])))
+    ]
+    if bad:
+        raise InputError(
+            f"GCP(s) {', '.join(bad)} have NaN or infinite pixel or ground coordinates; fix or disable them."
+        )
+
+    if isinstance(frame, str):
+        if frame.lower() != "enu":
+            raise InputError(f"Unknown ground frame {frame!r}; use None, 'enu' or a GroundFrame object.")
+        if crs is None:
+            raise InputError("The local ENU frame needs the CRS of the GCP coordinates; give crs=…")
+        from .geodesy import LocalEnuFrame
+
+        frame = LocalEnuFrame.centred_on(xyz[:, 0], xyz[:, 1], xyz[:, 2], crs)
+    if frame is not None:
+        if crs is None:
+            raise InputError("A ground frame needs the CRS of the GCP coordinates; give crs=…")
+        gx, gy, gz = frame.from_crs(xyz[:, 0], xyz[:, 1], xyz[:, 2], crs)
+        ground = np.column_stack([gx, gy, gz])
+        if not np.all(np.isfinite(ground)):
+            raise InputError("Some GCPs cannot be transformed into the ground frame; check the CRS.")
+    else:
+        ground = xyz
+
+    probe = FramePhoto(camera, interior, ExteriorOrientation(0, 0, 0, 0, 0, 0), width, height, use_distortion)
+    xi, eta = probe.pixel_to_ideal(pix[:, 0], pix[:, 1])
+    result = resect(
+        np.column_stack([xi, eta]),
+        ground,
+        camera.focal_mm,
+        camera.principal_point_mm,
+        ids=ids,
+        check=chk,
+        pixel_size_um=getattr(interior, "pixel_size_um", None),
+        initial=initial,
+        blunder_threshold=blunder_threshold,
+        max_iterations=max_iterations,
+    )
+    photo = FramePhoto(camera, interior, result.exterior, width, height, use_distortion)
+    col, row = photo.ground_to_pixel(ground[:, 0], ground[:, 1], ground[:, 2])
+    by_id = {pid: k for k, pid in enumerate(ids)}
+    for r in result.residuals + result.checks:
+        k = by_id[r.id]
+        r.dcol_px = float(col[k] - pix[k, 0])
+        r.drow_px = float(row[k] - pix[k, 1])
+    result.photo = photo
+    result.frame = frame
+    c = result.exterior.centre
+    if frame is not None:
+        result.centre_crs = np.array(
+            [float(np.ravel(v)[0]) for v in frame.to_crs([c[0]], [c[1]], [c[2]], crs)]
+        )
+    else:
+        result.centre_crs = c
+    return result
