@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .errors import GeometryError, InputError
+from .errors import ConvergenceError, GeometryError, InputError
 from .exterior import ExteriorOrientation, ground_to_image, image_to_ground
 from .interior import InteriorOrientation
 
@@ -252,6 +252,12 @@ class FrameCamera:
             rho = np.maximum(rho - step, 0.0)
             if not np.any(np.abs(step) > tol_mm):
                 break
+        else:
+            raise ConvergenceError(
+                f"Removing the radial distortion did not converge in {max_iterations} iterations "
+                f"(the curve {self.distortion!r} is not invertible over the image). Check the "
+                "distortion table's units (µm against mm) and sign."
+            )
         with np.errstate(divide="ignore", invalid="ignore"):
             f = np.where(r_obs > 0, rho / r_obs, 1.0)
         return sx + f * dx, sy + f * dy

@@ -95,7 +95,9 @@ class InteriorOrientation:
     Create with :meth:`fit`.  Attributes after a fit: ``model``, ``ids``, ``pixel`` (N, 2),
     ``image_mm`` (N, 2), ``matrix`` (3×3 H), ``residuals_um``, ``residuals_px``, ``rms_um``,
     ``rms_px``, ``rms_um_xy``, ``rms_px_xy``, ``sigma0_um``, ``redundancy``,
-    ``pixel_size_um``, ``pixel_size_um_xy``, ``determinant``, ``mirrored``.
+    ``pixel_size_um``, ``pixel_size_um_xy``, ``determinant``, ``mirrored``, ``rotation_deg``
+    (direction of the col axis in image space, degrees counter-clockwise from +ξ, [0, 360):
+    about 0/90/180/270 for an ordinary scan rotated by that much, +180 when mirrored).
     """
 
     def __init__(self, matrix, model: str = "affine", ids=None, pixel=None, image_mm=None):
@@ -227,6 +229,8 @@ class InteriorOrientation:
         # relative to the right-handed canvas frame (col, −row): ordinary scan > 0
         self.determinant = float(-(j[0, 0] * j[1, 1] - j[0, 1] * j[1, 0]))
         self.mirrored = bool(self.determinant < 0)
+        # direction of the scan's col axis in image space, counter-clockwise from +ξ
+        self.rotation_deg = float(np.degrees(np.arctan2(j[1, 0], j[0, 0])) % 360.0)
 
     def _residuals(self) -> None:
         nan = float("nan")
@@ -281,6 +285,7 @@ class InteriorOrientation:
             "pixel_size_um_xy": list(self.pixel_size_um_xy),
             "determinant": self.determinant,
             "mirrored": self.mirrored,
+            "rotation_deg": self.rotation_deg,
             "rms_um": _json_float(self.rms_um),
             "sigma0_um": _json_float(self.sigma0_um),
             "redundancy": self.redundancy,

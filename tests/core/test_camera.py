@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from core.camera import FrameCamera, FramePhoto, RadialDistortion
-from core.errors import GeometryError, InputError
+from core.errors import ConvergenceError, GeometryError, InputError
 from core.exterior import ExteriorOrientation
 from core.interior import InteriorOrientation
 from tests.synthetic import (
@@ -125,6 +125,9 @@ def test_distortion_bad_input():
         RadialDistortion.fit([10.0, 20.0, 30.0, 40.0, 50.0], [1.0, 2.0, 3.0, 4.0, 5.0], sign=0)
     with pytest.raises(InputError, match="≥ 0 mm"):
         RadialDistortion.fit([-10.0, 20.0, 30.0, 40.0, 50.0], [1.0, 2.0, 3.0, 4.0, 5.0])
+    absurd = FrameCamera(152.0, distortion=RadialDistortion.from_k(k1=-2000.0))  # mm taken for µm
+    with pytest.raises(ConvergenceError, match="did not converge"):
+        absurd.undistort([50.0], [50.0])
     with pytest.raises(InputError, match="Focal length"):
         FrameCamera(-152.0)
     with pytest.raises(InputError, match="Principal point"):

@@ -181,6 +181,9 @@ def test_rotated_and_mirrored_scans(rotation, mirrored):
         assert io.pixel_size_um_xy[1] == pytest.approx(14.002, rel=tol)
         assert io.pixel_size_um == pytest.approx(14.001, rel=tol)
         assert (io.determinant > 0) is (not mirrored)
+        # col axis direction: the scan rotation, +180° when mirrored (left–right flip first)
+        expected = (rotation + 0.2 + (180.0 if mirrored else 0.0)) % 360.0
+        assert io.rotation_deg == pytest.approx(expected, abs=1e-6)
 
 
 def test_mirroring_by_hand():
@@ -195,6 +198,7 @@ def test_mirroring_by_hand():
     rot90 = np.column_stack([0.02 * (c[:, 1] - 500), 0.02 * (c[:, 0] - 500)])
     io = InteriorOrientation.fit(c, rot90)
     assert not io.mirrored and io.pixel_size_um == pytest.approx(20.0, rel=1e-12)
+    assert io.rotation_deg == pytest.approx(90.0, abs=1e-9)  # the col axis points along +η
 
 
 # --------------------------------------------------------------------------- records
