@@ -465,3 +465,136 @@ def sanitize(obj):
     if isinstance(obj, np.ndarray):
         return sanitize(obj.tolist())
     return obj
+
+
+# ------------------------------------------------------- from the core's results
+_EO_KEYS = ("x0_m", "y0_m", "z0_m", "omega_deg", "phi_deg", "kappa_deg")
+
+
+def report_from_orientation(orientation: dict, project=None) -> dict:
+    """A report from `core.orientation.orientation_report(solution)` (the rigorous part).
+
+    `project` (core.project.Project) adds each point's measured pixel position, which
+    the residual picture needs.
+    """
+    img = orientation.get("image") or {}
+    rep = new_report(img.get("path", ""), img.get("width_px", 0), img.get("height_px", 0))
+    io = orientation.get("interior") or {}
+    rep["interior"] = {
+        "model": io.get("model"),
+        "rms_um": io.get("rms_um"),
+        "rms_px": io.get("rms_px"),
+        "sigma0_um": io.get("sigma0_um"),
+        "pixel_size_um": io.get("pixel_size_um"),
+        "redundancy": io.get("redundancy"),
+        "mirrored": io.get("mirrored"),
+        "marks": [
+            {k: f.get(k) for k in ("id", "dxi_um", "deta_um", "dcol_px", "drow_px")}
+            for f in io.get("fiducials") or []
+        ],
+    }
+    eo = orientation.get("exterior") or {}
+    rep["exterior"] = {k: eo.get(k) for k in _EO_KEYS}
+    rep["exterior"].update(
+        crs=(eo.get("frame") or {}).get("object_crs"),
+        frame=(eo.get("frame") or {}).get("kind"),
+        heights=eo.get("heights"),
+        std={k: eo.get("sigma_" + k) for k in _EO_KEYS},
+        sigma0_um=eo.get("sigma0_um"),
+        iterations=eo.get("iterations"),
+        redundancy=eo.get("redundancy"),
+        rotation_matrix=eo.get("rotation_matrix"),
+        centre_in_object_crs=eo.get("centre_in_object_crs"),
+    )
+    scale = eo.get("image_scale_number")
+    px_um = io.get("pixel_size_um")
+    rep["scale"] = {
+        "image_scale": scale,
+        "gsd_m": (scale * px_um * 1e-6) if (scale and px_um) else None,
+    }
+    pix = {}
+    if project is not None:
+        pix = {g.id: (g.col, g.row) for g in project.gcps}
+    for key, src in (("gcps", "gcps"), ("check_points", "checks")):
+        for r in eo.get(src) or []:
+            p = {
+                k: r.get(k)
+                for k in (
+                    "id",
+                    "dxi_um",
+                    "deta_um",
+                    "dcol_px",
+                    "drow_px",
+                    "dx_m",
+                    "dy_m",
+                    "standardized",
+                    "blunder",
+                )
+            }
+            if r["id"] in pix:
+                p["col"], p["row"] = (float(v) for v in pix[r["id"]])
+            rep[key].append(p)
+    rep["notes"].extend(orientation.get("warnings") or [])
+    return fill_accuracy(rep)
+
+
+def add_rpc_residuals(report: dict, rpc, frame, points, gsd_m: float | None = None) -> dict:
+    """Per-point residuals through the RPC (in place), like the rigorous ones.
+
+    `points`: objects with id, col, row, x, y, z in the frame (core.resection.GroundControlPoint,
+    as `OrientationSolution.gcps` holds them); `frame.to_geodetic` gives the RPC ground.
+    Image residual = RPC(ground) − measured pixel; ground residual = surveyed − the point
+    where the measured pixel's RPC ray meets the height z (the same sense as the rigorous
+    model's image residual × scale).
+    """
+    pts = list(points)
+    if not pts:
+        return report
+    x = np.array([p.x for p in pts], float)
+    y = np.array([p.y for p in pts], float)
+    z = np.array([p.z for p in pts], float)
+    col = np.array([p.col for p in pts], float)
+    row = np.array([p.row for p in pts], float)
+    lon, lat, h = frame.to_geodetic(x, y, z)
+    c_rpc, r_rpc = rpc.ground_to_pixel(lon, lat, h)
+    lon_m, lat_m = rpc.pixel_to_ground(col, row, h)
+    xm, ym, _ = frame.from_geodetic(lon_m, lat_m, h)
+    by_id = {p["id"]: p for p in report["gcps"] + report["check_points"]}
+    for i, p in enumerate(pts):
+        d = by_id.get(p.id)
+        if d is None:
+            continue
+        d["rpc_dcol_px"] = _num(c_rpc[i] - col[i])
+        d["rpc_drow_px"] = _num(r_rpc[i] - row[i])
+        d["rpc_dx_m"] = _num(x[i] - xm[i])
+        d["rpc_dy_m"] = _num(y[i] - ym[i])
+        d.setdefault("col", float(col[i]))
+        d.setdefault("row", float(row[i]))
+    return fill_accuracy(report)
+
+
+def add_rpc_fit(
+    report: dict, fit, height_range, use_distortion: bool, method_label: str | None = None
+) -> dict:
+    """Record the RPC fit (core.rpc_fit.RpcFit) and its check-grid fidelity (in place)."""
+    rpc = fit.rpc
+    report["rpc"] = {
+        "method": method_label or fit.method,
+        "order": int(fit.order),
+        "use_distortion": bool(use_distortion),
+        "height_min_m": _num(height_range[0]),
+        "height_max_m": _num(height_range[1]),
+        "check_grid": {
+            "rms_px": _num(fit.rms_px),
+            "max_px": _num(fit.max_px),
+            "points": int(fit.n_check),
+        },
+        "fit_rms_px": _num(fit.fit_rms_px),
+        "fit_points": int(fit.n_fit),
+        "min_denominator": _num(fit.min_denominator),
+        "err_bias_m": _num(rpc.err_bias_m),
+        "err_rand_m": _num(rpc.err_rand_m),
+        "fit_seconds": _num(fit.seconds),
+        "warnings": [str(w) for w in fit.warnings],
+    }
+    return report

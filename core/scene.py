@@ -180,7 +180,8 @@ class SceneCamera:
     principal_point_mm: tuple[float, float] = (-0.004, 0.012)
     symmetry_point_mm: tuple[float, float] = (0.002, -0.006)
     # Δr(r) = k0 + k1 r + k2 r³ + k3 r⁵, µm of mm, measured minus ideal, positive outward
-    distortion_k: tuple[float, float, float, float] = (0.0, 0.1, -1.0e-5, 2.5e-10)
+    # ≈ +4 µm at r = 80 mm, 0 at 160 mm, tame beyond (+2 µm at 180 mm)
+    distortion_k: tuple[float, float, float, float] = (0.0, 0.09375, -8.0566e-6, 1.7166e-10)
     fiducials_mm: dict = field(
         default_factory=lambda: {
             "1": (-106.004, 105.998),
@@ -201,8 +202,8 @@ class SceneCamera:
         return k0 + k1 * r + k2 * r**3 + k3 * r**5
 
     def distortion_table(self) -> list[tuple[float, float]]:
-        """The calibration report's table: (r mm, Δr µm) every 10 mm to 150 mm, rounded to 0.1 µm."""
-        return [(float(r), round(float(self.delta_r_um(r)), 1)) for r in range(10, 151, 10)]
+        """The calibration report's table: (r mm, Δr µm) every 10 mm to 160 mm, rounded to 0.1 µm."""
+        return [(float(r), round(float(self.delta_r_um(r)), 1)) for r in range(10, 161, 10)]
 
     def distort(self, xi, eta):
         """Ideal → observed: p' = p + Δr(|p − s|)·(p − s)/|p − s| (method.md §3)."""
