@@ -198,9 +198,16 @@ def test_frame_photo_round_trip(rotation, mirrored):
     g = gcps_for(photo, 200, rng)
     # every synthetic GCP lies inside the image
     assert np.all(photo.inside(g["col"], g["row"]))
-    # ground → pixel → ground
-    x, y = photo.pixel_to_ground(g["col"], g["row"], g["z"])
-    assert np.max(np.hypot(x - g["x"], y - g["y"])) < 1e-6
+    # ground → pixel → ground, from ground points drawn independently around the nadir
+    eo = photo.exterior
+    half = 0.5 * (eo.z0 - 200.0) * 100.0 / photo.camera.focal_mm  # ≈ ±50 mm of image
+    gx0 = eo.x0 + rng.uniform(-half, half, 300)
+    gy0 = eo.y0 + rng.uniform(-half, half, 300)
+    gz0 = rng.uniform(100.0, 300.0, 300)
+    col, row = photo.ground_to_pixel(gx0, gy0, gz0)
+    assert np.all(photo.inside(col, row))
+    x, y = photo.pixel_to_ground(col, row, gz0)
+    assert np.max(np.hypot(x - gx0, y - gy0)) < 1e-6
     # pixel → ground → pixel on a grid over the image
     c, r = np.meshgrid(np.linspace(0, photo.width, 15), np.linspace(0, photo.height, 15))
     z = np.full(c.shape, 150.0)
