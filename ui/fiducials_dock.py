@@ -1,0 +1,790 @@
+"""Fiducials dock: pick the fiducial marks on the raw scan, with the camera panel.
+
+The embedded canvas shows the scan in pixel coordinates (x = col, y = −row). The
+selected mark is placed by a click; a mark is moved by dragging it. From two placed
+marks the others are predicted (similarity) and the canvas zooms there; from three
+on, the interior orientation is fitted live through `core.interior` and its residuals
+(µm, px) and RMS are shown. Every change is an undoable command and autosaves the
+project beside the scan.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+
+from qgis.core import QgsApplication, QgsProject, QgsRasterLayer
+from qgis.PyQt import uic
+from qgis.PyQt.QtCore import QCoreApplication, QPointF, Qt
+from qgis.PyQt.QtGui import QColor, QKeySequence, QPainter, QPen
+from qgis.PyQt.QtWidgets import (
+    QApplication,
+    QDockWidget,
+    QFileDialog,
+    QInputDialog,
+    QShortcut,
+    QTableWidgetItem,
+    QWidget,
+)
+
+from .commands import PlaceFiducialCommand, SessionStateCommand
+from .scan_canvas import PointPickTool, ScanCanvas, map_to_pixel
+from .tasks import BuildOverviewsTask, has_overviews
+
+FORM_CLASS, _ = uic.loadUiType(os.path.join(os.path.dirname(__file__), "fiducials_dock.ui"))
+
+PLACED = QColor(255, 60, 60)
+PREDICTED = QColor(255, 200, 0)
+COL_ID, COL_XI, COL_ETA, COL_COL, COL_ROW, COL_VXI, COL_VETA, COL_VPX = range(8)
+MODELS = ("affine", "similarity", "projective")
+
+
+def tr(text: str) -> str:
+    return QCoreApplication.translate("FiducialsDock", text)
+
+
+def camera_library_dir() -> str:
+    """Cameras saved by the user: `<QGIS profile>/rpc_ortho/cameras/*.json`."""
+    return os.path.join(QgsApplication.qgisSettingsDirPath(), "rpc_ortho", "cameras")
+
+
+def _fmt(v, digits: int = 3) -> str:
+    if v is None:
+        return ""
+    try:
+        f = float(v)
+    except (TypeError, ValueError):
+        return str(v)
+    return f"{f:.{digits}f}" if math.isfinite(f) else ""
+
+
+def parse_table_text(text: str) -> list[list[str]]:
+    """Rows of cells from spreadsheet text (tabs, semicolons or commas between cells)."""
+    rows = []
+    for line in text.splitlines():
+        line = line.strip()
+        if not line:
+            continue
+        for sep in ("\t", ";", ","):
+            if sep in line:
+                cells = [c.strip() for c in line.split(sep)]
+                break
+        else:
+            cells = line.split()
+        rows.append(cells)
+    return rows
+
+
+def _number(text: str) -> float | None:
+    try:
+        return float(text.replace(",", ".")) if text.count(",") == 1 and "." not in text else float(text)
+    except ValueError:
+        return None
+
+
+class DistortionCurve(QWidget):
+    """The radial distortion table (dots) and the fitted polynomial Δr(r) (line)."""
+
+    def __init__(self, parent=None) -> None:
+        super().__init__(parent)
+        self.table: list[tuple[float, float]] = []
+        self.curve = None  # callable r_mm -> delta_r_um (with the table's sign applied)
+        self.setMinimumHeight(110)
+
+    def set_data(self, table, curve) -> None:
+        self.table = [(float(r), float(d)) for r, d in table]
+        self.curve = curve
+        self.update()
+
+    def paintEvent(self, _event) -> None:
+        p = QPainter(self)
+        p.setRenderHint(QPainter.Antialiasing)
+        p.fillRect(self.rect(), QColor(255, 255, 255))
+        w, h = self.width(), self.height()
+        m = 28
+        p.setPen(QPen(QColor(120, 120, 120), 1))
+        p.drawRect(m, 6, w - m - 6, h - m)
+        p.drawText(4, h - 6, tr("r (mm) →  Δr (µm) ↑"))
+        if not self.table:
+            p.drawText(m + 6, 24, tr("No distortion table"))
+            p.end()
+            return
+        rs = [t[0] for t in self.table]
+        rmax = max(rs) or 1.0
+        samples = []
+        if self.curve is not None:
+            samples = [(rmax * i / 80.0, float(self.curve(rmax * i / 80.0))) for i in range(81)]
+        ds = [t[1] for t in self.table] + [s[1] for s in samples]
+        dmin, dmax = min(ds + [0.0]), max(ds + [0.0])
+        span = (dmax - dmin) or 1.0
+
+        def to_px(r, d):
+            return QPointF(m + (w - m - 8) * r / rmax, 6 + (h - m) * (1 - (d - dmin) / span))
+
+        p.setPen(QPen(QColor(200, 200, 200), 1, Qt.DashLine))
+        p.drawLine(to_px(0, 0), to_px(rmax, 0))
+        p.drawText(2, 16, f"{dmax:.1f}")
+        p.drawText(2, h - m + 4, f"{dmin:.1f}")
+        if samples:
+            p.setPen(QPen(QColor(30, 90, 200), 2))
+            for a, b in zip(samples[:-1], samples[1:]):
+                p.drawLine(to_px(*a), to_px(*b))
+        p.setPen(QPen(QColor(200, 30, 30), 1))
+        p.setBrush(QColor(200, 30, 30))
+        for r, d in self.table:
+            p.drawEllipse(to_px(r, d), 3, 3)
+        p.end()
+
+
+class FiducialsDock(QDockWidget, FORM_CLASS):
+    """Dock widget to measure fiducial marks and edit the camera calibration."""
+
+    def __init__(self, session, undo_stack, iface=None, parent=None) -> None:
+        super().__init__(parent)
+        self.setupUi(self)
+        self.setObjectName("RpcOrthoFiducialsDock")
+        self.session = session
+        self.undo_stack = undo_stack
+        self.iface = iface
+        self._updating = False
+        self._task = None
+        self._scan_layer = None
+
+        self.canvas = ScanCanvas(self)
+        self.canvasLayout.addWidget(self.canvas)
+        self.tool = PointPickTool(self.canvas, hit_test=self._hit_mark)
+        self.tool.picked.connect(self._on_pick)
+        self.tool.moved.connect(self._on_moved)
+        self.canvas.setMapTool(self.tool)
+        self.curve = DistortionCurve(self.curveHost)
+        self.curveLayout.addWidget(self.curve)
+        self.overviewProgress.hide()
+        self.fiducialTable.horizontalHeader().setStretchLastSection(True)
+        self.distortionTable.horizontalHeader().setStretchLastSection(True)
+
+        self.browseButton.clicked.connect(self.browse_scan)
+        self.scanCombo.activated.connect(self._on_scan_combo)
+        self.modelCombo.currentIndexChanged.connect(self._on_model)
+        self.addMarkButton.clicked.connect(self.add_mark)
+        self.removeMarkButton.clicked.connect(self.remove_mark)
+        self.pasteButton.clicked.connect(self.paste_marks)
+        self.unplaceButton.clicked.connect(self.unplace_mark)
+        self.nextButton.clicked.connect(self.go_to_next)
+        self.fullButton.clicked.connect(self.canvas.zoomToFullExtent)
+        self.fiducialTable.itemChanged.connect(self._on_mark_item)
+        self.fiducialTable.itemSelectionChanged.connect(self._draw)
+        for spin in (self.focalSpin, self.ppXSpin, self.ppYSpin, self.psXSpin, self.psYSpin):
+            spin.editingFinished.connect(self._on_camera_field)
+        self.cameraNameEdit.editingFinished.connect(self._on_camera_field)
+        self.signCombo.currentIndexChanged.connect(self._on_camera_field)
+        self.distortionTable.itemChanged.connect(self._on_distortion_item)
+        self.addDistButton.clicked.connect(self.add_distortion_row)
+        self.removeDistButton.clicked.connect(self.remove_distortion_row)
+        self.pasteDistButton.clicked.connect(self.paste_distortion)
+        self.loadCameraButton.clicked.connect(self.load_camera)
+        self.saveCameraButton.clicked.connect(self.save_camera)
+        self.deleteCameraButton.clicked.connect(self.delete_camera)
+        self.undoButton.clicked.connect(self.undo_stack.undo)
+        self.redoButton.clicked.connect(self.undo_stack.redo)
+        self._shortcuts = []
+        for keys, slot in (
+            (QKeySequence.Undo, self.undo_stack.undo),
+            (QKeySequence.Redo, self.undo_stack.redo),
+            (QKeySequence.Paste, self._paste_focused),
+            (QKeySequence(Qt.Key_N), self.go_to_next),
+            (QKeySequence(Qt.Key_Delete), self.unplace_mark),
+        ):
+            sc = QShortcut(QKeySequence(keys), self)
+            sc.setContext(Qt.WidgetWithChildrenShortcut)
+            sc.activated.connect(slot)
+            self._shortcuts.append(sc)
+        self.session.changed.connect(self.refresh)
+        self.session.scan_changed.connect(self._on_scan_changed)
+        self.session.saved.connect(self._on_saved)
+        self.session.save_failed.connect(self._on_save_failed)
+        self.undo_stack.canUndoChanged.connect(self.undoButton.setEnabled)
+        self.undo_stack.canRedoChanged.connect(self.redoButton.setEnabled)
+        self.undoButton.setEnabled(False)
+        self.redoButton.setEnabled(False)
+        self.refresh_scan_list()
+        self.refresh_library()
+        self.refresh()
+
+    # --- scan --------------------------------------------------------------------
+    def refresh_scan_list(self) -> None:
+        current = self.session.scan_path
+        self.scanCombo.blockSignals(True)
+        self.scanCombo.clear()
+        self.scanCombo.addItem(tr("(choose a raster layer or open a file)"), "")
+        for layer in QgsProject.instance().mapLayers().values():
+            if isinstance(layer, QgsRasterLayer) and layer.providerType() == "gdal":
+                self.scanCombo.addItem(layer.name(), layer.source())
+        if current:
+            i = self.scanCombo.findData(current)
+            if i < 0:
+                self.scanCombo.addItem(os.path.basename(current), current)
+                i = self.scanCombo.count() - 1
+            self.scanCombo.setCurrentIndex(i)
+        self.scanCombo.blockSignals(False)
+
+    def _on_scan_combo(self, index: int) -> None:
+        path = self.scanCombo.itemData(index)
+        if path and path != self.session.scan_path:
+            self.open_scan(path)
+
+    def browse_scan(self) -> None:
+        path, _ = QFileDialog.getOpenFileName(
+            self, tr("Open a raw scan"), "", tr("Rasters (*.tif *.tiff *.jpg *.png *.vrt);;All files (*)")
+        )
+        if path:
+            self.open_scan(path)
+
+    def open_scan(self, path: str) -> bool:
+        """Show the scan, start overviews if it has none, restore its project. False on failure."""
+        layer = QgsRasterLayer(path, os.path.basename(path), "gdal")
+        if not layer.isValid():
+            self._message(tr("The file cannot be opened as a raster: {path}").format(path=path), error=True)
+            return False
+        self._scan_layer = layer
+        self.session.scan_layer = layer
+        crs = QgsProject.instance().crs().authid() if QgsProject.instance().crs().isValid() else ""
+        self.undo_stack.clear()
+        try:
+            restored = self.session.open_scan(path, layer.width(), layer.height(), default_crs=crs)
+        except Exception as e:  # a damaged project file: say so, never overwrite it
+            self._message(
+                tr("The project file beside the scan cannot be read and was left untouched: {error}").format(
+                    error=e
+                ),
+                error=True,
+            )
+            restored = False
+        if restored:
+            self._message(
+                tr("Restored {n} fiducials and {m} GCPs from {file}").format(
+                    n=len(self.session.fiducials),
+                    m=len(self.session.gcps),
+                    file=os.path.basename(self.session.project_path),
+                )
+            )
+        if not has_overviews(path):
+            self.build_overviews(path)
+        self.refresh_scan_list()
+        return True
+
+    def build_overviews(self, path: str) -> None:
+        task = BuildOverviewsTask(path)
+        self._task = task
+        self.overviewLabel.setText(tr("Building overviews (the scan stays usable meanwhile)…"))
+        self.overviewProgress.setValue(0)
+        self.overviewProgress.show()
+        task.progressChanged.connect(lambda v: self.overviewProgress.setValue(int(v)))
+        task.finished_ok.connect(self._on_overviews_built)
+        task.failed.connect(self._on_overviews_failed)
+        QgsApplication.taskManager().addTask(task)
+
+    def _on_overviews_built(self, path: str) -> None:
+        self._task = None
+        self.overviewProgress.hide()
+        self.overviewLabel.setText(tr("Overviews built."))
+        if self._scan_layer is not None and self.session.scan_path == os.path.abspath(path):
+            self._scan_layer.dataProvider().reloadData()
+            self._scan_layer.triggerRepaint()
+
+    def _on_overviews_failed(self, message: str) -> None:
+        self._task = None
+        self.overviewProgress.hide()
+        self.overviewLabel.setText(tr("Overviews not built: {error}").format(error=message))
+
+    def _on_scan_changed(self) -> None:
+        layer = getattr(self.session, "scan_layer", None)
+        self.canvas.set_scan(layer)
+        self.refresh_scan_list()
+
+    # --- marks --------------------------------------------------------------------
+    def mark_ids(self) -> list[str]:
+        ids = list(self.session.camera.get("fiducials_mm", {}))
+        ids += [k for k in self.session.fiducials if k not in ids]
+        return ids
+
+    def selected_mark(self) -> str:
+        rows = (
+            self.fiducialTable.selectionModel().selectedRows() if self.fiducialTable.selectionModel() else []
+        )
+        if not rows:
+            return ""
+        item = self.fiducialTable.item(rows[0].row(), COL_ID)
+        return item.text() if item else ""
+
+    def select_mark(self, fid: str) -> None:
+        ids = self.mark_ids()
+        if fid in ids:
+            self.fiducialTable.selectRow(ids.index(fid))
+
+    def place_mark(self, fid: str, col: float, row: float) -> None:
+        """Undoable: put mark `fid` at pixel (col, row); then select the next unplaced mark."""
+        self.undo_stack.push(PlaceFiducialCommand(self.session, fid, (col, row)))
+        nxt = self.next_unplaced()
+        if nxt:
+            self.select_mark(nxt)
+            predicted = self.session.predict_fiducials()
+            if nxt in predicted:
+                self.canvas.zoom_to_pixel(*predicted[nxt], half_width_px=self._zoom_half_width())
+        self._draw()
+
+    def _zoom_half_width(self) -> float:
+        return max(100.0, 0.04 * max(self.session.width, self.session.height))
+
+    def next_unplaced(self) -> str:
+        ids = self.mark_ids()
+        cur = self.selected_mark()
+        start = ids.index(cur) + 1 if cur in ids else 0
+        for k in ids[start:] + ids[:start]:
+            if k not in self.session.fiducials:
+                return k
+        return ""
+
+    def go_to_next(self) -> None:
+        nxt = self.next_unplaced()
+        if not nxt:
+            return
+        self.select_mark(nxt)
+        predicted = self.session.predict_fiducials()
+        if nxt in predicted:
+            self.canvas.zoom_to_pixel(*predicted[nxt], half_width_px=self._zoom_half_width())
+
+    def _on_pick(self, x: float, y: float) -> None:
+        if not self.placeCheck.isChecked() or self.session.scan_path is None:
+            return
+        fid = self.selected_mark() or self.next_unplaced()
+        if not fid:
+            self._message(tr("Add a mark to the table first (its calibrated ξ, η in mm)."))
+            return
+        col, row = map_to_pixel_point(x, y)
+        self.place_mark(fid, col, row)
+
+    def _on_moved(self, fid: str, x: float, y: float) -> None:
+        col, row = map_to_pixel_point(x, y)
+        self.undo_stack.push(PlaceFiducialCommand(self.session, fid, (col, row)))
+
+    def _hit_mark(self, point, tolerance: float) -> str:
+        col, row = map_to_pixel(point)
+        best, best_d = "", tolerance
+        for k, (c, r) in self.session.fiducials.items():
+            d = math.hypot(c - col, r - row)
+            if d <= best_d:
+                best, best_d = k, d
+        return best
+
+    def unplace_mark(self) -> None:
+        fid = self.selected_mark()
+        if fid and fid in self.session.fiducials:
+            self.undo_stack.push(PlaceFiducialCommand(self.session, fid, None))
+
+    def _camera_edit(self, text: str, mutate) -> None:
+        before = self.session.state()
+        after = self.session.state()
+        mutate(after)
+        if after != before:
+            self.undo_stack.push(SessionStateCommand(self.session, text, before, after))
+
+    def add_mark(self) -> None:
+        fids = self.session.camera.get("fiducials_mm", {})
+        n = len(fids) + 1
+        while str(n) in fids:
+            n += 1
+        fid, ok = QInputDialog.getText(self, tr("Add mark"), tr("Mark id:"), text=str(n))
+        if ok and fid.strip():
+            self.add_mark_with(fid.strip(), 0.0, 0.0)
+
+    def add_mark_with(self, fid: str, xi_mm: float, eta_mm: float) -> None:
+        def mutate(s):
+            s["camera"].setdefault("fiducials_mm", {})[fid] = [float(xi_mm), float(eta_mm)]
+
+        self._camera_edit(tr("Add mark"), mutate)
+
+    def remove_mark(self) -> None:
+        fid = self.selected_mark()
+        if not fid:
+            return
+
+        def mutate(s):
+            s["camera"].get("fiducials_mm", {}).pop(fid, None)
+            s["fiducials"].pop(fid, None)
+
+        self._camera_edit(tr("Remove mark"), mutate)
+
+    def paste_marks(self, text: str | None = None) -> int:
+        """Paste rows "mark, ξ (mm), η (mm)" (or "ξ, η" numbered 1…) from a spreadsheet."""
+        text = QApplication.clipboard().text() if text is None or not isinstance(text, str) else text
+        marks = []
+        for cells in parse_table_text(text):
+            nums = [_number(c) for c in cells]
+            if len(cells) >= 3 and nums[1] is not None and nums[2] is not None:
+                marks.append((cells[0], nums[1], nums[2]))
+            elif len(cells) == 2 and nums[0] is not None and nums[1] is not None:
+                marks.append((str(len(marks) + 1), nums[0], nums[1]))
+        if not marks:
+            self._message(tr("The clipboard holds no rows of mark, ξ (mm), η (mm)."), error=True)
+            return 0
+
+        def mutate(s):
+            for fid, xi, eta in marks:
+                s["camera"].setdefault("fiducials_mm", {})[fid] = [xi, eta]
+
+        self._camera_edit(tr("Paste marks"), mutate)
+        return len(marks)
+
+    def _paste_focused(self) -> None:
+        if self.distortionTable.hasFocus():
+            self.paste_distortion()
+        else:
+            self.paste_marks()
+
+    def _on_mark_item(self, item: QTableWidgetItem) -> None:
+        if self._updating:
+            return
+        ids = self.mark_ids()
+        if item.row() >= len(ids):
+            return
+        fid = ids[item.row()]
+        text = item.text().strip()
+        col = item.column()
+        if col == COL_ID:
+            new = text
+            if not new or new == fid or new in ids:
+                self.refresh()
+                return
+
+            def rename(s):
+                cal = s["camera"].get("fiducials_mm", {})
+                s["camera"]["fiducials_mm"] = {(new if k == fid else k): v for k, v in cal.items()}
+                if fid in s["fiducials"]:
+                    s["fiducials"][new] = s["fiducials"].pop(fid)
+
+            self._camera_edit(tr("Rename mark"), rename)
+            return
+        value = _number(text)
+        if col in (COL_XI, COL_ETA):
+            if value is None:
+                self.refresh()
+                return
+
+            def set_cal(s):
+                cal = s["camera"].setdefault("fiducials_mm", {})
+                xy = list(cal.get(fid, [0.0, 0.0]))
+                xy[col - COL_XI] = value
+                cal[fid] = xy
+
+            self._camera_edit(tr("Edit calibrated coordinates"), set_cal)
+        elif col in (COL_COL, COL_ROW):
+            if value is None and text:
+                self.refresh()
+                return
+            if value is None:
+                self.undo_stack.push(PlaceFiducialCommand(self.session, fid, None))
+                return
+            pos = list(self.session.fiducials.get(fid, [0.0, 0.0]))
+            pos[col - COL_COL] = value
+            self.undo_stack.push(PlaceFiducialCommand(self.session, fid, pos))
+        else:
+            self.refresh()
+
+    def _on_model(self, index: int) -> None:
+        if self._updating:
+            return
+        model = MODELS[index]
+
+        def mutate(s):
+            s["io_model"] = model
+
+        self._camera_edit(tr("Change transform"), mutate)
+
+    # --- camera panel -----------------------------------------------------------
+    def _on_camera_field(self, *_args) -> None:
+        if self._updating:
+            return
+        values = {
+            "name": self.cameraNameEdit.text().strip(),
+            "focal_mm": self.focalSpin.value(),
+            "principal_point_mm": [self.ppXSpin.value(), self.ppYSpin.value()],
+            "symmetry_point_mm": [self.psXSpin.value(), self.psYSpin.value()],
+            "distortion_sign": 1 if self.signCombo.currentIndex() == 0 else -1,
+        }
+
+        def mutate(s):
+            s["camera"].update(values)
+
+        self._camera_edit(tr("Edit camera"), mutate)
+
+    def _distortion_rows(self) -> list[list[float]]:
+        return [list(r) for r in self.session.camera.get("distortion_table", [])]
+
+    def _set_distortion(self, rows, text) -> None:
+        def mutate(s):
+            s["camera"]["distortion_table"] = rows
+
+        self._camera_edit(text, mutate)
+
+    def _on_distortion_item(self, item: QTableWidgetItem) -> None:
+        if self._updating or item.column() > 1:
+            return
+        rows = self._distortion_rows()
+        value = _number(item.text().strip())
+        if item.row() >= len(rows) or value is None:
+            self.refresh()
+            return
+        rows[item.row()][item.column()] = value
+        self._set_distortion(rows, tr("Edit distortion table"))
+
+    def add_distortion_row(self) -> None:
+        rows = self._distortion_rows()
+        r = rows[-1][0] + 10.0 if rows else 0.0
+        self._set_distortion(rows + [[r, 0.0]], tr("Add distortion row"))
+
+    def remove_distortion_row(self) -> None:
+        rows = self._distortion_rows()
+        i = self.distortionTable.currentRow()
+        if 0 <= i < len(rows):
+            del rows[i]
+            self._set_distortion(rows, tr("Remove distortion row"))
+
+    def paste_distortion(self, text: str | None = None) -> int:
+        text = QApplication.clipboard().text() if text is None or not isinstance(text, str) else text
+        rows = []
+        for cells in parse_table_text(text):
+            nums = [_number(c) for c in cells[:2]]
+            if len(nums) == 2 and None not in nums:
+                rows.append(nums)
+        if rows:
+            self._set_distortion(rows, tr("Paste distortion table"))
+        else:
+            self._message(tr("The clipboard holds no rows of r (mm), Δr (µm)."), error=True)
+        return len(rows)
+
+    # --- camera library -----------------------------------------------------------
+    def refresh_library(self) -> None:
+        self.libraryCombo.clear()
+        folder = camera_library_dir()
+        if os.path.isdir(folder):
+            for name in sorted(os.listdir(folder)):
+                if name.endswith(".json"):
+                    self.libraryCombo.addItem(name[:-5], os.path.join(folder, name))
+
+    def save_camera(self) -> str:
+        cam = self.session.camera
+        name = cam.get("name") or ""
+        if not name:
+            name, ok = QInputDialog.getText(self, tr("Save camera"), tr("Camera name:"))
+            if not ok or not name.strip():
+                return ""
+            name = name.strip()
+        os.makedirs(camera_library_dir(), exist_ok=True)
+        safe = "".join(c if c.isalnum() or c in "-_. " else "_" for c in name).strip()
+        path = os.path.join(camera_library_dir(), safe + ".json")
+        data = dict(cam, name=name)
+        with open(path, "w", encoding="utf-8") as f:
+            json.dump(data, f, indent=1, ensure_ascii=False)
+        self.refresh_library()
+        self.libraryCombo.setCurrentIndex(self.libraryCombo.findText(safe))
+        self._message(tr("Camera saved: {path}").format(path=path))
+        return path
+
+    def load_camera(self) -> None:
+        path = self.libraryCombo.currentData()
+        if not path:
+            return
+        try:
+            with open(path, encoding="utf-8") as f:
+                cam = json.load(f)
+        except (OSError, ValueError) as e:
+            self._message(tr("The camera file cannot be read: {error}").format(error=e), error=True)
+            return
+
+        def mutate(s):
+            s["camera"] = dict(s["camera"], **cam)
+
+        self._camera_edit(tr("Load camera"), mutate)
+
+    def delete_camera(self) -> None:
+        path = self.libraryCombo.currentData()
+        if path and os.path.exists(path):
+            os.remove(path)
+        self.refresh_library()
+
+    # --- display -------------------------------------------------------------------
+    def refresh(self) -> None:
+        self._updating = True
+        try:
+            self._fill_marks()
+            self._fill_camera()
+        finally:
+            self._updating = False
+        self._draw()
+
+    def _fill_marks(self) -> None:
+        s = self.session
+        io = s.interior
+        res = {}
+        if io is not None and io.ids:
+            for i, k in enumerate(io.ids):
+                res[k] = (io.residuals_um[i], io.residuals_px[i])
+        ids = self.mark_ids()
+        keep = self.selected_mark()
+        self.fiducialTable.setRowCount(len(ids))
+        cal = s.camera.get("fiducials_mm", {})
+        for r, k in enumerate(ids):
+            xi, eta = cal.get(k, (None, None))
+            col, row = s.fiducials.get(k, (None, None))
+            vum, vpx = res.get(k, ((None, None), None))
+            cells = [
+                k,
+                _fmt(xi, 3),
+                _fmt(eta, 3),
+                _fmt(col, 2),
+                _fmt(row, 2),
+                _fmt(vum[0], 1),
+                _fmt(vum[1], 1),
+                _fmt(math.hypot(*vpx), 2) if vpx is not None else "",
+            ]
+            for c, text in enumerate(cells):
+                item = QTableWidgetItem(text)
+                if c >= COL_VXI:
+                    item.setFlags(item.flags() & ~Qt.ItemIsEditable)
+                self.fiducialTable.setItem(r, c, item)
+        if keep in ids:
+            self.fiducialTable.selectRow(ids.index(keep))
+        elif ids and not keep:
+            nxt = [k for k in ids if k not in s.fiducials]
+            self.fiducialTable.selectRow(ids.index(nxt[0]) if nxt else 0)
+        self.modelCombo.setCurrentIndex(MODELS.index(s.io_model) if s.io_model in MODELS else 0)
+        if io is not None:
+            self.rmsLabel.setText(
+                tr(
+                    "RMS {rms_um:.1f} µm = {rms_px:.2f} px · σ0 {s0:.1f} µm · redundancy {red} · "
+                    "scan pixel {pix:.2f} µm"
+                ).format(
+                    rms_um=io.rms_um,
+                    rms_px=io.rms_px,
+                    s0=io.sigma0_um,
+                    red=io.redundancy,
+                    pix=io.pixel_size_um,
+                )
+            )
+            self.rotationLabel.setText(self._rotation_text(io))
+        else:
+            self.rmsLabel.setText(s.interior_error or tr("Place at least 3 fiducials."))
+            self.rotationLabel.setText("")
+
+    def _rotation_text(self, io) -> str:
+        """How the scan lies relative to the camera frame: rotation in 90° steps, mirror."""
+        j = io.jacobian(0.5 * self.session.width, 0.5 * self.session.height)
+        # direction of +ξ in the canvas frame (col, −row)
+        dcol, drow = float(j[0, 0]), float(j[0, 1])
+        angle = math.degrees(math.atan2(drow, dcol)) % 360.0  # +ξ along +col = 0°
+        quarter = int(round(angle / 90.0)) % 4 * 90
+        if io.mirrored:
+            return tr("Scan rotated by {deg}° and mirrored").format(deg=quarter)
+        return tr("Scan rotated by {deg}°").format(deg=quarter)
+
+    def _fill_camera(self) -> None:
+        cam = self.session.camera
+        self.cameraNameEdit.setText(cam.get("name", ""))
+        self.focalSpin.setValue(float(cam.get("focal_mm", 152.0)))
+        pp = cam.get("principal_point_mm") or [0.0, 0.0]
+        ps = cam.get("symmetry_point_mm") or pp
+        self.ppXSpin.setValue(float(pp[0]))
+        self.ppYSpin.setValue(float(pp[1]))
+        self.psXSpin.setValue(float(ps[0]))
+        self.psYSpin.setValue(float(ps[1]))
+        self.signCombo.setCurrentIndex(0 if int(cam.get("distortion_sign", 1)) == 1 else 1)
+        rows = cam.get("distortion_table", [])
+        self.distortionTable.setRowCount(len(rows))
+        curve, fit_res, err = None, None, ""
+        if rows:
+            try:
+                from ..core.camera import RadialDistortion
+
+                fit = RadialDistortion.fit(
+                    [r[0] for r in rows], [r[1] for r in rows], sign=int(cam.get("distortion_sign", 1))
+                )
+                sign = int(cam.get("distortion_sign", 1))
+                curve = lambda r, fit=fit, sign=sign: sign * float(fit.delta_r_um(r))  # noqa: E731
+                fit_res = fit.residuals_um
+                self.distRmsLabel.setText(tr("fit RMS {rms:.2f} µm").format(rms=fit.rms_um))
+            except Exception as e:
+                err = str(e)
+                self.distRmsLabel.setText(err)
+        else:
+            self.distRmsLabel.setText("")
+        for i, (r, d) in enumerate(rows):
+            res = "" if fit_res is None else _fmt(sign * float(fit_res[i]), 2)
+            for c, text in enumerate((_fmt(r, 2), _fmt(d, 2), res)):
+                item = QTableWidgetItem(text)
+                if c == 2:
+                    item.setFlags(item.flags() & ~Qt.ItemIsEditable)
+                self.distortionTable.setItem(i, c, item)
+        self.curve.set_data(rows, curve)
+
+    def _draw(self) -> None:
+        c = self.canvas
+        c.clear_marks("fiducials")
+        c.clear_marks("predicted")
+        c.clear_marks("residuals")
+        s = self.session
+        for k, (col, row) in s.fiducials.items():
+            c.add_mark("fiducials", col, row, k, PLACED)
+        for k, (col, row) in s.predict_fiducials().items():
+            c.add_mark("predicted", col, row, k + "?", PREDICTED, icon=2)  # ICON_BOX
+        io = s.interior
+        if io is not None and io.ids:
+            # residual vectors exaggerated so that sub-pixel residuals are visible
+            exaggeration = 0.02 * max(s.width, s.height) / max(io.rms_px, 1e-3) / 10.0
+            for i, k in enumerate(io.ids):
+                col, row = s.fiducials[k]
+                dc, dr = io.residuals_px[i]
+                c.add_vector("residuals", col, row, -dc * exaggeration, -dr * exaggeration, PLACED)
+
+    def _on_saved(self, path: str) -> None:
+        self.saveLabel.setText(tr("Saved {file}").format(file=os.path.basename(path)))
+
+    def _on_save_failed(self, message: str) -> None:
+        self.saveLabel.setText(tr("Not saved!"))
+        self._message(message, error=True)
+
+    def _message(self, text: str, error: bool = False) -> None:
+        self.overviewLabel.setText(text)
+        if self.iface is not None and hasattr(self.iface, "messageBar"):
+            try:
+                from qgis.core import Qgis
+
+                level = Qgis.Critical if error else Qgis.Info
+                self.iface.messageBar().pushMessage(tr("RPC Ortho"), text, level=level, duration=6)
+            except Exception:
+                pass
+
+    def cleanup(self) -> None:
+        """Called by the plugin's unload: stop tools and tasks, drop signal links."""
+        for signal, slot in (
+            (self.session.changed, self.refresh),
+            (self.session.scan_changed, self._on_scan_changed),
+            (self.session.saved, self._on_saved),
+            (self.session.save_failed, self._on_save_failed),
+        ):
+            try:
+                signal.disconnect(slot)
+            except (TypeError, RuntimeError):
+                pass
+        if self._task is not None:
+            try:
+                self._task.cancel()
+            except RuntimeError:
+                pass
+            self._task = None
+        self.canvas.cleanup()
+        self._scan_layer = None
+
+
+def map_to_pixel_point(x: float, y: float) -> tuple[float, float]:
+    return float(x), float(-y)

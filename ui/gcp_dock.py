@@ -1,0 +1,718 @@
+"""Ground control dock: pick GCPs on the scan and on the main map, live space resection.
+
+A GCP is picked on the embedded scan canvas (pixel `col = x`, `row = −y`) and on
+the main QGIS map canvas (any basemap; the click is transformed from the canvas CRS
+into the chosen GCP CRS), or typed into the table. Z is sampled bilinearly from a
+chosen DEM layer and can be overridden by hand. From three GCPs on the resection runs
+live through `core.resection`: RMS in the dock, residual vectors on both canvases,
+and the predicted scan position of a ground point clicked first (guided picking).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+
+from qgis.core import (
+    Qgis,
+    QgsApplication,
+    QgsCoordinateReferenceSystem,
+    QgsCoordinateTransform,
+    QgsMapLayerProxyModel,
+    QgsPointXY,
+    QgsProcessingAlgRunnerTask,
+    QgsProcessingContext,
+    QgsProcessingFeedback,
+    QgsProject,
+    QgsRasterLayer,
+    QgsRectangle,
+    QgsWkbTypes,
+)
+from qgis.gui import QgsMapLayerComboBox, QgsProjectionSelectionWidget, QgsRubberBand, QgsVertexMarker
+from qgis.PyQt import uic
+from qgis.PyQt.QtCore import QCoreApplication, Qt, QUrl
+from qgis.PyQt.QtGui import QColor, QDesktopServices, QKeySequence
+from qgis.PyQt.QtWidgets import QDockWidget, QFileDialog, QShortcut, QTableWidgetItem
+
+from .commands import AddGcpCommand, DeleteGcpCommand, EditGcpCommand, SessionStateCommand
+from .scan_canvas import PointPickTool, ScanCanvas, map_to_pixel
+
+FORM_CLASS, _ = uic.loadUiType(os.path.join(os.path.dirname(__file__), "gcp_dock.ui"))
+
+GCP_COLOR = QColor(0, 200, 255)
+CHECK_COLOR = QColor(255, 140, 0)
+RESIDUAL_COLOR = QColor(255, 40, 40)
+PREDICTED = QColor(255, 230, 0)
+(C_ID, C_COL, C_ROW, C_X, C_Y, C_Z, C_ZSRC, C_USE, C_CHECK, C_VPX, C_VM) = range(11)
+ALG_RPC = "rpcortho:generaterpcvrt"
+ALG_ORTHO = "rpcortho:orthorectify"
+
+
+def tr(text: str) -> str:
+    return QCoreApplication.translate("GcpDock", text)
+
+
+def _fmt(v, digits: int) -> str:
+    if v is None:
+        return ""
+    f = float(v)
+    return f"{f:.{digits}f}" if math.isfinite(f) else ""
+
+
+def _number(text: str):
+    text = text.strip().replace(",", ".")
+    if not text:
+        return None
+    try:
+        return float(text)
+    except ValueError:
+        return None
+
+
+def sample_bilinear(layer: QgsRasterLayer, x: float, y: float, band: int = 1) -> float | None:
+    """Bilinear value of `layer` at (x, y) in the layer's CRS; None outside or on no-data.
+
+    Pixel centres are at (i + 0.5) pixel sizes from the raster's corner (GDAL).
+    """
+    provider = layer.dataProvider()
+    ext = layer.extent()
+    w, h = layer.width(), layer.height()
+    if w < 1 or h < 1:
+        return None
+    sx = ext.width() / w
+    sy = ext.height() / h
+    u = (x - ext.xMinimum()) / sx - 0.5
+    v = (ext.yMaximum() - y) / sy - 0.5
+    if u < -0.5 or v < -0.5 or u > w - 0.5 or v > h - 0.5:
+        return None
+    i0 = min(max(int(math.floor(u)), 0), max(w - 2, 0))
+    j0 = min(max(int(math.floor(v)), 0), max(h - 2, 0))
+    nw, nh = min(2, w), min(2, h)
+    rect = QgsRectangle(
+        ext.xMinimum() + i0 * sx,
+        ext.yMaximum() - (j0 + nh) * sy,
+        ext.xMinimum() + (i0 + nw) * sx,
+        ext.yMaximum() - j0 * sy,
+    )
+    block = provider.block(band, rect, nw, nh)
+    vals = []
+    for j in range(nh):
+        for i in range(nw):
+            if block.isNoData(j, i):
+                return None
+            vals.append(block.value(j, i))
+    fu = min(max(u - i0, 0.0), 1.0) if nw == 2 else 0.0
+    fv = min(max(v - j0, 0.0), 1.0) if nh == 2 else 0.0
+    if nw == 1 and nh == 1:
+        return float(vals[0])
+    if nw == 1:
+        return float(vals[0] * (1 - fv) + vals[1] * fv)
+    if nh == 1:
+        return float(vals[0] * (1 - fu) + vals[1] * fu)
+    top = vals[0] * (1 - fu) + vals[1] * fu
+    bottom = vals[2] * (1 - fu) + vals[3] * fu
+    return float(top * (1 - fv) + bottom * fv)
+
+
+class GcpDock(QDockWidget, FORM_CLASS):
+    """Dock widget to measure ground control points and watch the live resection."""
+
+    def __init__(self, session, undo_stack, iface=None, parent=None) -> None:
+        super().__init__(parent)
+        self.setupUi(self)
+        self.setObjectName("RpcOrthoGcpDock")
+        self.session = session
+        self.undo_stack = undo_stack
+        self.iface = iface
+        self._updating = False
+        self._main_items: list = []
+        self._predicted_pixel = None
+        self._task = None
+        self._feedback = None
+        self._context = None
+
+        self.canvas = ScanCanvas(self)
+        self.canvasLayout.addWidget(self.canvas)
+        self.tool = PointPickTool(self.canvas, hit_test=self._hit_gcp)
+        self.tool.picked.connect(self._on_scan_pick)
+        self.tool.moved.connect(self._on_scan_moved)
+        self.canvas.setMapTool(self.tool)
+
+        self.map_canvas = iface.mapCanvas() if iface is not None else None
+        self.map_tool = None
+        self._previous_map_tool = None
+        if self.map_canvas is not None:
+            self.map_tool = PointPickTool(self.map_canvas)
+            self.map_tool.picked.connect(self._on_map_pick)
+            self.map_tool.deactivated.connect(lambda: self.pickMapButton.setChecked(False))
+
+        self.crsWidget = QgsProjectionSelectionWidget(self.crsHost)
+        self.crsLayout.addWidget(self.crsWidget)
+        self.crsWidget.crsChanged.connect(self._on_crs)
+        self.demCombo = QgsMapLayerComboBox(self.demHost)
+        self.demCombo.setFilters(QgsMapLayerProxyModel.RasterLayer)
+        self.demCombo.setAllowEmptyLayer(True)
+        self.demCombo.setLayer(None)
+        self.demLayout.addWidget(self.demCombo)
+        self.demCombo.layerChanged.connect(self._on_dem)
+        self.taskProgress.hide()
+        self.gcpTable.horizontalHeader().setStretchLastSection(True)
+
+        self.pickMapButton.toggled.connect(self._on_pick_map_toggled)
+        self.deleteButton.clicked.connect(self.delete_selected)
+        self.importButton.clicked.connect(self.import_points)
+        self.exportButton.clicked.connect(self.export_points)
+        self.gcpTable.itemChanged.connect(self._on_item)
+        self.gcpTable.itemSelectionChanged.connect(self._on_selection)
+        self.rpcButton.clicked.connect(lambda: self.run_algorithm(ALG_RPC))
+        self.orthoButton.clicked.connect(lambda: self.run_algorithm(ALG_ORTHO))
+        self.cancelButton.clicked.connect(self.cancel_task)
+        self.undoButton.clicked.connect(self.undo_stack.undo)
+        self.redoButton.clicked.connect(self.undo_stack.redo)
+        self.undo_stack.canUndoChanged.connect(self.undoButton.setEnabled)
+        self.undo_stack.canRedoChanged.connect(self.redoButton.setEnabled)
+        self.undoButton.setEnabled(self.undo_stack.canUndo())
+        self.redoButton.setEnabled(self.undo_stack.canRedo())
+        self._shortcuts = []
+        for keys, slot in (
+            (QKeySequence.Undo, self.undo_stack.undo),
+            (QKeySequence.Redo, self.undo_stack.redo),
+            (QKeySequence(Qt.Key_Delete), self.delete_selected),
+            (QKeySequence(Qt.Key_S), self.pickScanButton.toggle),
+            (QKeySequence(Qt.Key_M), self.pickMapButton.toggle),
+        ):
+            sc = QShortcut(QKeySequence(keys), self)
+            sc.setContext(Qt.WidgetWithChildrenShortcut)
+            sc.activated.connect(slot)
+            self._shortcuts.append(sc)
+
+        self.session.changed.connect(self.refresh)
+        self.session.scan_changed.connect(self._on_scan_changed)
+        self.session.saved.connect(self._on_saved)
+        self._on_scan_changed()
+
+    # --- CRS / DEM -----------------------------------------------------------------
+    def gcp_crs(self) -> QgsCoordinateReferenceSystem:
+        crs = self.crsWidget.crs()
+        if crs.isValid():
+            return crs
+        return QgsProject.instance().crs()
+
+    def _on_crs(self, crs) -> None:
+        if self._updating or not crs.isValid() or crs.authid() == self.session.crs:
+            return
+        before = self.session.state()
+        after = dict(before, crs=crs.authid() or crs.toWkt())
+        self.undo_stack.push(SessionStateCommand(self.session, tr("Change GCP CRS"), before, after))
+
+    def dem_layer(self) -> QgsRasterLayer | None:
+        layer = self.demCombo.currentLayer()
+        return layer if isinstance(layer, QgsRasterLayer) else None
+
+    def _on_dem(self, layer) -> None:
+        if self._updating:
+            return
+        self.session.dem_layer = layer.id() if layer is not None else ""
+
+    def sample_dem(self, x: float, y: float) -> float | None:
+        """Z (DEM units, m) at ground (x, y) given in the GCP CRS; bilinear; None outside."""
+        dem = self.dem_layer()
+        if dem is None:
+            return None
+        xf = QgsCoordinateTransform(self.gcp_crs(), dem.crs(), QgsProject.instance())
+        p = xf.transform(QgsPointXY(x, y))
+        return sample_bilinear(dem, p.x(), p.y())
+
+    def map_point_to_gcp_crs(self, point: QgsPointXY) -> QgsPointXY:
+        """A main-canvas map point → the chosen GCP CRS."""
+        src = self.map_canvas.mapSettings().destinationCrs()
+        xf = QgsCoordinateTransform(src, self.gcp_crs(), QgsProject.instance())
+        return xf.transform(point)
+
+    # --- picking ---------------------------------------------------------------------
+    def selected_gcp(self) -> str:
+        model = self.gcpTable.selectionModel()
+        rows = model.selectedRows() if model is not None else []
+        if not rows or rows[0].row() >= len(self.session.gcps):
+            return ""
+        return self.session.gcps[rows[0].row()]["id"]
+
+    def select_gcp(self, gid: str) -> None:
+        i = self.session.gcp_index(gid)
+        if i >= 0:
+            self.gcpTable.selectRow(i)
+
+    def _on_scan_pick(self, x: float, y: float) -> None:
+        if not self.pickScanButton.isChecked() or self.session.scan_path is None:
+            return
+        col, row = float(x), float(-y)
+        self.place_on_scan(col, row)
+
+    def place_on_scan(self, col: float, row: float) -> str:
+        """Give the selected GCP its pixel if it has none, else add a new GCP. Returns its id."""
+        gid = self.selected_gcp()
+        g = self.session.gcp(gid) if gid else None
+        if g is not None and g.get("col") is None:
+            self.undo_stack.push(EditGcpCommand(self.session, gid, tr("Place GCP on scan"), col=col, row=row))
+        else:
+            gid = self.session.new_gcp_id()
+            self.undo_stack.push(AddGcpCommand(self.session, {"id": gid, "col": col, "row": row}))
+            self.select_gcp(gid)
+            if self.map_tool is not None:
+                self.pickMapButton.setChecked(True)
+        return gid
+
+    def _on_scan_moved(self, gid: str, x: float, y: float) -> None:
+        self.undo_stack.push(EditGcpCommand(self.session, gid, tr("Move GCP"), col=float(x), row=float(-y)))
+
+    def _hit_gcp(self, point, tolerance: float) -> str:
+        col, row = map_to_pixel(point)
+        best, best_d = "", tolerance
+        for g in self.session.gcps:
+            if g.get("col") is None:
+                continue
+            d = math.hypot(g["col"] - col, g["row"] - row)
+            if d <= best_d:
+                best, best_d = g["id"], d
+        return best
+
+    def _on_pick_map_toggled(self, on: bool) -> None:
+        if self.map_canvas is None or self.map_tool is None:
+            return
+        if on:
+            if self.map_canvas.mapTool() is not self.map_tool:
+                self._previous_map_tool = self.map_canvas.mapTool()
+                self.map_canvas.setMapTool(self.map_tool)
+        elif self.map_canvas.mapTool() is self.map_tool:
+            self.map_canvas.unsetMapTool(self.map_tool)
+            if self._previous_map_tool is not None:
+                try:
+                    self.map_canvas.setMapTool(self._previous_map_tool)
+                except RuntimeError:
+                    pass
+            self._previous_map_tool = None
+
+    def _on_map_pick(self, x: float, y: float) -> None:
+        p = self.map_point_to_gcp_crs(QgsPointXY(x, y))
+        self.place_on_ground(p.x(), p.y())
+
+    def place_on_ground(self, x: float, y: float, z: float | None = None) -> str:
+        """Ground (x, y[, z]) in the GCP CRS for the selected GCP, or a new one (guided)."""
+        z_source = "manual"
+        if z is None:
+            z = self.sample_dem(x, y)
+            if z is not None:
+                dem = self.dem_layer()
+                z_source = "dem:" + dem.name()
+        gid = self.selected_gcp()
+        g = self.session.gcp(gid) if gid else None
+        fields = {"x": x, "y": y}
+        if z is not None:
+            fields.update(z=z, z_source=z_source)
+        if g is not None and g.get("x") is None:
+            self.undo_stack.push(EditGcpCommand(self.session, gid, tr("Place GCP on map"), **fields))
+        else:
+            gid = self.session.new_gcp_id()
+            self.undo_stack.push(AddGcpCommand(self.session, dict(fields, id=gid)))
+            self.select_gcp(gid)
+            self.show_prediction(gid)
+        return gid
+
+    def show_prediction(self, gid: str) -> None:
+        """Guided picking: mark and zoom to where the resection expects the GCP on the scan."""
+        g = self.session.gcp(gid)
+        self._predicted_pixel = None
+        if g is None or g.get("x") is None or g.get("col") is not None:
+            return
+        z = g.get("z")
+        if z is None:
+            zs = [p["z"] for p in self.session.gcps if p.get("z") is not None]
+            z = sum(zs) / len(zs) if zs else 0.0
+        pred = self.session.predict_gcp_pixel(g["x"], g["y"], z)
+        if pred is not None:
+            self._predicted_pixel = pred
+            self.canvas.zoom_to_pixel(*pred, half_width_px=max(100.0, 0.03 * self.session.width))
+            self._draw()
+
+    def delete_selected(self) -> None:
+        gid = self.selected_gcp()
+        if gid:
+            self.undo_stack.push(DeleteGcpCommand(self.session, gid))
+
+    # --- table -------------------------------------------------------------------------
+    def _on_item(self, item: QTableWidgetItem) -> None:
+        if self._updating or item.row() >= len(self.session.gcps):
+            return
+        g = self.session.gcps[item.row()]
+        gid, c = g["id"], item.column()
+        if c in (C_USE, C_CHECK):
+            key = "enabled" if c == C_USE else "check"
+            value = item.checkState() == Qt.Checked
+            if bool(g.get(key)) != value:
+                self.undo_stack.push(EditGcpCommand(self.session, gid, tr("Edit GCP"), **{key: value}))
+            return
+        text = item.text().strip()
+        if c == C_ID:
+            if text and text != gid and self.session.gcp(text) is None:
+                self.undo_stack.push(EditGcpCommand(self.session, gid, tr("Rename GCP"), id=text))
+            else:
+                self.refresh()
+            return
+        key = {C_COL: "col", C_ROW: "row", C_X: "x", C_Y: "y", C_Z: "z"}.get(c)
+        value = _number(text)
+        if key is None or (value is None and text):
+            self.refresh()
+            return
+        fields = {key: value}
+        if key == "z":
+            fields["z_source"] = "manual"
+        if key in ("x", "y") and value is not None and g.get("z") is None:
+            x = value if key == "x" else g.get("x")
+            y = value if key == "y" else g.get("y")
+            if x is not None and y is not None:
+                z = self.sample_dem(x, y)
+                if z is not None:
+                    fields.update(z=z, z_source="dem:" + self.dem_layer().name())
+        self.undo_stack.push(EditGcpCommand(self.session, gid, tr("Edit GCP"), **fields))
+
+    def _on_selection(self) -> None:
+        gid = self.selected_gcp()
+        if gid:
+            self.show_prediction(gid)
+        self._draw()
+
+    # --- import / export ----------------------------------------------------------------
+    def import_points(self, path: str | None = None) -> int:
+        from ..core import project as cp
+
+        if not path:
+            path, _ = QFileDialog.getOpenFileName(
+                self, tr("Import GCPs"), "", tr("GCP files (*.points *.csv);;All files (*)")
+            )
+        if not path:
+            return 0
+        try:
+            if path.lower().endswith(".points"):
+                pf = cp.read_georeferencer_points(path)
+                points = pf.gcps
+            else:
+                points = cp.read_gcp_csv(path)
+        except Exception as e:
+            self._message(tr("The GCP file cannot be read: {error}").format(error=e), error=True)
+            return 0
+        before = self.session.state()
+        after = self.session.state()
+        used = {g["id"] for g in after["gcps"]}
+        for p in points:
+            gid = p.id if p.id not in used else f"{p.id}_{len(used) + 1}"
+            used.add(gid)
+            z, zsrc = p.z, p.z_source
+            if z is None:
+                z = self.sample_dem(p.x, p.y)
+                zsrc = "dem:" + self.dem_layer().name() if z is not None else "manual"
+            after["gcps"].append(
+                {
+                    "id": gid,
+                    "col": p.col,
+                    "row": p.row,
+                    "x": p.x,
+                    "y": p.y,
+                    "z": z,
+                    "z_source": zsrc,
+                    "enabled": p.enabled,
+                    "check": p.check,
+                }
+            )
+        self.undo_stack.push(SessionStateCommand(self.session, tr("Import GCPs"), before, after))
+        return len(points)
+
+    def export_points(self, path: str | None = None) -> str:
+        from ..core import project as cp
+
+        if not path:
+            path, _ = QFileDialog.getSaveFileName(
+                self, tr("Export GCPs"), "", tr("Georeferencer points (*.points);;CSV (*.csv)")
+            )
+        if not path:
+            return ""
+        gcps = self.session.to_project().gcps
+        try:
+            if path.lower().endswith(".csv"):
+                cp.write_gcp_csv(path, gcps)
+            else:
+                res = {}
+                if self.session.resection is not None:
+                    for r in self.session.resection.residuals + self.session.resection.checks:
+                        res[r.id] = (r.dcol_px, -r.drow_px)
+                crs = self.gcp_crs()
+                cp.write_georeferencer_points(path, gcps, crs.authid() or crs.toWkt(), res)
+        except Exception as e:
+            self._message(tr("GCPs not exported: {error}").format(error=e), error=True)
+            return ""
+        self._message(tr("Exported {n} GCPs to {path}").format(n=len(gcps), path=path))
+        return path
+
+    # --- processing actions ---------------------------------------------------------------
+    def algorithm_parameters(self, alg) -> dict:
+        """Fill the algorithm's parameters from the session by name (project, scan, DEM, CRS)."""
+        params = {}
+        dem = self.dem_layer()
+        for p in alg.parameterDefinitions():
+            name = p.name().upper()
+            if "PROJECT" in name:
+                params[p.name()] = self.session.project_path
+            elif name in ("INPUT", "SCAN", "IMAGE", "RAW"):
+                params[p.name()] = self.session.scan_path
+            elif "DEM" in name and dem is not None:
+                params[p.name()] = dem.source()
+            elif name in ("CRS", "TARGET_CRS", "T_SRS") and self.session.crs:
+                params[p.name()] = QgsCoordinateReferenceSystem(self.session.crs)
+        return params
+
+    def run_algorithm(self, algorithm_id: str) -> bool:
+        """Run a Processing algorithm as a task (progress, cancel); add raster outputs."""
+        if self.session.scan_path is None:
+            self._message(tr("Open a scan first."), error=True)
+            return False
+        alg = QgsApplication.processingRegistry().createAlgorithmById(algorithm_id)
+        if alg is None:
+            self._message(
+                tr("The Processing algorithm {id} is not available; enable the RPC Ortho provider.").format(
+                    id=algorithm_id
+                ),
+                error=True,
+            )
+            return False
+        if self._task is not None:
+            self._message(tr("An RPC Ortho task is already running."), error=True)
+            return False
+        self.session.autosave()
+        params = self.algorithm_parameters(alg)
+        self._context = QgsProcessingContext()
+        self._context.setProject(QgsProject.instance())
+        self._feedback = QgsProcessingFeedback()
+        self._feedback.progressChanged.connect(lambda v: self.taskProgress.setValue(int(v)))
+        task = QgsProcessingAlgRunnerTask(alg, params, self._context, self._feedback)
+        task.executed.connect(lambda ok, results: self._on_executed(algorithm_id, ok, results))
+        self._task = task
+        self.taskProgress.setValue(0)
+        self.taskProgress.show()
+        self.cancelButton.setEnabled(True)
+        QgsApplication.taskManager().addTask(task)
+        return True
+
+    def cancel_task(self) -> None:
+        if self._feedback is not None:
+            self._feedback.cancel()
+
+    def _on_executed(self, algorithm_id: str, ok: bool, results: dict) -> None:
+        self._task = None
+        self.cancelButton.setEnabled(False)
+        self.taskProgress.hide()
+        if not ok:
+            self._message(
+                tr("{id} failed or was cancelled; see the log.").format(id=algorithm_id), error=True
+            )
+            return
+        for key, value in (results or {}).items():
+            if not isinstance(value, str) or not os.path.exists(value):
+                continue
+            low = value.lower()
+            if low.endswith((".tif", ".tiff", ".vrt")) and "REPORT" not in key.upper():
+                layer = QgsRasterLayer(value, os.path.basename(value))
+                if layer.isValid():
+                    QgsProject.instance().addMapLayer(layer)
+            elif "REPORT" in key.upper() or low.endswith((".html", ".htm")):
+                QDesktopServices.openUrl(QUrl.fromLocalFile(value))
+        self._message(tr("{id} finished.").format(id=algorithm_id))
+
+    # --- display ------------------------------------------------------------------------------
+    def _on_scan_changed(self) -> None:
+        self.canvas.set_scan(getattr(self.session, "scan_layer", None))
+        self._updating = True
+        try:
+            if self.session.crs:
+                self.crsWidget.setCrs(QgsCoordinateReferenceSystem(self.session.crs))
+            else:
+                self.crsWidget.setCrs(QgsProject.instance().crs())
+            if self.session.dem_layer:
+                layer = QgsProject.instance().mapLayer(self.session.dem_layer)
+                if layer is not None:
+                    self.demCombo.setLayer(layer)
+        finally:
+            self._updating = False
+        if self.session.scan_path:
+            self.scanInfoLabel.setText(
+                tr("Scan {name}: {w} × {h} px").format(
+                    name=os.path.basename(self.session.scan_path), w=self.session.width, h=self.session.height
+                )
+            )
+        self.refresh()
+
+    def refresh(self) -> None:
+        s = self.session
+        self._updating = True
+        keep = self.selected_gcp()
+        try:
+            if s.crs and self.crsWidget.crs().authid() != s.crs:
+                self.crsWidget.setCrs(QgsCoordinateReferenceSystem(s.crs))
+            res = {}
+            if s.resection is not None:
+                for r in s.resection.residuals + s.resection.checks:
+                    res[r.id] = r
+            self.gcpTable.setRowCount(len(s.gcps))
+            for i, g in enumerate(s.gcps):
+                r = res.get(g["id"])
+                geographic = self.gcp_crs().isGeographic()
+                xy_digits = 8 if geographic else 3
+                cells = {
+                    C_ID: g["id"],
+                    C_COL: _fmt(g.get("col"), 2),
+                    C_ROW: _fmt(g.get("row"), 2),
+                    C_X: _fmt(g.get("x"), xy_digits),
+                    C_Y: _fmt(g.get("y"), xy_digits),
+                    C_Z: _fmt(g.get("z"), 2),
+                    C_ZSRC: g.get("z_source", ""),
+                    C_VPX: _fmt(r.length_px, 2) if r is not None else "",
+                    C_VM: _fmt(r.length_m, 3) if r is not None else "",
+                }
+                for c in range(11):
+                    item = QTableWidgetItem(cells.get(c, ""))
+                    if c in (C_USE, C_CHECK):
+                        item.setFlags(Qt.ItemIsEnabled | Qt.ItemIsUserCheckable | Qt.ItemIsSelectable)
+                        on = g.get("enabled", True) if c == C_USE else g.get("check", False)
+                        item.setCheckState(Qt.Checked if on else Qt.Unchecked)
+                    elif c in (C_ZSRC, C_VPX, C_VM):
+                        item.setFlags(item.flags() & ~Qt.ItemIsEditable)
+                    if r is not None and r.blunder and c == C_VPX:
+                        item.setForeground(QColor(220, 0, 0))
+                    self.gcpTable.setItem(i, c, item)
+            if keep and s.gcp(keep) is not None:
+                self.gcpTable.selectRow(s.gcp_index(keep))
+        finally:
+            self._updating = False
+        if s.resection is not None:
+            rr = s.resection
+            text = tr(
+                "RMS {px:.2f} px · {um:.1f} µm · {m:.3f} m on {n} GCPs · scale 1:{scale:.0f} · σ0 {s0:.1f} µm"
+            ).format(
+                px=rr.rms_px, um=rr.rms_um, m=rr.rms_m, n=len(rr.residuals), scale=rr.scale, s0=rr.sigma0_um
+            )
+            if rr.checks:
+                text += " · " + tr("check points RMS {m:.3f} m").format(m=rr.check_rms_m)
+            if rr.blunders:
+                text += " · " + tr("suspect: {ids}").format(ids=", ".join(rr.blunders))
+            self.rmsLabel.setText(text)
+        else:
+            self.rmsLabel.setText(s.resection_error or s.interior_error)
+        self._draw()
+
+    def _draw(self) -> None:
+        s = self.session
+        c = self.canvas
+        for group in ("gcps", "residuals", "predicted"):
+            c.clear_marks(group)
+        res = {}
+        if s.resection is not None:
+            for r in s.resection.residuals + s.resection.checks:
+                res[r.id] = r
+        exaggeration = 0.05 * max(s.width, s.height, 1) / max(_rms_px(s), 1.0)
+        for g in s.gcps:
+            if g.get("col") is None:
+                continue
+            color = CHECK_COLOR if g.get("check") else GCP_COLOR
+            c.add_mark("gcps", g["col"], g["row"], g["id"], color)
+            r = res.get(g["id"])
+            if r is not None and math.isfinite(r.dcol_px) and math.isfinite(r.drow_px):
+                c.add_vector(
+                    "residuals",
+                    g["col"],
+                    g["row"],
+                    r.dcol_px * exaggeration,
+                    r.drow_px * exaggeration,
+                    RESIDUAL_COLOR,
+                )
+        if self._predicted_pixel is not None:
+            c.add_mark(
+                "predicted",
+                *self._predicted_pixel,
+                tr("expected"),
+                PREDICTED,
+                icon=QgsVertexMarker.ICON_CIRCLE,
+            )
+        self._draw_main(res)
+
+    def _draw_main(self, res: dict) -> None:
+        if self.map_canvas is None:
+            return
+        for item in self._main_items:
+            self.map_canvas.scene().removeItem(item)
+        self._main_items = []
+        xf = QgsCoordinateTransform(
+            self.gcp_crs(), self.map_canvas.mapSettings().destinationCrs(), QgsProject.instance()
+        )
+        exaggeration = 20.0
+        for g in self.session.gcps:
+            if g.get("x") is None or g.get("y") is None:
+                continue
+            try:
+                p = xf.transform(QgsPointXY(g["x"], g["y"]))
+            except Exception:
+                continue
+            m = QgsVertexMarker(self.map_canvas)
+            m.setCenter(p)
+            m.setColor(CHECK_COLOR if g.get("check") else GCP_COLOR)
+            m.setIconSize(12)
+            m.setPenWidth(2)
+            self._main_items.append(m)
+            r = res.get(g["id"])
+            if r is not None and math.isfinite(r.dx_m) and math.isfinite(r.dy_m):
+                band = QgsRubberBand(self.map_canvas, QgsWkbTypes.LineGeometry)
+                band.setColor(RESIDUAL_COLOR)
+                band.setWidth(2)
+                end = xf.transform(QgsPointXY(g["x"] + r.dx_m * exaggeration, g["y"] + r.dy_m * exaggeration))
+                band.addPoint(p, False)
+                band.addPoint(end, True)
+                self._main_items.append(band)
+
+    def _on_saved(self, path: str) -> None:
+        self.saveLabel.setText(tr("Saved {file}").format(file=os.path.basename(path)))
+
+    def _message(self, text: str, error: bool = False) -> None:
+        self.saveLabel.setText(text)
+        if self.iface is not None and hasattr(self.iface, "messageBar"):
+            try:
+                level = Qgis.Critical if error else Qgis.Info
+                self.iface.messageBar().pushMessage(tr("RPC Ortho"), text, level=level, duration=6)
+            except Exception:
+                pass
+
+    def cleanup(self) -> None:
+        """Called by the plugin's unload: restore the map tool, remove markers, stop tasks."""
+        for signal, slot in (
+            (self.session.changed, self.refresh),
+            (self.session.scan_changed, self._on_scan_changed),
+            (self.session.saved, self._on_saved),
+        ):
+            try:
+                signal.disconnect(slot)
+            except (TypeError, RuntimeError):
+                pass
+        self.pickMapButton.setChecked(False)
+        if self.map_canvas is not None:
+            if self.map_tool is not None and self.map_canvas.mapTool() is self.map_tool:
+                self.map_canvas.unsetMapTool(self.map_tool)
+            for item in self._main_items:
+                self.map_canvas.scene().removeItem(item)
+        self._main_items = []
+        if self._feedback is not None:
+            self._feedback.cancel()
+        self.canvas.cleanup()
+
+
+def _rms_px(session) -> float:
+    r = session.resection
+    if r is None:
+        return 1.0
+    v = r.rms_px
+    return v if math.isfinite(v) and v > 0 else 1.0

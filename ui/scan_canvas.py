@@ -1,0 +1,182 @@
+"""The embedded scan canvas shared by the docks, and the map tools that pick points.
+
+QGIS draws a raster without georeference with `x = col`, `y = -row`; so a click at
+map (x, y) on this canvas means pixel `col = x`, `row = -y` (GDAL convention, origin
+at the top-left corner of the scan).
+"""
+
+from __future__ import annotations
+
+from qgis.core import (
+    QgsCoordinateReferenceSystem,
+    QgsPointXY,
+    QgsProject,
+    QgsRasterLayer,
+    QgsRectangle,
+    QgsWkbTypes,
+)
+from qgis.gui import QgsMapCanvas, QgsMapTool, QgsRubberBand, QgsVertexMarker
+from qgis.PyQt.QtCore import QPointF, Qt, pyqtSignal
+from qgis.PyQt.QtGui import QColor, QFont
+from qgis.PyQt.QtWidgets import QGraphicsSimpleTextItem
+
+PICK_TOLERANCE_PX = 8  # screen pixels within which a press grabs an existing mark
+
+
+def pixel_to_map(col: float, row: float) -> QgsPointXY:
+    return QgsPointXY(col, -row)
+
+
+def map_to_pixel(point: QgsPointXY) -> tuple[float, float]:
+    return float(point.x()), float(-point.y())
+
+
+class ScanCanvas(QgsMapCanvas):
+    """A map canvas showing one raw scan in pixel coordinates, with labelled marks."""
+
+    def __init__(self, parent=None) -> None:
+        super().__init__(parent)
+        self.setCanvasColor(QColor(40, 40, 40))
+        self.enableAntiAliasing(True)
+        self.setDestinationCrs(QgsCoordinateReferenceSystem())
+        self.layer: QgsRasterLayer | None = None
+        self._items: dict[str, list] = {}
+        self.setObjectName("rpcOrthoScanCanvas")
+
+    # --- layer -----------------------------------------------------------------
+    def set_scan(self, layer: QgsRasterLayer | None) -> None:
+        self.clear_marks()
+        self.layer = layer
+        self.setLayers([layer] if layer is not None else [])
+        if layer is not None:
+            self.setExtent(layer.extent())
+        self.refresh()
+
+    def zoom_to_pixel(self, col: float, row: float, half_width_px: float = 150.0) -> None:
+        c = pixel_to_map(col, row)
+        h = half_width_px
+        self.setExtent(QgsRectangle(c.x() - h, c.y() - h, c.x() + h, c.y() + h))
+        self.refresh()
+
+    # --- marks -----------------------------------------------------------------
+    def clear_marks(self, group: str | None = None) -> None:
+        groups = [group] if group else list(self._items)
+        for g in groups:
+            for item in self._items.pop(g, []):
+                if isinstance(item, _CanvasLabel):
+                    item.detach()
+                self.scene().removeItem(item)
+
+    def add_mark(
+        self, group: str, col: float, row: float, label: str, color: QColor, icon=QgsVertexMarker.ICON_CROSS
+    ) -> QgsVertexMarker:
+        m = QgsVertexMarker(self)
+        m.setCenter(pixel_to_map(col, row))
+        m.setColor(color)
+        m.setIconType(icon)
+        m.setIconSize(14)
+        m.setPenWidth(2)
+        items = self._items.setdefault(group, [])
+        items.append(m)
+        if label:
+            t = _CanvasLabel(self, pixel_to_map(col, row), label, color)
+            items.append(t)
+        return m
+
+    def add_vector(self, group: str, col: float, row: float, dcol: float, drow: float, color: QColor) -> None:
+        """A residual vector from (col, row) to (col + dcol, row + drow), in scan pixels."""
+        band = QgsRubberBand(self, QgsWkbTypes.LineGeometry)
+        band.setColor(color)
+        band.setWidth(2)
+        band.addPoint(pixel_to_map(col, row), False)
+        band.addPoint(pixel_to_map(col + dcol, row + drow), True)
+        self._items.setdefault(group, []).append(band)
+
+    def marks(self, group: str) -> list:
+        return [i for i in self._items.get(group, []) if isinstance(i, QgsVertexMarker)]
+
+    def cleanup(self) -> None:
+        self.clear_marks()
+        if self.mapTool() is not None:
+            self.unsetMapTool(self.mapTool())
+        self.setLayers([])
+        self.layer = None
+
+
+class _CanvasLabel(QGraphicsSimpleTextItem):
+    """A text label that follows a map point on a canvas (mark ids on the scan)."""
+
+    def __init__(self, canvas: QgsMapCanvas, point: QgsPointXY, text: str, color: QColor) -> None:
+        super().__init__(text)
+        self.canvas = canvas
+        self.point = QgsPointXY(point)
+        f = QFont()
+        f.setBold(True)
+        self.setFont(f)
+        self.setBrush(color)
+        self.setZValue(20)
+        canvas.scene().addItem(self)
+        canvas.extentsChanged.connect(self.update_position)
+        self.update_position()
+
+    def detach(self) -> None:
+        try:
+            self.canvas.extentsChanged.disconnect(self.update_position)
+        except (TypeError, RuntimeError):
+            pass
+
+    def update_position(self) -> None:
+        try:
+            p = self.canvas.getCoordinateTransform().transform(self.point)
+        except RuntimeError:
+            return
+        self.setPos(QPointF(p.x() + 9, p.y() - 22))
+
+
+class PointPickTool(QgsMapTool):
+    """Click to place a point; press on an existing mark and drag to move it.
+
+    Emits `picked(x, y)` in canvas map units and `moved(key, x, y)` after a drag, with
+    `key` the value returned by `hit_test`. On the scan canvas map units convert to
+    pixels with `map_to_pixel`.
+    """
+
+    picked = pyqtSignal(float, float)
+    moved = pyqtSignal(str, float, float)
+
+    def __init__(self, canvas: QgsMapCanvas, hit_test=None) -> None:
+        super().__init__(canvas)
+        self.hit_test = hit_test  # callable(map_point, tolerance_map_units) -> key or ""
+        self._drag_key = ""
+        self._press_pos = None
+        self.setCursor(Qt.CrossCursor)
+
+    def canvasPressEvent(self, e) -> None:
+        if e.button() != Qt.LeftButton:
+            return
+        self._press_pos = e.pos()
+        self._drag_key = ""
+        if self.hit_test is not None:
+            tol = PICK_TOLERANCE_PX * self.canvas().mapUnitsPerPixel()
+            self._drag_key = self.hit_test(self.toMapCoordinates(e.pos()), tol) or ""
+
+    def canvasReleaseEvent(self, e) -> None:
+        if e.button() != Qt.LeftButton or self._press_pos is None:
+            return
+        p = self.toMapCoordinates(e.pos())
+        moved = (e.pos() - self._press_pos).manhattanLength() > 2
+        if self._drag_key and moved:
+            self.moved.emit(self._drag_key, p.x(), p.y())
+        else:
+            self.picked.emit(p.x(), p.y())
+        self._press_pos = None
+        self._drag_key = ""
+
+
+def open_scan_layer(path: str) -> QgsRasterLayer:
+    layer = QgsRasterLayer(path, "scan", "gdal")
+    return layer
+
+
+def loaded_raster_layers() -> list[QgsRasterLayer]:
+    return [lyr for lyr in QgsProject.instance().mapLayers().values() if isinstance(lyr, QgsRasterLayer)]

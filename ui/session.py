@@ -1,0 +1,475 @@
+"""The orientation session shared by the Fiducials and Ground control docks.
+
+It holds the state of one scan (camera, fiducial measurements, GCPs, CRS), recomputes
+the interior orientation and the space resection through `core/` after every change,
+and autosaves the project beside the scan (`<scan base>.rpcortho.json`) atomically
+after every change, so that a crash loses at most the last click.
+
+Pixel convention: GDAL `col, row` (origin at the top-left corner of the scan). The
+scan canvas draws the raster with `x = col`, `y = -row`.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import os
+
+from qgis.PyQt.QtCore import QCoreApplication, QObject, pyqtSignal
+
+PROJECT_SUFFIX = ".rpcortho.json"
+
+
+def tr(text: str) -> str:
+    return QCoreApplication.translate("RpcOrthoSession", text)
+
+
+UI_EXTENSION = "rpc_ortho_ui"  # Project.extensions key for what the core format cannot hold yet
+
+
+def project_path_for(scan_path: str) -> str:
+    """`<scan base>.rpcortho.json` beside the scan (core/project.py's default name)."""
+    from ..core.project import default_project_path
+
+    return default_project_path(scan_path)
+
+
+def default_camera() -> dict:
+    return {
+        "name": "",
+        "focal_mm": 152.0,
+        "principal_point_mm": [0.0, 0.0],
+        "symmetry_point_mm": [0.0, 0.0],
+        "fiducials_mm": {},
+        "distortion_table": [],
+        "distortion_sign": 1,
+    }
+
+
+class OrientationSession(QObject):
+    """State of one scan plus live interior/exterior orientation.
+
+    Signals: `changed` after every edit (and after the live solution was updated),
+    `scan_changed` when another scan was opened.
+    """
+
+    changed = pyqtSignal()
+    scan_changed = pyqtSignal()
+    saved = pyqtSignal(str)
+    save_failed = pyqtSignal(str)
+
+    def __init__(self, parent=None) -> None:
+        super().__init__(parent)
+        self.scan_path: str | None = None
+        self.width = 0
+        self.height = 0
+        self.camera = default_camera()
+        self.io_model = "affine"
+        self.fiducials: dict[str, list[float]] = {}
+        self.gcps: list[dict] = []
+        self.crs = ""
+        self.dem_layer = ""  # layer id or path of the DEM used for Z
+        self.autosave_enabled = True
+        self.interior = None
+        self.interior_error = ""
+        self.resection = None
+        self.resection_error = ""
+        self._suspend = 0
+
+    # --- scan ------------------------------------------------------------------
+    @property
+    def project_path(self) -> str | None:
+        return project_path_for(self.scan_path) if self.scan_path else None
+
+    def open_scan(self, path: str, width: int, height: int, default_crs: str = "") -> bool:
+        """Make `path` the current scan; restore its autosaved project if there is one.
+
+        Returns True when a project was restored. A project file that cannot be read
+        raises `core.errors.ProjectFileError` and is left untouched (autosave is then
+        switched off for this scan, so the file is never overwritten unasked).
+        """
+        from ..core import project as core_project
+
+        self.scan_path = os.path.abspath(path)
+        self.width, self.height = int(width), int(height)
+        restored = False
+        ppath = self.project_path
+        self.autosave_enabled = True
+        self.fiducials, self.gcps = {}, []
+        self.crs = default_crs or self.crs
+        if os.path.exists(ppath):
+            try:
+                self.from_project(core_project.load(ppath))
+            except Exception:
+                self.autosave_enabled = False
+                self.recompute()
+                self.scan_changed.emit()
+                self.changed.emit()
+                raise
+            restored = True
+        self.recompute()
+        self.scan_changed.emit()
+        self.changed.emit()
+        return restored
+
+    # --- state (undo snapshots) -------------------------------------------------
+    def state(self) -> dict:
+        return copy.deepcopy(
+            {
+                "camera": self.camera,
+                "io_model": self.io_model,
+                "fiducials": self.fiducials,
+                "gcps": self.gcps,
+                "crs": self.crs,
+                "dem_layer": self.dem_layer,
+            }
+        )
+
+    def set_state(self, state: dict, emit: bool = True) -> None:
+        state = copy.deepcopy(state)
+        self.camera = default_camera() | state.get("camera", {})
+        self.io_model = state.get("io_model", "affine")
+        self.fiducials = {str(k): [float(v[0]), float(v[1])] for k, v in state.get("fiducials", {}).items()}
+        self.gcps = [_gcp_defaults(g) for g in state.get("gcps", [])]
+        self.crs = state.get("crs", self.crs)
+        self.dem_layer = state.get("dem_layer", "")
+        if emit:
+            self.touch()
+
+    # --- project file (core/project.py) ------------------------------------------
+    def to_project(self):
+        """The session as a `core.project.Project`.
+
+        GCPs still missing their pixel or ground position, and measurements of marks the
+        camera does not (yet) list, are kept in `extensions["rpc_ortho_ui"]`.
+        """
+        from ..core import project as cp
+
+        cam = self.camera
+        table = [r for r in cam.get("distortion_table", []) if len(r) >= 2]
+        distortion = None
+        if table:
+            distortion = cp.DistortionTable(
+                r_mm=[float(r[0]) for r in table],
+                delta_r_um=[float(r[1]) for r in table],
+                sign=int(cam.get("distortion_sign", 1)),
+            )
+        camera = cp.CameraCalibration(
+            focal_mm=float(cam["focal_mm"]),
+            principal_point_mm=tuple(cam["principal_point_mm"]),
+            symmetry_point_mm=tuple(cam["symmetry_point_mm"]) if cam.get("symmetry_point_mm") else None,
+            fiducials_mm={k: tuple(v) for k, v in cam.get("fiducials_mm", {}).items()},
+            distortion=distortion,
+            name=cam.get("name", ""),
+        )
+        fiducials, orphans = [], []
+        for k, v in self.fiducials.items():
+            if k in camera.fiducials_mm:
+                fiducials.append(cp.FiducialMeasurement(id=k, col=v[0], row=v[1]))
+            else:
+                orphans.append({"id": k, "col": v[0], "row": v[1]})
+        gcps, pending = [], []
+        for i, g in enumerate(self.gcps):
+            if all(g.get(k) is not None for k in ("col", "row", "x", "y")):
+                gcps.append(
+                    cp.ControlPoint(
+                        id=g["id"],
+                        col=float(g["col"]),
+                        row=float(g["row"]),
+                        x=float(g["x"]),
+                        y=float(g["y"]),
+                        z=None if g.get("z") is None else float(g["z"]),
+                        enabled=bool(g["enabled"]),
+                        check=bool(g["check"]),
+                        z_source=g.get("z_source") or "manual",
+                    )
+                )
+            else:
+                pending.append(dict(g, index=i))
+        ui = {"pending_gcps": pending, "orphan_fiducials": orphans, "dem_layer": self.dem_layer}
+        return cp.Project(
+            image=cp.ImageInfo(
+                path=self.scan_path, width_px=max(1, self.width), height_px=max(1, self.height)
+            ),
+            camera=camera,
+            object_crs=self.crs or "EPSG:4326",
+            interior_model=self.io_model,
+            fiducials=fiducials,
+            gcps=gcps,
+            extensions={UI_EXTENSION: ui},
+        )
+
+    def from_project(self, project) -> None:
+        cam = project.camera
+        dist = cam.distortion
+        self.camera = {
+            "name": cam.name,
+            "focal_mm": float(cam.focal_mm),
+            "principal_point_mm": [float(v) for v in cam.principal_point_mm],
+            "symmetry_point_mm": [float(v) for v in (cam.symmetry_point_mm or cam.principal_point_mm)],
+            "fiducials_mm": {k: [float(v[0]), float(v[1])] for k, v in cam.fiducials_mm.items()},
+            "distortion_table": [] if dist is None else [[r, d] for r, d in zip(dist.r_mm, dist.delta_r_um)],
+            "distortion_sign": 1 if dist is None else int(dist.sign),
+        }
+        self.io_model = project.interior_model
+        ui = (project.extensions or {}).get(UI_EXTENSION, {})
+        self.fiducials = {f.id: [float(f.col), float(f.row)] for f in project.fiducials}
+        for f in ui.get("orphan_fiducials", []):
+            self.fiducials[str(f["id"])] = [float(f["col"]), float(f["row"])]
+        self.gcps = [
+            _gcp_defaults(
+                {
+                    "id": g.id,
+                    "col": g.col,
+                    "row": g.row,
+                    "x": g.x,
+                    "y": g.y,
+                    "z": g.z,
+                    "z_source": g.z_source,
+                    "enabled": g.enabled,
+                    "check": g.check,
+                }
+            )
+            for g in project.gcps
+        ]
+        for g in sorted(ui.get("pending_gcps", []), key=lambda p: p.get("index", 1 << 30)):
+            self.gcps.insert(min(int(g.get("index", len(self.gcps))), len(self.gcps)), _gcp_defaults(g))
+        self.crs = project.object_crs
+        self.dem_layer = ui.get("dem_layer", "")
+
+    def autosave(self) -> None:
+        """Save the project atomically beside the scan (the previous version kept as .bak)."""
+        if not (self.autosave_enabled and self.scan_path):
+            return
+        from ..core import project as cp
+
+        try:
+            cp.save(self.to_project(), self.project_path)
+        except Exception as e:  # ProjectFileError names the problem; never crash the click
+            self.save_failed.emit(str(e))
+        else:
+            self.saved.emit(self.project_path)
+
+    # --- edits (called by the undo commands) -----------------------------------
+    def touch(self) -> None:
+        """After an edit: recompute, autosave, notify."""
+        if self._suspend:
+            return
+        self.recompute()
+        self.autosave()
+        self.changed.emit()
+
+    def set_camera(self, camera: dict) -> None:
+        self.camera = default_camera() | dict(camera)
+        self.touch()
+
+    def set_fiducial(self, fid: str, pos) -> None:
+        if pos is None:
+            self.fiducials.pop(fid, None)
+        else:
+            self.fiducials[fid] = [float(pos[0]), float(pos[1])]
+        self.touch()
+
+    def gcp_index(self, gid: str) -> int:
+        for i, g in enumerate(self.gcps):
+            if g["id"] == gid:
+                return i
+        return -1
+
+    def gcp(self, gid: str) -> dict | None:
+        i = self.gcp_index(gid)
+        return self.gcps[i] if i >= 0 else None
+
+    def new_gcp_id(self) -> str:
+        used = {g["id"] for g in self.gcps}
+        n = len(self.gcps) + 1
+        while str(n) in used:
+            n += 1
+        return str(n)
+
+    def insert_gcp(self, gcp: dict, index: int | None = None) -> None:
+        g = _gcp_defaults(gcp)
+        if index is None or index < 0 or index > len(self.gcps):
+            self.gcps.append(g)
+        else:
+            self.gcps.insert(index, g)
+        self.touch()
+
+    def remove_gcp(self, gid: str) -> tuple[int, dict | None]:
+        i = self.gcp_index(gid)
+        if i < 0:
+            return -1, None
+        g = self.gcps.pop(i)
+        self.touch()
+        return i, g
+
+    def update_gcp(self, gid: str, **fields) -> None:
+        g = self.gcp(gid)
+        if g is None:
+            return
+        g.update(fields)
+        self.touch()
+
+    # --- live solution ---------------------------------------------------------
+    def fiducial_arrays(self):
+        ids = [k for k in self.camera.get("fiducials_mm", {}) if k in self.fiducials]
+        pixel = [self.fiducials[k] for k in ids]
+        image = [self.camera["fiducials_mm"][k] for k in ids]
+        return ids, pixel, image
+
+    def recompute(self) -> None:
+        self.interior, self.interior_error = None, ""
+        self.resection, self.resection_error = None, ""
+        ids, pixel, image = self.fiducial_arrays()
+        need = 4 if self.io_model == "projective" else 3
+        if len(ids) < need:
+            self.interior_error = tr("Place at least {n} fiducials.").format(n=need)
+        else:
+            try:
+                from ..core.interior import InteriorOrientation
+
+                self.interior = InteriorOrientation.fit(pixel, image, model=self.io_model, ids=ids)
+            except ImportError:
+                self.interior_error = tr("The interior orientation module (core/interior.py) is missing.")
+            except Exception as e:  # core raises OrientationError subclasses; show, do not crash
+                self.interior_error = str(e)
+        if self.interior is None:
+            if len(self.active_gcps()) >= 3:
+                self.resection_error = tr("Place the fiducials first: the resection needs them.")
+            return
+        if len(self.active_gcps()) < 3:
+            self.resection_error = tr("Place at least 3 GCPs with pixel and ground coordinates.")
+            return
+        try:
+            self.resection = run_resection(self)
+        except ImportError as e:
+            self.resection_error = tr("The resection module is missing: {error}").format(error=e)
+        except Exception as e:
+            self.resection_error = str(e)
+
+    def active_gcps(self) -> list[dict]:
+        return [g for g in self.gcps if g.get("enabled", True) and not g.get("check", False) and _complete(g)]
+
+    def frame_camera(self):
+        from ..core.camera import FrameCamera, RadialDistortion
+
+        cam = self.camera
+        distortion = None
+        table = [r for r in cam.get("distortion_table", []) if len(r) >= 2]
+        if table:
+            r = [float(t[0]) for t in table]
+            dr = [float(t[1]) for t in table]
+            distortion = RadialDistortion.fit(r, dr, sign=int(cam.get("distortion_sign", 1)))
+        return FrameCamera(
+            focal_mm=float(cam["focal_mm"]),
+            principal_point_mm=tuple(cam["principal_point_mm"]),
+            symmetry_point_mm=tuple(cam.get("symmetry_point_mm") or cam["principal_point_mm"]),
+            fiducials_mm={k: tuple(v) for k, v in cam.get("fiducials_mm", {}).items()},
+            distortion=distortion,
+            name=cam.get("name", ""),
+        )
+
+    # --- guided picking --------------------------------------------------------
+    def predict_fiducials(self) -> dict[str, tuple[float, float]]:
+        """Pixel positions of the unplaced fiducials predicted from the placed ones.
+
+        With two marks a similarity (scale, rotation, shift) fixes the others; with three
+        or more the fitted interior orientation is used. The scan's row axis points down,
+        η points up, so the similarity maps (ξ, η) to (col, −row).
+        """
+        cal = self.camera.get("fiducials_mm", {})
+        missing = [k for k in cal if k not in self.fiducials]
+        if not missing:
+            return {}
+        if self.interior is not None:
+            out = {}
+            for k in missing:
+                c, r = self.interior.image_to_pixel(float(cal[k][0]), float(cal[k][1]))
+                out[k] = (float(c), float(r))
+            return out
+        placed = [k for k in cal if k in self.fiducials]
+        if len(placed) < 2:
+            return {}
+        a, b = placed[0], placed[1]
+        za = complex(*cal[a])
+        zb = complex(*cal[b])
+        pa = complex(self.fiducials[a][0], -self.fiducials[a][1])
+        pb = complex(self.fiducials[b][0], -self.fiducials[b][1])
+        if abs(zb - za) < 1e-9:
+            return {}
+        s = (pb - pa) / (zb - za)
+        out = {}
+        for k in missing:
+            p = pa + s * (complex(*cal[k]) - za)
+            out[k] = (p.real, -p.imag)
+        return out
+
+    def predict_gcp_pixel(self, x: float, y: float, z: float):
+        """Predicted (col, row) of a ground point from the live resection, or None."""
+        if self.resection is None or self.interior is None:
+            return None
+        try:
+            photo = self._photo()
+            c, r = photo.ground_to_pixel(x, y, z)
+            c, r = float(c), float(r)
+        except Exception:
+            return None
+        if not (math.isfinite(c) and math.isfinite(r)):
+            return None
+        return c, r
+
+    def _photo(self):
+        from ..core.camera import FramePhoto
+
+        return FramePhoto(
+            self.frame_camera(), self.interior, self.resection.exterior, self.width, self.height
+        )
+
+
+def _gcp_defaults(g: dict) -> dict:
+    out = {
+        "id": str(g.get("id", "")),
+        "col": g.get("col"),
+        "row": g.get("row"),
+        "x": g.get("x"),
+        "y": g.get("y"),
+        "z": g.get("z"),
+        "z_source": g.get("z_source", "manual"),
+        "enabled": bool(g.get("enabled", True)),
+        "check": bool(g.get("check", False)),
+    }
+    return out
+
+
+def _complete(g: dict) -> bool:
+    return all(g.get(k) is not None for k in ("col", "row", "x", "y", "z"))
+
+
+def run_resection(session: OrientationSession):
+    """Space resection of the session's enabled GCPs through `core.resection.resect`.
+
+    Pixels go to ideal image coordinates through the interior orientation and the
+    camera's distortion; check points are passed with the check mask (left out of the
+    adjustment, reported separately).
+    """
+    import numpy as np
+
+    from ..core.resection import resect
+
+    camera = session.frame_camera()
+    use = [g for g in session.gcps if g.get("enabled", True) and _complete(g)]
+    col = np.array([float(g["col"]) for g in use])
+    row = np.array([float(g["row"]) for g in use])
+    xi, eta = session.interior.pixel_to_image(col, row)
+    if camera.distortion is not None:
+        xi, eta = camera.undistort(xi, eta)
+    ground = np.array([[float(g["x"]), float(g["y"]), float(g["z"])] for g in use]).reshape(-1, 3)
+    return resect(
+        np.column_stack([xi, eta]),
+        ground,
+        camera.focal_mm,
+        camera.principal_point_mm,
+        ids=[g["id"] for g in use],
+        check=[bool(g.get("check", False)) for g in use],
+        pixel_size_um=session.interior.pixel_size_um,
+    )
