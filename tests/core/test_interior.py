@@ -313,3 +313,15 @@ def test_fits_are_least_squares_optima_in_image_space():
         ]
     )
     assert np.max(_cosines(jac, v)) < 1e-8
+
+
+def test_three_marks_determine_the_affine_exactly():
+    # 3 marks, 6 parameters: redundancy 0, zero residuals, σ0 undefined (NaN), not an error
+    px = np.array([[100.0, 200.0], [15000.0, 300.0], [7000.0, 16000.0]])
+    mm = np.array([[-104.0, 110.0], [104.6, 108.2], [-7.0, -110.9]])
+    io = InteriorOrientation.fit(px, mm)
+    assert io.redundancy == 0 and math.isnan(io.sigma0_um)
+    assert np.max(np.abs(io.residuals_um)) < 1e-9
+    assert io.to_dict()["sigma0_um"] is None  # JSON-safe
+    # similarity with 3 marks has redundancy 2·3 − 4 = 2
+    assert InteriorOrientation.fit(px, mm, model="similarity").redundancy == 2
