@@ -1,0 +1,511 @@
+"""Processing algorithm `rpcortho:generaterpcvrt`: orientation project → RPCs in a VRT + reports.
+
+Steps: load the orientation project (or build one from the raw scan, a camera JSON,
+fiducial and GCP files), solve interior and exterior orientation (core.orientation),
+fit RPCs (core.rpc_fit: terrain-independent, closed form or GCPs only), write them
+(VRT beside the scan by default; RPB, _RPC.TXT or GeoTIFF tags), reopen the written
+file with GDAL's RPC transformer and compare it with the rigorous model, and write the
+HTML and JSON accuracy reports (core.report).
+"""
+
+from __future__ import annotations
+
+import os
+import warnings
+
+import numpy as np
+from qgis.core import (
+    QgsProcessing,
+    QgsProcessingAlgorithm,
+    QgsProcessingException,
+    QgsProcessingMultiStepFeedback,
+    QgsProcessingOutputNumber,
+    QgsProcessingOutputString,
+    QgsProcessingParameterBoolean,
+    QgsProcessingParameterCrs,
+    QgsProcessingParameterEnum,
+    QgsProcessingParameterFile,
+    QgsProcessingParameterFileDestination,
+    QgsProcessingParameterNumber,
+    QgsProcessingParameterRasterDestination,
+    QgsProcessingParameterRasterLayer,
+)
+from qgis.PyQt.QtCore import QCoreApplication
+
+from ..core import OrientationError
+
+METHODS = ("terrain", "closed", "gcp")
+FORMATS = ("vrt", "rpb", "rpctxt", "gtiff")
+
+
+def tr(text: str) -> str:
+    return QCoreApplication.translate("GenerateRpcVrt", text)
+
+
+class GenerateRpcVrtAlgorithm(QgsProcessingAlgorithm):
+    PROJECT = "PROJECT"
+    RAW = "RAW"
+    CAMERA = "CAMERA"
+    FIDUCIALS = "FIDUCIALS"
+    GCPS = "GCPS"
+    GCP_CRS = "GCP_CRS"
+    METHOD = "METHOD"
+    ORDER = "ORDER"
+    USE_DISTORTION = "USE_DISTORTION"
+    DEM = "DEM"
+    HEIGHT_MIN = "HEIGHT_MIN"
+    HEIGHT_MAX = "HEIGHT_MAX"
+    FORMAT = "FORMAT"
+    OVERWRITE = "OVERWRITE"
+    OUTPUT = "OUTPUT"
+    REPORT_HTML = "REPORT_HTML"
+    REPORT_JSON = "REPORT_JSON"
+
+    def name(self) -> str:
+        return "generaterpcvrt"
+
+    def displayName(self) -> str:
+        return tr("Generate RPC VRT")
+
+    def group(self) -> str:
+        return tr("Frame photos")
+
+    def groupId(self) -> str:
+        return "framephotos"
+
+    def shortHelpString(self) -> str:
+        return tr(
+            "Solves the orientation of a scanned frame photo (fiducials → interior orientation, "
+            "GCPs → space resection) and writes Rational Polynomial Coefficients that reproduce "
+            "the rigorous camera model — by default in a VRT beside the raw scan, ready for "
+            "Orthorectify or gdalwarp -rpc. Writes an HTML and a JSON accuracy report: interior "
+            "RMS, exterior orientation with standard deviations, residuals at each GCP through "
+            "the rigorous model and through the RPC, check points, RPC check-grid fidelity, "
+            "image scale and GSD."
+        )
+
+    def createInstance(self):
+        return GenerateRpcVrtAlgorithm()
+
+    def initAlgorithm(self, config=None):
+        def add(param, help_text, advanced=False):
+            param.setHelp(help_text)
+            if advanced:
+                param.setFlags(param.flags() | param.FlagAdvanced)
+            self.addParameter(param)
+
+        add(
+            QgsProcessingParameterFile(
+                self.PROJECT, tr("Orientation project (.rpcortho.json)"), extension="json", optional=True
+            ),
+            tr(
+                "The orientation project saved by the plugin (camera, fiducials, GCPs, settings). "
+                "Leave empty to give the raw scan, camera, fiducial and GCP files instead."
+            ),
+        )
+        add(
+            QgsProcessingParameterRasterLayer(self.RAW, tr("Raw scan (without project)"), optional=True),
+            tr("The scanned photo (no georeference). Only used when no project is given."),
+        )
+        add(
+            QgsProcessingParameterFile(
+                self.CAMERA, tr("Camera calibration JSON"), extension="json", optional=True
+            ),
+            tr(
+                "Camera calibration as JSON: focal_mm, principal_point_mm, symmetry_point_mm, "
+                "fiducials_mm {id: [ξ, η]} and distortion_table {r_mm, delta_r_um}; millimetres and µm."
+            ),
+        )
+        add(
+            QgsProcessingParameterFile(self.FIDUCIALS, tr("Fiducial measurements (CSV)"), optional=True),
+            tr("CSV with id,col,row: measured fiducial marks in GDAL pixel coordinates (row down)."),
+        )
+        add(
+            QgsProcessingParameterFile(
+                self.GCPS, tr("Ground control points (.points or CSV)"), optional=True
+            ),
+            tr(
+                "QGIS Georeferencer .points file (sourceY = −row) or CSV id,col,row,x,y,z[,check]; "
+                "points flagged check are reported but not adjusted."
+            ),
+        )
+        add(
+            QgsProcessingParameterCrs(self.GCP_CRS, tr("GCP coordinate reference system"), optional=True),
+            tr("Projected CRS of the GCP coordinates when building a project from files (metres)."),
+        )
+        add(
+            QgsProcessingParameterEnum(
+                self.METHOD,
+                tr("RPC method"),
+                options=[
+                    tr("Terrain-independent fit (recommended)"),
+                    tr("Closed form (published method, first order)"),
+                    tr("GCPs only (no camera model)"),
+                ],
+                defaultValue=0,
+            ),
+            tr(
+                "Terrain-independent: fit to a 3D grid projected through the rigorous camera. "
+                "Closed form: the published linearization (reproducibility; errors of pixels). "
+                "GCPs only: fit directly to the GCPs (needs ≥ 7 for order 1)."
+            ),
+        )
+        add(
+            QgsProcessingParameterEnum(self.ORDER, tr("RPC order"), options=["1", "2", "3"], defaultValue=2),
+            tr("Polynomial order of the RPC (3 = full RPC00B, 39 unknowns per coordinate)."),
+        )
+        add(
+            QgsProcessingParameterBoolean(
+                self.USE_DISTORTION, tr("Include lens distortion"), defaultValue=True
+            ),
+            tr("Model the calibrated radial distortion in the rigorous model the RPC is fitted to."),
+        )
+        add(
+            QgsProcessingParameterRasterLayer(self.DEM, tr("DEM for the height range"), optional=True),
+            tr("Terrain model whose minimum/maximum over the footprint set the RPC height range (m)."),
+        )
+        add(
+            QgsProcessingParameterNumber(
+                self.HEIGHT_MIN,
+                tr("Lowest terrain height (m)"),
+                type=QgsProcessingParameterNumber.Double,
+                optional=True,
+            ),
+            tr("Overrides the height range's minimum (m). Default: DEM, else the GCP heights − 50 m."),
+        )
+        add(
+            QgsProcessingParameterNumber(
+                self.HEIGHT_MAX,
+                tr("Highest terrain height (m)"),
+                type=QgsProcessingParameterNumber.Double,
+                optional=True,
+            ),
+            tr("Overrides the height range's maximum (m). Default: DEM, else the GCP heights + 50 m."),
+        )
+        add(
+            QgsProcessingParameterEnum(
+                self.FORMAT,
+                tr("RPC output format"),
+                options=[
+                    tr("VRT beside the scan (recommended)"),
+                    tr("RPB sidecar"),
+                    tr("_RPC.TXT sidecar"),
+                    tr("GeoTIFF copy with RPC tags"),
+                ],
+                defaultValue=0,
+            ),
+            tr("How the RPCs are attached to the scan; every format is read by GDAL and gdalwarp -rpc."),
+        )
+        add(
+            QgsProcessingParameterBoolean(
+                self.OVERWRITE, tr("Overwrite existing RPC files"), defaultValue=True
+            ),
+            tr("Replace an existing VRT/sidecar of the same name; if off, an existing file is an error."),
+        )
+        add(
+            QgsProcessingParameterRasterDestination(
+                self.OUTPUT, tr("Raster with RPCs"), defaultValue=QgsProcessing.TEMPORARY_OUTPUT
+            ),
+            tr(
+                "The VRT (or GeoTIFF) carrying the RPCs. For RPB/_RPC.TXT the sidecar goes beside "
+                "the raw scan and this output is the scan itself."
+            ),
+        )
+        add(
+            QgsProcessingParameterFileDestination(
+                self.REPORT_HTML, tr("HTML report"), fileFilter="HTML (*.html)", optional=True
+            ),
+            tr(
+                "Accuracy report for people: the table, residual vectors, EO table. "
+                "Default: beside the output."
+            ),
+        )
+        add(
+            QgsProcessingParameterFileDestination(
+                self.REPORT_JSON, tr("JSON report"), fileFilter="JSON (*.json)", optional=True
+            ),
+            tr("The same numbers for programs (units in the key names). Default: beside the output."),
+        )
+        for key, label in (
+            ("RIGOROUS_RMS_M", tr("Rigorous RMS at GCPs (m)")),
+            ("RPC_RMS_M", tr("RPC RMS at GCPs (m)")),
+            ("CHECK_GRID_RMS_PX", tr("RPC vs rigorous check-grid RMS (px)")),
+            ("CHECK_GRID_MAX_PX", tr("RPC vs rigorous check-grid max (px)")),
+            ("GDAL_MAX_PX", tr("Written RPC via GDAL vs rigorous, max (px)")),
+            ("GSD_M", tr("Approximate GSD (m)")),
+        ):
+            self.addOutput(QgsProcessingOutputNumber(key, label))
+        self.addOutput(QgsProcessingOutputString("HEIGHT_MODE", tr("Height mode")))
+
+    # ------------------------------------------------------------------ helpers
+    def _load_project(self, parameters, context, feedback):
+        from ..core import project as pj
+
+        path = self.parameterAsFile(parameters, self.PROJECT, context)
+        if path:
+            if not os.path.exists(path):
+                raise QgsProcessingException(tr("The orientation project file does not exist: ") + path)
+            return pj.load(path), path
+        raw = self.parameterAsRasterLayer(parameters, self.RAW, context)
+        cam_path = self.parameterAsFile(parameters, self.CAMERA, context)
+        fid_path = self.parameterAsFile(parameters, self.FIDUCIALS, context)
+        gcp_path = self.parameterAsFile(parameters, self.GCPS, context)
+        if raw is None or not (cam_path and fid_path and gcp_path):
+            raise QgsProcessingException(
+                tr(
+                    "Give either an orientation project, or the raw scan together with the camera "
+                    "JSON, the fiducial CSV and the GCP file."
+                )
+            )
+        import json
+
+        with open(cam_path, encoding="utf-8") as f:
+            cam = json.load(f)
+        table = cam.get("distortion_table")
+        distortion = None
+        if table:
+            distortion = pj.DistortionTable(
+                r_mm=list(table["r_mm"]),
+                delta_r_um=list(table["delta_r_um"]),
+                sign=-1 if str(table.get("sign", "")).startswith("ideal") else 1,
+            )
+        camera = pj.CameraCalibration(
+            focal_mm=float(cam["focal_mm"]),
+            principal_point_mm=tuple(cam.get("principal_point_mm", (0.0, 0.0))),
+            symmetry_point_mm=tuple(cam["symmetry_point_mm"]) if cam.get("symmetry_point_mm") else None,
+            fiducials_mm={k: tuple(v) for k, v in cam.get("fiducials_mm", {}).items()},
+            distortion=distortion,
+            name=str(cam.get("name", "")),
+        )
+        crs = self.parameterAsCrs(parameters, self.GCP_CRS, context)
+        object_crs = crs.authid() or crs.toWkt() if crs.isValid() else None
+        if gcp_path.lower().endswith(".points"):
+            pts = pj.read_georeferencer_points(gcp_path)
+            gcps = pts.gcps
+            object_crs = object_crs or pts.crs
+        else:
+            gcps = pj.read_gcp_csv(gcp_path)
+        if not object_crs:
+            raise QgsProcessingException(tr("Say which CRS the GCP coordinates are in (GCP CRS)."))
+        raw_path = raw.source()
+        project = pj.Project(
+            image=pj.ImageInfo(raw_path, raw.width(), raw.height()),
+            camera=camera,
+            object_crs=object_crs,
+            fiducials=pj.read_fiducial_csv(fid_path),
+            gcps=gcps,
+        )
+        feedback.pushInfo(tr("Project built from files; save it from the dock to keep it."))
+        return project, None
+
+    def _height_range(self, parameters, context, solution, feedback):
+        lo = parameters.get(self.HEIGHT_MIN)
+        hi = parameters.get(self.HEIGHT_MAX)
+        lo = None if lo in (None, "") else self.parameterAsDouble(parameters, self.HEIGHT_MIN, context)
+        hi = None if hi in (None, "") else self.parameterAsDouble(parameters, self.HEIGHT_MAX, context)
+        dem = self.parameterAsRasterLayer(parameters, self.DEM, context)
+        source = "GCP heights ± 50 m"
+        dem_path = dem.source() if dem is not None else solution.project.settings.dem
+        if (lo is None or hi is None) and dem_path and os.path.exists(dem_path):
+            from osgeo import gdal
+
+            ds = gdal.Open(dem_path)
+            if ds is not None:
+                band = ds.GetRasterBand(1)
+                dmin, dmax = band.ComputeRasterMinMax(False)
+                lo = dmin if lo is None else lo
+                hi = dmax if hi is None else hi
+                source = "DEM " + os.path.basename(dem_path)
+        zs = [g.z for g in solution.gcps if g.z is not None]
+        if lo is None:
+            lo = min(zs) - 50.0
+        if hi is None:
+            hi = max(zs) + 50.0
+        if not hi > lo:
+            raise QgsProcessingException(
+                tr("The height range is empty: the highest terrain height must exceed the lowest.")
+            )
+        feedback.pushInfo(f"Height range {lo:.1f} m – {hi:.1f} m ({source})")
+        return float(lo), float(hi)
+
+    def _fit(self, method, order, solution, height_range, feedback):
+        from ..core import rpc_fit
+
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            if method == "terrain":
+                fit = rpc_fit.fit_rpc_terrain_independent(
+                    solution.sensor(),
+                    height_range,
+                    order=order,
+                    orientation=solution.resection,
+                    adjustment_rms_m=solution.resection.rms_m,
+                )
+            elif method == "closed":
+                fit = rpc_fit.fit_rpc_closed_form(
+                    solution.photo,
+                    solution.frame,
+                    height_range,
+                    sensor=solution.sensor(),
+                    orientation=solution.resection,
+                )
+            else:
+                pts = solution.gcps
+                x = np.array([g.x for g in pts])
+                y = np.array([g.y for g in pts])
+                z = np.array([g.z for g in pts])
+                lon, lat, h = solution.frame.to_geodetic(x, y, z)
+                fit = rpc_fit.fit_rpc_from_gcps(
+                    lon,
+                    lat,
+                    h,
+                    np.array([g.col for g in pts]),
+                    np.array([g.row for g in pts]),
+                    order=order,
+                    check_mask=np.array([bool(g.check) for g in pts]),
+                    width=solution.photo.width,
+                    height=solution.photo.height,
+                )
+        for w in caught:
+            feedback.pushWarning(str(w.message))
+        return fit
+
+    def _write(self, fmt, rpc, scan_path, output, overwrite, height_mode):
+        """Write the RPC; returns the raster path GDAL should open to see it."""
+        try:
+            from ..core import rpc_io
+        except ImportError:
+            rpc_io = None
+        if rpc_io is not None and hasattr(rpc_io, "write_rpc"):
+            return rpc_io.write_rpc(
+                rpc, scan_path, fmt, output=output, overwrite=overwrite, height_mode=height_mode
+            )
+        if fmt not in ("vrt", "gtiff"):
+            raise QgsProcessingException(tr("This RPC output format needs core/rpc_io.py; choose VRT."))
+        from osgeo import gdal
+
+        if os.path.exists(output) and not overwrite:
+            raise QgsProcessingException(
+                tr("The output exists and overwriting is off: ") + output + tr(" — choose another name.")
+            )
+        md = rpc.to_gdal_metadata()
+        tmp = output + ".tmp" + (".vrt" if fmt == "vrt" else ".tif")
+        if fmt == "vrt":
+            ds = gdal.Translate(tmp, scan_path, format="VRT")
+        else:
+            ds = gdal.Translate(
+                tmp, scan_path, format="GTiff", creationOptions=["TILED=YES", "COMPRESS=DEFLATE"]
+            )
+        if ds is None:
+            raise QgsProcessingException(tr("GDAL could not write ") + output)
+        ds.SetMetadata(md, "RPC")
+        ds = None
+        if fmt == "vrt":
+            # GDAL wrote the source relative to the temporary name; same folder, so keep it.
+            with open(tmp, encoding="utf-8") as f:
+                text = f.read()
+            with open(output, "w", encoding="utf-8") as f:
+                f.write(text)
+            os.unlink(tmp)
+        else:
+            os.replace(tmp, output)
+        return output
+
+    def _gdal_check(self, raster_path, solution, height_range):
+        """Reopen the written raster with GDAL's RPC transformer; max px deviation from the rigorous model."""
+        from osgeo import gdal
+
+        ds = gdal.Open(raster_path)
+        photo = solution.photo
+        rng = np.random.default_rng(1)
+        n = 400
+        col = rng.uniform(0, photo.width, n)
+        row = rng.uniform(0, photo.height, n)
+        h = rng.uniform(height_range[0], height_range[1], n)
+        x, y = photo.pixel_to_ground(col, row, h)
+        lon, lat, hh = solution.frame.to_geodetic(x, y, h)
+        dev = []
+        for i in range(n):
+            tr_ = gdal.Transformer(ds, None, ["METHOD=RPC", f"RPC_HEIGHT={hh[i]:.6f}"])
+            ok, p = tr_.TransformPoint(1, float(lon[i]), float(lat[i]), 0.0)
+            if ok:
+                dev.append(np.hypot(p[0] - col[i], p[1] - row[i]))
+        return float(np.max(dev)) if dev else float("nan"), len(dev)
+
+    # ------------------------------------------------------------------ run
+    def processAlgorithm(self, parameters, context, feedback):
+        from ..core import report as rp
+        from ..core.orientation import format_orientation_report, orientation_report, solve_project
+
+        steps = QgsProcessingMultiStepFeedback(5, feedback)
+        method = METHODS[self.parameterAsEnum(parameters, self.METHOD, context)]
+        order = self.parameterAsEnum(parameters, self.ORDER, context) + 1
+        fmt = FORMATS[self.parameterAsEnum(parameters, self.FORMAT, context)]
+        use_distortion = self.parameterAsBool(parameters, self.USE_DISTORTION, context)
+        overwrite = self.parameterAsBool(parameters, self.OVERWRITE, context)
+        output = self.parameterAsOutputLayer(parameters, self.OUTPUT, context)
+        try:
+            steps.setCurrentStep(0)
+            steps.pushInfo(tr("Solving interior and exterior orientation…"))
+            project, _path = self._load_project(parameters, context, feedback)
+            project.settings.use_distortion = use_distortion
+            scan_path = project.image.path
+            if fmt == "vrt" and not output.lower().endswith(".vrt"):
+                output = os.path.splitext(output)[0] + ".vrt"
+            if fmt == "gtiff" and not output.lower().endswith((".tif", ".tiff")):
+                output = os.path.splitext(output)[0] + ".tif"
+            folder = os.path.dirname(os.path.abspath(output))
+            if fmt in ("vrt", "gtiff") and not os.path.isdir(folder):
+                raise QgsProcessingException(tr("The output folder does not exist: ") + folder)
+            solution = solve_project(project)
+            steps.pushInfo(format_orientation_report(solution))
+            if feedback.isCanceled():
+                return {}
+            steps.setCurrentStep(1)
+            height_range = self._height_range(parameters, context, solution, feedback)
+            steps.pushInfo(tr("Fitting the RPC…"))
+            fit = self._fit(method, order, solution, height_range, feedback)
+            steps.pushInfo(fit.summary())
+            if feedback.isCanceled():
+                return {}
+            steps.setCurrentStep(2)
+            steps.pushInfo(tr("Writing the RPC…"))
+            raster = self._write(fmt, fit.rpc, scan_path, output, overwrite, solution.heights)
+            steps.setCurrentStep(3)
+            gdal_max, gdal_n = self._gdal_check(raster, solution, height_range)
+            steps.pushInfo(
+                f"Written RPC through GDAL vs rigorous model: max {gdal_max:.5f} px at {gdal_n} points"
+            )
+            steps.setCurrentStep(4)
+            report = rp.report_from_orientation(orientation_report(solution), project)
+            report["image"]["path"] = scan_path
+            rp.add_rpc_fit(report, fit, height_range, use_distortion)
+            report["rpc"]["gdal_check"] = {"max_px": gdal_max, "points": gdal_n}
+            report["rpc"]["height_mode"] = solution.heights
+            rp.add_rpc_residuals(report, fit.rpc, solution.frame, solution.gcps)
+            report["outputs"]["raster"] = raster
+        except OrientationError as exc:
+            raise QgsProcessingException(str(exc)) from exc
+        base = os.path.splitext(raster if fmt in ("vrt", "gtiff") else output)[0]
+        html_path = self.parameterAsFileOutput(parameters, self.REPORT_HTML, context) or base + "_report.html"
+        json_path = self.parameterAsFileOutput(parameters, self.REPORT_JSON, context) or base + "_report.json"
+        svg_path = os.path.splitext(html_path)[0] + "_residuals.svg"
+        try:
+            rp.write_report(report, json_path, html_path, svg_path)
+        except OSError as exc:
+            raise QgsProcessingException(tr("Cannot write the report: ") + str(exc)) from exc
+        steps.pushInfo(rp.format_accuracy_table(report))
+        steps.setProgress(100)
+        acc = report["accuracy"]
+        return {
+            self.OUTPUT: raster,
+            self.REPORT_HTML: html_path,
+            self.REPORT_JSON: json_path,
+            "RIGOROUS_RMS_M": (acc.get("rigorous") or {}).get("rms_m"),
+            "RPC_RMS_M": (acc.get("rpc") or {}).get("rms_m"),
+            "CHECK_GRID_RMS_PX": fit.rms_px,
+            "CHECK_GRID_MAX_PX": fit.max_px,
+            "GDAL_MAX_PX": gdal_max,
+            "GSD_M": (report.get("scale") or {}).get("gsd_m"),
+            "HEIGHT_MODE": solution.heights,
+        }
