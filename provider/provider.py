@@ -37,5 +37,8 @@ class RpcOrthoProvider(QgsProcessingProvider):
 def algorithm_classes() -> list:
     """Every algorithm class of the provider (each lives in its own module)."""
     classes = []
+    from .generate_rpc_vrt import GenerateRpcVrtAlgorithm
+
+    classes.append(GenerateRpcVrtAlgorithm)
     # Algorithms register here as they land (see provider/*.py).
     return classes
