@@ -541,3 +541,16 @@ def test_calibration_and_distortion_csv(tmp_path):
     dist.write_text("r_mm;delta_r_um\n10;0,5\n")
     with pytest.raises(ProjectFileError, match=r"line 2, delta_r_um: '0,5' is not a number \(use '\.'"):
         pj.read_distortion_csv(str(dist))
+
+
+def test_the_example_in_docs_project_format_loads(tmp_path):
+    root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+    with open(os.path.join(root, "docs", "project-format.md"), encoding="utf-8") as f:
+        text = f.read()
+    block = text.split("```json\n", 1)[1].split("```", 1)[0]
+    path = tmp_path / "photo_0412.rpcortho.json"
+    path.write_text(block, encoding="utf-8")
+    p = pj.load(str(path))
+    assert p.image.path == str(tmp_path / "photo_0412.tif")
+    assert p.gcps[1].check and p.gcps[1].crs == "EPSG:4326"
+    assert p.settings.dem == os.path.normpath(str(tmp_path / ".." / "dem" / "dtm_eov.tif"))
