@@ -1,0 +1,810 @@
+"""Orthorectification of a raster with RPCs over a DEM, through GDAL's warper (method.md §6, §8).
+
+The reference is the plain command ``gdalwarp -rpc -to RPC_DEM=dem.tif -t_srs <CRS> in out``.
+With ``RPC_DEM`` gdalwarp silently uses the *exact* transformer (``-et 0``) for every output
+pixel, which is slow.  This module builds the same warp with its speed choices explicit and
+bounded:
+
+* multithreading (``-multi -wo NUM_THREADS=n``), warp memory (``-wm``, MB);
+* the approximation error threshold ``-et`` (``error_threshold_px``).  GDAL's approximate
+  transformer (``alg/gdaltransformer.cpp``, ``GDALApproxTransform``) transforms the first,
+  middle and last point of a row of output pixels exactly and accepts the linear
+  interpolation between the ends when ``|Δcol| + |Δrow|`` at the middle point is ≤ the
+  threshold, otherwise it halves the row recursively.  The warper calls it destination →
+  source, so the threshold is in **source** pixels (columns/rows of the input raster), as an
+  L1 distance, and is only tested at the middle points.  Because the DEM is bilinear (kinks
+  between DEM cells), the bound is not a guarantee everywhere: :func:`approximation_deviation`
+  measures the real deviation by replaying GDAL's algorithm on whole output rows (for every
+  chunk width the warper may use) against the exact ``GenImgProjTransformer`` at every pixel,
+  and :func:`choose_error_threshold` lowers the threshold until the measured maximum
+  deviation is ≤ ``MAX_DEVIATION_PX`` (0.05 source px).
+
+Heights (method.md §6): GDAL treats RPC heights as ellipsoidal.
+
+* ``"consistent"``: DEM heights are used as they are (same vertical datum as the GCPs); if the
+  DEM's CRS is compound, ``RPC_DEM_APPLY_VDATUM_SHIFT=FALSE`` keeps GDAL from converting them.
+* ``"ellipsoidal"``: the RPCs are ellipsoidal and the DEM is orthometric on EGM96;
+  ``RPC_DEM_SRS=EPSG:<horizontal>+5773`` makes GDAL add the geoid (GDAL ≥ 3.2).
+
+``RPC_DEMINTERPOLATION=bilinear`` always; ``RPC_DEM_MISSING_VALUE`` only when the caller asks
+for a constant height where the DEM has no data (``dem_missing_height_m``).
+
+No occlusion handling: with a DSM instead of a DTM, buildings lean and leave "ghosts".
+
+Output: a tiled, compressed GeoTIFF (or a COG), written to a temporary file in the target
+folder and renamed at the end, so a cancel or a failure never leaves a half-written file at
+the final path (and an existing file there is only replaced by a complete result).
+
+Pixel convention: GDAL's (origin at the top-left corner, pixel centres at ``i + 0.5``).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import shlex
+import time
+import uuid
+from dataclasses import dataclass, field
+from typing import Callable, Sequence
+
+import numpy as np
+from osgeo import gdal, osr
+
+from . import OrientationError
+from .errors import InputError, RpcError
+
+MAX_DEVIATION_PX = 0.05
+"""Bound on the geometric deviation from the exact transform (source pixels, Euclidean)."""
+
+DEFAULT_ERROR_THRESHOLD_PX = 0.05
+"""First ``-et`` tried by :func:`choose_error_threshold`; lowered until verified."""
+
+VERIFY_MARGIN = 0.8
+"""The sampled maximum must be ≤ 0.8 × the bound: unsampled rows may deviate a little more."""
+
+MAX_ERROR_THRESHOLD_PX = 0.5
+DEFAULT_WARP_MEMORY_MB = 512
+WARP_MEMORY_RANGE_MB = (16, 4096)
+RESAMPLING_METHODS = ("near", "bilinear", "cubic", "cubicspline", "lanczos", "average", "mode")
+HEIGHT_MODES = ("consistent", "ellipsoidal")
+EGM96_VERTICAL_EPSG = 5773
+HEIGHT_MODE_METADATA_KEYS = ("HEIGHT_MODE", "RPCORTHO_HEIGHT_MODE")
+"""Metadata items (default domain or the ``RPC_ORTHO`` domain) where the RPC VRT records
+the height mode its RPCs were fitted in: ``consistent`` or ``ellipsoidal``."""
+
+ProgressFn = Callable[[float, str], bool]
+"""``progress(fraction 0…1, message) -> keep_going``; return False to cancel."""
+
+
+class WarpCancelledError(OrientationError):
+    """The user cancelled the orthorectification; nothing was written at the output path."""
+
+
+def _srs(wkt_or_user: str) -> osr.SpatialReference:
+    srs = osr.SpatialReference()
+    srs.SetAxisMappingStrategy(osr.OAMS_TRADITIONAL_GIS_ORDER)
+    if srs.SetFromUserInput(str(wkt_or_user)) != 0:
+        raise InputError(
+            f"unknown CRS {wkt_or_user!r}: give an EPSG code (e.g. EPSG:23700), WKT or PROJ string"
+        )
+    return srs
+
+
+def _quiet() -> None:
+    gdal.PushErrorHandler("CPLQuietErrorHandler")
+    gdal.ErrorReset()
+
+
+def open_raster(path: str, what: str = "raster") -> gdal.Dataset:
+    """Open a raster read-only; InputError naming the file if GDAL cannot."""
+    _quiet()
+    try:
+        ds = gdal.Open(str(path))
+    finally:
+        gdal.PopErrorHandler()
+    if ds is None:
+        raise InputError(f"cannot open the {what} {path!r}: {gdal.GetLastErrorMsg() or 'not a raster'}")
+    return ds
+
+
+def rpc_metadata(ds: gdal.Dataset) -> dict:
+    """The dataset's RPC metadata dict, or InputError when it has none."""
+    md = ds.GetMetadata("RPC") or {}
+    needed = ("LINE_OFF", "SAMP_OFF", "LAT_OFF", "LONG_OFF", "HEIGHT_OFF", "LINE_NUM_COEFF")
+    if not all(k in md for k in needed):
+        raise InputError(
+            f"raster has no RPC metadata ({ds.GetDescription()}): orthorectify the RPC VRT written by "
+            "'Generate RPC VRT', or a raster with .RPB / _RPC.TXT / GeoTIFF RPC tags beside it"
+        )
+    return md
+
+
+def height_mode_from_metadata(ds: gdal.Dataset) -> str | None:
+    """The height mode recorded in the raster's metadata by core/rpc_io.py, if any."""
+    for domain in ("RPC_ORTHO", ""):
+        md = ds.GetMetadata(domain) or {}
+        for key in HEIGHT_MODE_METADATA_KEYS:
+            value = str(md.get(key, "")).strip().lower()
+            if value.startswith("ellips"):
+                return "ellipsoidal"
+            if value.startswith("consist"):
+                return "consistent"
+    return None
+
+
+def check_target_crs(target_srs: osr.SpatialReference, lon: float, lat: float) -> None:
+    """InputError unless the target CRS is a 2D map CRS that can be inverted near (lon, lat).
+
+    The warper maps every output pixel back to longitude/latitude, so it needs the inverse
+    projection (geocentric CRSs and projections PROJ cannot invert are refused)."""
+    if target_srs.IsGeocentric():
+        raise InputError(
+            "the target CRS is geocentric (X, Y, Z from the Earth's centre): an orthophoto needs a map "
+            "CRS: choose a projected CRS such as EPSG:23700 or a UTM zone"
+        )
+    if not (target_srs.IsProjected() or target_srs.IsGeographic()):
+        raise InputError(
+            "the target CRS is neither projected nor geographic: choose a map CRS (e.g. EPSG:23700)"
+        )
+    wgs84 = _srs("EPSG:4326")
+    _quiet()
+    try:
+        fwd = osr.CoordinateTransformation(wgs84, target_srs)
+        inv = osr.CoordinateTransformation(target_srs, wgs84)
+        ok = fwd is not None and inv is not None
+        if ok:
+            x, y, _ = fwd.TransformPoint(lon, lat, 0.0)
+            back = inv.TransformPoint(x, y, 0.0)
+            ok = all(math.isfinite(v) for v in (x, y, *back[:2])) and abs(back[0] - lon) < 1e-6
+            ok = ok and abs(back[1] - lat) < 1e-6
+    except (RuntimeError, TypeError):
+        ok = False
+    finally:
+        gdal.PopErrorHandler()
+    if not ok:
+        raise InputError(
+            "the target CRS has no inverse projection (PROJ cannot map its coordinates back to "
+            "longitude/latitude), which the warper needs for every output pixel: choose another CRS"
+        )
+
+
+def _dem_srs(dem_ds: gdal.Dataset) -> osr.SpatialReference:
+    srs = dem_ds.GetSpatialRef()
+    if srs is None or not dem_ds.GetGeoTransform(can_return_null=True):
+        raise InputError(
+            f"the DEM {dem_ds.GetDescription()!r} has no CRS or no georeference: assign them first"
+        )
+    srs = srs.Clone()
+    srs.SetAxisMappingStrategy(osr.OAMS_TRADITIONAL_GIS_ORDER)
+    return srs
+
+
+def transformer_options(
+    dem_path: str,
+    dem_srs: osr.SpatialReference,
+    height_mode: str = "consistent",
+    dem_missing_height_m: float | None = None,
+) -> list[str]:
+    """The ``-to`` options of the RPC transformer for the height mode (method.md §6)."""
+    if height_mode not in HEIGHT_MODES:
+        raise InputError(f"unknown height mode {height_mode!r}: use one of {', '.join(HEIGHT_MODES)}")
+    opts = [f"RPC_DEM={dem_path}", "RPC_DEMINTERPOLATION=bilinear"]
+    if height_mode == "consistent":
+        if dem_srs.IsCompound():
+            opts.append("RPC_DEM_APPLY_VDATUM_SHIFT=FALSE")
+    else:
+        if not dem_srs.IsCompound():
+            horiz = dem_srs.Clone()
+            code = horiz.GetAuthorityCode("PROJCS" if horiz.IsProjected() else "GEOGCS")
+            if not code:
+                raise InputError(
+                    "ellipsoidal height mode needs the DEM's horizontal CRS as an EPSG code (to declare it "
+                    "EPSG:<code>+5773, EGM96 heights): assign an EPSG CRS to the DEM"
+                )
+            opts.append(f"RPC_DEM_SRS=EPSG:{code}+{EGM96_VERTICAL_EPSG}")
+    if dem_missing_height_m is not None:
+        opts.append(f"RPC_DEM_MISSING_VALUE={float(dem_missing_height_m):.3f}")
+    return opts
+
+
+def _transform(tr: gdal.Transformer, dst_to_src: int, pts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    pts = np.asarray(pts, dtype=float)
+    if pts.shape[1] == 2:
+        pts = np.column_stack([pts, np.zeros(len(pts))])
+    out, ok = tr.TransformPoints(dst_to_src, [tuple(p) for p in pts])
+    return np.asarray(out, dtype=float)[:, :2], np.asarray(ok, dtype=bool)
+
+
+def _rpc_transformer(src_ds, dst, options: Sequence[str]) -> gdal.Transformer:
+    _quiet()
+    try:
+        tr = gdal.Transformer(src_ds, dst, ["METHOD=RPC", *options])
+    finally:
+        gdal.PopErrorHandler()
+    if tr is None:
+        raise RpcError(f"GDAL cannot build the RPC transformer: {gdal.GetLastErrorMsg()}")
+    return tr
+
+
+def estimate_gsd_m(
+    src_ds: gdal.Dataset, target_srs: osr.SpatialReference, height_m: float | None = None
+) -> float:
+    """Ground sample distance (m per source pixel, in target CRS units) at the scene centre.
+
+    Ground → image is the RPC's direct (non-iterative) direction, so the Jacobian is taken
+    from ±1 m ground offsets at the height ``height_m`` (default HEIGHT_OFF); GSD is
+    sqrt(ground area of one pixel)."""
+    md = rpc_metadata(src_ds)
+    h = float(md["HEIGHT_OFF"]) if height_m is None else float(height_m)
+    tr = _rpc_transformer(src_ds, None, [f"RPC_HEIGHT={h}", f"DST_SRS={target_srs.ExportToWkt()}"])
+    c = (src_ds.RasterXSize / 2.0, src_ds.RasterYSize / 2.0)
+    g, ok = _transform(tr, 0, [c])
+    if not ok.all():
+        raise RpcError("the RPCs cannot project the scene centre to the ground: check the RPC metadata")
+    step = 1.0 if target_srs.IsProjected() else 1e-5
+    gx, gy = g[0]
+    p, ok = _transform(tr, 1, [(gx - step, gy), (gx + step, gy), (gx, gy - step), (gx, gy + step)])
+    if not ok.all():
+        raise RpcError("the RPCs cannot be evaluated around the scene centre: check the RPC metadata")
+    j = np.column_stack([(p[1] - p[0]) / (2 * step), (p[3] - p[2]) / (2 * step)])  # pixel per ground unit
+    det = abs(np.linalg.det(j))
+    if not det > 0:
+        raise RpcError("the RPCs are degenerate at the scene centre (zero pixel area)")
+    return float(1.0 / math.sqrt(det))
+
+
+ZONES = {
+    (0, 2): "the north-west corner",
+    (1, 2): "the north edge",
+    (2, 2): "the north-east corner",
+    (0, 1): "the west edge",
+    (1, 1): "the centre",
+    (2, 1): "the east edge",
+    (0, 0): "the south-west corner",
+    (1, 0): "the south edge",
+    (2, 0): "the south-east corner",
+}
+
+
+@dataclass
+class DemCoverage:
+    """How much of the image footprint the DEM covers with valid heights."""
+
+    fraction: float
+    missing_zones: list[tuple[str, float]]  # (zone name, fraction of that zone missing)
+    footprint: np.ndarray  # (N, 2) ground points in the target CRS sampled over the image
+    covered: np.ndarray  # (N,) bool
+
+    def describe(self) -> str:
+        text = f"the DEM covers {100 * self.fraction:.0f} % of the image footprint"
+        if self.missing_zones:
+            parts = [f"{name} ({100 * f:.0f} % of it)" for name, f in self.missing_zones]
+            text += "; missing: " + ", ".join(parts)
+        return text
+
+
+def _image_grid(width: int, height: int, n: int) -> np.ndarray:
+    cols = (np.arange(n) + 0.5) / n * width
+    rows = (np.arange(n) + 0.5) / n * height
+    cc, rr = np.meshgrid(cols, rows)
+    return np.column_stack([cc.ravel(), rr.ravel()])
+
+
+def dem_coverage(
+    src_ds: gdal.Dataset,
+    dem_ds: gdal.Dataset,
+    target_srs: osr.SpatialReference,
+    options: Sequence[str],
+    samples: int = 41,
+) -> DemCoverage:
+    """Sample the image on a grid, intersect with the DEM (missing heights → HEIGHT_OFF) and
+    test each ground point for a valid DEM value."""
+    md = rpc_metadata(src_ds)
+    opts = [o for o in options if not o.startswith("RPC_DEM_MISSING_VALUE=")]
+    opts.append(f"RPC_DEM_MISSING_VALUE={float(md['HEIGHT_OFF'])}")
+    tr = _rpc_transformer(src_ds, None, [*opts, f"DST_SRS={target_srs.ExportToWkt()}"])
+    grid = _image_grid(src_ds.RasterXSize, src_ds.RasterYSize, samples)
+    ground, ok = _transform(tr, 0, grid)
+    ground, ok = ground[ok], ok[ok]
+    if len(ground) == 0:
+        raise RpcError("the RPCs cannot project the image to the ground: check the RPC metadata")
+
+    dem_srs = _dem_srs(dem_ds)
+    ct = osr.CoordinateTransformation(target_srs, dem_srs)
+    dem_xy = np.asarray(ct.TransformPoints([tuple(p) for p in ground]), dtype=float)[:, :2]
+    gt = dem_ds.GetGeoTransform()
+    inv = gdal.InvGeoTransform(gt)
+    col = inv[0] + inv[1] * dem_xy[:, 0] + inv[2] * dem_xy[:, 1]
+    row = inv[3] + inv[4] * dem_xy[:, 0] + inv[5] * dem_xy[:, 1]
+    inside = (col >= 0) & (row >= 0) & (col < dem_ds.RasterXSize) & (row < dem_ds.RasterYSize)
+    covered = inside.copy()
+    if inside.any():
+        band = dem_ds.GetRasterBand(1)
+        c0, c1 = int(col[inside].min()), int(col[inside].max()) + 1
+        r0, r1 = int(row[inside].min()), int(row[inside].max()) + 1
+        bw, bh = min(c1 - c0, 2048), min(r1 - r0, 2048)  # decimated read for huge DEMs
+        arr = band.ReadAsArray(c0, r0, c1 - c0, r1 - r0, buf_xsize=bw, buf_ysize=bh).astype(float)
+        ci = np.clip(((col[inside] - c0) * bw / (c1 - c0)).astype(int), 0, bw - 1)
+        ri = np.clip(((row[inside] - r0) * bh / (r1 - r0)).astype(int), 0, bh - 1)
+        vals = arr[ri, ci]
+        valid = np.isfinite(vals)
+        nodata = band.GetNoDataValue()
+        if nodata is not None:
+            valid &= vals != nodata
+        covered[inside] = valid
+
+    xmin, ymin = ground.min(axis=0)
+    xmax, ymax = ground.max(axis=0)
+    zx = np.clip(((ground[:, 0] - xmin) / max(xmax - xmin, 1e-12) * 3).astype(int), 0, 2)
+    zy = np.clip(((ground[:, 1] - ymin) / max(ymax - ymin, 1e-12) * 3).astype(int), 0, 2)
+    zones = []
+    for key, name in ZONES.items():
+        sel = (zx == key[0]) & (zy == key[1])
+        if sel.any():
+            miss = 1.0 - covered[sel].mean()
+            if miss > 0.0:
+                zones.append((name, float(miss)))
+    zones.sort(key=lambda z: -z[1])
+    return DemCoverage(float(covered.mean()), zones, ground, covered)
+
+
+def footprint_bounds(
+    src_ds: gdal.Dataset, target_srs: osr.SpatialReference, options: Sequence[str], per_edge: int = 41
+) -> tuple[float, float, float, float]:
+    """(xmin, ymin, xmax, ymax) in the target CRS of the image edges intersected with the DEM."""
+    w, h = src_ds.RasterXSize, src_ds.RasterYSize
+    t = np.linspace(0.0, 1.0, per_edge)
+    edge = np.concatenate(
+        [
+            np.column_stack([t * w, np.zeros_like(t)]),
+            np.column_stack([t * w, np.full_like(t, h)]),
+            np.column_stack([np.zeros_like(t), t * h]),
+            np.column_stack([np.full_like(t, w), t * h]),
+        ]
+    )
+    tr = _rpc_transformer(src_ds, None, [*options, f"DST_SRS={target_srs.ExportToWkt()}"])
+    g, ok = _transform(tr, 0, edge)
+    if ok.sum() < len(ok) // 2:
+        raise RpcError("the image edges cannot be projected to the ground with this DEM and these RPCs")
+    g = g[ok]
+    return float(g[:, 0].min()), float(g[:, 1].min()), float(g[:, 0].max()), float(g[:, 1].max())
+
+
+@dataclass
+class OrthoPlan:
+    """Everything the warp needs, explicit: what :func:`run_orthorectify` executes and logs."""
+
+    source_path: str
+    dem_path: str
+    output_path: str
+    target_wkt: str
+    target_label: str  # what the user gave (EPSG:23700), for the command line
+    resolution_m: float
+    bounds: tuple[float, float, float, float]  # xmin, ymin, xmax, ymax, target CRS
+    transformer_options: list[str]
+    height_mode: str
+    resampling: str = "bilinear"
+    error_threshold_px: float = DEFAULT_ERROR_THRESHOLD_PX
+    threads: int = 2
+    warp_memory_mb: int = DEFAULT_WARP_MEMORY_MB
+    nodata: float | None = None
+    alpha: bool = False
+    cog: bool = False
+    overviews: bool = True
+    compress: str = "DEFLATE"
+    gsd_m: float = float("nan")
+    coverage: DemCoverage | None = None
+    deviation: dict | None = None
+    notes: list[str] = field(default_factory=list)
+
+    @property
+    def size(self) -> tuple[int, int]:
+        xmin, ymin, xmax, ymax = self.bounds
+        return (round((xmax - xmin) / self.resolution_m), round((ymax - ymin) / self.resolution_m))
+
+    @property
+    def geotransform(self) -> tuple[float, ...]:
+        xmin, _, _, ymax = self.bounds
+        return (xmin, self.resolution_m, 0.0, ymax, 0.0, -self.resolution_m)
+
+    def creation_options(self) -> list[str]:
+        opts = [
+            "TILED=YES",
+            "BLOCKXSIZE=512",
+            "BLOCKYSIZE=512",
+            f"COMPRESS={self.compress}",
+            "BIGTIFF=IF_SAFER",
+        ]
+        if self.compress in ("DEFLATE", "LZW", "ZSTD"):
+            opts.append("PREDICTOR=2")
+        opts.append(f"NUM_THREADS={self.threads}")
+        return opts
+
+    def warp_options_kwargs(self) -> dict:
+        kw = dict(
+            format="GTiff",
+            dstSRS=self.target_wkt,
+            outputBounds=self.bounds,
+            xRes=self.resolution_m,
+            yRes=self.resolution_m,
+            resampleAlg=self.resampling,
+            rpc=True,
+            transformerOptions=list(self.transformer_options),
+            errorThreshold=self.error_threshold_px,
+            multithread=self.threads > 1,
+            warpOptions=[f"NUM_THREADS={self.threads}", "INIT_DEST=NO_DATA"],
+            warpMemoryLimit=self.warp_memory_mb,
+            creationOptions=self.creation_options(),
+            dstAlpha=self.alpha,
+        )
+        if self.nodata is not None:
+            kw["dstNodata"] = self.nodata
+        return kw
+
+    def gdalwarp_command(self) -> str:
+        """The equivalent gdalwarp command line (plus the overview/COG step, if any)."""
+        xmin, ymin, xmax, ymax = self.bounds
+        args = ["gdalwarp", "-rpc"]
+        for o in self.transformer_options:
+            args += ["-to", o]
+        args += ["-t_srs", self.target_label or self.target_wkt]
+        args += ["-te", *(f"{v:.4f}" for v in (xmin, ymin, xmax, ymax))]
+        args += ["-tr", f"{self.resolution_m:.6g}", f"{self.resolution_m:.6g}"]
+        args += [
+            "-r",
+            self.resampling,
+            "-et",
+            f"{self.error_threshold_px:g}",
+            "-wm",
+            str(self.warp_memory_mb),
+        ]
+        if self.threads > 1:
+            args += ["-multi"]
+        args += ["-wo", f"NUM_THREADS={self.threads}", "-wo", "INIT_DEST=NO_DATA"]
+        if self.nodata is not None:
+            args += ["-dstnodata", f"{self.nodata:g}"]
+        if self.alpha:
+            args += ["-dstalpha"]
+        for o in self.creation_options():
+            args += ["-co", o]
+        args += [self.source_path, self.output_path]
+        cmd = shlex.join(str(a) for a in args)
+        if self.cog:
+            cmd += "  # then: gdal_translate -of COG -co COMPRESS=" + self.compress + " (internal overviews)"
+        elif self.overviews:
+            cmd += "  # then: gdaladdo -r average " + shlex.quote(self.output_path)
+        return cmd
+
+
+def _resolve_height_mode(src_ds: gdal.Dataset, height_mode: str | None) -> tuple[str, str]:
+    recorded = height_mode_from_metadata(src_ds)
+    if height_mode in (None, "", "auto"):
+        return (recorded or "consistent"), (
+            "recorded in the RPC raster's metadata" if recorded else "default"
+        )
+    if height_mode not in HEIGHT_MODES:
+        raise InputError(f"unknown height mode {height_mode!r}: use auto, consistent or ellipsoidal")
+    return height_mode, "asked"
+
+
+def plan_orthorectify(
+    source_path: str,
+    dem_path: str,
+    output_path: str,
+    target_crs: str,
+    resolution_m: float | None = None,
+    bounds: tuple[float, float, float, float] | None = None,
+    resampling: str = "bilinear",
+    height_mode: str | None = None,
+    dem_missing_height_m: float | None = None,
+    nodata: float | None = None,
+    alpha: bool = False,
+    cog: bool = False,
+    overviews: bool = True,
+    error_threshold_px: float | None = None,
+    threads: int | None = None,
+    warp_memory_mb: int = DEFAULT_WARP_MEMORY_MB,
+    compress: str = "DEFLATE",
+    verify: bool = True,
+) -> OrthoPlan:
+    """Check the inputs and build the warp plan.
+
+    Raises InputError / RpcError with a message naming the problem and the fix for: a
+    raster without RPCs, a DEM that does not cover the footprint (unless
+    ``dem_missing_height_m`` is given), an output folder that does not exist, a target CRS
+    without an inverse, parameters out of range.  ``error_threshold_px=None`` chooses and
+    verifies the threshold (:func:`choose_error_threshold`); an explicit value is verified
+    too when ``verify`` (the measured deviation is stored in ``plan.deviation``)."""
+    src_ds = open_raster(source_path, "raster to orthorectify")
+    md = rpc_metadata(src_ds)
+    dem_ds = open_raster(dem_path, "DEM")
+    dem_srs = _dem_srs(dem_ds)
+    target_srs = _srs(target_crs)
+    check_target_crs(target_srs, float(md["LONG_OFF"]), float(md["LAT_OFF"]))
+
+    out_dir = os.path.dirname(os.path.abspath(output_path))
+    if not os.path.isdir(out_dir):
+        raise InputError(
+            f"the output folder {out_dir!r} does not exist: create it or choose another output path"
+        )
+    if not os.access(out_dir, os.W_OK):
+        raise InputError(f"the output folder {out_dir!r} is not writable: choose another output path")
+    if os.path.abspath(output_path) in (os.path.abspath(source_path), os.path.abspath(dem_path)):
+        raise InputError("the output path is one of the inputs: choose another output path")
+    if resampling not in RESAMPLING_METHODS:
+        raise InputError(f"unknown resampling {resampling!r}: use one of {', '.join(RESAMPLING_METHODS)}")
+    if not WARP_MEMORY_RANGE_MB[0] <= int(warp_memory_mb) <= WARP_MEMORY_RANGE_MB[1]:
+        raise InputError(f"warp memory must be {WARP_MEMORY_RANGE_MB[0]}…{WARP_MEMORY_RANGE_MB[1]} MB")
+    ncpu = os.cpu_count() or 1
+    threads = ncpu if not threads else max(1, min(int(threads), ncpu))
+    if error_threshold_px is not None and not 0.0 <= error_threshold_px <= MAX_ERROR_THRESHOLD_PX:
+        raise InputError(f"the approximation error threshold must be 0…{MAX_ERROR_THRESHOLD_PX} px")
+
+    mode, mode_source = _resolve_height_mode(src_ds, height_mode)
+    options = transformer_options(dem_path, dem_srs, mode, dem_missing_height_m)
+    notes = [f"height mode: {mode} ({mode_source})"]
+
+    coverage = dem_coverage(src_ds, dem_ds, target_srs, options)
+    if coverage.fraction < 0.999:
+        if dem_missing_height_m is None:
+            raise InputError(
+                coverage.describe()
+                + ": use a DEM that covers the whole image, or give a constant height for the missing part"
+            )
+        notes.append(coverage.describe() + f"; using the constant height {dem_missing_height_m:.2f} m there")
+
+    centre_h = None
+    if coverage.covered.any():
+        centre_h = None  # HEIGHT_OFF is the RPC's own mid height
+    gsd = estimate_gsd_m(src_ds, target_srs, centre_h)
+    if resolution_m is None or resolution_m <= 0:
+        digits = 2 - int(math.floor(math.log10(gsd)))
+        resolution_m = round(gsd, digits)
+        notes.append(f"resolution: {resolution_m:g} (GSD estimate {gsd:.4f} m at the scene centre)")
+    if bounds is None:
+        xmin, ymin, xmax, ymax = footprint_bounds(src_ds, target_srs, options)
+        r = resolution_m
+        bounds = (
+            math.floor(xmin / r) * r,
+            math.floor(ymin / r) * r,
+            math.ceil(xmax / r) * r,
+            math.ceil(ymax / r) * r,
+        )
+    else:
+        bounds = tuple(float(v) for v in bounds)
+        if not (bounds[2] > bounds[0] and bounds[3] > bounds[1]):
+            raise InputError("the extent is empty (xmax ≤ xmin or ymax ≤ ymin)")
+    if nodata is None and not alpha:
+        nodata = 0.0
+
+    plan = OrthoPlan(
+        source_path=str(source_path),
+        dem_path=str(dem_path),
+        output_path=str(output_path),
+        target_wkt=target_srs.ExportToWkt(),
+        target_label=str(target_crs)
+        if not str(target_crs).lstrip().startswith(("PROJCS", "GEOGCS", "{"))
+        else "",
+        resolution_m=float(resolution_m),
+        bounds=bounds,
+        transformer_options=options,
+        height_mode=mode,
+        resampling=resampling,
+        threads=threads,
+        warp_memory_mb=int(warp_memory_mb),
+        nodata=nodata,
+        alpha=alpha,
+        cog=cog,
+        overviews=overviews,
+        compress=compress,
+        gsd_m=gsd,
+        coverage=coverage,
+        notes=notes,
+    )
+    w, h = plan.size
+    if w * h > 2_000_000_000 or w < 1 or h < 1:
+        raise InputError(f"the output would be {w} × {h} pixels: check the resolution and the extent")
+    if error_threshold_px is None:
+        plan.error_threshold_px, plan.deviation = choose_error_threshold(plan, src_ds)
+    else:
+        plan.error_threshold_px = float(error_threshold_px)
+        if verify:
+            plan.deviation = approximation_deviation(plan, src_ds)
+    return plan
+
+
+def _approx_row(xs: np.ndarray, exact: np.ndarray, max_error: float) -> np.ndarray:
+    """Replay GDALApproxTransform (GDAL 3.x) on one row: ``xs`` the destination x of each
+    point, ``exact`` (n, 2) the exact source (col, row) of each; returns what GDAL's
+    approximate transformer returns for the row."""
+    n = len(xs)
+    out = exact.copy()
+    if max_error <= 0.0 or n <= 5:
+        return out
+    stack = [(0, n)]
+    while stack:
+        i0, m = stack.pop()
+        mid = (m - 1) // 2
+        s, c, e = i0, i0 + mid, i0 + m - 1
+        slope = (exact[e] - exact[s]) / (xs[e] - xs[s])
+        err = np.abs(exact[s] + slope * (xs[c] - xs[s]) - exact[c]).sum()
+        if err > max_error:
+            # first half: [i0, i0 + mid) ; second half: [i0 + mid, i0 + m)
+            if mid > 5:
+                stack.append((i0, mid))
+            if m - mid > 5:
+                stack.append((i0 + mid, m - mid))
+            # halves of ≤ 5 points are transformed exactly: `out` already holds exact values
+        else:
+            seg = slice(s, e + 1)
+            out[seg] = exact[s] + np.outer(xs[seg] - xs[s], slope)
+    return out
+
+
+def approximation_deviation(plan: OrthoPlan, src_ds: gdal.Dataset | None = None, rows: int = 24) -> dict:
+    """Measured deviation (source pixels) of GDAL's approximate transformer at
+    ``plan.error_threshold_px`` from the exact transformer, on ``rows`` whole output rows.
+
+    Each row is split as the warper's chunks may split it (the full width, halves,
+    quarters, … down to 256 pixels) and GDAL's algorithm is replayed on every piece against
+    the exact ``GenImgProjTransformer`` evaluated at every pixel centre of the row."""
+    src_ds = src_ds or open_raster(plan.source_path)
+    w, h = plan.size
+    dst = gdal.GetDriverByName("MEM").Create("", 1, 1, 1, gdal.GDT_Byte)
+    dst.SetGeoTransform(plan.geotransform)
+    dst.SetProjection(plan.target_wkt)
+    tr = _rpc_transformer(src_ds, dst, plan.transformer_options)
+    xs = np.arange(w) + 0.5
+    ys = (np.arange(rows) + 0.5) / rows * h
+    worst, sq, count = 0.0, 0.0, 0
+    for y in ys:
+        y = math.floor(y) + 0.5
+        exact, ok = _transform(tr, 1, np.column_stack([xs, np.full(w, y)]))
+        inside = ok & (exact[:, 0] >= 0) & (exact[:, 1] >= 0)
+        inside &= (exact[:, 0] <= src_ds.RasterXSize) & (exact[:, 1] <= src_ds.RasterYSize)
+        if inside.sum() < 2:
+            continue
+        width = w
+        while True:
+            for start in range(0, w, width):
+                seg = slice(start, min(start + width, w))
+                if not ok[seg].all():
+                    continue  # GDAL falls back to the exact transform when an end fails
+                approx = _approx_row(xs[seg], exact[seg], plan.error_threshold_px)
+                d = np.hypot(*(approx - exact[seg]).T)[inside[seg]]
+                if d.size:
+                    worst = max(worst, float(d.max()))
+                    sq += float((d**2).sum())
+                    count += d.size
+            if width <= 256:
+                break
+            width = (width + 1) // 2
+    return {
+        "error_threshold_px": plan.error_threshold_px,
+        "max_px": worst,
+        "rms_px": math.sqrt(sq / count) if count else 0.0,
+        "points": count,
+        "rows": rows,
+    }
+
+
+def choose_error_threshold(
+    plan: OrthoPlan, src_ds: gdal.Dataset | None = None, max_deviation_px: float = MAX_DEVIATION_PX
+) -> tuple[float, dict]:
+    """The largest ``-et`` in 0.05, 0.025, 0.0125, … whose measured deviation from the exact
+    transform is ≤ ``VERIFY_MARGIN × max_deviation_px`` on the sampled rows (the margin
+    covers the rows that are not sampled); 0 (exact) if six halvings are not enough."""
+    et = DEFAULT_ERROR_THRESHOLD_PX
+    for _ in range(6):
+        plan.error_threshold_px = et
+        dev = approximation_deviation(plan, src_ds)
+        if dev["max_px"] <= VERIFY_MARGIN * max_deviation_px:
+            return et, dev
+        et /= 2.0
+    plan.error_threshold_px = 0.0
+    return 0.0, {"error_threshold_px": 0.0, "max_px": 0.0, "rms_px": 0.0, "points": 0, "rows": 0}
+
+
+@dataclass
+class OrthoResult:
+    output_path: str
+    command: str
+    seconds: float
+    size: tuple[int, int]
+    error_threshold_px: float
+    deviation: dict | None
+
+
+def _remove_quietly(path: str) -> None:
+    for p in (path, path + ".aux.xml", path + ".ovr"):
+        try:
+            os.remove(p)
+        except FileNotFoundError:
+            pass
+
+
+def run_orthorectify(
+    plan: OrthoPlan, progress: ProgressFn | None = None, log: Callable[[str], None] | None = None
+) -> OrthoResult:
+    """Run the warp in-process (gdal.Warp) as planned; WarpCancelledError when ``progress``
+    returns False, RpcError when GDAL fails.  Nothing is left at ``plan.output_path``
+    unless the whole result (with overviews) was written."""
+    log = log or (lambda _m: None)
+    log("equivalent command: " + plan.gdalwarp_command())
+    out_dir = os.path.dirname(os.path.abspath(plan.output_path))
+    tmp = os.path.join(out_dir, f".{os.path.basename(plan.output_path)}.{uuid.uuid4().hex[:8]}.part.tif")
+    tmp_cog = tmp[:-9] + ".cog.part.tif"
+    cancelled = []
+    warp_share = 0.85 if (plan.overviews or plan.cog) else 1.0
+
+    def callback(complete, _message, _data):
+        if progress is not None and not progress(float(complete) * warp_share, "warping"):
+            cancelled.append(True)
+            return 0
+        return 1
+
+    t0 = time.perf_counter()
+    try:
+        _quiet()
+        try:
+            ds = gdal.Warp(
+                tmp,
+                plan.source_path,
+                options=gdal.WarpOptions(**plan.warp_options_kwargs(), callback=callback),
+            )
+            ok = ds is not None and not cancelled
+            if ok and plan.overviews and not plan.cog:
+                levels = _overview_levels(*plan.size)
+                if levels:
+
+                    def ov_cb(complete, _m, _d):
+                        return callback(1.0 + float(complete) * (1 - warp_share) / warp_share, _m, _d)
+
+                    ds.BuildOverviews("AVERAGE", levels, callback=ov_cb)
+            err = gdal.GetLastErrorMsg()
+            ds = None
+            if ok and plan.cog and not cancelled:
+                cog = gdal.Translate(
+                    tmp_cog,
+                    tmp,
+                    format="COG",
+                    creationOptions=[
+                        f"COMPRESS={plan.compress}",
+                        "OVERVIEWS=AUTO",
+                        f"NUM_THREADS={plan.threads}",
+                    ],
+                    callback=lambda c, m, d: callback(1.0 + float(c) * (1 - warp_share) / warp_share, m, d),
+                )
+                ok = cog is not None and not cancelled
+                cog = None
+                if ok:
+                    _remove_quietly(tmp)
+                    os.replace(tmp_cog, tmp)
+        finally:
+            gdal.PopErrorHandler()
+        if cancelled:
+            msg = "orthorectification cancelled: nothing was written to " + plan.output_path
+            raise WarpCancelledError(msg)
+        if not ok:
+            raise RpcError(
+                f"gdalwarp failed: {err or 'unknown GDAL error'}; command: {plan.gdalwarp_command()}"
+            )
+        os.replace(tmp, plan.output_path)
+    finally:
+        _remove_quietly(tmp)
+        _remove_quietly(tmp_cog)
+    seconds = time.perf_counter() - t0
+    if progress is not None:
+        progress(1.0, "done")
+    return OrthoResult(
+        plan.output_path, plan.gdalwarp_command(), seconds, plan.size, plan.error_threshold_px, plan.deviation
+    )
+
+
+def _overview_levels(w: int, h: int, min_size: int = 256) -> list[int]:
+    levels, f = [], 2
+    while max(w, h) / f >= min_size:
+        levels.append(f)
+        f *= 2
+    return levels
