@@ -271,6 +271,17 @@ def test_text_report_has_units_and_every_point():
     assert "scan pixel size 14.0" in text
 
 
+def test_three_gcps_solve_exactly_and_the_report_has_no_nan():
+    photo, project = synthetic_project(71, n_gcps=3)
+    sol = solve_project(project)
+    assert sol.resection.redundancy == 0
+    assert np.linalg.norm(sol.exterior.centre - photo.exterior.centre) < 1e-3
+    rep = orientation_report(sol)
+    json.dumps(rep, allow_nan=False)
+    assert rep["exterior"]["sigma_x0_m"] is None  # no redundancy: no σ
+    assert "± — m" in format_orientation_report(sol)
+
+
 # ---------------------------------------------------------------- errors
 
 

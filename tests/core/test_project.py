@@ -243,6 +243,25 @@ def test_read_only_folder_gives_a_clear_error(tmp_path):
     assert path.read_bytes() == before
 
 
+def test_permission_denied_gives_a_clear_error(tmp_path, monkeypatch):
+    # what a read-only folder does for a normal user (root ignores folder permissions)
+    proj = make_project(tmp_path)
+    path = tmp_path / "p.rpcortho.json"
+    pj.save(proj, str(path))
+    before = path.read_bytes()
+
+    def denied(*args, **kwargs):
+        raise PermissionError(13, "Permission denied")
+
+    monkeypatch.setattr(pj.tempfile, "mkstemp", denied)
+    with pytest.raises(
+        ProjectFileError, match="Permission denied. The file on disk is unchanged; choose a folder"
+    ):
+        pj.save(proj, str(path))
+    monkeypatch.undo()
+    assert path.read_bytes() == before
+
+
 def test_new_file_gets_normal_permissions(tmp_path):
     path = tmp_path / "p.rpcortho.json"
     pj.save(make_project(tmp_path), str(path))
