@@ -1,0 +1,645 @@
+"""RPC generation from a rigorous sensor model or from GCPs (method.md §5).
+
+* `fit_rpc_terrain_independent` — the default: a 3D virtual grid through any
+  `core.sensor.SensorModel`, normalized to [−1, 1], line and samp fitted separately by
+  linear least squares (SVD) on ``N − line·D' = line`` with 1/D reweighting (Tao & Hu),
+  optional Tikhonov regularization, orders 1/2/3.
+* `fit_rpc_closed_form` — the published closed form (method.md §5a), first order,
+  kept for reproducibility; its error is reported, it is not meant for production.
+* `fit_rpc_from_gcps` — terrain-dependent fit to GCPs only, for images without a
+  camera model; warns about point count and overfitting.
+
+Every fitter returns an `RpcFit`: the `RpcModel` plus its fidelity (RMS and max error
+in pixels against the rigorous model or the check points).  The fidelity check grid
+is independent of the fit grid: offset half a step and extending ≥ 5 % past the image
+edges and the height range.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+import warnings
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .errors import RpcError
+from .rpc import RpcModel, n_terms, pixel_to_rpc_image, rpc_terms
+
+__all__ = [
+    "RpcFit",
+    "RpcFitWarning",
+    "check_grid_error",
+    "fit_rpc_closed_form",
+    "fit_rpc_from_gcps",
+    "fit_rpc_terrain_independent",
+]
+
+_CHECK_EXTENSION = 0.05  # the check grid extends 5 % past the image edges and heights
+_N_UNKNOWNS = {1: 7, 2: 19, 3: 39}
+
+
+class RpcFitWarning(UserWarning):
+    """An RPC fit is poorly determined (too few points, overfitting risk, near-zero D)."""
+
+
+@dataclass
+class RpcFit:
+    """An RPC and how well it reproduces its source.
+
+    ``rms_px``/``max_px``: error (Euclidean, pixels) on the independent check grid, or
+    at the check points for a GCP fit (NaN when there are none).  ``fit_rms_px``: at the
+    fit points.  ``min_denominator``: smallest |LINE_DEN|, |SAMP_DEN| on the check grid
+    (normalized; near 0 means a pole of the rational function, i.e. artefacts).
+    """
+
+    rpc: RpcModel
+    method: str
+    order: int
+    rms_px: float
+    max_px: float
+    rms_col_px: float = math.nan
+    rms_row_px: float = math.nan
+    fit_rms_px: float = math.nan
+    fit_max_px: float = math.nan
+    n_fit: int = 0
+    n_check: int = 0
+    iterations: int = 0
+    min_denominator: float = math.nan
+    gsd_m: float = math.nan
+    seconds: float = 0.0
+    leave_one_out_rms_px: float = math.nan
+    warnings: list = field(default_factory=list)
+
+    def summary(self) -> str:
+        return (
+            f"{self.method} RPC, order {self.order}: check RMS {self.rms_px:.6f} px, "
+            f"max {self.max_px:.6f} px over {self.n_check} points; fit RMS {self.fit_rms_px:.6f} px "
+            f"over {self.n_fit} points"
+        )
+
+
+# ----------------------------------------------------------------------------------------
+# input checks
+
+
+def _check_converged(orientation) -> None:
+    if orientation is None:
+        return
+    ok = getattr(orientation, "converged", orientation)
+    if not bool(ok):
+        raise RpcError(
+            "The orientation has not converged, so RPCs from it would be meaningless: "
+            "check the GCPs and fiducials (blunders, wrong IDs) and rerun the resection."
+        )
+
+
+def _check_height_range(height_range) -> tuple[float, float]:
+    try:
+        vals = [float(v) for v in np.asarray(height_range, float).ravel()]
+    except (TypeError, ValueError) as exc:
+        raise RpcError(f"Height range {height_range!r} is not a pair of numbers (m).") from exc
+    if len(vals) == 0:
+        raise RpcError("The height range is empty: give the lowest and highest terrain height (m).")
+    if not all(np.isfinite(vals)):
+        raise RpcError(
+            "The height range contains NaN or infinite heights: check the DEM's nodata value "
+            "or the GCP heights."
+        )
+    hmin, hmax = min(vals), max(vals)
+    if len(vals) == 2 and vals[0] > vals[1]:
+        raise RpcError(
+            f"The height range is empty (minimum {vals[0]} m > maximum {vals[1]} m): "
+            "give (lowest, highest) terrain height."
+        )
+    return hmin, hmax
+
+
+def _check_footprint(lon: np.ndarray, lat: np.ndarray) -> None:
+    if not (np.all(np.isfinite(lon)) and np.all(np.isfinite(lat))):
+        raise RpcError(
+            "The image footprint could not be computed (rays miss the terrain): "
+            "check the exterior orientation and the height range."
+        )
+    if np.max(np.abs(lat)) > 89.0:
+        raise RpcError(
+            f"The footprint reaches latitude {np.max(np.abs(lat)):.3f}°, at a pole: RPCs in "
+            "longitude/latitude are singular there. Not supported."
+        )
+    if np.ptp(lon) > 180.0 or (np.any(lon > 179.0) and np.any(lon < -179.0)):
+        raise RpcError(
+            "The footprint crosses the antimeridian (±180° longitude): GDAL's RPC longitudes "
+            "cannot wrap. Not supported; crop the scan so the footprint stays on one side."
+        )
+
+
+# ----------------------------------------------------------------------------------------
+# least squares
+
+
+def _solve_rational(
+    T: np.ndarray,
+    y: np.ndarray,
+    order: int,
+    regularization: float,
+    max_iterations: int = 5,
+    weight_tol: float = 1e-3,
+) -> tuple[np.ndarray, np.ndarray, int]:
+    """Fit y ≈ N(T)/D(T), D's constant term 1, by SVD with 1/D reweighting.
+
+    Returns the 20-vectors (num, den) and the number of iterations.
+    """
+    nt = n_terms(order)
+    A = np.hstack([T[:, :nt], -y[:, None] * T[:, 1:nt]])
+    n_unk = A.shape[1]
+    w = np.ones(len(y))
+    x = None
+    it = 0
+    for it in range(1, max_iterations + 1):  # noqa: B007
+        Aw = A * w[:, None]
+        bw = y * w
+        if regularization > 0.0:
+            Aw = np.vstack([Aw, math.sqrt(regularization) * np.eye(n_unk)])
+            bw = np.concatenate([bw, np.zeros(n_unk)])
+        x, *_ = np.linalg.lstsq(Aw, bw, rcond=None)  # SVD; no normal equations
+        den = 1.0 + T[:, 1:nt] @ x[nt:]
+        w_new = 1.0 / np.abs(den)  # the linearized residual is D·(fit − y): divide by D
+        if np.max(np.abs(w_new / w - 1.0)) < weight_tol:
+            break
+        w = w_new
+    num = np.zeros(20)
+    dnm = np.zeros(20)
+    num[:nt] = x[:nt]
+    dnm[0] = 1.0
+    dnm[1:nt] = x[nt:]
+    return num, dnm, it
+
+
+def _normalization(values: np.ndarray) -> tuple[float, float]:
+    lo, hi = float(np.min(values)), float(np.max(values))
+    off = 0.5 * (lo + hi)
+    scale = 0.5 * (hi - lo)
+    return off, scale
+
+
+def _fit_rpc_to_points(
+    lon, lat, h, col, row, order: int, regularization: float, width=None, height=None,
+    min_scales=(1e-9, 1e-9, 1.0, 1.0, 1.0),
+) -> tuple[RpcModel, int]:  # fmt: skip
+    samp, line = pixel_to_rpc_image(col, row)
+    offs = []
+    for v, smin in zip((lon, lat, h, samp, line), min_scales):
+        off, scale = _normalization(v)
+        offs.append((off, max(scale, smin)))
+    (lon_off, lon_s), (lat_off, lat_s), (h_off, h_s), (s_off, s_s), (l_off, l_s) = offs
+    T = rpc_terms((lon - lon_off) / lon_s, (lat - lat_off) / lat_s, (h - h_off) / h_s)
+    ln, ld, it1 = _solve_rational(T, (line - l_off) / l_s, order, regularization)
+    sn, sd, it2 = _solve_rational(T, (samp - s_off) / s_s, order, regularization)
+    rpc = RpcModel(
+        line_off=l_off, samp_off=s_off, lat_off=lat_off, long_off=lon_off, height_off=h_off,
+        line_scale=l_s, samp_scale=s_s, lat_scale=lat_s, long_scale=lon_s, height_scale=h_s,
+        line_num=ln, line_den=ld, samp_num=sn, samp_den=sd,
+        min_long=float(np.min(lon)), min_lat=float(np.min(lat)),
+        max_long=float(np.max(lon)), max_lat=float(np.max(lat)),
+        width=width, height=height,
+    )  # fmt: skip
+    return rpc, max(it1, it2)
+
+
+def _errors(rpc: RpcModel, lon, lat, h, col, row) -> tuple[np.ndarray, np.ndarray]:
+    c, r = rpc.ground_to_pixel(lon, lat, h)
+    return c - col, r - row
+
+
+def _min_denominator(rpc: RpcModel, lon, lat, h) -> float:
+    t = rpc_terms(*rpc.normalize_ground(lon, lat, h))
+    return float(min(np.min(np.abs(t @ rpc.line_den)), np.min(np.abs(t @ rpc.samp_den))))
+
+
+# ----------------------------------------------------------------------------------------
+# grids
+
+
+def _axis(n: int, lo: float, hi: float) -> np.ndarray:
+    return np.linspace(lo, hi, max(int(n), 2))
+
+
+def _check_axis(fit_axis: np.ndarray, lo: float, hi: float) -> np.ndarray:
+    """Fit-grid positions shifted half a step, clipped to [lo, hi], plus lo and hi."""
+    step = fit_axis[1] - fit_axis[0]
+    mid = np.arange(fit_axis[0] - 0.5 * step, fit_axis[-1] + step, step)
+    mid = mid[(mid > lo) & (mid < hi)]
+    return np.unique(np.concatenate([[lo], mid, [hi]]))
+
+
+def _image_side_points(sensor, cols, rows, heights):
+    C, R, Hh = np.meshgrid(cols, rows, heights, indexing="ij")
+    C, R, Hh = C.ravel(), R.ravel(), Hh.ravel()
+    lon, lat = sensor.pixel_to_ground(C, R, Hh)
+    lon = np.asarray(lon, float)
+    lat = np.asarray(lat, float)
+    ok = np.isfinite(lon) & np.isfinite(lat)
+    return lon[ok], lat[ok], Hh[ok]
+
+
+def _edge_pixels(width: float, height: float, margin: float, n: int = 9):
+    t = np.linspace(0.0, 1.0, n)
+    c0, c1 = -margin * width, (1 + margin) * width
+    r0, r1 = -margin * height, (1 + margin) * height
+    cols = np.concatenate([c0 + t * (c1 - c0), np.full(n, c1), c1 - t * (c1 - c0), np.full(n, c0)])
+    rows = np.concatenate([np.full(n, r0), r0 + t * (r1 - r0), np.full(n, r1), r1 - t * (r1 - r0)])
+    return cols, rows
+
+
+def _footprint(sensor, width, height, margin, h_lo, h_hi):
+    cols, rows = _edge_pixels(width, height, margin)
+    lons, lats = [], []
+    for hh in (h_lo, h_hi):
+        lo, la = sensor.pixel_to_ground(cols, rows, np.full(cols.shape, hh))
+        lons.append(np.asarray(lo, float))
+        lats.append(np.asarray(la, float))
+    lon = np.concatenate(lons)
+    lat = np.concatenate(lats)
+    _check_footprint(lon, lat)
+    return lon, lat
+
+
+def _gsd_m(sensor, width, height, h) -> float:
+    c = np.array([0.5 * width, 0.5 * width + 1.0, 0.5 * width])
+    r = np.array([0.5 * height, 0.5 * height, 0.5 * height + 1.0])
+    lon, lat = sensor.pixel_to_ground(c, r, np.full(3, h))
+    lon = np.asarray(lon, float)
+    lat = np.asarray(lat, float)
+    m_lat = 111_132.95
+    m_lon = m_lat * math.cos(math.radians(float(lat[0])))
+    dx = np.hypot((lon[1:] - lon[0]) * m_lon, (lat[1:] - lat[0]) * m_lat)
+    return float(np.mean(dx))
+
+
+def check_grid_error(
+    rpc: RpcModel,
+    sensor,
+    height_range: tuple[float, float],
+    grid: tuple[int, int, int] = (40, 40, 10),
+    extension: float = _CHECK_EXTENSION,
+    offset_half_step: bool = True,
+) -> dict:
+    """RPC vs rigorous model on an image-side check grid.
+
+    The grid covers the image plus ``extension`` (fraction) on every side and the height
+    range plus ``extension`` of its span (at least ``extension`` × 100 m) at both ends.
+    Truth is ``sensor.ground_to_pixel`` of the grid's ground points.  Returns a dict with
+    rms_px, max_px, rms_col_px, rms_row_px, n, min_denominator.
+    """
+    hmin, hmax = _check_height_range(height_range)
+    w, hgt = float(sensor.width), float(sensor.height)
+    ext_h = extension * max(hmax - hmin, 100.0)
+    lo_c, hi_c = -extension * w, (1 + extension) * w
+    lo_r, hi_r = -extension * hgt, (1 + extension) * hgt
+    lo_h, hi_h = hmin - ext_h, hmax + ext_h
+    cols = _axis(grid[0], lo_c, hi_c)
+    rows = _axis(grid[1], lo_r, hi_r)
+    hs = _axis(grid[2], lo_h, hi_h)
+    if offset_half_step:
+        cols, rows, hs = (
+            _check_axis(cols, lo_c, hi_c),
+            _check_axis(rows, lo_r, hi_r),
+            _check_axis(hs, lo_h, hi_h),
+        )
+    lon, lat, h = _image_side_points(sensor, cols, rows, hs)
+    col, row = sensor.ground_to_pixel(lon, lat, h)
+    dc, dr = _errors(rpc, lon, lat, h, np.asarray(col, float), np.asarray(row, float))
+    e = np.hypot(dc, dr)
+    return {
+        "rms_px": float(np.sqrt(np.mean(e * e))),
+        "max_px": float(np.max(e)),
+        "rms_col_px": float(np.sqrt(np.mean(dc * dc))),
+        "rms_row_px": float(np.sqrt(np.mean(dr * dr))),
+        "n": int(e.size),
+        "min_denominator": _min_denominator(rpc, lon, lat, h),
+    }
+
+
+# ----------------------------------------------------------------------------------------
+# terrain-independent fit
+
+
+def fit_rpc_terrain_independent(
+    sensor,
+    height_range: tuple[float, float],
+    order: int = 3,
+    grid: tuple[int, int, int] = (40, 40, 10),
+    margin: float = 0.1,
+    height_margin_m: float | None = None,
+    regularization: float = 0.0,
+    image_side: bool = True,
+    orientation=None,
+    adjustment_rms_m: float | None = None,
+) -> RpcFit:
+    """Terrain-independent RPC fit to a rigorous `SensorModel` (method.md §5b).
+
+    sensor: lon°, lat°, h m ↔ GDAL pixel col, row (corner origin), with width/height.
+    height_range: (lowest, highest) terrain height in m, in the height system of the
+      sensor (and of the RPC).  The fit grid spans it plus ``height_margin_m`` (default
+      max(10 % of the span, 20 m)) at both ends.
+    grid: (columns, rows, height layers) of the virtual grid.
+    margin: fraction of the image size added on every side (image-side grid) or of the
+      footprint (ground-side grid).
+    image_side: build the grid from a pixel grid × height layers intersected with
+      `pixel_to_ground` (default), or from a lon/lat/h grid over the footprint.
+    regularization: Tikhonov weight λ on the normalized coefficients (0 = none).
+    orientation: a bool or an object with ``.converged`` (e.g. a ResectionResult);
+      False raises RpcError.  ``sensor.converged`` is honoured too.
+    adjustment_rms_m: the orientation's ground RMS (m), folded into ERR_BIAS/ERR_RAND.
+    """
+    t0 = time.perf_counter()
+    _check_converged(orientation)
+    _check_converged(getattr(sensor, "converged", None))
+    n_terms(order)
+    hmin, hmax = _check_height_range(height_range)
+    span = hmax - hmin
+    hm = max(0.1 * span, 20.0) if height_margin_m is None else float(height_margin_m)
+    if not np.isfinite(hm) or hm < 0:
+        raise RpcError(f"Height margin {height_margin_m!r} m must be a finite number ≥ 0.")
+    h_lo, h_hi = hmin - hm, hmax + hm
+    if not h_hi > h_lo:
+        raise RpcError(
+            "The height range is empty (lowest = highest height and no margin): give a height "
+            "margin > 0 m or the real terrain range."
+        )
+    if regularization < 0 or not np.isfinite(regularization):
+        raise RpcError(f"Regularization {regularization!r} must be ≥ 0.")
+    try:
+        w, hgt = int(sensor.width), int(sensor.height)
+    except (TypeError, ValueError, AttributeError) as exc:
+        raise RpcError("The sensor model does not give its image width and height in pixels.") from exc
+    if w <= 0 or hgt <= 0:
+        raise RpcError(f"Image size {w} × {hgt} px is empty.")
+
+    fp_lon, fp_lat = _footprint(sensor, w, hgt, margin, h_lo, h_hi)
+    hs = _axis(grid[2], h_lo, h_hi)
+    if image_side:
+        cols = _axis(grid[0], -margin * w, (1 + margin) * w)
+        rows = _axis(grid[1], -margin * hgt, (1 + margin) * hgt)
+        lon, lat, h = _image_side_points(sensor, cols, rows, hs)
+    else:
+        lo_min, lo_max = float(np.min(fp_lon)), float(np.max(fp_lon))
+        la_min, la_max = float(np.min(fp_lat)), float(np.max(fp_lat))
+        lons = _axis(grid[0], lo_min, lo_max)
+        lats = _axis(grid[1], la_min, la_max)
+        LO, LA, HH = np.meshgrid(lons, lats, hs, indexing="ij")
+        lon, lat, h = LO.ravel(), LA.ravel(), HH.ravel()
+    col, row = sensor.ground_to_pixel(lon, lat, h)
+    col = np.asarray(col, float)
+    row = np.asarray(row, float)
+    ok = np.isfinite(col) & np.isfinite(row)
+    if not image_side:
+        big = 2 * margin + 0.5
+        ok &= (col > -big * w) & (col < (1 + big) * w) & (row > -big * hgt) & (row < (1 + big) * hgt)
+    lon, lat, h, col, row = lon[ok], lat[ok], h[ok], col[ok], row[ok]
+    if lon.size < 2 * _N_UNKNOWNS[order]:
+        raise RpcError(
+            f"Only {lon.size} grid points project into the image; the sensor model or the "
+            "height range is wrong."
+        )
+    _check_footprint(lon, lat)
+    rpc, iterations = _fit_rpc_to_points(lon, lat, h, col, row, order, regularization, w, hgt)
+    dc, dr = _errors(rpc, lon, lat, h, col, row)
+    e_fit = np.hypot(dc, dr)
+
+    chk = check_grid_error(rpc, sensor, (hmin, hmax), grid)
+    gsd = _gsd_m(sensor, w, hgt, 0.5 * (hmin + hmax))
+    fit_rand_m = chk["rms_px"] * gsd
+    adj = 0.0 if adjustment_rms_m is None else float(adjustment_rms_m)
+    rpc.err_bias_m = adj if adjustment_rms_m is not None else chk["max_px"] * gsd
+    rpc.err_rand_m = math.hypot(adj, fit_rand_m)
+    rpc.min_long, rpc.max_long = float(np.min(fp_lon)), float(np.max(fp_lon))
+    rpc.min_lat, rpc.max_lat = float(np.min(fp_lat)), float(np.max(fp_lat))
+    msgs = []
+    if chk["min_denominator"] < 0.05:
+        msgs.append(
+            f"RPC denominator comes close to zero ({chk['min_denominator']:.3g}) on the check grid: "
+            "risk of artefacts; lower the order or add regularization."
+        )
+        warnings.warn(msgs[-1], RpcFitWarning, stacklevel=2)
+    return RpcFit(
+        rpc=rpc, method="terrain-independent", order=order,
+        rms_px=chk["rms_px"], max_px=chk["max_px"], rms_col_px=chk["rms_col_px"],
+        rms_row_px=chk["rms_row_px"], fit_rms_px=float(np.sqrt(np.mean(e_fit**2))),
+        fit_max_px=float(np.max(e_fit)), n_fit=int(lon.size), n_check=chk["n"],
+        iterations=iterations, min_denominator=chk["min_denominator"], gsd_m=gsd,
+        seconds=time.perf_counter() - t0, warnings=msgs,
+    )  # fmt: skip
+
+
+# ----------------------------------------------------------------------------------------
+# GCP-only fit
+
+
+def fit_rpc_from_gcps(
+    lon,
+    lat,
+    h,
+    col,
+    row,
+    order: int = 1,
+    check_mask=None,
+    regularization: float = 0.0,
+    allow_underdetermined: bool = False,
+    width: int | None = None,
+    height: int | None = None,
+) -> RpcFit:
+    """Terrain-dependent RPC fit to GCPs only (method.md §5c).
+
+    lon, lat (°), h (m), col, row (GDAL pixel, corner origin): 1-D arrays of equal length.
+    check_mask: True for points kept out of the fit and used as check points.
+    Order 1 has 7 unknowns per coordinate: fewer than 7 fit points warns
+    (`RpcFitWarning`, also in ``RpcFit.warnings``) and the solution is the minimum-norm
+    one.  Orders 2/3 (19/39 unknowns) refuse with RpcError below that count unless
+    ``allow_underdetermined`` (then warn loudly), and warn about overfitting when the
+    redundancy is small.  Check-point errors are ``rms_px``/``max_px``; the leave-one-out
+    RMS is reported too.
+    """
+    t0 = time.perf_counter()
+    n_terms(order)
+    try:
+        arrs = [np.asarray(v, float).ravel() for v in (lon, lat, h, col, row)]
+    except (TypeError, ValueError) as exc:
+        raise RpcError("GCP coordinates must be numbers (lon°, lat°, h m, col, row).") from exc
+    if len({a.size for a in arrs}) != 1:
+        raise RpcError("GCP arrays lon, lat, h, col, row must have the same length.")
+    names = ("longitudes", "latitudes", "heights", "columns", "rows")
+    for a, nm in zip(arrs, names):
+        if not np.all(np.isfinite(a)):
+            raise RpcError(f"Some GCP {nm} are NaN or infinite: fix or disable those GCPs.")
+    lon, lat, h, col, row = arrs
+    check = np.zeros(lon.size, bool) if check_mask is None else np.asarray(check_mask, bool).ravel()
+    if check.size != lon.size:
+        raise RpcError("check_mask must have one entry per GCP.")
+    fit = ~check
+    n = int(fit.sum())
+    if n < 3:
+        raise RpcError(f"Only {n} GCPs are used for the fit; an RPC needs at least 7 (order 1).")
+    _check_footprint(lon, lat)
+    need = _N_UNKNOWNS[order]
+    msgs = []
+    if n < need:
+        msg = (
+            f"Only {n} GCPs for an order-{order} RPC with {need} unknowns per coordinate: the fit is "
+            f"underdetermined and will not hold between the GCPs. Use ≥ {need} GCPs"
+            + (" or order 1." if order > 1 else ".")
+        )
+        if order > 1 and not allow_underdetermined:
+            raise RpcError(msg)
+        msgs.append(("UNDERDETERMINED — " if order > 1 else "") + msg)
+    elif order > 1 and n < 2 * need:
+        msgs.append(
+            f"{n} GCPs for an order-{order} RPC ({need} unknowns): little redundancy, the fit will "
+            "overfit the GCPs; check the check-point error or use order 1."
+        )
+    for m in msgs:
+        warnings.warn(m, RpcFitWarning, stacklevel=2)
+
+    rpc, iterations = _fit_rpc_to_points(
+        lon[fit], lat[fit], h[fit], col[fit], row[fit], order, regularization, width, height
+    )
+    dc, dr = _errors(rpc, lon[fit], lat[fit], h[fit], col[fit], row[fit])
+    e_fit = np.hypot(dc, dr)
+    rms = mx = rc = rr = math.nan
+    if check.any():
+        dc, dr = _errors(rpc, lon[check], lat[check], h[check], col[check], row[check])
+        e = np.hypot(dc, dr)
+        rms, mx = float(np.sqrt(np.mean(e * e))), float(np.max(e))
+        rc, rr = float(np.sqrt(np.mean(dc * dc))), float(np.sqrt(np.mean(dr * dr)))
+    loo = math.nan
+    if need < n <= 300:
+        idx = np.flatnonzero(fit)
+        errs = []
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            for k in idx:
+                keep = fit.copy()
+                keep[k] = False
+                m, _ = _fit_rpc_to_points(
+                    lon[keep], lat[keep], h[keep], col[keep], row[keep], order, regularization
+                )
+                ddc, ddr = _errors(m, lon[k], lat[k], h[k], col[k], row[k])
+                errs.append(float(np.hypot(ddc, ddr)))
+        loo = float(np.sqrt(np.mean(np.square(errs))))
+    rpc.err_rand_m = None
+    return RpcFit(
+        rpc=rpc, method="gcp", order=order, rms_px=rms, max_px=mx, rms_col_px=rc, rms_row_px=rr,
+        fit_rms_px=float(np.sqrt(np.mean(e_fit**2))), fit_max_px=float(np.max(e_fit)),
+        n_fit=n, n_check=int(check.sum()), iterations=iterations,
+        seconds=time.perf_counter() - t0, leave_one_out_rms_px=loo, warnings=msgs,
+    )  # fmt: skip
+
+
+# ----------------------------------------------------------------------------------------
+# closed form (published method)
+
+
+class _PhotoInFrame:
+    """A frame photo seen through its ground frame as a SensorModel (lon, lat, h ↔ px)."""
+
+    def __init__(self, photo, frame):
+        self.photo = photo
+        self.frame = frame
+        self.width = int(photo.width)
+        self.height = int(photo.height)
+
+    def ground_to_pixel(self, lon, lat, h):
+        x, y, z = self.frame.from_geodetic(lon, lat, h)
+        return self.photo.ground_to_pixel(x, y, z)
+
+    def pixel_to_ground(self, col, row, h):
+        # iterate on the frame height so that it also works for frames where z ≠ h
+        col, row, h = np.broadcast_arrays(*(np.asarray(v, float) for v in (col, row, h)))
+        z = h.copy()
+        for _ in range(5):
+            x, y = self.photo.pixel_to_ground(col, row, z)
+            lon, lat, hh = self.frame.to_geodetic(x, y, z)
+            dz = np.asarray(h - hh, float)
+            if np.all(~np.isfinite(dz) | (np.abs(dz) < 1e-6)):
+                break
+            z = z + dz
+        return np.asarray(lon, float), np.asarray(lat, float)
+
+
+def fit_rpc_closed_form(
+    photo,
+    frame,
+    height_range: tuple[float, float],
+    step_deg: float = 1e-5,
+    step_m: float = 1.0,
+    sensor=None,
+    orientation=None,
+    check_grid: tuple[int, int, int] = (40, 40, 10),
+) -> RpcFit:
+    """The published closed-form RPC (method.md §5a), first order, scales 1.
+
+    photo: a `core.camera.FramePhoto` (uses ``exterior``, ``camera.focal_mm``,
+    ``camera.principal_point_mm``, ``interior.image_to_pixel``, ``width``/``height``);
+    frame: its ground frame (``from_geodetic``/``to_geodetic``, e.g. ProjectedFrame).
+    The map geodetic → frame is linearized at the projection centre with two-sided
+    differences (``step_deg`` in lat/lon, ``step_m`` in h), d = M·(P, L, H) substituted
+    into collinearity and the (affine) inverse interior orientation: numerators and the
+    common denominator are linear and homogeneous in (L, P, H).  Offsets: projection
+    centre (lat, lon, Z0) and the principal point's pixel; all scales 1.  Distortion is
+    not modelled.  The error against the rigorous ``sensor`` (default: photo in frame)
+    on the check grid is reported in the returned RpcFit.
+    """
+    t0 = time.perf_counter()
+    _check_converged(orientation)
+    hmin, hmax = _check_height_range(height_range)
+    eo = photo.exterior
+    c = float(photo.camera.focal_mm)
+    xi0, eta0 = (float(v) for v in photo.camera.principal_point_mm)
+    lon0, lat0, h0 = (float(np.asarray(v)) for v in frame.to_geodetic(eo.x0, eo.y0, eo.z0))
+    if not all(np.isfinite([lon0, lat0, h0])):
+        raise RpcError("The projection centre cannot be converted to geodetic coordinates.")
+
+    def fd(dlat, dlon, dh):
+        p = np.array(frame.from_geodetic(lon0 + dlon, lat0 + dlat, h0 + dh), float)
+        m = np.array(frame.from_geodetic(lon0 - dlon, lat0 - dlat, h0 - dh), float)
+        return (p - m) / (2 * (dlat + dlon + dh))
+
+    # M: ∂(X, Y, Z)/∂(lat, lon, h), columns for P, L, H
+    M = np.column_stack([fd(step_deg, 0, 0), fd(0, step_deg, 0), fd(0, 0, step_m)])
+    G = eo.rotation.T @ M  # u = Rᵀ·M·(P, L, H)
+    c0, r0 = (float(np.asarray(v)) for v in photo.interior.image_to_pixel(xi0, eta0))
+    c1, r1 = (float(np.asarray(v)) for v in photo.interior.image_to_pixel(xi0 + 1.0, eta0))
+    c2, r2 = (float(np.asarray(v)) for v in photo.interior.image_to_pixel(xi0, eta0 + 1.0))
+    A = np.array([[c1 - c0, c2 - c0], [r1 - r0, r2 - r0]])  # ∂(col, row)/∂(ξ, η) per mm
+    # col − col_pp = −c·(A00·u_x + A01·u_y)/u_z ; rows likewise
+    num_c = -c * (A[0, 0] * G[0] + A[0, 1] * G[1])
+    num_r = -c * (A[1, 0] * G[0] + A[1, 1] * G[1])
+    den = G[2]
+
+    def to20(v):  # (P, L, H) coefficients → RPC term order (1, L, P, H)
+        out = np.zeros(20)
+        out[1], out[2], out[3] = v[1], v[0], v[2]
+        return out
+
+    s_off, l_off = pixel_to_rpc_image(c0, r0)
+    w, hgt = int(photo.width), int(photo.height)
+    rpc = RpcModel(
+        line_off=float(l_off), samp_off=float(s_off), lat_off=lat0, long_off=lon0, height_off=h0,
+        line_scale=1.0, samp_scale=1.0, lat_scale=1.0, long_scale=1.0, height_scale=1.0,
+        line_num=to20(num_r), line_den=to20(den), samp_num=to20(num_c), samp_den=to20(den),
+        width=w, height=hgt,
+    )  # fmt: skip
+    sensor = _PhotoInFrame(photo, frame) if sensor is None else sensor
+    fp_lon, fp_lat = _footprint(sensor, w, hgt, 0.0, hmin, hmax)
+    rpc.min_long, rpc.max_long = float(np.min(fp_lon)), float(np.max(fp_lon))
+    rpc.min_lat, rpc.max_lat = float(np.min(fp_lat)), float(np.max(fp_lat))
+    chk = check_grid_error(rpc, sensor, (hmin, hmax), check_grid)
+    gsd = _gsd_m(sensor, w, hgt, 0.5 * (hmin + hmax))
+    rpc.err_bias_m = chk["max_px"] * gsd
+    rpc.err_rand_m = chk["rms_px"] * gsd
+    return RpcFit(
+        rpc=rpc, method="closed-form", order=1, rms_px=chk["rms_px"], max_px=chk["max_px"],
+        rms_col_px=chk["rms_col_px"], rms_row_px=chk["rms_row_px"], n_check=chk["n"],
+        min_denominator=chk["min_denominator"], gsd_m=gsd, seconds=time.perf_counter() - t0,
+    )  # fmt: skip

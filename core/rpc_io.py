@@ -1,0 +1,355 @@
+"""Write and read RPCs the ways GDAL reads them (method.md §6–7), through the GDAL API.
+
+Writers (every one writes to a temporary file in the target folder and renames it;
+none overwrites an existing file unless ``overwrite=True``):
+
+* `write_vrt` — a VRT beside the raw scan, same base name (``photo.tif`` →
+  ``photo.vrt``), source path relative to the VRT, the RPCs in
+  ``<Metadata domain="RPC">`` (``SetMetadata(dict, "RPC")``) and the height mode in the
+  default domain (`HEIGHT_MODE_KEY`, `GEOID_GRID_KEY`, `VERTICAL_DATUM_KEY`);
+* `write_rpb` — ``photo.RPB`` beside the scan (GDAL's own RPB writer);
+* `write_rpc_txt` — ``photo_RPC.TXT`` beside the scan (GDAL's own writer);
+* `write_geotiff` — a GeoTIFF copy of the scan with the RPCs in its TIFF RPC tag
+  (``photo_rpc.tif`` by default) and the height mode in its GDAL metadata.
+
+Sidecars (.RPB, _RPC.TXT) are read by GDAL's GTiff driver (and a few others); the VRT
+works whatever the scan's format.  Readers: `read_rpc` (any GDAL dataset) and
+`read_height_mode`.
+
+Heights (method.md §6): GDAL treats RPC heights as ellipsoidal.  ``"consistent"``
+mode: GCP heights and DEM in the same vertical datum, DEM CRS not compound (no vertical
+shift by GDAL).  ``"ellipsoidal"`` mode: GCP heights converted to ellipsoidal with a
+geoid grid (e.g. ``egm96_15.gtx``); the DEM must then be declared with its vertical CRS.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import tempfile
+from dataclasses import dataclass
+from typing import Union
+
+from osgeo import gdal
+
+from .errors import RpcError
+from .rpc import RpcModel
+
+__all__ = [
+    "GEOID_GRID_KEY",
+    "HEIGHT_MODES",
+    "HEIGHT_MODE_KEY",
+    "VERTICAL_DATUM_KEY",
+    "HeightMode",
+    "read_height_mode",
+    "read_rpc",
+    "rpb_path",
+    "rpc_txt_path",
+    "vrt_path",
+    "writable_alternative",
+    "write_geotiff",
+    "write_rpb",
+    "write_rpc",
+    "write_rpc_txt",
+    "write_vrt",
+]
+
+HEIGHT_MODE_KEY = "RPCORTHO_HEIGHT_MODE"
+GEOID_GRID_KEY = "RPCORTHO_GEOID_GRID"
+VERTICAL_DATUM_KEY = "RPCORTHO_VERTICAL_DATUM"
+HEIGHT_MODES = ("consistent", "ellipsoidal")
+
+
+@dataclass(frozen=True)
+class HeightMode:
+    """How the RPC heights relate to the DEM (method.md §6).
+
+    mode: "consistent" (GCP heights and DEM in one vertical datum, DEM CRS not
+    compound) or "ellipsoidal" (RPC heights ellipsoidal via ``geoid_grid``; declare the
+    DEM's vertical CRS).  vertical_datum: free text, e.g. "Baltic 1977" or "EGM96".
+    """
+
+    mode: str = "consistent"
+    geoid_grid: str | None = None
+    vertical_datum: str | None = None
+
+    def __post_init__(self):
+        if self.mode not in HEIGHT_MODES:
+            raise RpcError(f"Height mode {self.mode!r} is unknown: use 'consistent' or 'ellipsoidal'.")
+        if self.mode == "ellipsoidal" and not self.geoid_grid:
+            raise RpcError(
+                "Ellipsoidal height mode needs the geoid grid used to convert the heights "
+                "(e.g. 'egm96_15.gtx')."
+            )
+
+    def to_metadata(self) -> dict:
+        md = {HEIGHT_MODE_KEY: self.mode}
+        if self.geoid_grid:
+            md[GEOID_GRID_KEY] = str(self.geoid_grid)
+        if self.vertical_datum:
+            md[VERTICAL_DATUM_KEY] = str(self.vertical_datum)
+        return md
+
+    @classmethod
+    def from_metadata(cls, md: dict) -> HeightMode | None:
+        if not md or HEIGHT_MODE_KEY not in md:
+            return None
+        return cls(md[HEIGHT_MODE_KEY], md.get(GEOID_GRID_KEY) or None, md.get(VERTICAL_DATUM_KEY) or None)
+
+
+# ----------------------------------------------------------------------------------------
+# paths
+
+
+def _base(scan_path: str) -> str:
+    return os.path.splitext(os.path.abspath(scan_path))[0]
+
+
+def vrt_path(scan_path: str) -> str:
+    """``photo.tif`` → ``photo.vrt`` beside it."""
+    return _base(scan_path) + ".vrt"
+
+
+def rpb_path(scan_path: str) -> str:
+    """``photo.tif`` → ``photo.RPB`` beside it (the name GDAL looks for)."""
+    return _base(scan_path) + ".RPB"
+
+
+def rpc_txt_path(scan_path: str) -> str:
+    """``photo.tif`` → ``photo_RPC.TXT`` beside it (the name GDAL looks for)."""
+    return _base(scan_path) + "_RPC.TXT"
+
+
+def writable_alternative(scan_path: str, project_path: str | None = None) -> str:
+    """A folder where outputs for a read-only scan can go: the project file's folder if
+    writable, else ``~/RPC Ortho``."""
+    if project_path:
+        d = os.path.dirname(os.path.abspath(project_path))
+        if os.path.isdir(d) and _dir_writable(d):
+            return d
+    return os.path.join(os.path.expanduser("~"), "RPC Ortho")
+
+
+def _dir_writable(directory: str) -> bool:
+    return os.access(directory, os.W_OK | os.X_OK)
+
+
+def _check_scan(scan_path: str) -> str:
+    scan_path = os.fspath(scan_path)
+    if not os.path.isfile(scan_path):
+        raise RpcError(f"The scan {scan_path!r} does not exist; choose the raw scan file.")
+    return os.path.abspath(scan_path)
+
+
+def _prepare_target(target: str, overwrite: bool, scan_path: str, what: str, project_path=None) -> str:
+    target = os.path.abspath(target)
+    directory = os.path.dirname(target)
+    if os.path.exists(target) and not overwrite:
+        raise RpcError(
+            f"{target} already exists; it was left untouched. Delete it, choose another name, "
+            "or ask to overwrite it."
+        )
+    if not os.path.isdir(directory):
+        raise RpcError(f"The folder {directory} does not exist; create it or choose another output.")
+    if not _dir_writable(directory):
+        alt = writable_alternative(scan_path, project_path)
+        hint = (
+            f"write a VRT into a writable folder instead, e.g. {alt}"
+            if what in ("RPB", "_RPC.TXT")
+            else f"choose a writable folder, e.g. {alt}"
+        )
+        raise RpcError(f"Cannot write the {what} into {directory}: the folder is read-only; {hint}.")
+    return target
+
+
+def _tempdir(directory: str, scan_path: str, what: str, project_path=None) -> str:
+    try:
+        return tempfile.mkdtemp(prefix=".rpcortho-", dir=directory)
+    except OSError as exc:
+        alt = writable_alternative(scan_path, project_path)
+        raise RpcError(
+            f"Cannot write the {what} into {directory} ({exc.strerror}); "
+            f"choose a writable folder, e.g. {alt}."
+        ) from exc
+
+
+def _open(path_or_ds) -> gdal.Dataset:
+    if isinstance(path_or_ds, gdal.Dataset):
+        return path_or_ds
+    ds = gdal.Open(os.fspath(path_or_ds))
+    if ds is None:
+        raise RpcError(f"GDAL cannot open {path_or_ds!r}: {gdal.GetLastErrorMsg() or 'unknown format'}.")
+    return ds
+
+
+# ----------------------------------------------------------------------------------------
+# writers
+
+
+def write_vrt(
+    scan_path: str,
+    rpc: RpcModel,
+    out_path: str | None = None,
+    height_mode: HeightMode | None = None,
+    overwrite: bool = False,
+    project_path: str | None = None,
+    extra_metadata: dict | None = None,
+) -> str:
+    """Wrap the raw scan in a VRT carrying the RPCs; return the VRT's path.
+
+    Default path: beside the scan, same base name, the source referenced relative to the
+    VRT.  ``height_mode`` (default consistent) and ``extra_metadata`` go into the
+    default metadata domain.
+    """
+    scan_path = _check_scan(scan_path)
+    target = _prepare_target(out_path or vrt_path(scan_path), overwrite, scan_path, "VRT", project_path)
+    if os.path.normcase(target) == os.path.normcase(scan_path):
+        raise RpcError(f"The VRT would replace the scan itself ({target}); choose another name.")
+    directory = os.path.dirname(target)
+    fd, tmp = tempfile.mkstemp(prefix="." + os.path.basename(target) + ".", suffix=".vrt", dir=directory)
+    os.close(fd)
+    try:
+        src = _open(scan_path)
+        ds = gdal.Translate(tmp, src, format="VRT")
+        if ds is None:
+            raise RpcError(f"GDAL could not write a VRT for {scan_path}: {gdal.GetLastErrorMsg()}.")
+        ds.SetMetadata(rpc.to_gdal_metadata(), "RPC")
+        md = ds.GetMetadata() or {}
+        md.update((height_mode or HeightMode()).to_metadata())
+        if extra_metadata:
+            md.update({str(k): str(v) for k, v in extra_metadata.items()})
+        ds.SetMetadata(md)
+        ds.FlushCache()
+        ds = None
+        src = None
+        with open(tmp, encoding="utf-8") as fh:
+            xml = fh.read()
+        # the temporary name differs from the final one only in the file name, so the
+        # relative source path stays valid after the rename
+        if 'domain="RPC"' not in xml:
+            raise RpcError(f"GDAL did not store the RPC metadata in {target}.")
+        os.replace(tmp, target)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+    return target
+
+
+def _write_sidecar(scan_path: str, rpc: RpcModel, kind: str, overwrite: bool, project_path) -> str:
+    scan_path = _check_scan(scan_path)
+    what = "RPB" if kind == "rpb" else "_RPC.TXT"
+    target = rpb_path(scan_path) if kind == "rpb" else rpc_txt_path(scan_path)
+    target = _prepare_target(target, overwrite, scan_path, what, project_path)
+    directory = os.path.dirname(target)
+    tmpdir = _tempdir(directory, scan_path, what, project_path)
+    try:
+        stem = os.path.join(tmpdir, os.path.basename(_base(scan_path)))
+        opts = ["PROFILE=BASELINE", "RPB=YES"] if kind == "rpb" else ["PROFILE=BASELINE", "RPCTXT=YES"]
+        ds = gdal.GetDriverByName("GTiff").Create(stem + ".tif", 1, 1, 1, gdal.GDT_Byte, opts)
+        if ds is None:
+            raise RpcError(f"GDAL could not write the {what} file: {gdal.GetLastErrorMsg()}.")
+        ds.SetMetadata(rpc.to_gdal_metadata(), "RPC")
+        ds = None
+        produced = [
+            os.path.join(tmpdir, f)
+            for f in os.listdir(tmpdir)
+            if (f.upper().endswith(".RPB") if kind == "rpb" else f.upper().endswith("_RPC.TXT"))
+        ]
+        if len(produced) != 1:
+            raise RpcError(f"GDAL did not produce the {what} file ({gdal.GetLastErrorMsg()}).")
+        os.replace(produced[0], target)
+    finally:
+        shutil.rmtree(tmpdir, ignore_errors=True)
+    return target
+
+
+def write_rpb(scan_path: str, rpc: RpcModel, overwrite: bool = False, project_path: str | None = None) -> str:
+    """Write ``<scan base>.RPB`` beside the scan with GDAL's RPB writer; return its path."""
+    return _write_sidecar(scan_path, rpc, "rpb", overwrite, project_path)
+
+
+def write_rpc_txt(
+    scan_path: str, rpc: RpcModel, overwrite: bool = False, project_path: str | None = None
+) -> str:
+    """Write ``<scan base>_RPC.TXT`` beside the scan with GDAL's writer; return its path."""
+    return _write_sidecar(scan_path, rpc, "rpc_txt", overwrite, project_path)
+
+
+def write_geotiff(
+    scan_path: str,
+    rpc: RpcModel,
+    out_path: str | None = None,
+    height_mode: HeightMode | None = None,
+    overwrite: bool = False,
+    project_path: str | None = None,
+    creation_options: list | None = None,
+) -> str:
+    """Copy the scan to a GeoTIFF with the RPCs in its TIFF RPC tag; return its path.
+
+    Default path ``<scan base>_rpc.tif`` beside the scan.  The height mode goes into the
+    GeoTIFF's GDAL metadata.
+    """
+    scan_path = _check_scan(scan_path)
+    target = _prepare_target(
+        out_path or _base(scan_path) + "_rpc.tif", overwrite, scan_path, "GeoTIFF", project_path
+    )
+    if os.path.normcase(target) == os.path.normcase(scan_path):
+        raise RpcError(f"The GeoTIFF would replace the scan itself ({target}); choose another name.")
+    directory = os.path.dirname(target)
+    tmpdir = _tempdir(directory, scan_path, "GeoTIFF", project_path)
+    try:
+        tmp = os.path.join(tmpdir, os.path.basename(target))
+        vrt = gdal.Translate("", _open(scan_path), format="VRT")
+        if vrt is None:
+            raise RpcError(f"GDAL cannot read {scan_path}: {gdal.GetLastErrorMsg()}.")
+        vrt.SetMetadata(rpc.to_gdal_metadata(), "RPC")
+        md = vrt.GetMetadata() or {}
+        md.update((height_mode or HeightMode()).to_metadata())
+        vrt.SetMetadata(md)
+        opts = ["PROFILE=GDALGeoTIFF"] + list(creation_options or ["TILED=YES", "COMPRESS=DEFLATE"])
+        ds = gdal.GetDriverByName("GTiff").CreateCopy(tmp, vrt, 0, opts)
+        if ds is None:
+            raise RpcError(f"GDAL could not write {target}: {gdal.GetLastErrorMsg()}.")
+        ds = None
+        vrt = None
+        leftovers = [f for f in os.listdir(tmpdir) if f != os.path.basename(target)]
+        if leftovers:
+            raise RpcError(f"GDAL wrote side files {leftovers} instead of TIFF RPC tags.")
+        os.replace(tmp, target)
+    finally:
+        shutil.rmtree(tmpdir, ignore_errors=True)
+    return target
+
+
+_WRITERS = {"vrt": write_vrt, "rpb": write_rpb, "rpc_txt": write_rpc_txt, "geotiff": write_geotiff}
+
+
+def write_rpc(scan_path: str, rpc: RpcModel, fmt: str = "vrt", **kw) -> str:
+    """Dispatch to a writer: fmt "vrt" (default), "rpb", "rpc_txt" or "geotiff"."""
+    try:
+        writer = _WRITERS[fmt]
+    except KeyError:
+        raise RpcError(f"Unknown RPC output format {fmt!r}: use one of {', '.join(_WRITERS)}.") from None
+    return writer(scan_path, rpc, **kw)
+
+
+# ----------------------------------------------------------------------------------------
+# readers
+
+
+def read_rpc(path_or_ds: Union[str, gdal.Dataset]) -> RpcModel:
+    """RPCs of any GDAL dataset (VRT, GeoTIFF tags, .RPB / _RPC.TXT sidecars, …)."""
+    ds = _open(path_or_ds)
+    md = ds.GetMetadata("RPC")
+    if not md:
+        raise RpcError(
+            f"{ds.GetDescription()} has no RPCs (no RPC metadata, tags or .RPB/_RPC.TXT sidecar); "
+            "generate them first."
+        )
+    return RpcModel.from_gdal_metadata(md, width=ds.RasterXSize, height=ds.RasterYSize)
+
+
+def read_height_mode(path_or_ds: Union[str, gdal.Dataset]) -> HeightMode | None:
+    """The height mode recorded by `write_vrt` / `write_geotiff`, or None if absent."""
+    return HeightMode.from_metadata(_open(path_or_ds).GetMetadata() or {})
