@@ -648,8 +648,33 @@ def dumps(project: Project, base_dir: str) -> str:
     except (TypeError, ValueError, AttributeError) as exc:
         raise ProjectFileError(f"cannot be written: {exc}") from None
     # The same validation as load (it names the field): never write a file load would refuse.
-    project_from_dict(json.loads(loose), base_dir)
-    return json.dumps(json.loads(loose), indent=2, ensure_ascii=False, allow_nan=False) + "\n"
+    doc = json.loads(loose)
+    project_from_dict(doc, base_dir)
+    return _pretty(doc, 0) + "\n"
+
+
+def _scalar(v) -> bool:
+    return v is None or isinstance(v, (bool, int, float, str))
+
+
+def _pretty(v, level: int, in_list: bool = False) -> str:
+    """Indented JSON that keeps number pairs, tables and each GCP / fiducial on one line."""
+    pad = "  " * (level + 1)
+    end = "  " * level
+    if isinstance(v, list):
+        if all(_scalar(x) for x in v):
+            return json.dumps(v, ensure_ascii=False, allow_nan=False)
+        items = [_pretty(x, level + 1, in_list=True) for x in v]
+        return "[\n" + ",\n".join(pad + i for i in items) + "\n" + end + "]"
+    if isinstance(v, dict):
+        if not v:
+            return "{}"
+        flat = all(_scalar(x) or (isinstance(x, list) and all(_scalar(y) for y in x)) for x in v.values())
+        if flat and (in_list or len(v) <= 2):
+            return json.dumps(v, ensure_ascii=False, allow_nan=False, separators=(", ", ": "))
+        items = [f"{json.dumps(k, ensure_ascii=False)}: {_pretty(x, level + 1)}" for k, x in v.items()]
+        return "{\n" + ",\n".join(pad + i for i in items) + "\n" + end + "}"
+    return json.dumps(v, ensure_ascii=False, allow_nan=False)
 
 
 def save(project: Project, path: str, keep_backup: bool = True) -> None:

@@ -104,6 +104,11 @@ def test_round_trip_is_exact_and_paths_are_relative(tmp_path):
     assert doc["image"]["path"] == "../scans/photo_0412.tif"
     assert doc["settings"]["dem"] == "../dem/dtm.tif"
     assert doc["gcps"][1]["z"] is None
+    # readable and diff-friendly: one line per GCP and per fiducial measurement
+    lines = path.read_text(encoding="utf-8").splitlines()
+    for g in proj.gcps:
+        assert sum(f'"id": "{g.id}"' in ln and '"x": ' in ln for ln in lines) == 1
+    assert sum('"col": ' in ln for ln in lines) == len(proj.gcps) + len(proj.fiducials)
     # saving what was loaded writes the same bytes
     first = path.read_bytes()
     pj.save(back, str(path))
