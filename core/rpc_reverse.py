@@ -173,7 +173,8 @@ def check_points(
     return c[ok], r[ok], h[ok], lon[ok], lat[ok]
 
 
-def _stats(d) -> dict:
+def difference_stats(d) -> dict:
+    """mean, RMSE and max |d| of differences."""
     d = np.asarray(d, float)
     return {
         "mean": float(np.mean(d)),
@@ -188,8 +189,8 @@ def forward_validation(rpc, col, row, h, lon, lat) -> dict:
     return {
         "n": int(np.size(col)),
         "unit": "px",
-        "line": _stats(np.asarray(r2) - row),
-        "sample": _stats(np.asarray(c2) - col),
+        "line": difference_stats(np.asarray(r2) - row),
+        "sample": difference_stats(np.asarray(c2) - col),
     }
 
 
@@ -207,9 +208,9 @@ def reverse_validation(reverse, col, row, h, lon, lat) -> dict:
     return {
         "n": int(np.size(col)),
         "unit": "m",
-        "north": _stats(dn),
-        "east": _stats(de),
-        "horizontal": _stats(np.hypot(de, dn)),
+        "north": difference_stats(dn),
+        "east": difference_stats(de),
+        "horizontal": difference_stats(np.hypot(de, dn)),
     }
 
 

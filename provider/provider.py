@@ -40,5 +40,8 @@ def algorithm_classes() -> list:
     from .generate_rpc_vrt import GenerateRpcVrtAlgorithm
 
     classes.append(GenerateRpcVrtAlgorithm)
+    from .pushbroom_rpc import PushbroomRpcAlgorithm
+
+    classes.append(PushbroomRpcAlgorithm)
     # Algorithms register here as they land (see provider/*.py).
     return classes
