@@ -695,6 +695,11 @@ def save(project: Project, path: str, keep_backup: bool = True) -> None:
         ) from None
     try:
         _atomic_write(path, text.encode("utf-8"), keep_backup=keep_backup)
+    except _BackupNotUpdatedError as exc:
+        raise ProjectFileError(
+            f"Project saved to {path}, but the previous version could not be kept as "
+            f"{os.path.basename(path)}.bak: {exc.strerror or exc}."
+        ) from None
     except OSError as exc:
         raise ProjectFileError(
             f"Project not saved to {path}: {exc.strerror or exc}. The file on disk is unchanged; "
@@ -702,10 +707,21 @@ def save(project: Project, path: str, keep_backup: bool = True) -> None:
         ) from None
 
 
+class _BackupNotUpdatedError(OSError):
+    """The new file is in place but the previous version could not be kept as `.bak`."""
+
+
 def _atomic_write(path: str, data: bytes, keep_backup: bool) -> None:
+    """Write `data` to `path` atomically; with `keep_backup`, the previous file becomes `path.bak`.
+
+    Order: new temp file (fsync) → copy of the old file to a second temp file (fsync) →
+    rename the new file into place → rename the copy to `.bak`. A failure before the
+    first rename leaves both `path` and the old `.bak` untouched.
+    """
     folder = os.path.dirname(path)
     name = os.path.basename(path)
     tmp_paths = []
+    tmp_b = None
     try:
         fd, tmp = tempfile.mkstemp(prefix=f".{name}.", suffix=".tmp", dir=folder)
         tmp_paths.append(tmp)
@@ -723,11 +739,16 @@ def _atomic_write(path: str, data: bytes, keep_backup: bool) -> None:
                     fb.flush()
                     os.fsync(fb.fileno())
                 shutil.copymode(path, tmp_b)
-                os.replace(tmp_b, path + ".bak")
         else:
             os.chmod(tmp, 0o666 & ~_umask())
         os.replace(tmp, path)
-        tmp_paths.clear()
+        tmp_paths.remove(tmp)
+        if tmp_b is not None:
+            try:
+                os.replace(tmp_b, path + ".bak")
+            except OSError as exc:
+                raise _BackupNotUpdatedError(exc.errno, exc.strerror or str(exc)) from None
+            tmp_paths.remove(tmp_b)
         _fsync_dir(folder)
     finally:
         for t in tmp_paths:

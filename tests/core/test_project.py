@@ -205,12 +205,38 @@ def test_failed_rename_leaves_old_file_and_no_temp_files(tmp_path, monkeypatch):
             raise OSError(28, "No space left on device")
         return real_replace(src, dst)
 
+    proj.gcps[0].x += 1.0
+    pj.save(proj, str(path))  # now there is a .bak
+    before, before_bak = path.read_bytes(), (tmp_path / "p.rpcortho.json.bak").read_bytes()
     monkeypatch.setattr(pj.os, "replace", failing_replace)
     proj.gcps[0].x += 5.0
     with pytest.raises(ProjectFileError, match="No space left on device.*unchanged"):
         pj.save(proj, str(path))
     monkeypatch.undo()
     assert path.read_bytes() == before
+    assert (tmp_path / "p.rpcortho.json.bak").read_bytes() == before_bak
+    assert leftovers(tmp_path) == []
+
+
+def test_backup_rename_failure_is_reported_after_the_save(tmp_path, monkeypatch):
+    proj = make_project(tmp_path)
+    path = tmp_path / "p.rpcortho.json"
+    pj.save(proj, str(path))
+    real_replace = os.replace
+
+    def failing_replace(src, dst):
+        if str(dst).endswith(".bak"):
+            raise OSError(28, "No space left on device")
+        return real_replace(src, dst)
+
+    monkeypatch.setattr(pj.os, "replace", failing_replace)
+    proj.gcps[0].x += 5.0
+    with pytest.raises(
+        ProjectFileError, match=r"Project saved to .*could not be kept as p\.rpcortho\.json\.bak"
+    ):
+        pj.save(proj, str(path))
+    monkeypatch.undo()
+    assert pj.load(str(path)).gcps[0].x == proj.gcps[0].x
     assert leftovers(tmp_path) == []
 
 
