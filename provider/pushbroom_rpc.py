@@ -37,15 +37,12 @@ def tr(text: str) -> str:
     return QCoreApplication.translate("PushbroomRpc", text)
 
 
-def _write_vrt(md: dict, raster_path: str, vrt_path: str) -> str:
-    from osgeo import gdal
+def _write_vrt(rpc, raster_path: str, vrt_path: str, overwrite: bool) -> str:
+    """core.rpc_io's VRT writer; the LOS heights are WGS84 ellipsoidal, said in the VRT's metadata."""
+    from ..core import rpc_io
 
-    ds = gdal.Translate(vrt_path, raster_path, format="VRT")
-    if ds is None:
-        raise QgsProcessingException(tr("GDAL could not write the VRT ") + vrt_path)
-    ds.SetMetadata(md, "RPC")
-    ds = None
-    return vrt_path
+    mode = rpc_io.HeightMode("consistent", vertical_datum="WGS84 ellipsoidal heights (push-broom LOS model)")
+    return rpc_io.write_vrt(raster_path, rpc, out_path=vrt_path, height_mode=mode, overwrite=overwrite)
 
 
 def _write_rpb(md: dict, rpb_path: str) -> str:
@@ -202,6 +199,7 @@ class PushbroomRpcAlgorithm(QgsProcessingAlgorithm):
 
     def processAlgorithm(self, parameters, context, feedback):
         from ..core.pushbroom_io import read_pushbroom
+        from ..core.rpc_io import rpb_path
         from ..core.rpc_reverse import check_points, fit_and_validate, validation_html
 
         fmt = FORMATS[self.parameterAsEnum(parameters, self.FORMAT, context)]
@@ -252,9 +250,14 @@ class PushbroomRpcAlgorithm(QgsProcessingAlgorithm):
             md = rpc.to_gdal_metadata()
             feedback.pushInfo(tr("Writing the RPC file…"))
             if fmt == "vrt":
-                _write_vrt(md, raster, output)
+                output = _write_vrt(rpc, raster, output, overwrite)
                 gdal_target = output
-            else:
+            elif raster is not None and os.path.abspath(output) == rpb_path(raster):
+                from ..core import rpc_io
+
+                output = rpc_io.write_rpb(raster, rpc, overwrite=overwrite)
+                gdal_target = raster
+            else:  # an RPB for a raster to be given later (or under another name)
                 _write_rpb(md, output)
                 gdal_target = None
             feedback.setProgress(75)

@@ -65,6 +65,7 @@ def test_vrt_beside_the_raw_liss3_scene(provider_loaded, tmp_path):
     ds = gdal.Open(vrt)
     assert ds.RasterXSize == 6000 and ds.RasterYSize == 4000
     assert ds.GetMetadata("RPC")["LINE_NUM_COEFF"]
+    assert "ellipsoidal" in " ".join(ds.GetMetadata().values())
     with open(vrt, encoding="utf-8") as f:
         assert 'relativeToVRT="1"' in f.read()
     for key in ("LINE_RMSE_PX", "SAMPLE_RMSE_PX"):
@@ -112,6 +113,16 @@ def test_rpb_for_a_raster_to_be_given(provider_loaded, tmp_path):
     ds = gdal.GetDriverByName("GTiff").Create(raster, 2000, 1200, 1, gdal.GDT_Byte, ["SPARSE_OK=TRUE"])
     del ds
     assert gdal.Open(raster).GetMetadata("RPC")["SAMP_OFF"]
+
+
+def test_rpb_beside_the_raster(provider_loaded, tmp_path):
+    import processing
+
+    meta, raster = _scene(tmp_path, "beside", lines=1200, samples=2000)
+    res = processing.run("rpcortho:pushbroomrpc", {"METADATA": meta, "RASTER": raster, "FORMAT": 1})
+    assert res["OUTPUT"] == str(tmp_path / "beside.RPB")
+    assert gdal.Open(raster).GetMetadata("RPC")["LINE_OFF"]
+    assert res["GDAL_MAX_PX"] <= 0.05
 
 
 def test_clear_errors(provider_loaded, tmp_path):
