@@ -370,11 +370,8 @@ def _validate(img: np.ndarray, ground: np.ndarray, ids: list[str], focal_mm: flo
         raise InputError(
             "The principal point contains NaN or infinity; enter it from the calibration report."
         )
-    bad = [
-        ids[i]
-        for i in range(len(ids))
-        if not (np.all(np.isfinite(img[i])) and np.all(np.isfinite(ground[i])))
-    ]
+    finite = np.all(np.isfinite(img), axis=1) & np.all(np.isfinite(ground), axis=1)
+    bad = [ids[i] for i in np.flatnonzero(~finite)]
     if bad:
         raise InputError(
             f"GCP(s) {', '.join(bad)} have NaN or infinite image or ground coordinates; fix or disable them."
@@ -415,41 +412,78 @@ def _check_geometry(img: np.ndarray, ground: np.ndarray, ids: list[str]) -> None
 # --------------------------------------------------------------------------- solver
 
 
-def _levenberg_marquardt(p0, obs, ground, focal_mm, pp, max_iterations, scale_m):
-    """Minimize |obs − f(p)|²; returns (p, iterations, converged)."""
-    p = np.array(p0, float)
+def _model(p: np.ndarray, ground: np.ndarray, focal_mm: float, pp):
+    """Projection (N,2) mm and analytic Jacobian (2N, 6) at p; None if a point is behind."""
+    rw, rp, rk = _rotations(p[3], p[4], p[5])
+    r = rw @ rp @ rk
+    d = ground - p[:3]
+    u = d @ r
+    uz = u[:, 2]
+    if not np.all(uz < 0):
+        return None
     n = len(ground)
+    ju = np.empty((n, 3, 6))
+    ju[:, :, :3] = -r.T
+    ju[:, :, 3] = d @ (rw @ _EX @ rp @ rk)
+    ju[:, :, 4] = d @ (rw @ rp @ _EY @ rk)
+    ju[:, :, 5] = d @ (r @ _EZ)
+    fx = u[:, 0] / uz
+    fy = u[:, 1] / uz
+    img = np.column_stack([pp[0] - focal_mm * fx, pp[1] - focal_mm * fy])
+    a = np.empty((2 * n, 6))
+    inv = (-focal_mm / uz)[:, None]
+    a[:n] = inv * (ju[:, 0, :] - fx[:, None] * ju[:, 2, :])
+    a[n:] = inv * (ju[:, 1, :] - fy[:, None] * ju[:, 2, :])
+    return img, a
 
-    def misclosure(q):
-        img, u = _project(q, ground, focal_mm, pp)
-        if not np.all(u[:, 2] < 0):
-            return None
-        return np.concatenate([obs[:, 0] - img[:, 0], obs[:, 1] - img[:, 1]])
 
-    r = misclosure(p)
-    if r is None:
+def _levenberg_marquardt(p0, obs, ground, focal_mm, pp, max_iterations, scale_m):
+    """Minimize |obs − f(p)|²; returns (p, iterations, converged).
+
+    Each step solves the column-scaled, damped normal equations of a 6-parameter problem.
+    The step's own round-off does not limit the accuracy of the result: the misclosure is
+    evaluated exactly each iteration, and iteration stops only when the corrections are
+    negligible (1e-9 of the flying height, 1e-11 rad).
+    """
+    p = np.array(p0, float)
+    obs_v = np.concatenate([obs[:, 0], obs[:, 1]])
+    m = _model(p, ground, focal_mm, pp)
+    if m is None:
         return p, 0, False
+    img, a = m
+    r = obs_v - np.concatenate([img[:, 0], img[:, 1]])
     cost = float(r @ r)
     lam = 1e-4
     tol_pos = 1e-9 * max(scale_m, 1.0)
     tol_ang = 1e-11
     eye = np.eye(6)
-    zeros = np.zeros(6)
     for it in range(1, max_iterations + 1):
-        a, _ = _jacobian(p, ground, focal_mm)
-        s = np.linalg.norm(a, axis=0)
+        s = np.sqrt(np.einsum("ij,ij->j", a, a))
         s[s == 0] = 1.0
         a_s = a / s
+        n_s = a_s.T @ a_s
+        g_s = a_s.T @ r
         while True:
-            m = np.vstack([a_s, np.sqrt(lam) * eye])
-            ds, *_ = np.linalg.lstsq(m, np.concatenate([r, zeros]), rcond=None)
+            try:
+                ds = np.linalg.solve(n_s + lam * eye, g_s)
+            except np.linalg.LinAlgError:
+                ds = None
+            if ds is None or not np.all(np.isfinite(ds)):
+                lam *= 10.0
+                if lam > 1e12:
+                    return p, it, False
+                continue
             dp = ds / s
-            small = np.all(np.abs(dp[:3]) < tol_pos) and np.all(np.abs(dp[3:]) < tol_ang)
+            small = bool(np.all(np.abs(dp[:3]) < tol_pos) and np.all(np.abs(dp[3:]) < tol_ang))
             q = p + dp
-            rq = misclosure(q)
-            cq = float(rq @ rq) if rq is not None else np.inf
+            mq = _model(q, ground, focal_mm, pp)
+            if mq is not None:
+                rq = obs_v - np.concatenate([mq[0][:, 0], mq[0][:, 1]])
+                cq = float(rq @ rq)
+            else:
+                cq = np.inf
             if cq <= cost * (1 + 1e-12) + 1e-30:
-                p, r, cost = q, rq, cq
+                p, r, cost, a = q, rq, cq, mq[1]
                 lam = max(lam / 10.0, 1e-12)
                 break
             if small:
@@ -459,7 +493,6 @@ def _levenberg_marquardt(p0, obs, ground, focal_mm, pp, max_iterations, scale_m)
                 return p, it, False
         if small:
             return p, it, True
-    _ = n
     return p, max_iterations, False
 
 
@@ -558,33 +591,32 @@ def resect(
     exterior = ExteriorOrientation.from_array(p + np.r_[origin, 0, 0, 0])
 
     def residual_rows(vmm, idlist, wvals, rvals, is_check, flags):
-        rows = []
-        for k, pid in enumerate(idlist):
-            dxi, deta = vmm[k] * 1000.0
-            ground_v = (r_mat @ np.array([vmm[k, 0], vmm[k, 1], 0.0]))[:2]
-            gl = float(np.hypot(*ground_v))
-            ground_v = ground_v * (scale * float(np.hypot(*vmm[k])) / gl) if gl > 0 else ground_v
-            if pixel_size_um:
-                dc, dr = dxi / pixel_size_um, deta / pixel_size_um
-            else:
-                dc = dr = float("nan")
-            wk = float(wvals[k]) if wvals is not None else float("nan")
-            rows.append(
-                PointResidual(
-                    id=pid,
-                    dxi_um=float(dxi),
-                    deta_um=float(deta),
-                    dcol_px=float(dc),
-                    drow_px=float(dr),
-                    dx_m=float(ground_v[0]),
-                    dy_m=float(ground_v[1]),
-                    standardized=wk,
-                    redundancy=float(rvals[k]) if rvals is not None else float("nan"),
-                    blunder=bool(flags[k]),
-                    check=is_check,
-                )
+        k_n = len(idlist)
+        um = vmm * 1000.0
+        # image residual × S, turned into east/north by R (length exactly |v|·S)
+        gv = (np.column_stack([vmm, np.zeros(k_n)]) @ r_mat.T)[:, :2]
+        gl = np.hypot(gv[:, 0], gv[:, 1])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            gv = np.where(gl[:, None] > 0, gv * (scale * np.hypot(vmm[:, 0], vmm[:, 1]) / gl)[:, None], 0.0)
+        px = um / pixel_size_um if pixel_size_um else np.full_like(um, np.nan)
+        wv = np.full(k_n, np.nan) if wvals is None else wvals
+        rv = np.full(k_n, np.nan) if rvals is None else rvals
+        return [
+            PointResidual(
+                id=pid,
+                dxi_um=float(um[k, 0]),
+                deta_um=float(um[k, 1]),
+                dcol_px=float(px[k, 0]),
+                drow_px=float(px[k, 1]),
+                dx_m=float(gv[k, 0]),
+                dy_m=float(gv[k, 1]),
+                standardized=float(wv[k]),
+                redundancy=float(rv[k]),
+                blunder=bool(flags[k]),
+                check=is_check,
             )
-        return rows
+            for k, pid in enumerate(idlist)
+        ]
 
     rmin = np.minimum(rnum[:n], rnum[n:])
     residuals = residual_rows(v, adj_ids, w, rmin, False, flagged)
@@ -658,9 +690,8 @@ def resect_photo(
     except (TypeError, ValueError) as exc:
         raise InputError(f"GCP coordinates must be numbers: {exc}") from exc
     chk = np.array([bool(g.check) for g in pts])
-    bad = [
-        ids[i] for i in range(len(pts)) if not (np.all(np.isfinite(pix[i])) and np.all(np.isfinite(xyz[i])))
-    ]
+    finite = np.all(np.isfinite(pix), axis=1) & np.all(np.isfinite(xyz), axis=1)
+    bad = [ids[i] for i in np.flatnonzero(~finite)]
     if bad:
         raise InputError(
             f"GCP(s) {', '.join(bad)} have NaN or infinite pixel or ground coordinates; fix or disable them."
