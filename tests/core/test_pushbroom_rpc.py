@@ -99,17 +99,13 @@ def test_the_check_can_fail_attitude_jitter_breaks_a_cubic_rpc(doc):
 
 
 def test_gdal_rpc_transformer_on_a_written_vrt_agrees_with_the_los(result, model, tmp_path):
+    from core.rpc_io import write_vrt
+
     raw = str(tmp_path / "scene.tif")
-    ds = gdal.GetDriverByName("GTiff").Create(
-        raw, model.width, model.height, 1, gdal.GDT_Byte, ["SPARSE_OK=TRUE"]
-    )
-    ds = None
-    src = gdal.Open(raw)
-    vrt_path = str(tmp_path / "scene.vrt")
-    vrt = gdal.GetDriverByName("VRT").CreateCopy(vrt_path, src)
-    vrt.SetMetadata(result["rpc_fit"].rpc.to_gdal_metadata(), "RPC")
-    vrt = None
-    src = None
+    gtiff = gdal.GetDriverByName("GTiff")
+    ds = gtiff.Create(raw, model.width, model.height, 1, gdal.GDT_Byte, ["SPARSE_OK=TRUE"])
+    del ds
+    vrt_path = write_vrt(raw, result["rpc_fit"].rpc)
     ds = gdal.Open(vrt_path)
     assert ds.GetMetadata("RPC")
     col, row, h, lon, lat = check_points(model, HEIGHTS, grid=(20, 20, 4))
