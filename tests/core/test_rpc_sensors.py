@@ -1,0 +1,122 @@
+"""Rigorous sensors for the RPC tests: archive frame photos through the real camera code.
+
+`archive_sensor()` is a `core.framesensor.FrameSensor` over a `core.geodesy.ProjectedFrame`
+of a `tests.synthetic.random_frame_photo`: 152 mm camera, 230 mm film scanned at 20 µm
+(≈ 12 000 px), 1:20 000 (flying height 3 040 m) over 100–400 m terrain in EOV
+(EPSG:23700), ω, φ up to 5°, random κ and scan rotation.  Distortion options:
+
+* ``"none"``;
+* ``"cubic"`` — a realistic ±7 µm curve of the form Δr = k1·r + k2·r³ (+7 µm at 75 mm,
+  −7 µm at 150 mm), which a 3rd-order RPC can represent exactly (x·r² is cubic);
+* ``"realistic"`` — tests.synthetic's RC-10/RMK-like curve Δr ∝ t − 1.9 t³ + 0.6 t⁵,
+  ±7 µm: its r⁵ term is beyond what any cubic (RPC00B) can represent, see
+  `cubic_floor_um`.
+
+The tests in this file check the helpers themselves.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pyproj
+import pytest
+
+from core.camera import RadialDistortion
+from core.framesensor import FrameSensor
+from core.geodesy import ProjectedFrame
+from tests.synthetic import random_frame_photo, realistic_distortion_k
+
+FOCAL_MM = 152.0
+PIXEL_UM = 20.0
+HEIGHT_RANGE = (100.0, 400.0)
+CUBIC_A = 0.14  # µm/mm: Δr = a·r·(1 − (r/130 mm)²) → +7.0 µm at 75 mm, −7.0 µm at 150 mm
+
+
+def cubic_distortion() -> RadialDistortion:
+    return RadialDistortion([CUBIC_A, -CUBIC_A / 130.0**2], terms=(1, 3))
+
+
+def archive_photo(
+    distortion: str = "none",
+    seed: int = 1,
+    scale: float = 20_000.0,
+    pixel_um: float = PIXEL_UM,
+    ground_origin=(650_000.0, 240_000.0),
+    terrain_z=HEIGHT_RANGE,
+):
+    photo = random_frame_photo(
+        seed,
+        focal_mm=FOCAL_MM,
+        flying_height_m=scale * FOCAL_MM / 1000.0,
+        pixel_size_um=pixel_um,
+        with_distortion=distortion != "none",
+        ground_origin=ground_origin,
+        terrain_z=terrain_z,
+    )
+    if distortion == "cubic":
+        photo.camera.distortion = cubic_distortion()
+    elif distortion not in ("none", "realistic"):
+        raise ValueError(distortion)
+    return photo
+
+
+def archive_sensor(distortion: str = "none", seed: int = 1, crs="EPSG:23700", **kw) -> FrameSensor:
+    return FrameSensor(archive_photo(distortion, seed, **kw), ProjectedFrame(crs))
+
+
+def random_ground_points(sensor, n: int, rng, height_range=HEIGHT_RANGE):
+    """n random ground points whose pixels lie inside the image, heights inside the range.
+
+    Returns lon, lat, h and the rigorous pixel (ground → pixel, the direction RPCs model).
+    """
+    rng = np.random.default_rng(rng)
+    col = rng.uniform(0, sensor.width, n)
+    row = rng.uniform(0, sensor.height, n)
+    h = rng.uniform(height_range[0], height_range[1], n)
+    lon, lat = sensor.pixel_to_ground(col, row, h)
+    c, r = sensor.ground_to_pixel(lon, lat, h)
+    return lon, lat, h, c, r
+
+
+def cubic_floor_um(distortion: RadialDistortion, half_mm: float = 115.0) -> float:
+    """Max error (µm) of the best least-squares cubic polynomial in (ξ, η) to the distortion
+    field over the film square — a lower bound for what a cubic image mapping reproduces."""
+    x, y = np.meshgrid(np.linspace(-half_mm, half_mm, 61), np.linspace(-half_mm, half_mm, 61))
+    x, y = x.ravel(), y.ravel()
+    r = np.hypot(x, y)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        dx = np.where(r > 0, distortion.delta_r_um(r) * x / r, 0.0)
+    t = np.column_stack([x**i * y**j for i in range(4) for j in range(4) if i + j <= 3])
+    coef = np.linalg.lstsq(t, dx, rcond=None)[0]
+    return float(np.max(np.abs(dx - t @ coef)))
+
+
+# ---------------------------------------------------------------------------------------
+# checks of the helpers
+
+
+def test_distortion_curves_are_realistic():
+    r = np.linspace(0, 150, 301)
+    for d in (cubic_distortion(), RadialDistortion.from_k(**realistic_distortion_k(7.0))):
+        amp = np.max(np.abs(d.delta_r_um(r)))
+        assert 5.0 <= amp <= 10.0
+    assert cubic_distortion().delta_r_um(75.0) == pytest.approx(7.0, abs=0.05)
+
+
+def test_cubic_floor_separates_the_two_curves():
+    # the r⁵ curve cannot be represented by a cubic to better than ~3 µm (0.15 px at 20 µm)
+    assert cubic_floor_um(cubic_distortion()) < 1e-9
+    assert cubic_floor_um(RadialDistortion.from_k(**realistic_distortion_k(7.0))) > 1.0
+
+
+@pytest.mark.parametrize("distortion", ["none", "cubic"])
+def test_sensor_round_trip_and_scale(distortion):
+    s = archive_sensor(distortion)
+    lon, lat, h, c, r = random_ground_points(s, 50, 3)
+    lon2, lat2 = s.pixel_to_ground(c, r, h)
+    c2, r2 = s.ground_to_pixel(lon2, lat2, h)
+    assert np.max(np.hypot(c2 - c, r2 - r)) < 0.01
+    # 1:20 000 with 20 µm pixels → 0.4 m ground pixels, 100 px ≈ 40 m
+    lo, la = s.pixel_to_ground(np.array([5000.0, 5100.0]), np.array([5000.0, 5000.0]), np.full(2, 250.0))
+    dist = pyproj.Geod(ellps="WGS84").inv(lo[0], la[0], lo[1], la[1])[2]
+    assert dist == pytest.approx(40.0, rel=0.1)
