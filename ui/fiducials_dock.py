@@ -38,6 +38,7 @@ PLACED = QColor(255, 60, 60)
 PREDICTED = QColor(255, 200, 0)
 COL_ID, COL_XI, COL_ETA, COL_COL, COL_ROW, COL_VXI, COL_VETA, COL_VPX = range(8)
 MODELS = ("affine", "similarity", "projective")
+OVERVIEW_MIN_SIZE_PX = 4096  # smaller scans draw fast enough without overviews
 
 
 def tr(text: str) -> str:
@@ -268,7 +269,7 @@ class FiducialsDock(QDockWidget, FORM_CLASS):
                     file=os.path.basename(self.session.project_path),
                 )
             )
-        if not has_overviews(path):
+        if max(layer.width(), layer.height()) > OVERVIEW_MIN_SIZE_PX and not has_overviews(path):
             self.build_overviews(path)
         self.refresh_scan_list()
         return True
@@ -678,11 +679,11 @@ class FiducialsDock(QDockWidget, FORM_CLASS):
             self.rotationLabel.setText("")
 
     def _rotation_text(self, io) -> str:
-        """How the scan lies relative to the camera frame: rotation in 90° steps, mirror."""
-        j = io.jacobian(0.5 * self.session.width, 0.5 * self.session.height)
-        # direction of +ξ in the canvas frame (col, −row)
-        dcol, drow = float(j[0, 0]), float(j[0, 1])
-        angle = math.degrees(math.atan2(drow, dcol)) % 360.0  # +ξ along +col = 0°
+        """How the scan lies relative to the camera frame: the camera's +ξ axis measured
+        counter-clockwise from the scan's +col axis, in 90° steps, and whether it is mirrored."""
+        c0, r0 = io.image_to_pixel(0.0, 0.0)
+        c1, r1 = io.image_to_pixel(10.0, 0.0)
+        angle = math.degrees(math.atan2(-(float(r1) - float(r0)), float(c1) - float(c0))) % 360.0
         quarter = int(round(angle / 90.0)) % 4 * 90
         if io.mirrored:
             return tr("Scan rotated by {deg}° and mirrored").format(deg=quarter)
@@ -784,6 +785,7 @@ class FiducialsDock(QDockWidget, FORM_CLASS):
             self._task = None
         self.canvas.cleanup()
         self._scan_layer = None
+        self.session.scan_layer = None
 
 
 def map_to_pixel_point(x: float, y: float) -> tuple[float, float]:
