@@ -198,7 +198,7 @@ class GenerateRpcVrtAlgorithm(QgsProcessingAlgorithm):
         )
         add(
             QgsProcessingParameterBoolean(
-                self.OVERWRITE, tr("Overwrite existing RPC files"), defaultValue=True
+                self.OVERWRITE, tr("Overwrite existing RPC files"), defaultValue=False
             ),
             tr("Replace an existing VRT/sidecar of the same name; if off, an existing file is an error."),
         )
@@ -207,8 +207,9 @@ class GenerateRpcVrtAlgorithm(QgsProcessingAlgorithm):
                 self.OUTPUT, tr("Raster with RPCs"), defaultValue=QgsProcessing.TEMPORARY_OUTPUT
             ),
             tr(
-                "The VRT (or GeoTIFF) carrying the RPCs. For RPB/_RPC.TXT the sidecar goes beside "
-                "the raw scan and this output is the scan itself."
+                "The VRT (or GeoTIFF) carrying the RPCs; a temporary output means beside the raw "
+                "scan with the same base name. For RPB/_RPC.TXT the sidecar goes beside the raw "
+                "scan and this output is the scan itself."
             ),
         )
         add(
@@ -370,46 +371,26 @@ class GenerateRpcVrtAlgorithm(QgsProcessingAlgorithm):
             feedback.pushWarning(str(w.message))
         return fit
 
-    def _write(self, fmt, rpc, scan_path, output, overwrite, height_mode):
-        """Write the RPC; returns the raster path GDAL should open to see it."""
-        try:
-            from ..core import rpc_io
-        except ImportError:
-            rpc_io = None
-        if rpc_io is not None and hasattr(rpc_io, "write_rpc"):
-            return rpc_io.write_rpc(
-                rpc, scan_path, fmt, output=output, overwrite=overwrite, height_mode=height_mode
-            )
-        if fmt not in ("vrt", "gtiff"):
-            raise QgsProcessingException(tr("This RPC output format needs core/rpc_io.py; choose VRT."))
-        from osgeo import gdal
+    def _write(self, fmt, rpc, scan_path, output, overwrite, solution):
+        """Write the RPC (core.rpc_io); returns the raster path GDAL should open to see it."""
+        from ..core import rpc_io
 
-        if os.path.exists(output) and not overwrite:
-            raise QgsProcessingException(
-                tr("The output exists and overwriting is off: ") + output + tr(" — choose another name.")
-            )
-        md = rpc.to_gdal_metadata()
-        tmp = output + ".tmp" + (".vrt" if fmt == "vrt" else ".tif")
-        if fmt == "vrt":
-            ds = gdal.Translate(tmp, scan_path, format="VRT")
+        settings = solution.project.settings
+        if solution.heights == "ellipsoidal":
+            mode = rpc_io.HeightMode("ellipsoidal", settings.geoid_grid)
         else:
-            ds = gdal.Translate(
-                tmp, scan_path, format="GTiff", creationOptions=["TILED=YES", "COMPRESS=DEFLATE"]
-            )
-        if ds is None:
-            raise QgsProcessingException(tr("GDAL could not write ") + output)
-        ds.SetMetadata(md, "RPC")
-        ds = None
+            mode = rpc_io.HeightMode("consistent")
         if fmt == "vrt":
-            # GDAL wrote the source relative to the temporary name; same folder, so keep it.
-            with open(tmp, encoding="utf-8") as f:
-                text = f.read()
-            with open(output, "w", encoding="utf-8") as f:
-                f.write(text)
-            os.unlink(tmp)
+            return rpc_io.write_vrt(scan_path, rpc, out_path=output, height_mode=mode, overwrite=overwrite)
+        if fmt == "gtiff":
+            return rpc_io.write_geotiff(
+                scan_path, rpc, out_path=output, height_mode=mode, overwrite=overwrite
+            )
+        if fmt == "rpb":
+            rpc_io.write_rpb(scan_path, rpc, overwrite=overwrite)
         else:
-            os.replace(tmp, output)
-        return output
+            rpc_io.write_rpc_txt(scan_path, rpc, overwrite=overwrite)
+        return scan_path
 
     def _gdal_check(self, raster_path, solution, height_range):
         """Reopen the written raster with GDAL's RPC transformer; max px deviation from the rigorous model."""
@@ -443,20 +424,22 @@ class GenerateRpcVrtAlgorithm(QgsProcessingAlgorithm):
         fmt = FORMATS[self.parameterAsEnum(parameters, self.FORMAT, context)]
         use_distortion = self.parameterAsBool(parameters, self.USE_DISTORTION, context)
         overwrite = self.parameterAsBool(parameters, self.OVERWRITE, context)
-        output = self.parameterAsOutputLayer(parameters, self.OUTPUT, context)
+        beside = parameters.get(self.OUTPUT) in (None, "", QgsProcessing.TEMPORARY_OUTPUT)
+        output = None if beside else self.parameterAsOutputLayer(parameters, self.OUTPUT, context)
         try:
             steps.setCurrentStep(0)
             steps.pushInfo(tr("Solving interior and exterior orientation…"))
             project, _path = self._load_project(parameters, context, feedback)
             project.settings.use_distortion = use_distortion
             scan_path = project.image.path
-            if fmt == "vrt" and not output.lower().endswith(".vrt"):
+            if output and fmt == "vrt" and not output.lower().endswith(".vrt"):
                 output = os.path.splitext(output)[0] + ".vrt"
-            if fmt == "gtiff" and not output.lower().endswith((".tif", ".tiff")):
+            if output and fmt == "gtiff" and not output.lower().endswith((".tif", ".tiff")):
                 output = os.path.splitext(output)[0] + ".tif"
-            folder = os.path.dirname(os.path.abspath(output))
-            if fmt in ("vrt", "gtiff") and not os.path.isdir(folder):
-                raise QgsProcessingException(tr("The output folder does not exist: ") + folder)
+            if output and not os.path.isdir(os.path.dirname(os.path.abspath(output))):
+                raise QgsProcessingException(
+                    tr("The output folder does not exist: ") + os.path.dirname(os.path.abspath(output))
+                )
             solution = solve_project(project)
             steps.pushInfo(format_orientation_report(solution))
             if feedback.isCanceled():
@@ -470,7 +453,7 @@ class GenerateRpcVrtAlgorithm(QgsProcessingAlgorithm):
                 return {}
             steps.setCurrentStep(2)
             steps.pushInfo(tr("Writing the RPC…"))
-            raster = self._write(fmt, fit.rpc, scan_path, output, overwrite, solution.heights)
+            raster = self._write(fmt, fit.rpc, scan_path, output, overwrite, solution)
             steps.setCurrentStep(3)
             gdal_max, gdal_n = self._gdal_check(raster, solution, height_range)
             steps.pushInfo(
@@ -486,7 +469,7 @@ class GenerateRpcVrtAlgorithm(QgsProcessingAlgorithm):
             report["outputs"]["raster"] = raster
         except OrientationError as exc:
             raise QgsProcessingException(str(exc)) from exc
-        base = os.path.splitext(raster if fmt in ("vrt", "gtiff") else output)[0]
+        base = os.path.splitext(raster)[0]
         html_path = self.parameterAsFileOutput(parameters, self.REPORT_HTML, context) or base + "_report.html"
         json_path = self.parameterAsFileOutput(parameters, self.REPORT_JSON, context) or base + "_report.json"
         svg_path = os.path.splitext(html_path)[0] + "_residuals.svg"
