@@ -291,3 +291,28 @@ def test_enu_option_small_and_large_footprint():
     assert small[1] < 0.3 and small[4] < 0.05  # projected is fine on a 1 km² photo
     assert large[1] > 0.3 and large[4] > 0.1  # ... and decimetres off at 1:30 000
     assert large[1] > 10 * small[1] and large[4] > 10 * small[4]
+
+
+def test_three_gcps_exact_and_no_redundancy():
+    rng = np.random.default_rng(12)
+    eo, img, gnd, c = _flat_case(rng, n=10)
+    pick = [0, 4, 7]
+    r = resect(img[pick], gnd[pick], c)
+    assert r.redundancy == 0 and np.isnan(r.sigma0_um) and np.all(np.isnan(r.std))
+    # three points allow several solutions; the automatic start must lead to the true one,
+    # which then reprojects the seven points not used
+    assert np.allclose(r.exterior.centre, eo.centre, atol=1e-6)
+    x, y = ground_to_image(r.exterior, c, (0, 0), *gnd.T)
+    assert np.max(np.hypot(x - img[:, 0], y - img[:, 1])) < 1e-9
+    assert all(np.isnan(p.standardized) and not p.blunder for p in r.residuals)
+
+
+def test_bad_user_initial_values_fall_back_to_automatic():
+    rng = np.random.default_rng(13)
+    eo, img, gnd, c = _flat_case(rng, n=12)
+    wild = ExteriorOrientation(eo.x0 + 5e4, eo.y0 - 5e4, -3000.0, 1.2, -1.0, 0.0)  # below the ground
+    r = resect(img, gnd, c, initial=wild)
+    assert r.initial_method in ("similarity", "dlt")
+    assert np.allclose(r.exterior.centre, eo.centre, atol=1e-6)
+    good = ExteriorOrientation(eo.x0 + 20, eo.y0 - 30, eo.z0 + 40, 0.0, 0.0, eo.kappa + 0.1)
+    assert resect(img, gnd, c, initial=good).initial_method == "user"
