@@ -229,11 +229,8 @@ def _positive(value, where: str) -> float:
 
 
 def _int(value, where: str, minimum: int | None = None) -> int:
-    if (
-        isinstance(value, bool)
-        or not isinstance(value, (int, float))
-        or not math.isfinite(value)
-        or float(value) != int(value)
+    if isinstance(value, bool) or not (
+        isinstance(value, int) or (isinstance(value, float) and math.isfinite(value) and value == int(value))
     ):
         raise _fail(where, f"is not a whole number (found {_kind(value)})")
     v = int(value)
@@ -650,7 +647,15 @@ def dumps(project: Project, base_dir: str) -> str:
     # The same validation as load (it names the field): never write a file load would refuse.
     doc = json.loads(loose)
     project_from_dict(doc, base_dir)
-    return _pretty(doc, 0) + "\n"
+    text = _pretty(doc, 0) + "\n"
+    try:
+        text.encode("utf-8")
+    except UnicodeEncodeError as exc:
+        raise ProjectFileError(
+            f"cannot be written: the text {exc.object[max(0, exc.start - 20) : exc.end + 20]!r} holds a "
+            "character that is not valid Unicode; retype it"
+        ) from None
+    return text
 
 
 def _scalar(v) -> bool:

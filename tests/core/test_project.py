@@ -604,3 +604,97 @@ def test_the_example_in_docs_project_format_loads(tmp_path):
     assert p.image.path == str(tmp_path / "photo_0412.tif")
     assert p.gcps[1].check and p.gcps[1].crs == "EPSG:4326"
     assert p.settings.dem == os.path.normpath(str(tmp_path / ".." / "dem" / "dtm_eov.tif"))
+
+
+# ---------------------------------------------------------------- property: any valid project round-trips
+
+from hypothesis import HealthCheck, given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+finite = st.floats(allow_nan=False, allow_infinity=False)
+ident = st.text(min_size=1, max_size=12).filter(lambda t: t.strip() != "")
+pair = st.tuples(finite, finite)
+
+
+@st.composite
+def projects(draw):
+    fid_ids = draw(st.lists(ident, min_size=0, max_size=6, unique=True))
+    cam = CameraCalibration(
+        focal_mm=draw(st.floats(min_value=1e-3, max_value=1e4)),
+        principal_point_mm=draw(pair),
+        symmetry_point_mm=draw(st.none() | pair),
+        fiducials_mm={i: draw(pair) for i in fid_ids},
+        distortion=draw(
+            st.none()
+            | st.integers(0, 8).flatmap(
+                lambda n: st.builds(
+                    DistortionTable,
+                    st.lists(st.floats(min_value=0, max_value=200), min_size=n, max_size=n),
+                    st.lists(finite, min_size=n, max_size=n),
+                    st.sampled_from([1, -1]),
+                    st.booleans(),
+                    st.booleans(),
+                )
+            )
+        ),
+        name=draw(st.text(max_size=20)),
+    )
+    fids = [FiducialMeasurement(i, draw(finite), draw(finite), draw(st.booleans())) for i in fid_ids]
+    gcp_ids = draw(st.lists(ident, max_size=6, unique=True))
+    gcps = [
+        ControlPoint(
+            i,
+            draw(finite),
+            draw(finite),
+            draw(finite),
+            draw(finite),
+            draw(st.none() | finite),
+            draw(st.none() | st.sampled_from(["EPSG:4326", "EPSG:32633"])),
+            draw(st.booleans()),
+            draw(st.booleans()),
+            draw(st.sampled_from(["manual", "gcp file", "dem:dtm.tif", "dem:layer name"])),
+        )
+        for i in gcp_ids
+    ]
+    lo = draw(finite)
+    settings_ = Settings(
+        frame=draw(st.sampled_from(pj.FRAMES)),
+        height_mode=draw(st.sampled_from(pj.HEIGHT_MODES)),
+        geoid_grid=draw(st.none() | st.just("egm96_15.gtx")),
+        use_distortion=draw(st.booleans()),
+        blunder_threshold=draw(st.floats(min_value=0.1, max_value=100)),
+        max_iterations=draw(st.integers(1, 1000)),
+        rpc_order=draw(st.sampled_from(pj.RPC_ORDERS)),
+        height_range_m=draw(st.none() | st.just((lo, lo + 1.0)).filter(lambda p: p[0] < p[1])),
+        height_margin_m=draw(st.floats(min_value=0, max_value=1e4)),
+    )
+    return cam, fids, gcps, settings_, draw(st.integers(1, 10**6)), draw(st.integers(1, 10**6))
+
+
+@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(parts=projects())
+def test_any_valid_project_round_trips_exactly(tmp_path, parts):
+    cam, fids, gcps, settings_, w, h = parts
+    proj = Project(
+        image=ImageInfo(str(tmp_path / "img" / "scan.tif"), w, h),
+        camera=cam,
+        object_crs="EPSG:23700",
+        interior_model="similarity",
+        fiducials=fids,
+        gcps=gcps,
+        settings=settings_,
+    )
+    path = tmp_path / "h.rpcortho.json"
+    pj.save(proj, str(path))
+    assert pj.load(str(path)) == proj
+
+
+def test_a_lone_surrogate_in_a_name_is_refused_cleanly(tmp_path):
+    proj = make_project(tmp_path)
+    path = tmp_path / "p.rpcortho.json"
+    pj.save(proj, str(path))
+    before = path.read_bytes()
+    proj.camera.name = "RC10 \ud800"
+    with pytest.raises(ProjectFileError, match="not valid Unicode"):
+        pj.save(proj, str(path))
+    assert path.read_bytes() == before
