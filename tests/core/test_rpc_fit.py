@@ -1,0 +1,307 @@
+"""RPC generation (method.md §5) against the rigorous frame camera (FramePhoto + FrameSensor).
+
+Truth is always the rigorous model in the ground → pixel direction. Bars: 3rd order
+max ≤ 0.001 px without distortion, ≤ 0.01 px with a realistic cubic-form distortion
+curve; the r⁵ RC-10-like curve has a representability floor (see test_rpc_sensors).
+"""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pytest
+
+from core.errors import RpcError
+from core.framesensor import FrameSensor
+from core.geodesy import ProjectedFrame, projected_derivatives
+from core.rpc_fit import (
+    RpcFitWarning,
+    check_grid_error,
+    fit_rpc_closed_form,
+    fit_rpc_from_gcps,
+    fit_rpc_terrain_independent,
+)
+from tests.core.test_rpc_sensors import (
+    HEIGHT_RANGE,
+    archive_photo,
+    archive_sensor,
+    random_ground_points,
+)
+from tests.synthetic import gcps_for
+
+BAR_PLAIN = 0.001
+BAR_DISTORTION = 0.01
+
+
+@pytest.fixture(scope="module")
+def plain():
+    return archive_sensor("none")
+
+
+@pytest.fixture(scope="module")
+def cubic():
+    return archive_sensor("cubic")
+
+
+@pytest.fixture(scope="module")
+def plain_fit(plain):
+    return fit_rpc_terrain_independent(plain, HEIGHT_RANGE, order=3)
+
+
+@pytest.fixture(scope="module")
+def cubic_fit(cubic):
+    return fit_rpc_terrain_independent(cubic, HEIGHT_RANGE, order=3)
+
+
+def dense_max_error(rpc, sensor, n=121, heights=(100.0, 175.0, 250.0, 325.0, 400.0)):
+    """Max error on a dense pixel grid over the whole image, corners and edges included."""
+    c = np.linspace(0.0, sensor.width, n)
+    r = np.linspace(0.0, sensor.height, n)
+    C, R, H = np.meshgrid(c, r, np.asarray(heights), indexing="ij")
+    lon, lat = sensor.pixel_to_ground(C.ravel(), R.ravel(), H.ravel())
+    col, row = sensor.ground_to_pixel(lon, lat, H.ravel())
+    c2, r2 = rpc.ground_to_pixel(lon, lat, H.ravel())
+    return float(np.max(np.hypot(c2 - col, r2 - row)))
+
+
+# ---------------------------------------------------------------------------- terrain-independent
+
+
+def test_third_order_no_distortion_meets_bar(plain, plain_fit):
+    f = plain_fit
+    assert f.order == 3 and f.method == "terrain-independent"
+    assert f.n_fit == 40 * 40 * 10
+    assert f.max_px <= BAR_PLAIN and f.rms_px <= f.max_px
+    # independent random points inside image and height range
+    lon, lat, h, col, row = random_ground_points(plain, 1000, 7)
+    c, r = f.rpc.ground_to_pixel(lon, lat, h)
+    assert np.max(np.hypot(c - col, r - row)) <= BAR_PLAIN
+    assert f.rpc.width == plain.width and f.rpc.height == plain.height
+
+
+def test_check_grid_is_independent_and_extends_past_the_image(plain, plain_fit):
+    chk = check_grid_error(plain_fit.rpc, plain, HEIGHT_RANGE)
+    assert chk["n"] == plain_fit.n_check and chk["n"] > 40 * 40 * 10
+    # the check grid extends 5 % past the edges: its footprint is wider than the image's
+    lon_img, _ = plain.pixel_to_ground(
+        np.array([0.0, plain.width]), np.full(2, plain.height / 2), np.full(2, 250.0)
+    )
+    assert plain_fit.rpc.max_long - plain_fit.rpc.min_long > abs(lon_img[1] - lon_img[0])
+
+
+def test_third_order_cubic_distortion_meets_bar(cubic, cubic_fit):
+    assert cubic_fit.max_px <= BAR_DISTORTION
+    lon, lat, h, col, row = random_ground_points(cubic, 1000, 8)
+    c, r = cubic_fit.rpc.ground_to_pixel(lon, lat, h)
+    assert np.max(np.hypot(c - col, r - row)) <= BAR_DISTORTION
+
+
+def test_no_third_order_artefacts_on_dense_grid(plain, plain_fit, cubic, cubic_fit):
+    assert dense_max_error(plain_fit.rpc, plain) <= BAR_PLAIN
+    assert dense_max_error(cubic_fit.rpc, cubic) <= BAR_DISTORTION
+    # denominators stay far from zero over the check grid (no poles of N/D)
+    assert plain_fit.min_denominator > 0.3 and cubic_fit.min_denominator > 0.3
+
+
+def test_r5_distortion_floor_is_reported_and_without_spikes():
+    """The RC-10-like r⁵ curve cannot be represented by RPC00B to 0.01 px (the cubic floor is
+    ≈ 3 µm); the fit must still be smooth: dense-grid max within the check-grid max."""
+    s = archive_sensor("realistic")
+    f = fit_rpc_terrain_independent(s, HEIGHT_RANGE, order=3, regularization=1e-6)
+    inside = check_grid_error(f.rpc, s, HEIGHT_RANGE, extension=0.0)
+    assert inside["max_px"] < 0.2 and inside["rms_px"] < 0.1
+    assert dense_max_error(f.rpc, s, n=81) <= 1.05 * f.max_px
+    assert f.min_denominator > 0.3
+
+
+def test_orders_converge(plain):
+    errs = [
+        fit_rpc_terrain_independent(plain, HEIGHT_RANGE, order=o, grid=(20, 20, 5)).max_px for o in (1, 2, 3)
+    ]
+    assert errs[0] > errs[1] > errs[2]
+    assert errs[0] > 0.05  # 1st order cannot absorb the map projection's curvature
+
+
+def test_ground_side_grid(plain):
+    f = fit_rpc_terrain_independent(plain, HEIGHT_RANGE, order=3, image_side=False, grid=(30, 30, 6))
+    assert f.max_px <= BAR_PLAIN
+
+
+def test_regularization_keeps_accuracy(cubic):
+    f = fit_rpc_terrain_independent(cubic, HEIGHT_RANGE, order=3, regularization=1e-8, grid=(20, 20, 6))
+    assert f.max_px <= BAR_DISTORTION
+
+
+def test_error_estimates_filled(plain_fit):
+    rpc = plain_fit.rpc
+    assert rpc.err_bias_m is not None and rpc.err_rand_m is not None
+    assert rpc.err_bias_m > 0 and rpc.err_rand_m > 0
+    assert rpc.min_long < rpc.long_off < rpc.max_long and rpc.min_lat < rpc.lat_off < rpc.max_lat
+    assert plain_fit.gsd_m == pytest.approx(0.4, rel=0.1)
+
+
+def test_adjustment_rms_folds_into_errors(plain):
+    f = fit_rpc_terrain_independent(plain, HEIGHT_RANGE, order=1, grid=(10, 10, 3), adjustment_rms_m=0.8)
+    assert f.rpc.err_bias_m == pytest.approx(0.8)
+    assert f.rpc.err_rand_m >= 0.8
+
+
+# ---------------------------------------------------------------------------- closed form
+
+
+class LinearFrame:
+    """A ground frame that is exactly affine in (lat, lon, h): there the closed form is exact."""
+
+    def __init__(self, lon0, lat0, x0, y0, m):
+        self.lon0, self.lat0, self.x0, self.y0, self.m = lon0, lat0, x0, y0, np.asarray(m)
+
+    def from_geodetic(self, lon, lat, h):
+        dlat, dlon = np.asarray(lat, float) - self.lat0, np.asarray(lon, float) - self.lon0
+        return (self.x0 + self.m[0, 0] * dlat + self.m[0, 1] * dlon,
+                self.y0 + self.m[1, 0] * dlat + self.m[1, 1] * dlon, np.asarray(h, float) + 0.0)  # fmt: skip
+
+    def to_geodetic(self, x, y, z):
+        inv = np.linalg.inv(self.m)
+        dx, dy = np.asarray(x, float) - self.x0, np.asarray(y, float) - self.y0
+        return (self.lon0 + inv[1, 0] * dx + inv[1, 1] * dy,
+                self.lat0 + inv[0, 0] * dx + inv[0, 1] * dy, np.asarray(z, float) + 0.0)  # fmt: skip
+
+
+def test_closed_form_reproduces_itself_in_a_linear_frame():
+    photo = archive_photo("none")
+    eo = photo.exterior
+    m = projected_derivatives("EPSG:23700", 19.05, 47.5)
+    frame = LinearFrame(19.05, 47.5, eo.x0 - 300.0, eo.y0 + 200.0, m)
+    # a wide step: the map is linear, so only rounding limits the two-sided differences
+    f = fit_rpc_closed_form(photo, frame, HEIGHT_RANGE, step_deg=1e-3, step_m=10.0)
+    assert f.max_px < 1e-6
+    rpc = f.rpc
+    # the published form: scales 1, offsets = projection centre and principal point pixel
+    for s in (rpc.line_scale, rpc.samp_scale, rpc.lat_scale, rpc.long_scale, rpc.height_scale):
+        assert s == 1.0
+    lon0, lat0, h0 = frame.to_geodetic(eo.x0, eo.y0, eo.z0)
+    assert (rpc.long_off, rpc.lat_off, rpc.height_off) == pytest.approx((lon0, lat0, h0))
+    c_pp, r_pp = photo.interior.image_to_pixel(*photo.camera.principal_point_mm)
+    assert (rpc.samp_off, rpc.line_off) == pytest.approx((c_pp - 0.5, r_pp - 0.5))
+    # linear and homogeneous: no constant and no 2nd/3rd-order terms
+    for c in (rpc.line_num, rpc.line_den, rpc.samp_num, rpc.samp_den):
+        assert c[0] == 0.0 and np.all(c[4:] == 0.0)
+    assert np.array_equal(rpc.line_den, rpc.samp_den)
+
+
+def test_closed_form_error_in_a_real_projection_is_pixels():
+    photo = archive_photo("none")
+    frame = ProjectedFrame("EPSG:23700")
+    f1 = fit_rpc_closed_form(photo, frame, HEIGHT_RANGE)
+    f2 = fit_rpc_closed_form(photo, frame, HEIGHT_RANGE)
+    assert np.array_equal(f1.rpc.line_num, f2.rpc.line_num)  # reproducible
+    # limited by the linearization of the projection: pixels, not hundredths
+    assert 0.05 < f1.max_px < 50.0
+    assert f1.rpc.err_rand_m > 0
+    # and far worse than the terrain-independent fit
+    ti = fit_rpc_terrain_independent(FrameSensor(photo, frame), HEIGHT_RANGE, grid=(20, 20, 5))
+    assert ti.max_px < f1.max_px / 100
+
+
+# ---------------------------------------------------------------------------- GCP-only
+
+
+def _gcps(photo, frame, n, seed, noise_px=0.5):
+    g = gcps_for(photo, n, seed, noise_px=noise_px)
+    lon, lat, h = frame.to_geodetic(g["x"], g["y"], g["z"])
+    return lon, lat, h, g["col"], g["row"]
+
+
+def test_gcp_only_order1_with_30_noisy_gcps_reports_check_error():
+    photo = archive_photo("none")
+    frame = ProjectedFrame("EPSG:23700")
+    lon, lat, h, col, row = _gcps(photo, frame, 40, 11)
+    check = np.zeros(40, bool)
+    check[30:] = True
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RpcFitWarning)
+        f = fit_rpc_from_gcps(lon, lat, h, col, row, order=1, check_mask=check)
+    assert f.n_fit == 30 and f.n_check == 10 and f.method == "gcp"
+    assert np.isfinite(f.rms_px) and np.isfinite(f.max_px)
+    assert 0.1 < f.rms_px < 5.0  # noise 0.5 px plus the 1st-order model error
+    assert np.isfinite(f.leave_one_out_rms_px) and f.fit_rms_px < f.leave_one_out_rms_px
+    # against the rigorous model on the whole image, the error is of the same size
+    sensor = FrameSensor(photo, frame)
+    assert check_grid_error(f.rpc, sensor, HEIGHT_RANGE, grid=(10, 10, 3))["rms_px"] < 5.0
+
+
+def test_gcp_only_warns_below_7():
+    photo = archive_photo("none")
+    frame = ProjectedFrame("EPSG:23700")
+    lon, lat, h, col, row = _gcps(photo, frame, 6, 12)
+    with pytest.warns(RpcFitWarning, match="Only 6 GCPs"):
+        f = fit_rpc_from_gcps(lon, lat, h, col, row, order=1)
+    assert any("Only 6 GCPs" in w for w in f.warnings)
+
+
+def test_gcp_only_order3_refuses_below_39_or_warns_loudly():
+    photo = archive_photo("none")
+    frame = ProjectedFrame("EPSG:23700")
+    lon, lat, h, col, row = _gcps(photo, frame, 30, 13)
+    with pytest.raises(RpcError, match="39 unknowns"):
+        fit_rpc_from_gcps(lon, lat, h, col, row, order=3)
+    with pytest.warns(RpcFitWarning, match="UNDERDETERMINED"):
+        f = fit_rpc_from_gcps(lon, lat, h, col, row, order=3, allow_underdetermined=True)
+    assert f.warnings and f.warnings[0].startswith("UNDERDETERMINED")
+
+
+def test_gcp_nan_heights_refused():
+    photo = archive_photo("none")
+    lon, lat, h, col, row = _gcps(photo, ProjectedFrame("EPSG:23700"), 10, 14)
+    h[3] = np.nan
+    with pytest.raises(RpcError, match="heights are NaN"):
+        fit_rpc_from_gcps(lon, lat, h, col, row)
+
+
+# ---------------------------------------------------------------------------- bad input
+
+
+class NotConverged:
+    converged = False
+
+
+@pytest.mark.parametrize("orientation", [False, NotConverged()])
+def test_unconverged_orientation_refused(plain, orientation):
+    with pytest.raises(RpcError, match="not converged"):
+        fit_rpc_terrain_independent(plain, HEIGHT_RANGE, orientation=orientation)
+    with pytest.raises(RpcError, match="not converged"):
+        fit_rpc_closed_form(plain.photo, plain.frame, HEIGHT_RANGE, orientation=orientation)
+
+
+@pytest.mark.parametrize(
+    "height_range, match",
+    [((400.0, 100.0), "empty"), ((), "empty"), ((100.0, np.nan), "NaN"), ((250.0, 250.0), None)],
+)
+def test_height_range_checks(plain, height_range, match):
+    if match is None:  # a flat range is fine thanks to the height margin …
+        f = fit_rpc_terrain_independent(plain, height_range, order=1, grid=(8, 8, 3))
+        assert np.isfinite(f.max_px)
+        with pytest.raises(RpcError, match="empty"):  # … but not without one
+            fit_rpc_terrain_independent(plain, height_range, height_margin_m=0.0)
+        return
+    with pytest.raises(RpcError, match=match):
+        fit_rpc_terrain_independent(plain, height_range)
+
+
+def test_antimeridian_footprint_refused():
+    # UTM zone 60: 180° E at 50° N is x ≈ 714 984 m
+    s = archive_sensor("none", crs="EPSG:32660", ground_origin=(714_984.0, 5_542_944.0))
+    with pytest.raises(RpcError, match="antimeridian"):
+        fit_rpc_terrain_independent(s, HEIGHT_RANGE)
+
+
+def test_pole_footprint_refused():
+    s = archive_sensor("none", crs="EPSG:3413", ground_origin=(0.0, 0.0))
+    with pytest.raises(RpcError, match="pole"):
+        fit_rpc_terrain_independent(s, HEIGHT_RANGE)
+
+
+def test_bad_order_refused(plain):
+    with pytest.raises(RpcError, match="order"):
+        fit_rpc_terrain_independent(plain, HEIGHT_RANGE, order=4)
