@@ -196,13 +196,18 @@ def residual_svg(report: dict, width_px: int = 640, which: str = "rigorous") -> 
     ]
     longest = max(lengths) if lengths else 1.0
     bar_px = _nice(longest)
-    exag = 0.08 * width_px / max(bar_px, 1e-12)
+    exag = 0.06 * width_px / max(longest, 1e-12)
     out = [
         f'<svg xmlns="http://www.w3.org/2000/svg" width="{width_px + 2 * pad}" '
         f'height="{h_px + 2 * pad + 30}" viewBox="0 0 {width_px + 2 * pad} {h_px + 2 * pad + 30}" '
         'font-family="sans-serif" font-size="11">',
-        '<defs><marker id="ah" markerWidth="8" markerHeight="8" refX="6" refY="3" orient="auto">'
-        '<path d="M0,0 L6,3 L0,6 z" fill="context-stroke"/></marker></defs>',
+        "<defs>"
+        + "".join(
+            f'<marker id="ah_{k}" markerWidth="8" markerHeight="8" refX="6" refY="3" orient="auto">'
+            f'<path d="M0,0 L6,3 L0,6 z" fill="{c}"/></marker>'
+            for k, c in (("gcp", "#1f5fbf"), ("check", "#e07000"))
+        )
+        + "</defs>",
         f'<rect x="{pad}" y="{pad}" width="{width_px}" height="{h_px}" fill="#f7f7f7" stroke="#555"/>',
         f'<text x="{pad}" y="{pad - 10}">Image residuals ({html.escape(which)} model), '
         f"{w_img} × {h_img} px</text>",
@@ -219,7 +224,7 @@ def residual_svg(report: dict, width_px: int = 640, which: str = "rigorous") -> 
         out.append(f'<circle cx="{x:.1f}" cy="{y:.1f}" r="2.5" fill="{c}"/>')
         out.append(
             f'<line x1="{x:.1f}" y1="{y:.1f}" x2="{x2:.1f}" y2="{y2:.1f}" stroke="{c}" '
-            'stroke-width="1.6" marker-end="url(#ah)"/>'
+            f'stroke-width="1.6" marker-end="url(#ah_{kind})"/>'
         )
         out.append(f'<text x="{x + 4:.1f}" y="{y - 4:.1f}" fill="{c}">{html.escape(str(p["id"]))}</text>')
     yb = pad + h_px + 22
@@ -238,7 +243,7 @@ def residual_svg(report: dict, width_px: int = 640, which: str = "rigorous") -> 
 
 
 def _nice(v: float) -> float:
-    """A round number ≥ v/2 for the scale bar (1, 2, 5 × 10^k)."""
+    """A round number in [v/2, v] for the scale bar (1, 2, 5 × 10^k)."""
     if not v or not math.isfinite(v):
         return 1.0
     e = math.floor(math.log10(v))

@@ -1,0 +1,174 @@
+"""`rpcortho:generaterpcvrt` through processing.run on the synthetic scene (core/scene.py).
+
+Truth is the scene's own camera (its scan affine, distortion and collinearity), not the
+orientation code under test: the written RPC, read back by GDAL's RPC transformer, must
+put the check points where the scene's camera does, within the accuracy the noisy
+fiducials and GCPs allow.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+
+import numpy as np
+import pytest
+from osgeo import gdal
+
+from core import scene as sc
+
+gdal.UseExceptions()
+
+
+@pytest.fixture(scope="module")
+def provider_loaded(qgis_iface, qgis_processing):
+    import rpc_ortho
+
+    plugin = rpc_ortho.classFactory(qgis_iface)
+    plugin.initProcessing()
+    yield
+    plugin.unload()
+
+
+@pytest.fixture(scope="module")
+def scene_files(tmp_path_factory):
+    out = str(tmp_path_factory.mktemp("gen_rpc_scene"))
+    scene = sc.build_scene(pixel_size_um=200.0)
+    paths = sc.write_scene(scene, out, truth_ortho=False)
+    sc.write_project(scene, paths)
+    return scene, paths
+
+
+def _gdal_rpc_pixels(raster, scene, points):
+    """Check points projected by GDAL's RPC transformer of the written raster."""
+    from core.geodesy import ProjectedFrame
+
+    frame = ProjectedFrame(scene.crs)
+    ds = gdal.Open(raster)
+    out = []
+    for p in points:
+        lon, lat, h = frame.to_geodetic(p.x, p.y, p.z)
+        tr = gdal.Transformer(ds, None, ["METHOD=RPC", f"RPC_HEIGHT={float(h):.4f}"])
+        ok, q = tr.TransformPoint(1, float(lon), float(lat), 0.0)
+        assert ok
+        out.append((q[0], q[1]))
+    return np.array(out)
+
+
+def test_registered_with_help_on_every_parameter(provider_loaded):
+    from qgis.core import QgsApplication
+
+    alg = QgsApplication.processingRegistry().algorithmById("rpcortho:generaterpcvrt")
+    assert alg is not None
+    assert alg.displayName() == "Generate RPC VRT"
+    missing = [p.name() for p in alg.parameterDefinitions() if not p.help()]
+    assert not missing, missing
+
+
+def test_vrt_from_project_reproduces_the_true_camera(provider_loaded, scene_files, tmp_path):
+    import processing
+
+    scene, paths = scene_files
+    out = str(tmp_path / "scan_rpc.vrt")
+    res = processing.run(
+        "rpcortho:generaterpcvrt",
+        {"PROJECT": paths["project"], "OUTPUT": out, "REPORT_JSON": str(tmp_path / "r.json")},
+    )
+    assert res["OUTPUT"] == out and os.path.exists(out)
+    ds = gdal.Open(out)
+    assert ds.GetMetadata("RPC")["LINE_OFF"]
+    assert ds.RasterXSize == scene.width
+    # GDAL's reading of the RPC vs the scene's true camera at the (unadjusted) check points
+    got = _gdal_rpc_pixels(out, scene, scene.check_points)
+    truth = np.array([(p.true_col, p.true_row) for p in scene.check_points])
+    err = np.hypot(*(got - truth).T)
+    rms = float(np.sqrt(np.mean(err**2)))
+    # 12 GCPs at 0.4 px noise: the orientation error at check points is a few tenths of a pixel
+    assert rms < 0.6, rms
+    assert res["GDAL_MAX_PX"] < 0.5
+    assert abs(res["GSD_M"] - scene.gsd_m) / scene.gsd_m < 0.03
+    with open(str(tmp_path / "r.json"), encoding="utf-8") as f:
+        rep = json.load(f)
+    assert rep["accuracy"]["rigorous"]["count"] == len(scene.gcps)
+    assert len(rep["check_points"]) == len(scene.check_points)
+    # the EO recovered within a few σ of the truth
+    eo = rep["exterior"]
+    for k, truth_v in (("x0_m", scene.exterior.x0), ("y0_m", scene.exterior.y0), ("z0_m", scene.exterior.z0)):
+        assert abs(eo[k] - truth_v) < 4 * eo["std"][k] + 0.05, (k, eo[k], truth_v, eo["std"][k])
+
+
+def test_files_instead_of_project_and_rpb_sidecar(provider_loaded, scene_files, tmp_path):
+    import processing
+
+    scene, paths = scene_files
+    scan = str(tmp_path / "copy.tif")
+    shutil.copy(paths["scan"], scan)
+    res = processing.run(
+        "rpcortho:generaterpcvrt",
+        {
+            "RAW": scan,
+            "CAMERA": paths["camera"],
+            "FIDUCIALS": paths["fiducials_csv"],
+            "GCPS": paths["gcps_csv"],
+            "GCP_CRS": scene.crs,
+            "ORDER": 0,
+            "FORMAT": 1,
+            "OUTPUT": str(tmp_path / "ignored.tif"),
+        },
+    )
+    assert os.path.exists(str(tmp_path / "copy.RPB"))
+    assert res["OUTPUT"] == scan
+    assert gdal.Open(scan).GetMetadata("RPC")["LINE_OFF"]
+    got = _gdal_rpc_pixels(scan, scene, scene.check_points)
+    truth = np.array([(p.true_col, p.true_row) for p in scene.check_points])
+    assert float(np.sqrt(np.mean(np.sum((got - truth) ** 2, axis=1)))) < 0.6
+
+
+def test_gcp_only_and_closed_form_methods_report_their_errors(provider_loaded, scene_files, tmp_path):
+    import processing
+
+    _, paths = scene_files
+    closed = processing.run(
+        "rpcortho:generaterpcvrt",
+        {"PROJECT": paths["project"], "METHOD": 1, "ORDER": 0, "OUTPUT": str(tmp_path / "closed.vrt")},
+    )
+    # the published closed form is a linearization: pixels, not hundredths
+    assert closed["CHECK_GRID_MAX_PX"] > 0.05
+    gcp = processing.run(
+        "rpcortho:generaterpcvrt",
+        {"PROJECT": paths["project"], "METHOD": 2, "ORDER": 0, "OUTPUT": str(tmp_path / "gcp.vrt")},
+    )
+    assert gcp["RPC_RMS_M"] is not None and gcp["RPC_RMS_M"] > 0
+
+
+def test_bad_input_gives_clear_messages(provider_loaded, scene_files, tmp_path):
+    import processing
+    from qgis.core import QgsProcessingException
+
+    _, paths = scene_files
+    with pytest.raises(QgsProcessingException, match="orientation project"):
+        processing.run("rpcortho:generaterpcvrt", {"OUTPUT": str(tmp_path / "x.vrt")})
+    with pytest.raises(QgsProcessingException, match="folder does not exist"):
+        processing.run(
+            "rpcortho:generaterpcvrt",
+            {"PROJECT": paths["project"], "OUTPUT": str(tmp_path / "missing" / "x.vrt")},
+        )
+    bad = tmp_path / "broken.rpcortho.json"
+    bad.write_text('{"format": "rpc_ortho.project", "version": 99}')
+    with pytest.raises(QgsProcessingException, match="version"):
+        processing.run("rpcortho:generaterpcvrt", {"PROJECT": str(bad), "OUTPUT": str(tmp_path / "y.vrt")})
+    out = str(tmp_path / "twice.vrt")
+    processing.run("rpcortho:generaterpcvrt", {"PROJECT": paths["project"], "OUTPUT": out})
+    with pytest.raises(QgsProcessingException, match="(?i)exist"):
+        processing.run("rpcortho:generaterpcvrt", {"PROJECT": paths["project"], "OUTPUT": out})
+    with pytest.raises(QgsProcessingException, match="height range is empty"):
+        processing.run(
+            "rpcortho:generaterpcvrt",
+            {
+                "PROJECT": paths["project"],
+                "HEIGHT_MIN": 300,
+                "HEIGHT_MAX": 100,
+                "OUTPUT": str(tmp_path / "z.vrt"),
+            },
+        )
