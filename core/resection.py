@@ -475,6 +475,9 @@ def _levenberg_marquardt(p0, obs, ground, focal_mm, pp, max_iterations, scale_m)
                 continue
             dp = ds / s
             small = bool(np.all(np.abs(dp[:3]) < tol_pos) and np.all(np.abs(dp[3:]) < tol_ang))
+            if small and lam <= 1e-6:
+                # a negligible, practically undamped Gauss–Newton step: converged
+                return p + dp, it, True
             q = p + dp
             mq = _model(q, ground, focal_mm, pp)
             if mq is not None:
