@@ -83,9 +83,7 @@ def ground_to_image(
 
     Points behind the camera (u_z ≥ 0) give NaN.
     """
-    d = np.stack(
-        [np.asarray(x, float) - eo.x0, np.asarray(y, float) - eo.y0, np.asarray(z, float) - eo.z0]
-    )
+    d = np.stack([np.asarray(x, float) - eo.x0, np.asarray(y, float) - eo.y0, np.asarray(z, float) - eo.z0])
     u = np.tensordot(eo.rotation.T, d, axes=1)
     with np.errstate(divide="ignore", invalid="ignore"):
         uz = np.where(u[2] < 0, u[2], np.nan)
@@ -108,9 +106,7 @@ def image_to_ground(
     """
     xi = np.asarray(xi, float)
     eta = np.asarray(eta, float)
-    u = np.stack(
-        [xi - principal_point_mm[0], eta - principal_point_mm[1], np.full_like(xi, -focal_mm)]
-    )
+    u = np.stack([xi - principal_point_mm[0], eta - principal_point_mm[1], np.full_like(xi, -focal_mm)])
     d = np.tensordot(eo.rotation, u, axes=1)
     with np.errstate(divide="ignore", invalid="ignore"):
         lam = (np.asarray(z, float) - eo.z0) / d[2]
