@@ -65,6 +65,17 @@ def _cached_transformer(src_wkt: str, dst_wkt: str) -> pyproj.Transformer:
 
 def transformer(src, dst) -> pyproj.Transformer:
     """Cached always_xy transformer src → dst (best available operation, as GDAL picks)."""
+    if isinstance(src, (str, int)) and isinstance(dst, (str, int)):
+        return _transformer_by_name(src, dst)
+    return _transformer(src, dst)
+
+
+@functools.lru_cache(maxsize=64)
+def _transformer_by_name(src, dst) -> pyproj.Transformer:
+    return _transformer(src, dst)
+
+
+def _transformer(src, dst) -> pyproj.Transformer:
     s = crs_from_user(src)
     d = crs_from_user(dst)
     try:
