@@ -396,6 +396,7 @@ class PushbroomModel:
     alignment_rad: tuple = (0.0, 0.0, 0.0)  # roll, pitch, yaw: sensor → body
     name: str = ""
     max_iterations: int = 30
+    line_times_s: np.ndarray | None = None  # optional time of every line (overrides the period)
     _alignment: np.ndarray = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -407,6 +408,20 @@ class PushbroomModel:
                 f"sensor has {self.sensor.detectors} detectors but the image has {self.samples} samples; "
                 "one detector per image column is expected"
             )
+        if self.line_times_s is not None:
+            lt = np.asarray(self.line_times_s, dtype=float).ravel()
+            if lt.size != self.lines or not np.all(np.isfinite(lt)):
+                raise SensorModelError(
+                    f"timing: line_times_s has {lt.size} finite values but the image has {self.lines} lines; "
+                    "give one time per line"
+                )
+            if np.any(np.diff(lt) <= 0):
+                raise SensorModelError(
+                    "timing: line_times_s are not strictly increasing; lines must be in time order"
+                )
+            self.line_times_s = lt
+            self.first_line_time_s = float(lt[0])
+            self.line_period_s = float((lt[-1] - lt[0]) / (lt.size - 1))
         if not (np.isfinite(self.line_period_s) and self.line_period_s > 0):
             raise SensorModelError("timing: line_period_s must be a positive number of seconds")
         if isinstance(self.epoch, str):
@@ -435,10 +450,8 @@ class PushbroomModel:
     @property
     def time_span_s(self) -> tuple[float, float]:
         """Times of the image's top edge (row 0) and bottom edge (row = lines)."""
-        return (
-            self.first_line_time_s - 0.5 * self.line_period_s,
-            self.first_line_time_s + (self.lines - 0.5) * self.line_period_s,
-        )
+        t = self.row_to_time(np.array([0.0, float(self.lines)]))
+        return float(t[0]), float(t[1])
 
     @property
     def coverage_s(self) -> tuple[float, float]:
@@ -449,10 +462,26 @@ class PushbroomModel:
         )
 
     def row_to_time(self, row) -> np.ndarray:
-        return self.first_line_time_s + (np.asarray(row, dtype=float) - 0.5) * self.line_period_s
+        """t = first_line_time_s + (row − 0.5)·line_period_s, or the line-time table interpolated
+        linearly (extrapolated with the end intervals)."""
+        i = np.asarray(row, dtype=float) - 0.5
+        if self.line_times_s is None:
+            return self.first_line_time_s + i * self.line_period_s
+        lt = self.line_times_s
+        t = np.interp(i, np.arange(lt.size), lt)
+        t = np.where(i < 0, lt[0] + i * (lt[1] - lt[0]), t)
+        return np.where(i > lt.size - 1, lt[-1] + (i - (lt.size - 1)) * (lt[-1] - lt[-2]), t)
 
     def time_to_row(self, t_s) -> np.ndarray:
-        return (np.asarray(t_s, dtype=float) - self.first_line_time_s) / self.line_period_s + 0.5
+        """Inverse of row_to_time."""
+        t = np.asarray(t_s, dtype=float)
+        if self.line_times_s is None:
+            return (t - self.first_line_time_s) / self.line_period_s + 0.5
+        lt = self.line_times_s
+        i = np.interp(t, lt, np.arange(lt.size, dtype=float))
+        i = np.where(t < lt[0], (t - lt[0]) / (lt[1] - lt[0]), i)
+        i = np.where(t > lt[-1], lt.size - 1 + (t - lt[-1]) / (lt[-1] - lt[-2]), i)
+        return i + 0.5
 
     def _sensor_to_ecef(self, t_s) -> tuple[np.ndarray, np.ndarray]:
         """Satellite ECEF position (m, 3) and sensor → ECEF rotation (m, 3, 3) at times t_s."""

@@ -73,12 +73,24 @@ def pushbroom_from_dict(doc: dict) -> PushbroomModel:
     timing = _get(doc, "timing", "$", dict)
     epoch = parse_utc(_get(timing, "epoch_utc", "timing", str))
     first = _get(timing, "first_line_time_s", "timing", float, required=False, default=0.0)
-    if "line_period_s" in timing:
+    line_times = None
+    if "line_times_s" in timing:
+        raw = _get(timing, "line_times_s", "timing", list)
+        if not all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in raw):
+            raise SensorModelError("'timing.line_times_s' must be a list of numbers (s after the epoch)")
+        line_times = np.array(raw, dtype=float)
+        period = 1.0  # replaced by the table's mean period
+    elif "line_period_s" in timing:
         period = _get(timing, "line_period_s", "timing", float)
     elif "line_rate_hz" in timing:
-        period = 1.0 / _get(timing, "line_rate_hz", "timing", float)
+        rate = _get(timing, "line_rate_hz", "timing", float)
+        if rate <= 0:
+            raise SensorModelError("'timing.line_rate_hz' must be > 0")
+        period = 1.0 / rate
     else:
-        raise SensorModelError("give 'timing.line_period_s' (or 'timing.line_rate_hz')")
+        raise SensorModelError(
+            "give 'timing.line_period_s' (or 'timing.line_rate_hz' or 'timing.line_times_s')"
+        )
     if period <= 0:
         raise SensorModelError("'timing.line_period_s' must be > 0")
 
@@ -142,6 +154,7 @@ def pushbroom_from_dict(doc: dict) -> PushbroomModel:
         attitude=attitude,
         alignment_rad=alignment,
         name=name,
+        line_times_s=line_times,
     )
 
 

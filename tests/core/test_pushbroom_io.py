@@ -61,6 +61,46 @@ def _position(v):
     return lambda d: d["ephemeris"]["samples"][2].__setitem__("position_m", v)
 
 
+def _line_times(doc, jump=0.0):
+    t = doc["timing"]
+    times = [t["first_line_time_s"] + i * t["line_period_s"] for i in range(doc["image"]["lines"])]
+    half = len(times) // 2
+    times = times[:half] + [x + jump for x in times[half:]]  # a line-rate hiccup half-way
+    d = copy.deepcopy(doc)
+    d["timing"].pop("line_period_s")
+    d["timing"]["line_times_s"] = times
+    return d
+
+
+def test_per_line_times(doc):
+    uniform = pushbroom_from_dict(doc)
+    table = pushbroom_from_dict(_line_times(doc))
+    c, r = np.array([0.0, 700.3, 2000.0, 1500.0]), np.array([0.0, 333.7, 1200.0, -40.0])
+    a, b = uniform.pixel_to_ground(c, r, 100.0), table.pixel_to_ground(c, r, 100.0)
+    assert np.max(np.abs(np.array(a) - np.array(b))) < 1e-10
+    jumpy = pushbroom_from_dict(_line_times(doc, jump=0.3 * doc["timing"]["line_period_s"]))
+    col, row = np.meshgrid(np.linspace(0, 2000, 9), np.linspace(0, 1200, 25))
+    lon, lat = jumpy.pixel_to_ground(col, row, 500.0)
+    col2, row2 = jumpy.ground_to_pixel(lon, lat, 500.0)
+    assert np.max(np.hypot(col2 - col, row2 - row)) < 1e-4
+    # the later half of the image is imaged 0.3 line periods later: shifted along track
+    lon_u, lat_u = uniform.pixel_to_ground(1000.0, 900.5, 500.0)
+    lon_j, lat_j = jumpy.pixel_to_ground(1000.0, 900.5, 500.0)
+    lon_u2, lat_u2 = uniform.pixel_to_ground(1000.0, 900.8, 500.0)
+    assert abs(lat_j - lat_u2) < 1e-9 and abs(lat_j - lat_u) > 1e-6
+
+
+def test_bad_line_times(doc):
+    d = _line_times(doc)
+    d["timing"]["line_times_s"] = d["timing"]["line_times_s"][:-1]
+    with pytest.raises(SensorModelError, match="one time per line"):
+        pushbroom_from_dict(d)
+    d = _line_times(doc)
+    d["timing"]["line_times_s"][10] = d["timing"]["line_times_s"][9]
+    with pytest.raises(SensorModelError, match="not strictly increasing"):
+        pushbroom_from_dict(d)
+
+
 @pytest.mark.parametrize(
     "mutate, message",
     [
