@@ -214,6 +214,19 @@ def reverse_validation(reverse, col, row, h, lon, lat) -> dict:
     }
 
 
+def grid_margin(sensor, wanted: float = 0.1) -> float:
+    """The fit grid's margin past the image (fraction of its size): `wanted`, reduced when the
+    sensor's ephemeris/attitude (`coverage_s` vs `time_span_s`) do not reach that far past the
+    first and last lines."""
+    cov = getattr(sensor, "coverage_s", None)
+    span = getattr(sensor, "time_span_s", None)
+    if cov is None or span is None:
+        return wanted
+    t_a, t_b = span
+    room = min(t_a - cov[0], cov[1] - t_b) / (t_b - t_a)
+    return float(max(0.0, min(wanted, 0.95 * room)))
+
+
 def fit_and_validate(
     sensor,
     height_range: tuple[float, float],
@@ -226,13 +239,23 @@ def fit_and_validate(
     {"rpc_fit": RpcFit, "reverse": ReverseRpc, "report": JSON-ready dict}."""
     from .rpc_fit import fit_rpc_terrain_independent
 
+    margin = grid_margin(sensor)
     fit = fit_rpc_terrain_independent(
-        sensor, height_range, order=order, grid=grid, regularization=regularization, image_side=True
+        sensor,
+        height_range,
+        order=order,
+        grid=grid,
+        margin=margin,
+        regularization=regularization,
+        image_side=True,
     )
-    reverse = fit_reverse_rpc(sensor, height_range, order=order, grid=grid, regularization=regularization)
-    pts = check_points(sensor, height_range, grid)
+    reverse = fit_reverse_rpc(
+        sensor, height_range, order=order, grid=grid, margin=margin, regularization=regularization
+    )
+    pts = check_points(sensor, height_range, grid, margin=margin)
     report = {
         "order": order,
+        "grid_margin": margin,
         "height_range_m": [float(min(height_range)), float(max(height_range))],
         "fit_grid": list(grid),
         "check_points": int(pts[0].size),

@@ -129,3 +129,22 @@ def test_validation_html_has_the_table(result):
     html = validation_html(result["report"])
     assert "<table" in html and "RMSE" in html and "line" in html and "sample" in html
     assert f"{result['report']['forward']['line']['rmse']:.6f}" in html
+
+
+def test_tight_ephemeris_coverage_narrows_the_grid_margin(doc):
+    """Ephemeris/attitude ending just past the image: the fit grid stays inside the coverage."""
+    from core.rpc_reverse import grid_margin
+
+    d = copy.deepcopy(doc)
+    d["sensor"]["detectors"] = d["image"]["samples"] = 1000
+    d["image"]["lines"] = 800
+    period = d["timing"]["line_period_s"]
+    t0 = d["timing"]["first_line_time_s"]
+    t1 = t0 + 800 * period
+    d["attitude"]["samples"] = [s for s in d["attitude"]["samples"] if t0 - 0.15 <= s["t_s"] <= t1 + 0.15]
+    tight = pushbroom_from_dict(d)
+    m = grid_margin(tight)
+    assert 0.0 < m < 0.1
+    res = fit_and_validate(tight, HEIGHTS, order=3, grid=(15, 15, 5))
+    assert res["report"]["grid_margin"] == m
+    assert res["report"]["forward"]["line"]["rmse"] <= 0.01
