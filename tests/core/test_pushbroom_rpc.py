@@ -141,7 +141,7 @@ def test_tight_ephemeris_coverage_narrows_the_grid_margin(doc):
     period = d["timing"]["line_period_s"]
     t0 = d["timing"]["first_line_time_s"]
     t1 = t0 + 800 * period
-    d["attitude"]["samples"] = [s for s in d["attitude"]["samples"] if t0 - 0.15 <= s["t_s"] <= t1 + 0.15]
+    d["attitude"]["samples"] = [s for s in d["attitude"]["samples"] if t0 - 0.26 <= s["t_s"] <= t1 + 0.26]
     tight = pushbroom_from_dict(d)
     m = grid_margin(tight)
     assert 0.0 < m < 0.1
