@@ -288,6 +288,14 @@ class GenerateRpcVrtAlgorithm(QgsProcessingAlgorithm):
             gcps = pj.read_gcp_csv(gcp_path)
         if not object_crs:
             raise QgsProcessingException(tr("Say which CRS the GCP coordinates are in (GCP CRS)."))
+        if any(g.z is None for g in gcps):
+            dem = self.parameterAsRasterLayer(parameters, self.DEM, context)
+            if dem is None:
+                raise QgsProcessingException(
+                    tr("The GCP file has no heights (a .points file): give a DEM to take them from.")
+                )
+            _heights_from_dem(gcps, dem.source(), object_crs)
+            feedback.pushInfo(tr("GCP heights taken from the DEM ") + dem.source())
         raw_path = raw.source()
         project = pj.Project(
             image=pj.ImageInfo(raw_path, raw.width(), raw.height()),
@@ -492,3 +500,38 @@ class GenerateRpcVrtAlgorithm(QgsProcessingAlgorithm):
             "GSD_M": (report.get("scale") or {}).get("gsd_m"),
             "HEIGHT_MODE": solution.heights,
         }
+
+
+def _heights_from_dem(gcps, dem_path: str, gcp_crs: str) -> None:
+    """Fill missing GCP heights (in place) by bilinear interpolation in the DEM (any CRS)."""
+    from osgeo import gdal, osr
+
+    ds = gdal.Open(dem_path)
+    if ds is None:
+        raise QgsProcessingException(tr("Cannot open the DEM ") + dem_path)
+    src = osr.SpatialReference()
+    src.SetFromUserInput(gcp_crs)
+    src.SetAxisMappingStrategy(osr.OAMS_TRADITIONAL_GIS_ORDER)
+    dst = ds.GetSpatialRef()
+    dst.SetAxisMappingStrategy(osr.OAMS_TRADITIONAL_GIS_ORDER)
+    ct = osr.CoordinateTransformation(src, dst)
+    gt = ds.GetGeoTransform()
+    band = ds.GetRasterBand(1)
+    nodata = band.GetNoDataValue()
+    for g in gcps:
+        if g.z is not None:
+            continue
+        x, y, _ = ct.TransformPoint(g.x, g.y)
+        u = (x - gt[0]) / gt[1] - 0.5
+        v = (y - gt[3]) / gt[5] - 0.5
+        i, j = int(np.floor(u)), int(np.floor(v))
+        if i < 0 or j < 0 or i + 1 >= ds.RasterXSize or j + 1 >= ds.RasterYSize:
+            raise QgsProcessingException(
+                tr("GCP ") + str(g.id) + tr(" lies outside the DEM: give its height or a DEM that covers it.")
+            )
+        w = band.ReadAsArray(i, j, 2, 2).astype(float)
+        if nodata is not None and np.any(w == nodata):
+            raise QgsProcessingException(tr("The DEM has no data at GCP ") + str(g.id))
+        fu, fv = u - i, v - j
+        g.z = float((w[0, 0] * (1 - fu) + w[0, 1] * fu) * (1 - fv) + (w[1, 0] * (1 - fu) + w[1, 1] * fu) * fv)
+        g.z_source = "dem:" + os.path.basename(dem_path)

@@ -172,3 +172,32 @@ def test_bad_input_gives_clear_messages(provider_loaded, scene_files, tmp_path):
                 "OUTPUT": str(tmp_path / "z.vrt"),
             },
         )
+
+
+def test_georeferencer_points_with_heights_from_the_dem(provider_loaded, scene_files, tmp_path):
+    import processing
+
+    scene, paths = scene_files
+    scan = str(tmp_path / "pts.tif")
+    shutil.copy(paths["scan"], scan)
+    js = str(tmp_path / "pts.json")
+    processing.run(
+        "rpcortho:generaterpcvrt",
+        {
+            "RAW": scan,
+            "CAMERA": paths["camera"],
+            "FIDUCIALS": paths["fiducials_csv"],
+            "GCPS": paths["gcps_points"],
+            "DEM": paths["dem"],
+            "OUTPUT": str(tmp_path / "pts.vrt"),
+            "REPORT_JSON": js,
+        },
+    )
+    with open(js, encoding="utf-8") as f:
+        rep = json.load(f)
+    assert rep["accuracy"]["rigorous"]["count"] == len(scene.gcps)
+    # the DEM heights match the surveyed ones (cm), so the adjustment is as good as with them
+    assert rep["accuracy"]["rigorous"]["rms_px"] < 0.8
+    got = _gdal_rpc_pixels(str(tmp_path / "pts.vrt"), scene, scene.check_points)
+    truth = np.array([(p.true_col, p.true_row) for p in scene.check_points])
+    assert float(np.sqrt(np.mean(np.sum((got - truth) ** 2, axis=1)))) < 0.6
