@@ -40,6 +40,9 @@ def algorithm_classes() -> list:
     from .generate_rpc_vrt import GenerateRpcVrtAlgorithm
 
     classes.append(GenerateRpcVrtAlgorithm)
+    from .solve_orientation import SolveOrientationAlgorithm
+
+    classes.append(SolveOrientationAlgorithm)
     from .pushbroom_rpc import PushbroomRpcAlgorithm
 
     classes.append(PushbroomRpcAlgorithm)

@@ -201,3 +201,19 @@ def test_georeferencer_points_with_heights_from_the_dem(provider_loaded, scene_f
     got = _gdal_rpc_pixels(str(tmp_path / "pts.vrt"), scene, scene.check_points)
     truth = np.array([(p.true_col, p.true_row) for p in scene.check_points])
     assert float(np.sqrt(np.mean(np.sum((got - truth) ** 2, axis=1)))) < 0.6
+
+
+def test_solve_orientation_report_only(provider_loaded, scene_files, tmp_path):
+    import processing
+    from qgis.core import QgsProcessingException
+
+    scene, paths = scene_files
+    html = str(tmp_path / "o.html")
+    res = processing.run("rpcortho:solveorientation", {"PROJECT": paths["project"], "REPORT_HTML": html})
+    assert os.path.exists(html) and os.path.exists(res["REPORT_JSON"])
+    # residuals at GCPs with 0.4 px noise and 18 redundant observations of 24
+    assert 0.2 < res["RIGOROUS_RMS_PX"] < 0.8
+    assert res["CHECK_RMS_M"] < 0.6 * scene.gsd_m
+    assert res["BLUNDERS"] == ""
+    with pytest.raises(QgsProcessingException, match="does not exist"):
+        processing.run("rpcortho:solveorientation", {"PROJECT": str(tmp_path / "nope.rpcortho.json")})
