@@ -336,6 +336,7 @@ def fit_rpc_terrain_independent(
     image_side: bool = True,
     orientation=None,
     adjustment_rms_m: float | None = None,
+    validate: bool = True,
 ) -> RpcFit:
     """Terrain-independent RPC fit to a rigorous `SensorModel` (method.md §5b).
 
@@ -352,6 +353,9 @@ def fit_rpc_terrain_independent(
     orientation: a bool or an object with ``.converged`` (e.g. a ResectionResult);
       False raises RpcError.  ``sensor.converged`` is honoured too.
     adjustment_rms_m: the orientation's ground RMS (m), folded into ERR_BIAS/ERR_RAND.
+    validate: measure the fidelity on the independent check grid (default).  False skips
+      it (rms_px/max_px NaN; ERR_RAND/ERR_BIAS then use the fit residuals) — for timing or
+      when the caller validates itself.
     """
     t0 = time.perf_counter()
     _check_converged(orientation)
@@ -408,7 +412,14 @@ def fit_rpc_terrain_independent(
     dc, dr = _errors(rpc, lon, lat, h, col, row)
     e_fit = np.hypot(dc, dr)
 
-    chk = check_grid_error(rpc, sensor, (hmin, hmax), grid)
+    if validate:
+        chk = check_grid_error(rpc, sensor, (hmin, hmax), grid)
+    else:
+        chk = {
+            "rms_px": float(np.sqrt(np.mean(e_fit**2))), "max_px": float(np.max(e_fit)),
+            "rms_col_px": float(np.sqrt(np.mean(dc**2))), "rms_row_px": float(np.sqrt(np.mean(dr**2))),
+            "n": 0, "min_denominator": _min_denominator(rpc, lon, lat, h),
+        }  # fmt: skip
     gsd = _gsd_m(sensor, w, hgt, 0.5 * (hmin + hmax))
     fit_rand_m = chk["rms_px"] * gsd
     adj = 0.0 if adjustment_rms_m is None else float(adjustment_rms_m)
@@ -423,6 +434,8 @@ def fit_rpc_terrain_independent(
             "risk of artefacts; lower the order or add regularization."
         )
         warnings.warn(msgs[-1], RpcFitWarning, stacklevel=2)
+    if not validate:
+        chk["rms_px"] = chk["max_px"] = chk["rms_col_px"] = chk["rms_row_px"] = math.nan
     return RpcFit(
         rpc=rpc, method="terrain-independent", order=order,
         rms_px=chk["rms_px"], max_px=chk["max_px"], rms_col_px=chk["rms_col_px"],
