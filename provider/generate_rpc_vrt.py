@@ -52,6 +52,7 @@ class GenerateRpcVrtAlgorithm(QgsProcessingAlgorithm):
     METHOD = "METHOD"
     ORDER = "ORDER"
     USE_DISTORTION = "USE_DISTORTION"
+    REGULARIZATION = "REGULARIZATION"
     DEM = "DEM"
     HEIGHT_MIN = "HEIGHT_MIN"
     HEIGHT_MAX = "HEIGHT_MAX"
@@ -159,6 +160,22 @@ class GenerateRpcVrtAlgorithm(QgsProcessingAlgorithm):
                 self.USE_DISTORTION, tr("Include lens distortion"), defaultValue=True
             ),
             tr("Model the calibrated radial distortion in the rigorous model the RPC is fitted to."),
+        )
+        add(
+            QgsProcessingParameterNumber(
+                self.REGULARIZATION,
+                tr("Tikhonov regularization λ (empty = automatic)"),
+                type=QgsProcessingParameterNumber.Double,
+                minValue=0.0,
+                optional=True,
+            ),
+            tr(
+                "Weight of the Tikhonov term on the normalized RPC coefficients (terrain-independent "
+                "fit). Empty: fit without, and if the rational function comes near a pole on the "
+                "check grid, refit with λ = 1e-7 … 1e-5 and keep the one with the smallest maximum "
+                "check-grid error (reported)."
+            ),
+            advanced=True,
         )
         add(
             QgsProcessingParameterRasterLayer(self.DEM, tr("DEM for the height range"), optional=True),
@@ -337,19 +354,33 @@ class GenerateRpcVrtAlgorithm(QgsProcessingAlgorithm):
         feedback.pushInfo(f"Height range {lo:.1f} m – {hi:.1f} m ({source})")
         return float(lo), float(hi)
 
-    def _fit(self, method, order, solution, height_range, feedback):
+    def _fit(self, method, order, solution, height_range, feedback, regularization=None):
         from ..core import rpc_fit
 
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
             if method == "terrain":
-                fit = rpc_fit.fit_rpc_terrain_independent(
-                    solution.sensor(),
-                    height_range,
-                    order=order,
-                    orientation=solution.resection,
-                    adjustment_rms_m=solution.resection.rms_m,
-                )
+                candidates = [0.0, 1e-7, 1e-6, 1e-5] if regularization is None else [regularization]
+                fit = None
+                for lam in candidates:
+                    f = rpc_fit.fit_rpc_terrain_independent(
+                        solution.sensor(),
+                        height_range,
+                        order=order,
+                        regularization=lam,
+                        orientation=solution.resection,
+                        adjustment_rms_m=solution.resection.rms_m,
+                    )
+                    f.regularization = lam
+                    if fit is None or f.max_px < fit.max_px:
+                        fit = f
+                    if not (f.min_denominator < 0.05):
+                        break
+                if fit.regularization:
+                    feedback.pushInfo(
+                        f"The unregularized fit comes near a pole; kept Tikhonov λ = {fit.regularization:g} "
+                        f"(check-grid max {fit.max_px:.5f} px)"
+                    )
             elif method == "closed":
                 fit = rpc_fit.fit_rpc_closed_form(
                     solution.photo,
@@ -375,8 +406,9 @@ class GenerateRpcVrtAlgorithm(QgsProcessingAlgorithm):
                     width=solution.photo.width,
                     height=solution.photo.height,
                 )
-        for w in caught:
-            feedback.pushWarning(str(w.message))
+        messages = [str(w) for w in fit.warnings] or [str(w.message) for w in caught if method != "terrain"]
+        for m in dict.fromkeys(messages):
+            feedback.pushWarning(m)
         return fit
 
     def _write(self, fmt, rpc, scan_path, output, overwrite, solution):
@@ -455,7 +487,13 @@ class GenerateRpcVrtAlgorithm(QgsProcessingAlgorithm):
             steps.setCurrentStep(1)
             height_range = self._height_range(parameters, context, solution, feedback)
             steps.pushInfo(tr("Fitting the RPC…"))
-            fit = self._fit(method, order, solution, height_range, feedback)
+            lam = parameters.get(self.REGULARIZATION)
+            lam = (
+                None
+                if lam in (None, "")
+                else self.parameterAsDouble(parameters, self.REGULARIZATION, context)
+            )
+            fit = self._fit(method, order, solution, height_range, feedback, lam)
             steps.pushInfo(fit.summary())
             if feedback.isCanceled():
                 return {}
@@ -473,6 +511,7 @@ class GenerateRpcVrtAlgorithm(QgsProcessingAlgorithm):
             rp.add_rpc_fit(report, fit, height_range, use_distortion)
             report["rpc"]["gdal_check"] = {"max_px": gdal_max, "points": gdal_n}
             report["rpc"]["height_mode"] = solution.heights
+            report["rpc"]["regularization"] = getattr(fit, "regularization", None)
             rp.add_rpc_residuals(report, fit.rpc, solution.frame, solution.gcps)
             report["outputs"]["raster"] = raster
         except OrientationError as exc:

@@ -86,7 +86,9 @@ def test_vrt_from_project_reproduces_the_true_camera(provider_loaded, scene_file
     rms = float(np.sqrt(np.mean(err**2)))
     # 12 GCPs at 0.4 px noise: the orientation error at check points is a few tenths of a pixel
     assert rms < 0.6, rms
-    assert res["GDAL_MAX_PX"] < 0.5
+    # the written RPC read by GDAL follows the rigorous model far below the measurement noise
+    assert res["GDAL_MAX_PX"] < 0.05
+    assert res["CHECK_GRID_MAX_PX"] < 0.05
     assert abs(res["GSD_M"] - scene.gsd_m) / scene.gsd_m < 0.03
     with open(str(tmp_path / "r.json"), encoding="utf-8") as f:
         rep = json.load(f)
