@@ -154,6 +154,10 @@ class FiducialsDock(QDockWidget, FORM_CLASS):
 
         self.canvas = ScanCanvas(self)
         self.canvasLayout.addWidget(self.canvas)
+        self.canvas.setMinimumHeight(260)
+        self.splitter.setStretchFactor(0, 3)
+        self.splitter.setStretchFactor(1, 2)
+        self.fiducialTable.verticalHeader().hide()
         self.tool = PointPickTool(self.canvas, hit_test=self._hit_mark)
         self.tool.picked.connect(self._on_pick)
         self.tool.moved.connect(self._on_moved)

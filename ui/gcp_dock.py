@@ -133,6 +133,10 @@ class GcpDock(QDockWidget, FORM_CLASS):
 
         self.canvas = ScanCanvas(self)
         self.canvasLayout.addWidget(self.canvas)
+        self.canvas.setMinimumHeight(260)
+        self.splitter.setStretchFactor(0, 3)
+        self.splitter.setStretchFactor(1, 2)
+        self.gcpTable.verticalHeader().hide()
         self.tool = PointPickTool(self.canvas, hit_test=self._hit_gcp)
         self.tool.picked.connect(self._on_scan_pick)
         self.tool.moved.connect(self._on_scan_moved)

@@ -112,6 +112,7 @@ class _CanvasLabel(QGraphicsSimpleTextItem):
         self.point = QgsPointXY(point)
         f = QFont()
         f.setBold(True)
+        f.setPointSizeF(max(6.0, f.pointSizeF() * 0.85))
         self.setFont(f)
         self.setBrush(color)
         self.setZValue(20)
