@@ -467,6 +467,8 @@ def fit_rpc_from_gcps(
 
     lon, lat (°), h (m), col, row (GDAL pixel, corner origin): 1-D arrays of equal length.
     check_mask: True for points kept out of the fit and used as check points.
+    ERR_BIAS/ERR_RAND (m): the check-point RMS (else leave-one-out, else fit RMS) × the
+    RPC's ground pixel size at its centre.
     Order 1 has 7 unknowns per coordinate: fewer than 7 fit points warns
     (`RpcFitWarning`, also in ``RpcFit.warnings``) and the solution is the minimum-norm
     one.  Orders 2/3 (19/39 unknowns) refuse with RpcError below that count unless
@@ -540,11 +542,13 @@ def fit_rpc_from_gcps(
                 ddc, ddr = _errors(m, lon[k], lat[k], h[k], col[k], row[k])
                 errs.append(float(np.hypot(ddc, ddr)))
         loo = float(np.sqrt(np.mean(np.square(errs))))
-    rpc.err_rand_m = None
+    gsd = _gsd_m(rpc, 2.0 * (rpc.samp_off + 0.5), 2.0 * (rpc.line_off + 0.5), rpc.height_off)
+    best = next((v for v in (rms, loo, float(np.sqrt(np.mean(e_fit**2)))) if np.isfinite(v)), math.nan)
+    rpc.err_bias_m = rpc.err_rand_m = best * gsd if np.isfinite(best * gsd) else None
     return RpcFit(
         rpc=rpc, method="gcp", order=order, rms_px=rms, max_px=mx, rms_col_px=rc, rms_row_px=rr,
         fit_rms_px=float(np.sqrt(np.mean(e_fit**2))), fit_max_px=float(np.max(e_fit)),
-        n_fit=n, n_check=int(check.sum()), iterations=iterations,
+        n_fit=n, n_check=int(check.sum()), iterations=iterations, gsd_m=gsd,
         seconds=time.perf_counter() - t0, leave_one_out_rms_px=loo, warnings=msgs,
     )  # fmt: skip
 

@@ -226,6 +226,9 @@ def test_gcp_only_order1_with_30_noisy_gcps_reports_check_error():
     assert np.isfinite(f.rms_px) and np.isfinite(f.max_px)
     assert 0.1 < f.rms_px < 5.0  # noise 0.5 px plus the 1st-order model error
     assert np.isfinite(f.leave_one_out_rms_px) and f.fit_rms_px < f.leave_one_out_rms_px
+    # ERR_BIAS/ERR_RAND from the check points, in metres (0.4 m ground pixels)
+    assert f.gsd_m == pytest.approx(0.4, rel=0.1)
+    assert f.rpc.err_rand_m == pytest.approx(f.rms_px * f.gsd_m)
     # against the rigorous model on the whole image, the error is of the same size
     sensor = FrameSensor(photo, frame)
     assert check_grid_error(f.rpc, sensor, HEIGHT_RANGE, grid=(10, 10, 3))["rms_px"] < 5.0
