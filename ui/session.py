@@ -69,6 +69,10 @@ class OrientationSession(QObject):
         self.gcps: list[dict] = []
         self.crs = ""
         self.dem_layer = ""  # layer id or path of the DEM used for Z
+        self.settings = None  # core.project.Settings of a loaded project (kept as they were)
+        self.extensions: dict = {}  # other tools' Project.extensions, kept verbatim
+        self.solution = None  # core.orientation.OrientationSolution of the live resection
+        self.warnings: list[str] = []
         self.autosave_enabled = True
         self.interior = None
         self.interior_error = ""
@@ -96,6 +100,7 @@ class OrientationSession(QObject):
         ppath = self.project_path
         self.autosave_enabled = True
         self.fiducials, self.gcps = {}, []
+        self.settings, self.extensions = None, {}
         self.crs = default_crs or self.crs
         if os.path.exists(ppath):
             try:
@@ -187,6 +192,8 @@ class OrientationSession(QObject):
             else:
                 pending.append(dict(g, index=i))
         ui = {"pending_gcps": pending, "orphan_fiducials": orphans, "dem_layer": self.dem_layer}
+        extensions = dict(self.extensions)
+        extensions[UI_EXTENSION] = ui
         return cp.Project(
             image=cp.ImageInfo(
                 path=self.scan_path, width_px=max(1, self.width), height_px=max(1, self.height)
@@ -196,7 +203,8 @@ class OrientationSession(QObject):
             interior_model=self.io_model,
             fiducials=fiducials,
             gcps=gcps,
-            extensions={UI_EXTENSION: ui},
+            settings=copy.deepcopy(self.settings) if self.settings is not None else cp.Settings(),
+            extensions=extensions,
         )
 
     def from_project(self, project) -> None:
@@ -236,6 +244,8 @@ class OrientationSession(QObject):
             self.gcps.insert(min(int(g.get("index", len(self.gcps))), len(self.gcps)), _gcp_defaults(g))
         self.crs = project.object_crs
         self.dem_layer = ui.get("dem_layer", "")
+        self.settings = project.settings
+        self.extensions = {k: v for k, v in (project.extensions or {}).items() if k != UI_EXTENSION}
 
     def autosave(self) -> None:
         """Save the project atomically beside the scan (the previous version kept as .bak)."""
@@ -320,6 +330,7 @@ class OrientationSession(QObject):
     def recompute(self) -> None:
         self.interior, self.interior_error = None, ""
         self.resection, self.resection_error = None, ""
+        self.solution, self.warnings = None, []
         ids, pixel, image = self.fiducial_arrays()
         need = 4 if self.io_model == "projective" else 3
         if len(ids) < need:
@@ -341,7 +352,9 @@ class OrientationSession(QObject):
             self.resection_error = tr("Place at least 3 GCPs with pixel and ground coordinates.")
             return
         try:
-            self.resection = run_resection(self)
+            self.solution = run_resection(self)
+            self.resection = self.solution.resection
+            self.warnings = list(self.solution.warnings)
         except ImportError as e:
             self.resection_error = tr("The resection module is missing: {error}").format(error=e)
         except Exception as e:
@@ -406,24 +419,18 @@ class OrientationSession(QObject):
 
     def predict_gcp_pixel(self, x: float, y: float, z: float):
         """Predicted (col, row) of a ground point from the live resection, or None."""
-        if self.resection is None or self.interior is None:
+        if self.solution is None:
             return None
         try:
-            photo = self._photo()
-            c, r = photo.ground_to_pixel(x, y, z)
+            sol = self.solution
+            fx, fy, fz = sol.frame.from_crs(x, y, z, sol.object_crs)
+            c, r = sol.photo.ground_to_pixel(fx, fy, fz)
             c, r = float(c), float(r)
         except Exception:
             return None
         if not (math.isfinite(c) and math.isfinite(r)):
             return None
         return c, r
-
-    def _photo(self):
-        from ..core.camera import FramePhoto
-
-        return FramePhoto(
-            self.frame_camera(), self.interior, self.resection.exterior, self.width, self.height
-        )
 
 
 def _gcp_defaults(g: dict) -> dict:
@@ -446,30 +453,8 @@ def _complete(g: dict) -> bool:
 
 
 def run_resection(session: OrientationSession):
-    """Space resection of the session's enabled GCPs through `core.resection.resect`.
+    """The live orientation: `core.orientation.solve_project` on the session's project —
+    the same computation the Processing algorithms run on the autosaved file."""
+    from ..core.orientation import solve_project
 
-    Pixels go to ideal image coordinates through the interior orientation and the
-    camera's distortion; check points are passed with the check mask (left out of the
-    adjustment, reported separately).
-    """
-    import numpy as np
-
-    from ..core.resection import resect
-
-    camera = session.frame_camera()
-    use = [g for g in session.gcps if g.get("enabled", True) and _complete(g)]
-    col = np.array([float(g["col"]) for g in use])
-    row = np.array([float(g["row"]) for g in use])
-    xi, eta = session.interior.pixel_to_image(col, row)
-    if camera.distortion is not None:
-        xi, eta = camera.undistort(xi, eta)
-    ground = np.array([[float(g["x"]), float(g["y"]), float(g["z"])] for g in use]).reshape(-1, 3)
-    return resect(
-        np.column_stack([xi, eta]),
-        ground,
-        camera.focal_mm,
-        camera.principal_point_mm,
-        ids=[g["id"] for g in use],
-        check=[bool(g.get("check", False)) for g in use],
-        pixel_size_um=session.interior.pixel_size_um,
-    )
+    return solve_project(session.to_project())

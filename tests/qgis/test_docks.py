@@ -10,7 +10,6 @@ from __future__ import annotations
 import math
 import os
 
-import numpy as np
 import pytest
 from pyproj import Transformer
 from qgis.core import QgsCoordinateReferenceSystem, QgsProject, QgsRasterLayer
@@ -57,34 +56,11 @@ def _set_camera(fid, scene):
 
 
 def _independent_resection(session):
-    """The core's resection of the session's GCPs, computed here without the UI code."""
-    from core.camera import FrameCamera, RadialDistortion
-    from core.interior import InteriorOrientation
-    from core.resection import resect
+    """The core's resection of the autosaved project file (what the Processing algorithms solve)."""
+    from core.orientation import solve_project
+    from core.project import load
 
-    ids, pix, mm = session.fiducial_arrays()
-    io = InteriorOrientation.fit(pix, mm, ids=ids)
-    cam = session.camera
-    table = np.array(cam["distortion_table"], float)
-    camera = FrameCamera(
-        focal_mm=cam["focal_mm"],
-        principal_point_mm=tuple(cam["principal_point_mm"]),
-        symmetry_point_mm=tuple(cam["symmetry_point_mm"]),
-        distortion=RadialDistortion.fit(table[:, 0], table[:, 1], sign=1),
-    )
-    use = [g for g in session.gcps if g["enabled"] and g["x"] is not None and g["col"] is not None]
-    xi, eta = io.pixel_to_image(np.array([g["col"] for g in use]), np.array([g["row"] for g in use]))
-    xi, eta = camera.undistort(xi, eta)
-    ground = np.array([[g["x"], g["y"], g["z"]] for g in use])
-    return resect(
-        np.column_stack([xi, eta]),
-        ground,
-        camera.focal_mm,
-        camera.principal_point_mm,
-        ids=[g["id"] for g in use],
-        check=[g["check"] for g in use],
-        pixel_size_um=io.pixel_size_um,
-    )
+    return solve_project(load(session.project_path)).resection
 
 
 def test_fiducial_clicks_land_on_known_pixels_and_rms_is_the_cores(docks, scene_files):
@@ -232,6 +208,11 @@ def test_gcp_clicks_on_scan_and_main_canvas_dem_z_and_live_resection(docks, scen
             assert f"{ref.rms_px:.2f} px" in gcp.rmsLabel.text()
         else:
             assert session.resection is None
+    # the live projection centre agrees with the scene's truth within 4 reported σ
+    ext, std = session.resection.exterior, session.resection.std
+    for i, truth in enumerate((scene.exterior.x0, scene.exterior.y0, scene.exterior.z0)):
+        est = (ext.x0, ext.y0, ext.z0)[i]
+        assert abs(est - truth) < 4 * std[i] + 0.01, (i, est, truth, std[i])
     # residual vectors are drawn on both canvases
     assert gcp.canvas._items.get("residuals")
     assert any(type(i).__name__ == "QgsRubberBand" for i in gcp._main_items)
