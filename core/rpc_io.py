@@ -173,13 +173,21 @@ def _tempdir(directory: str, scan_path: str, what: str, project_path=None) -> st
         ) from exc
 
 
+def _gdal(fn, *args, what: str, **kw):
+    """Call a GDAL function whether or not gdal.UseExceptions() is on; None/errors → RpcError."""
+    try:
+        out = fn(*args, **kw)
+    except RuntimeError as exc:
+        raise RpcError(f"{what}: {exc}.") from exc
+    if out is None:
+        raise RpcError(f"{what}: {gdal.GetLastErrorMsg() or 'unknown GDAL error'}.")
+    return out
+
+
 def _open(path_or_ds) -> gdal.Dataset:
     if isinstance(path_or_ds, gdal.Dataset):
         return path_or_ds
-    ds = gdal.Open(os.fspath(path_or_ds))
-    if ds is None:
-        raise RpcError(f"GDAL cannot open {path_or_ds!r}: {gdal.GetLastErrorMsg() or 'unknown format'}.")
-    return ds
+    return _gdal(gdal.Open, os.fspath(path_or_ds), what=f"GDAL cannot open {os.fspath(path_or_ds)!r}")
 
 
 # ----------------------------------------------------------------------------------------
@@ -210,9 +218,7 @@ def write_vrt(
     os.close(fd)
     try:
         src = _open(scan_path)
-        ds = gdal.Translate(tmp, src, format="VRT")
-        if ds is None:
-            raise RpcError(f"GDAL could not write a VRT for {scan_path}: {gdal.GetLastErrorMsg()}.")
+        ds = _gdal(gdal.Translate, tmp, src, format="VRT", what=f"GDAL could not write a VRT for {scan_path}")
         ds.SetMetadata(rpc.to_gdal_metadata(), "RPC")
         md = ds.GetMetadata() or {}
         md.update((height_mode or HeightMode()).to_metadata())
@@ -246,9 +252,10 @@ def _write_sidecar(scan_path: str, rpc: RpcModel, kind: str, overwrite: bool, pr
     try:
         stem = os.path.join(tmpdir, os.path.basename(_base(scan_path)))
         opts = ["PROFILE=BASELINE", "RPB=YES"] if kind == "rpb" else ["PROFILE=BASELINE", "RPCTXT=YES"]
-        ds = gdal.GetDriverByName("GTiff").Create(stem + ".tif", 1, 1, 1, gdal.GDT_Byte, opts)
-        if ds is None:
-            raise RpcError(f"GDAL could not write the {what} file: {gdal.GetLastErrorMsg()}.")
+        drv = gdal.GetDriverByName("GTiff")
+        ds = _gdal(
+            drv.Create, stem + ".tif", 1, 1, 1, gdal.GDT_Byte, opts, what=f"GDAL could not write the {what}"
+        )
         ds.SetMetadata(rpc.to_gdal_metadata(), "RPC")
         ds = None
         produced = [
@@ -300,18 +307,14 @@ def write_geotiff(
     tmpdir = _tempdir(directory, scan_path, "GeoTIFF", project_path)
     try:
         tmp = os.path.join(tmpdir, os.path.basename(target))
-        vrt = gdal.Translate("", _open(scan_path), format="VRT")
-        if vrt is None:
-            raise RpcError(f"GDAL cannot read {scan_path}: {gdal.GetLastErrorMsg()}.")
+        vrt = _gdal(gdal.Translate, "", _open(scan_path), format="VRT", what=f"GDAL cannot read {scan_path}")
         vrt.SetMetadata(rpc.to_gdal_metadata(), "RPC")
         md = vrt.GetMetadata() or {}
         md.update((height_mode or HeightMode()).to_metadata())
         vrt.SetMetadata(md)
         opts = ["PROFILE=GDALGeoTIFF"] + list(creation_options or ["TILED=YES", "COMPRESS=DEFLATE"])
-        ds = gdal.GetDriverByName("GTiff").CreateCopy(tmp, vrt, 0, opts)
-        if ds is None:
-            raise RpcError(f"GDAL could not write {target}: {gdal.GetLastErrorMsg()}.")
-        ds = None
+        drv = gdal.GetDriverByName("GTiff")
+        _gdal(drv.CreateCopy, tmp, vrt, 0, opts, what=f"GDAL could not write {target}").FlushCache()
         vrt = None
         leftovers = [f for f in os.listdir(tmpdir) if f != os.path.basename(target)]
         if leftovers:

@@ -33,6 +33,13 @@ def rpc():
     return random_rpc(5)
 
 
+def checksum(path) -> int:
+    ds = gdal.Open(str(path))  # keep the dataset alive while its band is used
+    value = ds.GetRasterBand(1).Checksum()
+    ds = None
+    return value
+
+
 def same_rpc(a, b):
     for attr in ("line_num", "line_den", "samp_num", "samp_den"):
         np.testing.assert_allclose(getattr(a, attr), getattr(b, attr), rtol=1e-14, atol=1e-300)
@@ -59,13 +66,13 @@ def test_vrt_beside_scan_relative_source_and_metadata(scan, rpc, tmp_path):
     assert (back.width, back.height) == (W, H)
     assert back.err_bias_m == 0.5 and back.min_long == pytest.approx(18.95)
     # the pixels come through
-    assert gdal.Open(out).GetRasterBand(1).Checksum() == gdal.Open(scan).GetRasterBand(1).Checksum()
+    assert checksum(out) == checksum(scan)
     # move the folder: the relative path still resolves
     moved = tmp_path / "moved"
     moved.mkdir()
     for f in ("photo_017.tif", "photo_017.vrt"):
         shutil.move(str(tmp_path / f), str(moved / f))
-    assert gdal.Open(str(moved / "photo_017.vrt")).GetRasterBand(1).Checksum() > 0
+    assert checksum(str(moved / "photo_017.vrt")) > 0
 
 
 @pytest.mark.parametrize(
@@ -81,7 +88,7 @@ def test_other_formats_named_as_gdal_expects_and_read_back(scan, rpc, tmp_path, 
     if fmt == "geotiff":
         # in the TIFF RPC tag, not a sidecar; the pixels are copied
         assert not os.path.exists(out + ".aux.xml")
-        assert gdal.Open(out).GetRasterBand(1).Checksum() == gdal.Open(scan).GetRasterBand(1).Checksum()
+        assert checksum(out) == checksum(scan)
         assert rpc_io.read_height_mode(out) == HeightMode("consistent")
 
 
@@ -158,10 +165,19 @@ def test_vrt_in_another_folder_references_the_scan(scan, rpc, tmp_path):
     other = tmp_path / "out"
     other.mkdir()
     out = rpc_io.write_vrt(scan, rpc, out_path=str(other / "photo_017.vrt"))
-    assert gdal.Open(out).GetRasterBand(1).Checksum() == gdal.Open(scan).GetRasterBand(1).Checksum()
+    assert checksum(out) == checksum(scan)
 
 
-def test_bad_inputs(rpc, tmp_path, scan):
+@pytest.fixture(params=[False, True], ids=["gdal-no-exceptions", "gdal-exceptions"])
+def gdal_exceptions(request):
+    """Run with GDAL's Python exceptions off and on: other code may switch them globally."""
+    was = gdal.GetUseExceptions()
+    gdal.UseExceptions() if request.param else gdal.DontUseExceptions()
+    yield request.param
+    gdal.UseExceptions() if was else gdal.DontUseExceptions()
+
+
+def test_bad_inputs(rpc, tmp_path, scan, gdal_exceptions):
     with pytest.raises(RpcError, match="does not exist"):
         rpc_io.write_vrt(str(tmp_path / "missing.tif"), rpc)
     with pytest.raises(RpcError, match="Unknown RPC output format"):
@@ -170,3 +186,11 @@ def test_bad_inputs(rpc, tmp_path, scan):
         rpc_io.read_rpc(str(tmp_path / "nothing.vrt"))
     with pytest.raises(RpcError, match="replace the scan"):
         rpc_io.write_geotiff(scan, rpc, out_path=scan, overwrite=True)
+    junk = tmp_path / "junk.tif"
+    junk.write_bytes(b"not a raster")
+    with pytest.raises(RpcError, match="cannot open"):
+        rpc_io.write_vrt(str(junk), rpc)
+    with pytest.raises(RpcError, match="no RPCs"):
+        rpc_io.read_rpc(scan)
+    # and the writers work in both modes
+    assert rpc_io.read_rpc(rpc_io.write_vrt(scan, rpc)).line_off == rpc.line_off
