@@ -221,11 +221,11 @@ class GenerateRpcVrtAlgorithm(QgsProcessingAlgorithm):
         )
         add(
             QgsProcessingParameterRasterDestination(
-                self.OUTPUT, tr("Raster with RPCs"), defaultValue=QgsProcessing.TEMPORARY_OUTPUT
+                self.OUTPUT, tr("Raster with RPCs"), optional=True, createByDefault=True
             ),
             tr(
-                "The VRT (or GeoTIFF) carrying the RPCs; a temporary output means beside the raw "
-                "scan with the same base name. For RPB/_RPC.TXT the sidecar goes beside the raw "
+                "The VRT (or GeoTIFF) carrying the RPCs; empty or a temporary output means beside "
+                "the raw scan with the same base name. For RPB/_RPC.TXT the sidecar goes beside the raw "
                 "scan and this output is the scan itself."
             ),
         )

@@ -87,9 +87,9 @@ def has_algorithm(env: dict, algorithm: str) -> bool:
     return out.returncode == 0
 
 
-def orthorectify_params(raster: str, dem: str, output: str) -> dict:
-    """Parameters of `rpcortho:orthorectify` for the demo: the exact DEM, defaults otherwise."""
-    return {"INPUT": raster, "DEM": dem, "OUTPUT": output}
+def orthorectify_params(raster: str, dem: str, output: str, crs: str = "EPSG:23700") -> dict:
+    """Parameters of `rpcortho:orthorectify` for the demo: the exact DEM, bilinear, defaults otherwise."""
+    return {"INPUT": raster, "DEM": dem, "TARGET_CRS": crs, "RESAMPLING": 1, "OUTPUT": output}
 
 
 def gdalinfo_summary(path: str) -> dict:
@@ -145,7 +145,9 @@ def main(argv=None) -> int:
         t2 = time.time()
         if has_algorithm(env, "rpcortho:orthorectify"):
             print(">> qgis_process run rpcortho:orthorectify")
-            run_qgis_process(env, "rpcortho:orthorectify", orthorectify_params(vrt, paths["dem"], ortho))
+            run_qgis_process(
+                env, "rpcortho:orthorectify", orthorectify_params(vrt, paths["dem"], ortho, scene.crs)
+            )
             how = "rpcortho:orthorectify"
         else:
             from osgeo import gdal
