@@ -130,6 +130,9 @@ class GcpDock(QDockWidget, FORM_CLASS):
         self._task = None
         self._feedback = None
         self._context = None
+        self._rpc_raster = ""
+        self.last_results: dict = {}
+        self.open_reports = True  # open the HTML report when an algorithm finishes
 
         self.canvas = ScanCanvas(self)
         self.canvasLayout.addWidget(self.canvas)
@@ -457,20 +460,34 @@ class GcpDock(QDockWidget, FORM_CLASS):
         return path
 
     # --- processing actions ---------------------------------------------------------------
+    def rpc_raster(self) -> str:
+        """The raster with RPCs made by "Generate RPC VRT" for this scan ('' if none yet)."""
+        if self._rpc_raster and os.path.exists(self._rpc_raster):
+            return self._rpc_raster
+        if self.session.scan_path:
+            guess = os.path.splitext(self.session.scan_path)[0] + ".vrt"
+            if os.path.exists(guess):
+                return guess
+        return ""
+
     def algorithm_parameters(self, alg) -> dict:
-        """Fill the algorithm's parameters from the session by name (project, scan, DEM, CRS)."""
+        """The algorithm's parameters from the session: the autosaved project, the DEM,
+        the RPC raster (Orthorectify's input) and the GCP CRS as the ortho's CRS."""
+        names = {p.name() for p in alg.parameterDefinitions()}
         params = {}
         dem = self.dem_layer()
-        for p in alg.parameterDefinitions():
-            name = p.name().upper()
-            if "PROJECT" in name:
-                params[p.name()] = self.session.project_path
-            elif name in ("INPUT", "SCAN", "IMAGE", "RAW"):
-                params[p.name()] = self.session.scan_path
-            elif "DEM" in name and dem is not None:
-                params[p.name()] = dem.source()
-            elif name in ("CRS", "TARGET_CRS", "T_SRS") and self.session.crs:
-                params[p.name()] = QgsCoordinateReferenceSystem(self.session.crs)
+        if "PROJECT" in names:
+            params["PROJECT"] = self.session.project_path
+        if "DEM" in names and dem is not None:
+            params["DEM"] = dem.source()
+        if "INPUT" in names and "PROJECT" not in names:
+            params["INPUT"] = self.rpc_raster()
+        if "TARGET_CRS" in names and self.session.crs:
+            params["TARGET_CRS"] = QgsCoordinateReferenceSystem(self.session.crs)
+        if "OUTPUT" in names and "INPUT" in params and self.session.scan_path:
+            out = os.path.splitext(self.session.scan_path)[0] + "_ortho.tif"
+            if not os.path.exists(out):  # never overwrite unasked
+                params["OUTPUT"] = out
         return params
 
     def run_algorithm(self, algorithm_id: str) -> bool:
@@ -492,6 +509,11 @@ class GcpDock(QDockWidget, FORM_CLASS):
             return False
         self.session.autosave()
         params = self.algorithm_parameters(alg)
+        if "INPUT" in params and not params["INPUT"]:
+            self._message(
+                tr("Generate the RPC VRT first: Orthorectify needs the raster with RPCs."), error=True
+            )
+            return False
         self._context = QgsProcessingContext()
         self._context.setProject(QgsProject.instance())
         self._feedback = QgsProcessingFeedback()
@@ -518,15 +540,18 @@ class GcpDock(QDockWidget, FORM_CLASS):
                 tr("{id} failed or was cancelled; see the log.").format(id=algorithm_id), error=True
             )
             return
-        for key, value in (results or {}).items():
+        self.last_results = dict(results or {})
+        for key, value in self.last_results.items():
             if not isinstance(value, str) or not os.path.exists(value):
                 continue
             low = value.lower()
             if low.endswith((".tif", ".tiff", ".vrt")) and "REPORT" not in key.upper():
+                if algorithm_id == ALG_RPC and key == "OUTPUT":
+                    self._rpc_raster = value
                 layer = QgsRasterLayer(value, os.path.basename(value))
                 if layer.isValid():
                     QgsProject.instance().addMapLayer(layer)
-            elif "REPORT" in key.upper() or low.endswith((".html", ".htm")):
+            elif key.upper().startswith("REPORT") and low.endswith((".html", ".htm")) and self.open_reports:
                 QDesktopServices.openUrl(QUrl.fromLocalFile(value))
         self._message(tr("{id} finished.").format(id=algorithm_id))
 
