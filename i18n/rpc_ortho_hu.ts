@@ -208,6 +208,14 @@
         <translation>Kattintson a képre a kijelölt keretjel elhelyezéséhez; húzással áthelyezhető</translation>
     </message>
     <message>
+        <source>Loupe</source>
+        <translation>Nagyító</translation>
+    </message>
+    <message>
+        <source>Magnify the scan under the cursor in a corner of the canvas</source>
+        <translation>A kurzor alatti képrészlet nagyítva a vászon sarkában</translation>
+    </message>
+    <message>
         <source>Calibrated fiducial coordinates (editable; paste from a spreadsheet with Ctrl+V) and measured pixel positions</source>
         <translation>Kalibrált keretjel-koordináták (szerkeszthető; táblázatkezelőből Ctrl+V-vel beilleszthető) és mért pixelhelyek</translation>
     </message>
@@ -399,6 +407,10 @@
         <translation>Már fut egy RPC Ortho feladat.</translation>
     </message>
     <message>
+        <source>Generate the RPC VRT first: Orthorectify needs the raster with RPCs.</source>
+        <translation>Először készítse el az RPC VRT-t: az ortorektifikáláshoz RPC-s raszter kell.</translation>
+    </message>
+    <message>
         <source>expected</source>
         <translation>várható</translation>
     </message>
@@ -493,6 +505,14 @@
     <message>
         <source>Click on the main map canvas to give the ground coordinates of the selected GCP (M)</source>
         <translation>Kattintson a fő térképvásznon a kijelölt illesztőpont terepi koordinátáinak megadásához (M)</translation>
+    </message>
+    <message>
+        <source>Loupe</source>
+        <translation>Nagyító</translation>
+    </message>
+    <message>
+        <source>Magnify the scan under the cursor in a corner of the canvas</source>
+        <translation>A kurzor alatti képrészlet nagyítva a vászon sarkában</translation>
     </message>
     <message>
         <source>Delete</source>

@@ -76,6 +76,17 @@ def main() -> int:
     # two marks placed by the user: the others are predicted, the canvas zooms to the next one
     for k in ("1", "2"):
         fid.place_mark(k, *scene.fiducials_px[k])
+    # the cursor near the predicted mark 3: the loupe shows it magnified
+    from qgis.core import QgsPointXY
+    from qgis.PyQt.QtCore import QPoint
+    from qgis.PyQt.QtTest import QTest
+
+    for _ in range(10):
+        app.processEvents()
+    col, row = session.predict_fiducials()["3"]
+    p = fid.canvas.getCoordinateTransform().transform(QgsPointXY(col + 3, -row - 2))
+    QTest.mouseMove(fid.canvas.viewport(), QPoint(int(p.x()), int(p.y())))
+    wait_render(app, fid.canvas.loupe)
     grab(app, fid, os.path.join(out, "fiducials_predicted.png"))
 
     for k, (col, row) in scene.fiducials_px.items():

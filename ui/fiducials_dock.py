@@ -155,6 +155,7 @@ class FiducialsDock(QDockWidget, FORM_CLASS):
         self.canvas = ScanCanvas(self)
         self.canvasLayout.addWidget(self.canvas)
         self.canvas.setMinimumHeight(260)
+        self.loupeCheck.toggled.connect(self.canvas.set_loupe_enabled)
         self.splitter.setStretchFactor(0, 3)
         self.splitter.setStretchFactor(1, 2)
         self.fiducialTable.verticalHeader().hide()

@@ -42,12 +42,25 @@ class ScanCanvas(QgsMapCanvas):
         self.layer: QgsRasterLayer | None = None
         self._items: dict[str, list] = {}
         self.setObjectName("rpcOrthoScanCanvas")
+        self.loupe = Loupe(self)
+        self.xyCoordinates.connect(self.loupe.follow)
+
+    def set_loupe_enabled(self, on: bool) -> None:
+        self.loupe.setEnabled(on)
+        if not on:
+            self.loupe.hide()
+
+    def leaveEvent(self, event) -> None:
+        self.loupe.hide()
+        super().leaveEvent(event)
 
     # --- layer -----------------------------------------------------------------
     def set_scan(self, layer: QgsRasterLayer | None) -> None:
         self.clear_marks()
         self.layer = layer
         self.setLayers([layer] if layer is not None else [])
+        self.loupe.setLayers([layer] if layer is not None else [])
+        self.loupe.hide()
         if layer is not None:
             self.setExtent(layer.extent())
         self.refresh()
@@ -99,8 +112,54 @@ class ScanCanvas(QgsMapCanvas):
         self.clear_marks()
         if self.mapTool() is not None:
             self.unsetMapTool(self.mapTool())
+        try:
+            self.xyCoordinates.disconnect(self.loupe.follow)
+        except (TypeError, RuntimeError):
+            pass
+        self.loupe.setLayers([])
         self.setLayers([])
         self.layer = None
+
+
+class Loupe(QgsMapCanvas):
+    """A magnifier over a corner of the scan canvas: the area under the cursor at `zoom`×.
+
+    It follows `xyCoordinates` of its parent canvas, ignores the mouse (clicks go to the
+    canvas below) and moves to the other corner when the cursor comes near it.
+    """
+
+    def __init__(self, canvas: QgsMapCanvas, size_px: int = 150, zoom: float = 6.0) -> None:
+        super().__init__(canvas)
+        self.main = canvas
+        self.zoom = zoom
+        self.setObjectName("rpcOrthoLoupe")
+        self.setFixedSize(size_px, size_px)
+        self.setCanvasColor(QColor(20, 20, 20))
+        self.setDestinationCrs(QgsCoordinateReferenceSystem())
+        self.setAttribute(Qt.WA_TransparentForMouseEvents)
+        self.setFrameShape(self.Box)
+        self.setHorizontalScrollBarPolicy(Qt.ScrollBarAlwaysOff)
+        self.setVerticalScrollBarPolicy(Qt.ScrollBarAlwaysOff)
+        self.cross = QgsVertexMarker(self)
+        self.cross.setIconType(QgsVertexMarker.ICON_CROSS)
+        self.cross.setColor(QColor(0, 255, 0))
+        self.cross.setIconSize(size_px // 3)
+        self.cross.setPenWidth(1)
+        self.hide()
+
+    def follow(self, point: QgsPointXY) -> None:
+        if not self.isEnabled() or not self.layers():
+            return
+        screen = self.main.getCoordinateTransform().transform(point)
+        right = self.main.width() - self.width() - 4
+        near_right = screen.x() > right - 20 and screen.y() < self.height() + 20
+        self.move(4 if near_right else right, 4)
+        if self.isHidden():
+            self.show()  # lays out the viewport, so its size is known below
+        half = 0.5 * self.viewport().width() * self.main.mapUnitsPerPixel() / self.zoom
+        self.setExtent(QgsRectangle(point.x() - half, point.y() - half, point.x() + half, point.y() + half))
+        self.cross.setCenter(point)
+        self.refresh()
 
 
 class _CanvasLabel(QGraphicsSimpleTextItem):

@@ -326,3 +326,28 @@ def test_unload_leaves_nothing_behind(qgis_iface, qgis_app, qgis_canvas, qgis_ne
     assert len(canvas.scene().items()) == items_before
     assert canvas.mapTool() is tool_before
     assert not plugin.docks and not plugin._connections
+
+
+def test_loupe_magnifies_the_scan_under_the_cursor(docks, scene_files):
+    from qgis.core import QgsPointXY
+    from qgis.PyQt.QtCore import QPoint
+    from qgis.PyQt.QtTest import QTest
+
+    session, stack, fid, _gcp = docks
+    scene, scan, _dem = scene_files
+    fid.open_scan(scan)
+    canvas = fid.canvas
+    canvas.zoom_to_pixel(300.0, 400.0, half_width_px=100.0)
+    pos = QPoint(150, 220)
+    QTest.mouseMove(canvas.viewport(), pos)
+    under = canvas.getCoordinateTransform().toMapCoordinates(pos.x(), pos.y())
+    loupe = canvas.loupe
+    assert not loupe.isHidden()
+    c = loupe.extent().center()
+    assert (c.x(), c.y()) == (pytest.approx(under.x(), abs=1e-6), pytest.approx(under.y(), abs=1e-6))
+    assert loupe.mapUnitsPerPixel() == pytest.approx(canvas.mapUnitsPerPixel() / loupe.zoom, rel=1e-3)
+    assert loupe.cross.center() == QgsPointXY(under)
+    fid.loupeCheck.setChecked(False)
+    assert loupe.isHidden()
+    QTest.mouseMove(canvas.viewport(), QPoint(100, 100))
+    assert loupe.isHidden()
