@@ -84,7 +84,11 @@ class WarpCancelledError(OrientationError):
 def _srs(wkt_or_user: str) -> osr.SpatialReference:
     srs = osr.SpatialReference()
     srs.SetAxisMappingStrategy(osr.OAMS_TRADITIONAL_GIS_ORDER)
-    if srs.SetFromUserInput(str(wkt_or_user)) != 0:
+    try:
+        ok = srs.SetFromUserInput(str(wkt_or_user)) == 0
+    except RuntimeError:
+        ok = False
+    if not ok:
         raise InputError(
             f"unknown CRS {wkt_or_user!r}: give an EPSG code (e.g. EPSG:23700), WKT or PROJ string"
         )
@@ -101,6 +105,8 @@ def open_raster(path: str, what: str = "raster") -> gdal.Dataset:
     _quiet()
     try:
         ds = gdal.Open(str(path))
+    except RuntimeError:  # gdal.UseExceptions() is on in this process
+        ds = None
     finally:
         gdal.PopErrorHandler()
     if ds is None:
@@ -220,6 +226,8 @@ def _rpc_transformer(src_ds, dst, options: Sequence[str]) -> gdal.Transformer:
     _quiet()
     try:
         tr = gdal.Transformer(src_ds, dst, ["METHOD=RPC", *options])
+    except RuntimeError:
+        tr = None
     finally:
         gdal.PopErrorHandler()
     if tr is None:
@@ -384,7 +392,7 @@ class OrthoPlan:
     bounds: tuple[float, float, float, float]  # xmin, ymin, xmax, ymax, target CRS
     transformer_options: list[str]
     height_mode: str
-    resampling: str = "bilinear"
+    resampling: str = "near"
     error_threshold_px: float = DEFAULT_ERROR_THRESHOLD_PX
     threads: int = 2
     warp_memory_mb: int = DEFAULT_WARP_MEMORY_MB
@@ -488,14 +496,31 @@ def _resolve_height_mode(src_ds: gdal.Dataset, height_mode: str | None) -> tuple
     return height_mode, "asked"
 
 
-def plan_orthorectify(
+def plan_orthorectify(*args, **kwargs) -> OrthoPlan:
+    """Check the inputs and build the warp plan (arguments: :func:`_plan_orthorectify`).
+
+    Raises InputError / RpcError with a message naming the problem and the fix for: a
+    raster without RPCs, a DEM that does not cover the footprint (unless
+    ``dem_missing_height_m`` is given), an output folder that does not exist, a target CRS
+    without an inverse, parameters out of range.  The error is raised afresh, without the
+    traceback of the frames that held GDAL datasets and transformers, so that these are
+    closed at once (a dataset kept alive by a traceback until after QGIS's exit crashes)."""
+    err = None
+    try:
+        return _plan_orthorectify(*args, **kwargs)
+    except OrientationError as e:
+        err = type(e)(str(e))
+    raise err
+
+
+def _plan_orthorectify(
     source_path: str,
     dem_path: str,
     output_path: str,
     target_crs: str,
     resolution_m: float | None = None,
     bounds: tuple[float, float, float, float] | None = None,
-    resampling: str = "bilinear",
+    resampling: str = "near",
     height_mode: str | None = None,
     dem_missing_height_m: float | None = None,
     nodata: float | None = None,
@@ -508,12 +533,7 @@ def plan_orthorectify(
     compress: str = "DEFLATE",
     verify: bool = True,
 ) -> OrthoPlan:
-    """Check the inputs and build the warp plan.
-
-    Raises InputError / RpcError with a message naming the problem and the fix for: a
-    raster without RPCs, a DEM that does not cover the footprint (unless
-    ``dem_missing_height_m`` is given), an output folder that does not exist, a target CRS
-    without an inverse, parameters out of range.  ``error_threshold_px=None`` chooses and
+    """The warp plan.  ``error_threshold_px=None`` chooses and
     verifies the threshold (:func:`choose_error_threshold`); an explicit value is verified
     too when ``verify`` (the measured deviation is stored in ``plan.deviation``)."""
     src_ds = open_raster(source_path, "raster to orthorectify")
@@ -745,43 +765,15 @@ def run_orthorectify(
         return 1
 
     t0 = time.perf_counter()
+    err = ""
     try:
         _quiet()
         try:
-            ds = gdal.Warp(
-                tmp,
-                plan.source_path,
-                options=gdal.WarpOptions(**plan.warp_options_kwargs(), callback=callback),
-            )
-            ok = ds is not None and not cancelled
-            if ok and plan.overviews and not plan.cog:
-                levels = _overview_levels(*plan.size)
-                if levels:
-
-                    def ov_cb(complete, _m, _d):
-                        return callback(1.0 + float(complete) * (1 - warp_share) / warp_share, _m, _d)
-
-                    ds.BuildOverviews("AVERAGE", levels, callback=ov_cb)
-            err = gdal.GetLastErrorMsg()
-            ds = None
-            if ok and plan.cog and not cancelled:
-                cog = gdal.Translate(
-                    tmp_cog,
-                    tmp,
-                    format="COG",
-                    creationOptions=[
-                        f"COMPRESS={plan.compress}",
-                        "OVERVIEWS=AUTO",
-                        f"NUM_THREADS={plan.threads}",
-                    ],
-                    callback=lambda c, m, d: callback(1.0 + float(c) * (1 - warp_share) / warp_share, m, d),
-                )
-                ok = cog is not None and not cancelled
-                cog = None
-                if ok:
-                    _remove_quietly(tmp)
-                    os.replace(tmp_cog, tmp)
+            ok = _warp_to(tmp, tmp_cog, plan, callback, warp_share, cancelled)
+        except RuntimeError as e:  # gdal.UseExceptions() is on in this process
+            ok, err = False, str(e)
         finally:
+            err = err or gdal.GetLastErrorMsg()
             gdal.PopErrorHandler()
         if cancelled:
             msg = "orthorectification cancelled: nothing was written to " + plan.output_path
@@ -800,6 +792,39 @@ def run_orthorectify(
     return OrthoResult(
         plan.output_path, plan.gdalwarp_command(), seconds, plan.size, plan.error_threshold_px, plan.deviation
     )
+
+
+def _warp_to(tmp: str, tmp_cog: str, plan: OrthoPlan, callback, warp_share: float, cancelled: list) -> bool:
+    """gdal.Warp into ``tmp``, then overviews or the COG copy; False when GDAL fails."""
+    ds = gdal.Warp(
+        tmp, plan.source_path, options=gdal.WarpOptions(**plan.warp_options_kwargs(), callback=callback)
+    )
+    if ds is None or cancelled:
+        return False
+    if plan.overviews and not plan.cog:
+        levels = _overview_levels(*plan.size)
+        if levels:
+
+            def ov_cb(complete, message, data):
+                return callback(1.0 + float(complete) * (1 - warp_share) / warp_share, message, data)
+
+            if ds.BuildOverviews("AVERAGE", levels, callback=ov_cb) != 0:
+                return False
+    ds = None
+    if plan.cog and not cancelled:
+        cog = gdal.Translate(
+            tmp_cog,
+            tmp,
+            format="COG",
+            creationOptions=[f"COMPRESS={plan.compress}", "OVERVIEWS=AUTO", f"NUM_THREADS={plan.threads}"],
+            callback=lambda c, m, d: callback(1.0 + float(c) * (1 - warp_share) / warp_share, m, d),
+        )
+        if cog is None or cancelled:
+            return False
+        cog = None
+        _remove_quietly(tmp)
+        os.replace(tmp_cog, tmp)
+    return not cancelled
 
 
 def _overview_levels(w: int, h: int, min_size: int = 256) -> list[int]:

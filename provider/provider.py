@@ -46,5 +46,8 @@ def algorithm_classes() -> list:
     from .pushbroom_rpc import PushbroomRpcAlgorithm
 
     classes.append(PushbroomRpcAlgorithm)
+    from .orthorectify import OrthorectifyAlgorithm
+
+    classes.append(OrthorectifyAlgorithm)
     # Algorithms register here as they land (see provider/*.py).
     return classes

@@ -1,0 +1,341 @@
+"""Processing algorithm `rpcortho:orthorectify`: a raster with RPCs + a DEM → an orthophoto.
+
+Parameters (names are stable; models and `qgis_process` scripts use them):
+
+=================== ======================================================================
+INPUT               raster with RPCs (the VRT from Generate RPC VRT, or any raster with
+                    .RPB / _RPC.TXT / GeoTIFF RPC tags)
+DEM                 DEM raster, any CRS (heights in metres)
+HEIGHT_MODE         enum: 0 = auto (the mode recorded in the RPC VRT, else consistent),
+                    1 = consistent datum (DEM heights as they are), 2 = ellipsoidal with
+                    geoid (DEM declared EPSG:<horizontal>+5773, EGM96)
+DEM_MISSING_HEIGHT  optional, m: constant height where the DEM has no data; unset = the DEM
+                    must cover the whole footprint
+TARGET_CRS          CRS of the orthophoto (default EPSG:23700)
+RESOLUTION          m (target CRS units); 0 = the GSD estimated from the RPCs at the centre
+RESAMPLING          enum: 0 near (default), 1 bilinear, 2 cubic, 3 cubicspline, 4 lanczos,
+                    5 average, 6 mode
+EXTENT              optional; default = the footprint of the image on the DEM
+NODATA              optional output nodata value (default 0 unless ALPHA)
+ALPHA               bool: add an alpha band
+COG                 bool: write a Cloud Optimized GeoTIFF
+OVERVIEWS           bool (default true): internal overviews
+ERROR_THRESHOLD     px of the source image; −1 (default) = choose and verify the largest
+                    threshold whose measured deviation from the exact transform ≤ 0.05 px
+THREADS             0 = all CPUs
+WARP_MEMORY         MB (16…4096, default 512)
+OUTPUT              GeoTIFF path
+=================== ======================================================================
+
+Outputs: OUTPUT, GDALWARP_COMMAND (the equivalent command line), ERROR_THRESHOLD_PX,
+MAX_DEVIATION_PX (measured, source pixels), GSD_M.
+"""
+
+from __future__ import annotations
+
+from qgis.core import (
+    QgsProcessingAlgorithm,
+    QgsProcessingException,
+    QgsProcessingOutputNumber,
+    QgsProcessingOutputString,
+    QgsProcessingParameterBoolean,
+    QgsProcessingParameterCrs,
+    QgsProcessingParameterDefinition,
+    QgsProcessingParameterEnum,
+    QgsProcessingParameterExtent,
+    QgsProcessingParameterNumber,
+    QgsProcessingParameterRasterDestination,
+    QgsProcessingParameterRasterLayer,
+)
+from qgis.PyQt.QtCore import QCoreApplication
+
+from ..core import OrientationError, ortho
+
+HEIGHT_MODE_CHOICES = ("auto", "consistent", "ellipsoidal")
+
+
+def tr(text: str) -> str:
+    return QCoreApplication.translate("Orthorectify", text)
+
+
+class OrthorectifyAlgorithm(QgsProcessingAlgorithm):
+    INPUT = "INPUT"
+    DEM = "DEM"
+    HEIGHT_MODE = "HEIGHT_MODE"
+    DEM_MISSING_HEIGHT = "DEM_MISSING_HEIGHT"
+    TARGET_CRS = "TARGET_CRS"
+    RESOLUTION = "RESOLUTION"
+    RESAMPLING = "RESAMPLING"
+    EXTENT = "EXTENT"
+    NODATA = "NODATA"
+    ALPHA = "ALPHA"
+    COG = "COG"
+    OVERVIEWS = "OVERVIEWS"
+    ERROR_THRESHOLD = "ERROR_THRESHOLD"
+    THREADS = "THREADS"
+    WARP_MEMORY = "WARP_MEMORY"
+    OUTPUT = "OUTPUT"
+    GDALWARP_COMMAND = "GDALWARP_COMMAND"
+    ERROR_THRESHOLD_PX = "ERROR_THRESHOLD_PX"
+    MAX_DEVIATION_PX = "MAX_DEVIATION_PX"
+    GSD_M = "GSD_M"
+
+    def name(self) -> str:
+        return "orthorectify"
+
+    def displayName(self) -> str:
+        return tr("Orthorectify")
+
+    def group(self) -> str:
+        return tr("Orthorectification")
+
+    def groupId(self) -> str:
+        return "orthorectification"
+
+    def shortHelpString(self) -> str:
+        return tr(
+            "Orthorectifies a raster with RPCs over a DEM with GDAL's warper, in-process (the "
+            "equivalent gdalwarp command line is logged). Unlike the plain command "
+            "'gdalwarp -rpc -to RPC_DEM=dem.tif', which silently uses the exact (slow) transformer, "
+            "the speed choices are explicit: threads, warp memory and the approximation error "
+            "threshold, which by default is chosen and verified so that the geometry stays within "
+            "0.05 source pixels of the exact transform. The DEM may be in any CRS; heights are used "
+            "as they are (consistent datum) or declared EGM96 to be converted to ellipsoidal. "
+            "No occlusion handling: a DSM gives 'ghosts' beside buildings."
+        )
+
+    def createInstance(self):
+        return OrthorectifyAlgorithm()
+
+    def _add(self, param, help_text: str, advanced: bool = False) -> None:
+        param.setHelp(help_text)
+        if advanced:
+            param.setFlags(param.flags() | QgsProcessingParameterDefinition.FlagAdvanced)
+        self.addParameter(param)
+
+    def initAlgorithm(self, config=None):
+        self._add(
+            QgsProcessingParameterRasterLayer(self.INPUT, tr("Raster with RPCs")),
+            tr("The RPC VRT written by Generate RPC VRT, or any raster with RPC metadata."),
+        )
+        self._add(
+            QgsProcessingParameterRasterLayer(self.DEM, tr("DEM")),
+            tr("Terrain heights in metres, any CRS; bilinear interpolation."),
+        )
+        self._add(
+            QgsProcessingParameterEnum(
+                self.HEIGHT_MODE,
+                tr("Height handling"),
+                options=[
+                    tr("Auto (as recorded in the RPC VRT)"),
+                    tr("Consistent datum"),
+                    tr("Ellipsoidal with geoid"),
+                ],
+                defaultValue=0,
+            ),
+            tr(
+                "Consistent datum: DEM heights are used as they are (GCP heights and DEM in the same "
+                "vertical datum). Ellipsoidal: the DEM is orthometric on EGM96 and GDAL adds the geoid "
+                "to match ellipsoidal RPC heights."
+            ),
+        )
+        self._add(
+            QgsProcessingParameterNumber(
+                self.DEM_MISSING_HEIGHT,
+                tr("Constant height where the DEM has no data (m)"),
+                type=QgsProcessingParameterNumber.Double,
+                optional=True,
+            ),
+            tr("Leave empty to require a DEM that covers the whole footprint."),
+            advanced=True,
+        )
+        self._add(
+            QgsProcessingParameterCrs(self.TARGET_CRS, tr("Target CRS"), defaultValue="EPSG:23700"),
+            tr("A projected (or geographic) CRS of the orthophoto."),
+        )
+        self._add(
+            QgsProcessingParameterNumber(
+                self.RESOLUTION,
+                tr("Resolution (target CRS units, 0 = GSD estimate)"),
+                type=QgsProcessingParameterNumber.Double,
+                defaultValue=0.0,
+                minValue=0.0,
+            ),
+            tr("Pixel size of the orthophoto; 0 uses the ground sample distance of the RPCs at the centre."),
+        )
+        self._add(
+            QgsProcessingParameterEnum(
+                self.RESAMPLING, tr("Resampling"), options=list(ortho.RESAMPLING_METHODS), defaultValue=0
+            ),
+            tr("near keeps the scan's grey values (gdalwarp's default); bilinear/cubic are smoother."),
+        )
+        self._add(
+            QgsProcessingParameterExtent(self.EXTENT, tr("Extent"), optional=True),
+            tr("Default: the image footprint on the DEM."),
+        )
+        self._add(
+            QgsProcessingParameterNumber(
+                self.NODATA,
+                tr("Output nodata value"),
+                type=QgsProcessingParameterNumber.Double,
+                optional=True,
+            ),
+            tr("Default 0 (no alpha band)."),
+            advanced=True,
+        )
+        self._add(
+            QgsProcessingParameterBoolean(self.ALPHA, tr("Alpha band"), defaultValue=False),
+            tr("Adds an alpha band."),
+        )
+        self._add(
+            QgsProcessingParameterBoolean(self.COG, tr("Cloud Optimized GeoTIFF"), defaultValue=False),
+            tr("Writes a COG (with overviews)."),
+        )
+        self._add(
+            QgsProcessingParameterBoolean(self.OVERVIEWS, tr("Build overviews"), defaultValue=True),
+            tr("Internal overviews (average) for fast display."),
+        )
+        self._add(
+            QgsProcessingParameterNumber(
+                self.ERROR_THRESHOLD,
+                tr("Approximation error threshold (source px, −1 = choose and verify)"),
+                type=QgsProcessingParameterNumber.Double,
+                defaultValue=-1.0,
+                minValue=-1.0,
+                maxValue=ortho.MAX_ERROR_THRESHOLD_PX,
+            ),
+            tr(
+                "gdalwarp -et, in pixels of the input image. −1 chooses the largest of 0.05, 0.025, … "
+                "whose measured deviation from the exact transform is within 0.05 px; 0 = exact (slow)."
+            ),
+            advanced=True,
+        )
+        self._add(
+            QgsProcessingParameterNumber(
+                self.THREADS, tr("Threads (0 = all CPUs)"), defaultValue=0, minValue=0
+            ),
+            tr("Warp threads (gdalwarp -multi -wo NUM_THREADS)."),
+            advanced=True,
+        )
+        self._add(
+            QgsProcessingParameterNumber(
+                self.WARP_MEMORY,
+                tr("Warp memory (MB)"),
+                defaultValue=ortho.DEFAULT_WARP_MEMORY_MB,
+                minValue=ortho.WARP_MEMORY_RANGE_MB[0],
+                maxValue=ortho.WARP_MEMORY_RANGE_MB[1],
+            ),
+            tr("gdalwarp -wm."),
+            advanced=True,
+        )
+        self._add(
+            QgsProcessingParameterRasterDestination(self.OUTPUT, tr("Orthophoto")),
+            tr("Tiled, DEFLATE-compressed GeoTIFF; written to a temporary file and renamed when complete."),
+        )
+        self.addOutput(QgsProcessingOutputString(self.GDALWARP_COMMAND, tr("Equivalent gdalwarp command")))
+        self.addOutput(
+            QgsProcessingOutputNumber(self.ERROR_THRESHOLD_PX, tr("Approximation error threshold (px)"))
+        )
+        self.addOutput(QgsProcessingOutputNumber(self.MAX_DEVIATION_PX, tr("Measured max deviation (px)")))
+        self.addOutput(QgsProcessingOutputNumber(self.GSD_M, tr("GSD estimate (m)")))
+
+    def processAlgorithm(self, parameters, context, feedback):
+        src = self.parameterAsRasterLayer(parameters, self.INPUT, context)
+        dem = self.parameterAsRasterLayer(parameters, self.DEM, context)
+        if src is None or not src.isValid():
+            raise QgsProcessingException(tr("The input raster cannot be opened."))
+        if dem is None or not dem.isValid():
+            raise QgsProcessingException(tr("The DEM cannot be opened."))
+        crs = self.parameterAsCrs(parameters, self.TARGET_CRS, context)
+        if not crs.isValid():
+            raise QgsProcessingException(tr("The target CRS is not valid: choose a CRS."))
+        target = crs.authid() if crs.authid() else crs.toWkt()
+        out = self.parameterAsOutputLayer(parameters, self.OUTPUT, context)
+        missing = parameters.get(self.DEM_MISSING_HEIGHT)
+        missing_h = (
+            None
+            if missing in (None, "")
+            else self.parameterAsDouble(parameters, self.DEM_MISSING_HEIGHT, context)
+        )
+        nodata_v = parameters.get(self.NODATA)
+        nodata = None if nodata_v in (None, "") else self.parameterAsDouble(parameters, self.NODATA, context)
+        bounds = None
+        if parameters.get(self.EXTENT) not in (None, ""):
+            rect = self.parameterAsExtent(parameters, self.EXTENT, context, crs)
+            if not rect.isNull() and not rect.isEmpty():
+                bounds = (rect.xMinimum(), rect.yMinimum(), rect.xMaximum(), rect.yMaximum())
+        et = self.parameterAsDouble(parameters, self.ERROR_THRESHOLD, context)
+        resolution = self.parameterAsDouble(parameters, self.RESOLUTION, context)
+
+        feedback.pushInfo(tr("Checking the inputs and verifying the approximation threshold…"))
+        try:
+            plan = ortho.plan_orthorectify(
+                src.source(),
+                dem.source(),
+                out,
+                target,
+                resolution_m=resolution if resolution > 0 else None,
+                bounds=bounds,
+                resampling=ortho.RESAMPLING_METHODS[
+                    self.parameterAsEnum(parameters, self.RESAMPLING, context)
+                ],
+                height_mode=HEIGHT_MODE_CHOICES[self.parameterAsEnum(parameters, self.HEIGHT_MODE, context)],
+                dem_missing_height_m=missing_h,
+                nodata=nodata,
+                alpha=self.parameterAsBool(parameters, self.ALPHA, context),
+                cog=self.parameterAsBool(parameters, self.COG, context),
+                overviews=self.parameterAsBool(parameters, self.OVERVIEWS, context),
+                error_threshold_px=None if et < 0 else et,
+                threads=self.parameterAsInt(parameters, self.THREADS, context) or None,
+                warp_memory_mb=self.parameterAsInt(parameters, self.WARP_MEMORY, context),
+            )
+        except OrientationError as e:
+            raise QgsProcessingException(str(e)) from e
+        for note in plan.notes:
+            feedback.pushInfo(note)
+        dev = plan.deviation or {}
+        w, h = plan.size
+        feedback.pushInfo(
+            tr(
+                "Output: {w} × {h} px at {res} m; approximation error threshold {et} px; measured deviation "
+                "from the exact transform: max {mx:.4f} px, RMS {rms:.4f} px ({n} sample pixels)"
+            ).format(
+                w=w,
+                h=h,
+                res=f"{plan.resolution_m:g}",
+                et=f"{plan.error_threshold_px:g}",
+                mx=dev.get("max_px", float("nan")),
+                rms=dev.get("rms_px", float("nan")),
+                n=dev.get("points", 0),
+            )
+        )
+        if dev and dev.get("max_px", 0.0) > ortho.MAX_DEVIATION_PX:
+            feedback.reportError(
+                tr(
+                    "The chosen threshold deviates by {mx:.3f} px (> 0.05 px) from the exact transform."
+                ).format(mx=dev["max_px"])
+            )
+        feedback.pushCommandInfo(plan.gdalwarp_command())
+
+        def progress(fraction: float, _message: str) -> bool:
+            feedback.setProgress(100.0 * fraction)
+            return not feedback.isCanceled()
+
+        try:
+            result = ortho.run_orthorectify(plan, progress=progress)
+        except ortho.WarpCancelledError as e:
+            raise QgsProcessingException(
+                tr("Cancelled: no orthophoto was written (the output path is untouched).")
+            ) from e
+        except OrientationError as e:
+            raise QgsProcessingException(str(e)) from e
+        feedback.pushInfo(
+            tr("Orthophoto written in {s:.1f} s: {p}").format(s=result.seconds, p=result.output_path)
+        )
+        return {
+            self.OUTPUT: result.output_path,
+            self.GDALWARP_COMMAND: result.command,
+            self.ERROR_THRESHOLD_PX: plan.error_threshold_px,
+            self.MAX_DEVIATION_PX: dev.get("max_px", float("nan")),
+            self.GSD_M: plan.gsd_m,
+        }
