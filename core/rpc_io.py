@@ -25,6 +25,7 @@ geoid grid (e.g. ``egm96_15.gtx``); the DEM must then be declared with its verti
 from __future__ import annotations
 
 import os
+import secrets
 import shutil
 import tempfile
 from dataclasses import dataclass
@@ -194,6 +195,23 @@ def _open(path_or_ds) -> gdal.Dataset:
 # writers
 
 
+def _translate_to_vrt(scan_path, tmp, rpc, height_mode, extra_metadata) -> None:
+    src = _open(scan_path)
+    ds = None
+    try:
+        ds = _gdal(gdal.Translate, tmp, src, format="VRT", what=f"GDAL could not write a VRT for {scan_path}")
+        ds.SetMetadata(rpc.to_gdal_metadata(), "RPC")
+        md = ds.GetMetadata() or {}
+        md.update((height_mode or HeightMode()).to_metadata())
+        if extra_metadata:
+            md.update({str(k): str(v) for k, v in extra_metadata.items()})
+        ds.SetMetadata(md)
+        ds.FlushCache()
+    finally:
+        ds = None  # close the VRT (writes it) before its source
+        src = None  # noqa: F841
+
+
 def write_vrt(
     scan_path: str,
     rpc: RpcModel,
@@ -214,20 +232,10 @@ def write_vrt(
     if os.path.normcase(target) == os.path.normcase(scan_path):
         raise RpcError(f"The VRT would replace the scan itself ({target}); choose another name.")
     directory = os.path.dirname(target)
-    fd, tmp = tempfile.mkstemp(prefix="." + os.path.basename(target) + ".", suffix=".vrt", dir=directory)
-    os.close(fd)
+    # a unique hidden name in the same folder (GDAL creates it with the user's umask)
+    tmp = os.path.join(directory, f".{os.path.basename(target)}.{os.getpid()}-{secrets.token_hex(4)}.vrt")
     try:
-        src = _open(scan_path)
-        ds = _gdal(gdal.Translate, tmp, src, format="VRT", what=f"GDAL could not write a VRT for {scan_path}")
-        ds.SetMetadata(rpc.to_gdal_metadata(), "RPC")
-        md = ds.GetMetadata() or {}
-        md.update((height_mode or HeightMode()).to_metadata())
-        if extra_metadata:
-            md.update({str(k): str(v) for k, v in extra_metadata.items()})
-        ds.SetMetadata(md)
-        ds.FlushCache()
-        ds = None
-        src = None
+        _translate_to_vrt(scan_path, tmp, rpc, height_mode, extra_metadata)
         with open(tmp, encoding="utf-8") as fh:
             xml = fh.read()
         # the temporary name differs from the final one only in the file name, so the
@@ -283,6 +291,28 @@ def write_rpc_txt(
     return _write_sidecar(scan_path, rpc, "rpc_txt", overwrite, project_path)
 
 
+def _copy_with_rpc(scan_path, tmp, rpc, height_mode, creation_options, target) -> None:
+    """GeoTIFF copy of the scan with RPC tags.  The source stays open until the in-memory VRT
+    that reads it is closed (GDAL's Python bindings delete a non-shared dataset when its
+    wrapper dies, whatever still refers to it), on success and on error."""
+    src = _open(scan_path)
+    vrt = out = None
+    try:
+        vrt = _gdal(gdal.Translate, "", src, format="VRT", what=f"GDAL cannot read {scan_path}")
+        vrt.SetMetadata(rpc.to_gdal_metadata(), "RPC")
+        md = vrt.GetMetadata() or {}
+        md.update((height_mode or HeightMode()).to_metadata())
+        vrt.SetMetadata(md)
+        opts = ["PROFILE=GDALGeoTIFF"] + list(creation_options or ["TILED=YES", "COMPRESS=DEFLATE"])
+        drv = gdal.GetDriverByName("GTiff")
+        out = _gdal(drv.CreateCopy, tmp, vrt, 0, opts, what=f"GDAL could not write {target}")
+        out.FlushCache()
+    finally:
+        out = None
+        vrt = None
+        src = None  # noqa: F841
+
+
 def write_geotiff(
     scan_path: str,
     rpc: RpcModel,
@@ -307,15 +337,7 @@ def write_geotiff(
     tmpdir = _tempdir(directory, scan_path, "GeoTIFF", project_path)
     try:
         tmp = os.path.join(tmpdir, os.path.basename(target))
-        vrt = _gdal(gdal.Translate, "", _open(scan_path), format="VRT", what=f"GDAL cannot read {scan_path}")
-        vrt.SetMetadata(rpc.to_gdal_metadata(), "RPC")
-        md = vrt.GetMetadata() or {}
-        md.update((height_mode or HeightMode()).to_metadata())
-        vrt.SetMetadata(md)
-        opts = ["PROFILE=GDALGeoTIFF"] + list(creation_options or ["TILED=YES", "COMPRESS=DEFLATE"])
-        drv = gdal.GetDriverByName("GTiff")
-        _gdal(drv.CreateCopy, tmp, vrt, 0, opts, what=f"GDAL could not write {target}").FlushCache()
-        vrt = None
+        _copy_with_rpc(scan_path, tmp, rpc, height_mode, creation_options, target)
         leftovers = [f for f in os.listdir(tmpdir) if f != os.path.basename(target)]
         if leftovers:
             raise RpcError(f"GDAL wrote side files {leftovers} instead of TIFF RPC tags.")

@@ -56,6 +56,9 @@ def test_vrt_beside_scan_relative_source_and_metadata(scan, rpc, tmp_path):
     out = rpc_io.write_vrt(scan, rpc)
     assert out == str(tmp_path / "photo_017.vrt")
     assert sorted(os.listdir(tmp_path)) == ["photo_017.tif", "photo_017.vrt"]  # no temp left
+    umask = os.umask(0)
+    os.umask(umask)
+    assert os.stat(out).st_mode & 0o777 == 0o666 & ~umask  # permissions as for any new file
     root = ET.parse(out).getroot()
     src = root.find(".//SourceFilename")
     assert src.text == "photo_017.tif" and src.get("relativeToVRT") == "1"
