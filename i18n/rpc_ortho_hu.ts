@@ -112,6 +112,10 @@
         <translation>A kép {deg}°-kal elforgatva</translation>
     </message>
     <message>
+        <source>Autosave off: move or repair the damaged project file.</source>
+        <translation>Automatikus mentés kikapcsolva: helyezze át vagy javítsa a sérült projektfájlt.</translation>
+    </message>
+    <message>
         <source>Overviews not built: {error}</source>
         <translation>Az áttekintő piramisok nem készültek el: {error}</translation>
     </message>

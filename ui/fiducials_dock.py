@@ -265,6 +265,7 @@ class FiducialsDock(QDockWidget, FORM_CLASS):
                 ),
                 error=True,
             )
+            self.saveLabel.setText(tr("Autosave off: move or repair the damaged project file."))
             restored = False
         if restored:
             self._message(

@@ -351,3 +351,20 @@ def test_loupe_magnifies_the_scan_under_the_cursor(docks, scene_files):
     assert loupe.isHidden()
     QTest.mouseMove(canvas.viewport(), QPoint(100, 100))
     assert loupe.isHidden()
+
+
+def test_a_damaged_project_file_is_reported_and_never_overwritten(docks, scene_files):
+    session, stack, fid, _gcp = docks
+    scene, scan, _dem = scene_files
+    project = os.path.splitext(scan)[0] + ".rpcortho.json"
+    with open(project, "w") as f:
+        f.write('{"format": "rpc_ortho.project", "version": 1, "image": ')  # truncated
+    before = open(project, "rb").read()
+    assert fid.open_scan(scan)
+    assert "cannot be read" in fid.overviewLabel.text()
+    _set_camera(fid, scene)
+    fid.select_mark("1")
+    click_map_point(fid.canvas, 100.0, -100.0, map_units_per_px=0.05)
+    assert "Autosave off" in fid.saveLabel.text()
+    assert "1" in session.fiducials  # the user can keep working …
+    assert open(project, "rb").read() == before  # … but the file is left as it was
