@@ -114,7 +114,9 @@ def set_ortho_accuracy(report: dict, measurement: dict, source: str) -> dict:
     """Fill the third row from check points measured on the orthophoto (in place).
 
     `measurement`: {points: [{id, dx_m, dy_m}], ...} as returned by
-    `core.scene.measure_ortho_check_points` or any other ortho measurement.
+    `core.scene.measure_ortho_check_points` or any other ortho measurement, dx/dy being
+    the position on the ortho minus the surveyed one; the per-point columns store the
+    opposite (surveyed − ortho) so that they read like the rigorous ground residuals.
     """
     gsd = (report.get("scale") or {}).get("gsd_m") or measurement.get("gsd_m")
     pts = measurement["points"]
@@ -131,8 +133,9 @@ def set_ortho_accuracy(report: dict, measurement: dict, source: str) -> dict:
         if c is None:
             c = {"id": p["id"]}
             report["check_points"].append(c)
-        c["ortho_dx_m"] = _num(p["dx_m"])
-        c["ortho_dy_m"] = _num(p["dy_m"])
+        # same sense as the rigorous/RPC ground residuals: surveyed − where the ortho shows it
+        c["ortho_dx_m"] = _num(-p["dx_m"])
+        c["ortho_dy_m"] = _num(-p["dy_m"])
     return report
 
 
@@ -416,7 +419,9 @@ def render_html(report: dict, svg: str | None = None) -> str:
     for n in report.get("notes") or []:
         parts.append(f"<p class='note'>{esc(str(n))}</p>")
     parts.append(
-        "<p class='note'>Residuals are computed minus measured. No occlusion handling in the ortho.</p>"
+        "<p class='note'>Image residuals are computed minus measured (px); ground residuals dX, dY "
+        "are surveyed minus intersected (rigorous, RPC) or surveyed minus the position on the "
+        "orthophoto (ortho). No occlusion handling in the ortho.</p>"
     )
     parts.append("</body></html>")
     return "\n".join(parts)
