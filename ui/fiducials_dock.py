@@ -46,7 +46,11 @@ def tr(text: str) -> str:
 
 
 def camera_library_dir() -> str:
-    """Cameras saved by the user: `<QGIS profile>/rpc_ortho/cameras/*.json`."""
+    """Cameras saved by the user: `<QGIS profile>/rpc_ortho/cameras/*.json`
+    (`RPC_ORTHO_CAMERA_LIBRARY` overrides the folder, e.g. for tests)."""
+    override = os.environ.get("RPC_ORTHO_CAMERA_LIBRARY")
+    if override:
+        return override
     return os.path.join(QgsApplication.qgisSettingsDirPath(), "rpc_ortho", "cameras")
 
 
@@ -207,6 +211,8 @@ class FiducialsDock(QDockWidget, FORM_CLASS):
             self._shortcuts.append(sc)
         self.session.changed.connect(self.refresh)
         self.session.scan_changed.connect(self._on_scan_changed)
+        QgsProject.instance().layersAdded.connect(self._on_layers_changed)
+        QgsProject.instance().layersRemoved.connect(self._on_layers_changed)
         self.session.saved.connect(self._on_saved)
         self.session.save_failed.connect(self._on_save_failed)
         self.undo_stack.canUndoChanged.connect(self.undoButton.setEnabled)
@@ -233,6 +239,9 @@ class FiducialsDock(QDockWidget, FORM_CLASS):
                 i = self.scanCombo.count() - 1
             self.scanCombo.setCurrentIndex(i)
         self.scanCombo.blockSignals(False)
+
+    def _on_layers_changed(self, *_args) -> None:
+        self.refresh_scan_list()
 
     def _on_scan_combo(self, index: int) -> None:
         path = self.scanCombo.itemData(index)
@@ -778,6 +787,8 @@ class FiducialsDock(QDockWidget, FORM_CLASS):
             (self.session.scan_changed, self._on_scan_changed),
             (self.session.saved, self._on_saved),
             (self.session.save_failed, self._on_save_failed),
+            (QgsProject.instance().layersAdded, self._on_layers_changed),
+            (QgsProject.instance().layersRemoved, self._on_layers_changed),
         ):
             try:
                 signal.disconnect(slot)

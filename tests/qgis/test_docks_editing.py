@@ -1,0 +1,102 @@
+"""Editing in the docks: spreadsheet paste, camera library, GCP drag, keyboard, layer list."""
+
+from __future__ import annotations
+
+import os
+
+import pytest
+from qgis.core import QgsProject, QgsRasterLayer
+from qgis.PyQt.QtCore import QCoreApplication, QEvent, Qt
+from qgis.PyQt.QtTest import QTest
+
+from tests.qgis.test_docks_support import click_map_point, drag_map_points, prepare_canvas, write_scene_files
+
+
+@pytest.fixture
+def docks(qgis_iface, qgis_new_project, tmp_path, monkeypatch):
+    from rpc_ortho.ui import create_docks
+
+    monkeypatch.setenv("RPC_ORTHO_CAMERA_LIBRARY", os.path.join(str(tmp_path), "cameras"))
+    session, stack, fid, gcp = create_docks(qgis_iface)
+    for d in (fid, gcp):
+        d.canvas.setFixedSize(400, 400)
+        d.show()
+        prepare_canvas(d.canvas)
+    scene, scan, dem = write_scene_files(str(tmp_path))
+    fid.open_scan(scan)
+    yield scene, session, stack, fid, gcp
+    fid.cleanup()
+    gcp.cleanup()
+    fid.deleteLater()
+    gcp.deleteLater()
+    QCoreApplication.sendPostedEvents(None, QEvent.DeferredDelete)
+
+
+def test_paste_fiducials_and_distortion_from_a_spreadsheet(docks):
+    scene, session, stack, fid, _gcp = docks
+    text = "\n".join(f"{k}\t{xi}\t{eta}" for k, (xi, eta) in scene.camera.fiducials_mm.items())
+    assert fid.paste_marks(text) == 8
+    assert session.camera["fiducials_mm"]["3"] == [106.002, -105.996]
+    assert fid.fiducialTable.rowCount() == 8
+    # European spreadsheet: semicolons and decimal commas
+    table = scene.camera.distortion_table()
+    text = "\n".join(f"{r:.1f};{d:.1f}".replace(".", ",") for r, d in table)
+    assert fid.paste_distortion(text) == len(table)
+    assert session.camera["distortion_table"][3] == [pytest.approx(table[3][0]), pytest.approx(table[3][1])]
+    assert fid.curve.curve is not None  # the fitted curve is drawn
+    # the fitted Δr reproduces the calibration table (rounded to 0.1 µm) within 0.1 µm
+    for r, d in table:
+        assert abs(fid.curve.curve(r) - d) < 0.1
+    stack.undo()
+    assert session.camera["distortion_table"] == []
+    assert fid.paste_marks("no numbers here") == 0
+
+
+def test_camera_library_save_and_load(docks):
+    scene, session, stack, fid, _gcp = docks
+    fid.paste_marks("A\t-106\t106\nB\t106\t106\nC\t106\t-106")
+    fid.focalSpin.setValue(88.123)
+    fid._on_camera_field()
+    fid.cameraNameEdit.setText("Wild RC-8 88 mm")
+    fid._on_camera_field()
+    path = fid.save_camera()
+    assert os.path.exists(path)
+    fid._camera_edit("reset", lambda s: s.__setitem__("camera", {"focal_mm": 152.0, "fiducials_mm": {}}))
+    assert session.camera["focal_mm"] == 152.0
+    fid.libraryCombo.setCurrentIndex(fid.libraryCombo.findText("Wild RC-8 88 mm"))
+    fid.load_camera()
+    assert session.camera["focal_mm"] == pytest.approx(88.123)
+    assert set(session.camera["fiducials_mm"]) == {"A", "B", "C"}
+    assert fid.focalSpin.value() == pytest.approx(88.123)
+
+
+def test_gcp_drag_delete_key_and_undo(docks):
+    scene, session, stack, _fid, gcp = docks
+    p = scene.gcps[0]
+    click_map_point(gcp.canvas, p.col, -p.row, map_units_per_px=0.05)
+    assert len(session.gcps) == 1
+    gid = session.gcps[0]["id"]
+    c0, r0 = session.gcps[0]["col"], session.gcps[0]["row"]
+    gcp.canvas.zoom_to_pixel(c0, r0, half_width_px=20)
+    end = drag_map_points(gcp.canvas, c0, -r0, c0 - 5, -(r0 + 6))
+    g = session.gcp(gid)
+    assert (g["col"], g["row"]) == (pytest.approx(end.x(), abs=1e-9), pytest.approx(-end.y(), abs=1e-9))
+    assert len(session.gcps) == 1  # a drag moves, it does not add
+    stack.undo()
+    assert (session.gcp(gid)["col"], session.gcp(gid)["row"]) == (c0, r0)
+    gcp.select_gcp(gid)
+    gcp.gcpTable.setFocus()
+    QTest.keyClick(gcp.gcpTable, Qt.Key_Delete)
+    assert session.gcps == []
+    QTest.keyClick(gcp.gcpTable, Qt.Key_Z, Qt.ControlModifier)
+    assert [g["id"] for g in session.gcps] == [gid]
+
+
+def test_scan_list_follows_the_project_layers(docks, tmp_path):
+    scene, session, stack, fid, _gcp = docks
+    n = fid.scanCombo.count()
+    layer = QgsRasterLayer(session.scan_path, "another scan")
+    QgsProject.instance().addMapLayer(layer)
+    assert fid.scanCombo.count() == n + 1 and fid.scanCombo.findText("another scan") >= 0
+    QgsProject.instance().removeMapLayer(layer.id())
+    assert fid.scanCombo.findText("another scan") < 0
