@@ -95,7 +95,7 @@ def test_gcp_drag_delete_key_and_undo(docks):
 def test_scan_list_follows_the_project_layers(docks, tmp_path):
     scene, session, stack, fid, _gcp = docks
     n = fid.scanCombo.count()
-    layer = QgsRasterLayer(session.scan_path, "another scan")
+    layer = QgsRasterLayer(os.path.join(str(tmp_path), "dem.tif"), "another scan")
     QgsProject.instance().addMapLayer(layer)
     assert fid.scanCombo.count() == n + 1 and fid.scanCombo.findText("another scan") >= 0
     QgsProject.instance().removeMapLayer(layer.id())
