@@ -308,3 +308,24 @@ def test_pole_footprint_refused():
 def test_bad_order_refused(plain):
     with pytest.raises(RpcError, match="order"):
         fit_rpc_terrain_independent(plain, HEIGHT_RANGE, order=4)
+
+
+@pytest.mark.parametrize("scale", [10_000.0, 30_000.0])
+@pytest.mark.parametrize("frame_kind", ["utm", "enu"])
+def test_scales_and_frames(scale, frame_kind):
+    """1:10 000 and 1:30 000, in UTM 34N and in a local ENU frame (the rigorous option for
+    large footprints, method.md §4): the bars hold, with the cubic-form distortion."""
+    from core.geodesy import LocalEnuFrame
+
+    if frame_kind == "utm":
+        photo = archive_photo("cubic", seed=4, scale=scale, ground_origin=(387_031.0, 5_261_820.0))
+        frame = ProjectedFrame("EPSG:32634")
+    else:
+        photo = archive_photo("cubic", seed=4, scale=scale, ground_origin=(0.0, 0.0))
+        frame = LocalEnuFrame(19.5, 47.5, 250.0)
+    sensor = FrameSensor(photo, frame)
+    f = fit_rpc_terrain_independent(sensor, HEIGHT_RANGE, order=3)
+    assert f.max_px <= BAR_DISTORTION
+    lon, lat, h, col, row = random_ground_points(sensor, 1000, 9)
+    c, r = f.rpc.ground_to_pixel(lon, lat, h)
+    assert np.max(np.hypot(c - col, r - row)) <= BAR_DISTORTION
