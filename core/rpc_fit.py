@@ -164,7 +164,8 @@ def _solve_rational(
             bw = np.concatenate([bw, np.zeros(n_unk)])
         x, *_ = np.linalg.lstsq(Aw, bw, rcond=None)  # SVD; no normal equations
         den = 1.0 + T[:, 1:nt] @ x[nt:]
-        w_new = 1.0 / np.abs(den)  # the linearized residual is D·(fit − y): divide by D
+        # the linearized residual is D·(fit − y): divide by D (guarded against D → 0)
+        w_new = 1.0 / np.maximum(np.abs(den), 1e-6)
         if np.max(np.abs(w_new / w - 1.0)) < weight_tol:
             break
         w = w_new
