@@ -204,13 +204,6 @@ def residual_svg(report: dict, width_px: int = 640, which: str = "rigorous") -> 
         f'<svg xmlns="http://www.w3.org/2000/svg" width="{width_px + 2 * pad}" '
         f'height="{h_px + 2 * pad + 30}" viewBox="0 0 {width_px + 2 * pad} {h_px + 2 * pad + 30}" '
         'font-family="sans-serif" font-size="11">',
-        "<defs>"
-        + "".join(
-            f'<marker id="ah_{k}" markerWidth="8" markerHeight="8" refX="6" refY="3" orient="auto">'
-            f'<path d="M0,0 L6,3 L0,6 z" fill="{c}"/></marker>'
-            for k, c in (("gcp", "#1f5fbf"), ("check", "#e07000"))
-        )
-        + "</defs>",
         f'<rect x="{pad}" y="{pad}" width="{width_px}" height="{h_px}" fill="#f7f7f7" stroke="#555"/>',
         f'<text x="{pad}" y="{pad - 10}">Image residuals ({html.escape(which)} model), '
         f"{w_img} × {h_img} px</text>",
@@ -226,9 +219,23 @@ def residual_svg(report: dict, width_px: int = 640, which: str = "rigorous") -> 
         c = colours[kind]
         out.append(f'<circle cx="{x:.1f}" cy="{y:.1f}" r="2.5" fill="{c}"/>')
         out.append(
-            f'<line x1="{x:.1f}" y1="{y:.1f}" x2="{x2:.1f}" y2="{y2:.1f}" stroke="{c}" '
-            f'stroke-width="1.6" marker-end="url(#ah_{kind})"/>'
+            f'<line x1="{x:.1f}" y1="{y:.1f}" x2="{x2:.1f}" y2="{y2:.1f}" stroke="{c}" stroke-width="1.6"/>'
         )
+        length = math.hypot(x2 - x, y2 - y)
+        if length > 3:  # arrowhead as a polygon (SVG markers are not drawn by every renderer)
+            ux, uy = (x2 - x) / length, (y2 - y) / length
+            hl = min(7.0, 0.4 * length)
+            bx, by = x2 - hl * ux, y2 - hl * uy
+            pts_head = [
+                (x2, y2),
+                (bx - 0.5 * hl * uy, by + 0.5 * hl * ux),
+                (bx + 0.5 * hl * uy, by - 0.5 * hl * ux),
+            ]
+            out.append(
+                '<polygon points="'
+                + " ".join(f"{px_:.1f},{py_:.1f}" for px_, py_ in pts_head)
+                + f'" fill="{c}"/>'
+            )
         out.append(f'<text x="{x + 4:.1f}" y="{y - 4:.1f}" fill="{c}">{html.escape(str(p["id"]))}</text>')
     yb = pad + h_px + 22
     out.append(
