@@ -204,6 +204,30 @@ def test_closed_form_error_in_a_real_projection_is_pixels():
     assert ti.max_px < f1.max_px / 100
 
 
+def test_closed_form_coefficients_from_published_formulas():
+    """Coefficients rebuilt by hand from geodesy.projected_derivatives (∂X/∂φ, ∂X/∂λ, ∂Y/∂φ,
+    ∂Y/∂λ), d = M·(P, L, H) in collinearity, and the inverse affine interior orientation."""
+    photo = archive_photo("none")
+    frame = ProjectedFrame("EPSG:23700")
+    rpc = fit_rpc_closed_form(photo, frame, HEIGHT_RANGE).rpc
+    eo = photo.exterior
+    m = np.zeros((3, 3))
+    m[:2, :2] = projected_derivatives("EPSG:23700", rpc.long_off, rpc.lat_off)
+    m[2, 2] = 1.0
+    g = eo.rotation.T @ m  # rows u_x, u_y, u_z; columns P, L, H
+    xi0, eta0 = photo.camera.principal_point_mm
+    p0 = np.array(photo.interior.image_to_pixel(xi0, eta0), float)
+    a = np.column_stack(
+        [np.array(photo.interior.image_to_pixel(xi0 + 1, eta0), float) - p0,
+         np.array(photo.interior.image_to_pixel(xi0, eta0 + 1), float) - p0]
+    )  # fmt: skip
+    c = photo.camera.focal_mm
+    for row_i, num in ((0, rpc.samp_num), (1, rpc.line_num)):
+        expected = -c * (a[row_i, 0] * g[0] + a[row_i, 1] * g[1])  # (P, L, H)
+        np.testing.assert_allclose(num[[2, 1, 3]], expected, rtol=1e-6)
+    np.testing.assert_allclose(rpc.line_den[[2, 1, 3]], g[2], rtol=1e-6)
+
+
 # ---------------------------------------------------------------------------- GCP-only
 
 
