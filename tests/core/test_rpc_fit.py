@@ -78,6 +78,13 @@ def test_third_order_no_distortion_meets_bar(plain, plain_fit):
     c, r = f.rpc.ground_to_pixel(lon, lat, h)
     assert np.max(np.hypot(c - col, r - row)) <= BAR_PLAIN
     assert f.rpc.width == plain.width and f.rpc.height == plain.height
+    # the RPC's own inverse (Newton) at the corners, centre and edges, against the rigorous model
+    cc = np.array([0.0, plain.width, plain.width, 0.0, plain.width / 2, 0.0])
+    rr = np.array([0.0, 0.0, plain.height, plain.height, plain.height / 2, plain.height / 2])
+    hh = np.array([100.0, 400.0, 250.0, 130.0, 390.0, 222.0])
+    lo, la = f.rpc.pixel_to_ground(cc, rr, hh)
+    c2, r2 = plain.ground_to_pixel(lo, la, hh)
+    assert np.max(np.hypot(c2 - cc, r2 - rr)) <= BAR_PLAIN
 
 
 def test_check_grid_is_independent_and_extends_past_the_image(plain, plain_fit):
