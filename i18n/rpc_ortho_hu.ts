@@ -4,48 +4,88 @@
 <context>
     <name>FiducialsDock</name>
     <message>
-        <source>r (mm) →  Δr (µm) ↑</source>
-        <translation>r (mm) →  Δr (µm) ↑</translation>
+        <source> mm</source>
+        <translation> mm</translation>
     </message>
     <message>
         <source>(choose a raster layer or open a file)</source>
         <translation>(válasszon raszterréteget vagy nyisson meg egy fájlt)</translation>
     </message>
     <message>
-        <source>Open a raw scan</source>
-        <translation>Nyers szkennelt kép megnyitása</translation>
+        <source>Add a mark to the table first (its calibrated ξ, η in mm).</source>
+        <translation>Először vegyen fel egy keretjelet a táblázatba (kalibrált ξ, η mm-ben).</translation>
     </message>
     <message>
-        <source>Rasters (*.tif *.tiff *.jpg *.png *.vrt);;All files (*)</source>
-        <translation>Raszterek (*.tif *.tiff *.jpg *.png *.vrt);;Minden fájl (*)</translation>
-    </message>
-    <message>
-        <source>Building overviews (the scan stays usable meanwhile)…</source>
-        <translation>Áttekintő piramisok készítése (a kép közben is használható)…</translation>
-    </message>
-    <message>
-        <source>Overviews built.</source>
-        <translation>Az áttekintő piramisok elkészültek.</translation>
+        <source>Add distortion row</source>
+        <translation>Elrajzolási sor hozzáadása</translation>
     </message>
     <message>
         <source>Add mark</source>
         <translation>Keretjel hozzáadása</translation>
     </message>
     <message>
-        <source>Mark id:</source>
-        <translation>Keretjel azonosítója:</translation>
+        <source>Add row</source>
+        <translation>Sor hozzáadása</translation>
     </message>
     <message>
-        <source>Remove mark</source>
-        <translation>Keretjel törlése</translation>
+        <source>Affine (6 parameters)</source>
+        <translation>Affin (6 paraméter)</translation>
     </message>
     <message>
-        <source>Paste marks</source>
-        <translation>Keretjelek beillesztése</translation>
+        <source>Autosave off: move or repair the damaged project file.</source>
+        <translation>Automatikus mentés kikapcsolva: helyezze át vagy javítsa a sérült projektfájlt.</translation>
+    </message>
+    <message>
+        <source>Building overviews (the scan stays usable meanwhile)…</source>
+        <translation>Áttekintő piramisok készítése (a kép közben is használható)…</translation>
+    </message>
+    <message>
+        <source>Calibrated fiducial coordinates (editable; paste from a spreadsheet with Ctrl+V) and measured pixel positions</source>
+        <translation>Kalibrált keretjel-koordináták (szerkeszthető; táblázatkezelőből Ctrl+V-vel beilleszthető) és mért pixelhelyek</translation>
+    </message>
+    <message>
+        <source>Calibrated focal length</source>
+        <translation>Kalibrált fókusztávolság</translation>
+    </message>
+    <message>
+        <source>Camera</source>
+        <translation>Kamera</translation>
+    </message>
+    <message>
+        <source>Camera name</source>
+        <translation>Kamera neve</translation>
+    </message>
+    <message>
+        <source>Camera name:</source>
+        <translation>Kamera neve:</translation>
+    </message>
+    <message>
+        <source>Camera saved: {path}</source>
+        <translation>Kamera mentve: {path}</translation>
     </message>
     <message>
         <source>Change transform</source>
         <translation>Transzformáció módosítása</translation>
+    </message>
+    <message>
+        <source>Clear position</source>
+        <translation>Hely törlése</translation>
+    </message>
+    <message>
+        <source>Click on the scan to place the selected mark; drag a mark to move it</source>
+        <translation>Kattintson a képre a kijelölt keretjel elhelyezéséhez; húzással áthelyezhető</translation>
+    </message>
+    <message>
+        <source>Click to place</source>
+        <translation>Elhelyezés kattintással</translation>
+    </message>
+    <message>
+        <source>Delete</source>
+        <translation>Törlés</translation>
+    </message>
+    <message>
+        <source>Edit calibrated coordinates</source>
+        <translation>Kalibrált koordináták szerkesztése</translation>
     </message>
     <message>
         <source>Edit camera</source>
@@ -56,232 +96,16 @@
         <translation>Elrajzolási táblázat szerkesztése</translation>
     </message>
     <message>
-        <source>Add distortion row</source>
-        <translation>Elrajzolási sor hozzáadása</translation>
-    </message>
-    <message>
-        <source>Load camera</source>
-        <translation>Kamera betöltése</translation>
-    </message>
-    <message>
-        <source>Not saved!</source>
-        <translation>Nincs mentve!</translation>
-    </message>
-    <message>
-        <source>No distortion table</source>
-        <translation>Nincs elrajzolási táblázat</translation>
-    </message>
-    <message>
-        <source>Add a mark to the table first (its calibrated ξ, η in mm).</source>
-        <translation>Először vegyen fel egy keretjelet a táblázatba (kalibrált ξ, η mm-ben).</translation>
-    </message>
-    <message>
-        <source>The clipboard holds no rows of mark, ξ (mm), η (mm).</source>
-        <translation>A vágólapon nincsenek „keretjel, ξ (mm), η (mm)” sorok.</translation>
-    </message>
-    <message>
-        <source>Rename mark</source>
-        <translation>Keretjel átnevezése</translation>
-    </message>
-    <message>
-        <source>Edit calibrated coordinates</source>
-        <translation>Kalibrált koordináták szerkesztése</translation>
-    </message>
-    <message>
-        <source>Remove distortion row</source>
-        <translation>Elrajzolási sor törlése</translation>
-    </message>
-    <message>
-        <source>Paste distortion table</source>
-        <translation>Elrajzolási táblázat beillesztése</translation>
-    </message>
-    <message>
-        <source>The clipboard holds no rows of r (mm), Δr (µm).</source>
-        <translation>A vágólapon nincsenek „r (mm), Δr (µm)” sorok.</translation>
-    </message>
-    <message>
-        <source>Save camera</source>
-        <translation>Kamera mentése</translation>
-    </message>
-    <message>
-        <source>Camera name:</source>
-        <translation>Kamera neve:</translation>
-    </message>
-    <message>
-        <source>Scan rotated by {deg}°</source>
-        <translation>A kép {deg}°-kal elforgatva</translation>
-    </message>
-    <message>
-        <source>Autosave off: move or repair the damaged project file.</source>
-        <translation>Automatikus mentés kikapcsolva: helyezze át vagy javítsa a sérült projektfájlt.</translation>
-    </message>
-    <message>
-        <source>Overviews not built: {error}</source>
-        <translation>Az áttekintő piramisok nem készültek el: {error}</translation>
-    </message>
-    <message>
-        <source>Camera saved: {path}</source>
-        <translation>Kamera mentve: {path}</translation>
-    </message>
-    <message>
-        <source>Place at least 3 fiducials.</source>
-        <translation>Helyezzen el legalább 3 keretjelet.</translation>
-    </message>
-    <message>
-        <source>Scan rotated by {deg}° and mirrored</source>
-        <translation>A kép {deg}°-kal elforgatva és tükrözve</translation>
-    </message>
-    <message>
-        <source>Saved {file}</source>
-        <translation>Mentve: {file}</translation>
-    </message>
-    <message>
-        <source>RPC Ortho</source>
-        <translation>RPC Ortho</translation>
-    </message>
-    <message>
-        <source>The file cannot be opened as a raster: {path}</source>
-        <translation>A fájl nem nyitható meg raszterként: {path}</translation>
-    </message>
-    <message>
-        <source>Restored {n} fiducials and {m} GCPs from {file}</source>
-        <translation>{n} keretjel és {m} illesztőpont visszaállítva innen: {file}</translation>
-    </message>
-    <message>
-        <source>RMS {rms_um:.1f} µm = {rms_px:.2f} px · σ0 {s0:.1f} µm · redundancy {red} · scan pixel {pix:.2f} µm</source>
-        <translation>RMS {rms_um:.1f} µm = {rms_px:.2f} px · σ0 {s0:.1f} µm · fölösmérés {red} · szkennelési pixel {pix:.2f} µm</translation>
-    </message>
-    <message>
-        <source>The project file beside the scan cannot be read and was left untouched: {error}</source>
-        <translation>A kép melletti projektfájl nem olvasható, változatlanul hagytuk: {error}</translation>
-    </message>
-    <message>
-        <source>The camera file cannot be read: {error}</source>
-        <translation>A kamerafájl nem olvasható: {error}</translation>
-    </message>
-    <message>
-        <source>fit RMS {rms:.2f} µm</source>
-        <translation>illesztés RMS {rms:.2f} µm</translation>
-    </message>
-    <message>
         <source>Fiducials</source>
         <translation>Keretjelek</translation>
-    </message>
-    <message>
-        <source>Scan</source>
-        <translation>Kép</translation>
-    </message>
-    <message>
-        <source>Raw scan: a raster layer of the project or a file</source>
-        <translation>Nyers szkennelt kép: a projekt egy raszterrétege vagy egy fájl</translation>
-    </message>
-    <message>
-        <source>…</source>
-        <translation>…</translation>
-    </message>
-    <message>
-        <source>Open a scan file</source>
-        <translation>Képfájl megnyitása</translation>
-    </message>
-    <message>
-        <source>Marks</source>
-        <translation>Keretjelek</translation>
-    </message>
-    <message>
-        <source>Transform</source>
-        <translation>Transzformáció</translation>
-    </message>
-    <message>
-        <source>Affine (6 parameters)</source>
-        <translation>Affin (6 paraméter)</translation>
-    </message>
-    <message>
-        <source>Similarity (4 parameters)</source>
-        <translation>Hasonlósági (4 paraméter)</translation>
-    </message>
-    <message>
-        <source>Projective (8 parameters)</source>
-        <translation>Projektív (8 paraméter)</translation>
-    </message>
-    <message>
-        <source>Click to place</source>
-        <translation>Elhelyezés kattintással</translation>
-    </message>
-    <message>
-        <source>Click on the scan to place the selected mark; drag a mark to move it</source>
-        <translation>Kattintson a képre a kijelölt keretjel elhelyezéséhez; húzással áthelyezhető</translation>
-    </message>
-    <message>
-        <source>Loupe</source>
-        <translation>Nagyító</translation>
-    </message>
-    <message>
-        <source>Magnify the scan under the cursor in a corner of the canvas</source>
-        <translation>A kurzor alatti képrészlet nagyítva a vászon sarkában</translation>
-    </message>
-    <message>
-        <source>Calibrated fiducial coordinates (editable; paste from a spreadsheet with Ctrl+V) and measured pixel positions</source>
-        <translation>Kalibrált keretjel-koordináták (szerkeszthető; táblázatkezelőből Ctrl+V-vel beilleszthető) és mért pixelhelyek</translation>
-    </message>
-    <message>
-        <source>Mark</source>
-        <translation>Keretjel</translation>
-    </message>
-    <message>
-        <source>ξ (mm)</source>
-        <translation>ξ (mm)</translation>
-    </message>
-    <message>
-        <source>η (mm)</source>
-        <translation>η (mm)</translation>
-    </message>
-    <message>
-        <source>col (px)</source>
-        <translation>oszlop (px)</translation>
-    </message>
-    <message>
-        <source>row (px)</source>
-        <translation>sor (px)</translation>
-    </message>
-    <message>
-        <source>vξ (µm)</source>
-        <translation>vξ (µm)</translation>
-    </message>
-    <message>
-        <source>vη (µm)</source>
-        <translation>vη (µm)</translation>
-    </message>
-    <message>
-        <source>|v| (px)</source>
-        <translation>|v| (px)</translation>
-    </message>
-    <message>
-        <source>Paste</source>
-        <translation>Beillesztés</translation>
-    </message>
-    <message>
-        <source>Paste rows "mark, ξ, η" copied from a spreadsheet</source>
-        <translation>Táblázatkezelőből másolt „keretjel, ξ, η” sorok beillesztése</translation>
-    </message>
-    <message>
-        <source>Clear position</source>
-        <translation>Hely törlése</translation>
-    </message>
-    <message>
-        <source>Go to next mark</source>
-        <translation>Ugrás a következő keretjelre</translation>
-    </message>
-    <message>
-        <source>Zoom to the predicted position of the next unplaced mark</source>
-        <translation>Nagyítás a következő, még el nem helyezett keretjel várható helyére</translation>
     </message>
     <message>
         <source>Full scan</source>
         <translation>Teljes kép</translation>
     </message>
     <message>
-        <source>Camera</source>
-        <translation>Kamera</translation>
+        <source>Go to next mark</source>
+        <translation>Ugrás a következő keretjelre</translation>
     </message>
     <message>
         <source>Library</source>
@@ -292,223 +116,8 @@
         <translation>Betöltés</translation>
     </message>
     <message>
-        <source>Save</source>
-        <translation>Mentés</translation>
-    </message>
-    <message>
-        <source>Delete</source>
-        <translation>Törlés</translation>
-    </message>
-    <message>
-        <source>Camera name</source>
-        <translation>Kamera neve</translation>
-    </message>
-    <message>
-        <source>Calibrated focal length</source>
-        <translation>Kalibrált fókusztávolság</translation>
-    </message>
-    <message>
-        <source> mm</source>
-        <translation> mm</translation>
-    </message>
-    <message>
-        <source>Principal point (PPA) ξ0, η0</source>
-        <translation>Képfőpont (PPA) ξ0, η0</translation>
-    </message>
-    <message>
-        <source>Point of best symmetry (PBS) ξs, ηs</source>
-        <translation>Szimmetriapont (PBS) ξs, ηs</translation>
-    </message>
-    <message>
-        <source>Radial distortion</source>
-        <translation>Radiális elrajzolás</translation>
-    </message>
-    <message>
-        <source>Table is measured − ideal, positive outward</source>
-        <translation>A táblázat mért − ideális, kifelé pozitív</translation>
-    </message>
-    <message>
-        <source>Table is ideal − measured (inverted sign)</source>
-        <translation>A táblázat ideális − mért (fordított előjel)</translation>
-    </message>
-    <message>
-        <source>Radial distortion from the calibration report: radius r (mm) and Δr (µm); paste with Ctrl+V</source>
-        <translation>Radiális elrajzolás a kalibrálási jegyzőkönyvből: sugár r (mm) és Δr (µm); beillesztés Ctrl+V-vel</translation>
-    </message>
-    <message>
-        <source>r (mm)</source>
-        <translation>r (mm)</translation>
-    </message>
-    <message>
-        <source>Δr (µm)</source>
-        <translation>Δr (µm)</translation>
-    </message>
-    <message>
-        <source>fit residual (µm)</source>
-        <translation>illesztési eltérés (µm)</translation>
-    </message>
-    <message>
-        <source>Add row</source>
-        <translation>Sor hozzáadása</translation>
-    </message>
-    <message>
-        <source>Remove row</source>
-        <translation>Sor törlése</translation>
-    </message>
-    <message>
-        <source>Undo</source>
-        <translation>Visszavonás</translation>
-    </message>
-    <message>
-        <source>Undo (Ctrl+Z)</source>
-        <translation>Visszavonás (Ctrl+Z)</translation>
-    </message>
-    <message>
-        <source>Redo</source>
-        <translation>Újra</translation>
-    </message>
-    <message>
-        <source>Redo (Ctrl+Shift+Z)</source>
-        <translation>Újra (Ctrl+Shift+Z)</translation>
-    </message>
-</context>
-<context>
-    <name>GcpDock</name>
-    <message>
-        <source>Change GCP CRS</source>
-        <translation>Illesztőpontok koordináta-rendszerének módosítása</translation>
-    </message>
-    <message>
-        <source>Move GCP</source>
-        <translation>Illesztőpont áthelyezése</translation>
-    </message>
-    <message>
-        <source>Edit GCP</source>
-        <translation>Illesztőpont szerkesztése</translation>
-    </message>
-    <message>
-        <source>Import GCPs</source>
-        <translation>Illesztőpontok importálása</translation>
-    </message>
-    <message>
-        <source>GCP files (*.points *.csv);;All files (*)</source>
-        <translation>Illesztőpont-fájlok (*.points *.csv);;Minden fájl (*)</translation>
-    </message>
-    <message>
-        <source>Export GCPs</source>
-        <translation>Illesztőpontok exportálása</translation>
-    </message>
-    <message>
-        <source>Georeferencer points (*.points);;CSV (*.csv)</source>
-        <translation>Georeferáló pontfájl (*.points);;CSV (*.csv)</translation>
-    </message>
-    <message>
-        <source>Open a scan first.</source>
-        <translation>Először nyisson meg egy szkennelt képet.</translation>
-    </message>
-    <message>
-        <source>An RPC Ortho task is already running.</source>
-        <translation>Már fut egy RPC Ortho feladat.</translation>
-    </message>
-    <message>
-        <source>Generate the RPC VRT first: Orthorectify needs the raster with RPCs.</source>
-        <translation>Először készítse el az RPC VRT-t: az ortorektifikáláshoz RPC-s raszter kell.</translation>
-    </message>
-    <message>
-        <source>expected</source>
-        <translation>várható</translation>
-    </message>
-    <message>
-        <source>Place GCP on scan</source>
-        <translation>Illesztőpont elhelyezése a képen</translation>
-    </message>
-    <message>
-        <source>Place GCP on map</source>
-        <translation>Illesztőpont elhelyezése a térképen</translation>
-    </message>
-    <message>
-        <source>Exported {n} GCPs to {path}</source>
-        <translation>{n} illesztőpont exportálva ide: {path}</translation>
-    </message>
-    <message>
-        <source>{id} finished.</source>
-        <translation>{id} befejeződött.</translation>
-    </message>
-    <message>
-        <source>RMS {px:.2f} px · {um:.1f} µm · {m:.3f} m on {n} GCPs · scale 1:{scale:.0f} · σ0 {s0:.1f} µm</source>
-        <translation>RMS {px:.2f} px · {um:.1f} µm · {m:.3f} m, {n} illesztőponton · méretarány 1:{scale:.0f} · σ0 {s0:.1f} µm</translation>
-    </message>
-    <message>
-        <source>Saved {file}</source>
-        <translation>Mentve: {file}</translation>
-    </message>
-    <message>
-        <source>RPC Ortho</source>
-        <translation>RPC Ortho</translation>
-    </message>
-    <message>
-        <source>Rename GCP</source>
-        <translation>Illesztőpont átnevezése</translation>
-    </message>
-    <message>
-        <source>The Processing algorithm {id} is not available; enable the RPC Ortho provider.</source>
-        <translation>A(z) {id} Feldolgozás algoritmus nem érhető el; kapcsolja be az RPC Ortho szolgáltatót.</translation>
-    </message>
-    <message>
-        <source>{id} failed or was cancelled; see the log.</source>
-        <translation>{id} sikertelen vagy megszakítva; lásd a naplót.</translation>
-    </message>
-    <message>
-        <source>Scan {name}: {w} × {h} px</source>
-        <translation>Kép: {name}, {w} × {h} px</translation>
-    </message>
-    <message>
-        <source>The GCP file cannot be read: {error}</source>
-        <translation>Az illesztőpont-fájl nem olvasható: {error}</translation>
-    </message>
-    <message>
-        <source>GCPs not exported: {error}</source>
-        <translation>Az illesztőpontok exportálása sikertelen: {error}</translation>
-    </message>
-    <message>
-        <source>check points RMS {m:.3f} m</source>
-        <translation>ellenőrző pontok RMS {m:.3f} m</translation>
-    </message>
-    <message>
-        <source>suspect: {ids}</source>
-        <translation>gyanús: {ids}</translation>
-    </message>
-    <message>
-        <source>Ground control</source>
-        <translation>Illesztőpontok</translation>
-    </message>
-    <message>
-        <source>Open the scan in the Fiducials dock.</source>
-        <translation>Nyissa meg a képet a Keretjelek panelen.</translation>
-    </message>
-    <message>
-        <source>GCP coordinates CRS</source>
-        <translation>Illesztőpontok koordináta-rendszere</translation>
-    </message>
-    <message>
-        <source>Z from DEM</source>
-        <translation>Z a domborzatmodellből</translation>
-    </message>
-    <message>
-        <source>Pick on scan</source>
-        <translation>Kijelölés a képen</translation>
-    </message>
-    <message>
-        <source>Click on the scan to add a GCP or place the selected one (S)</source>
-        <translation>Kattintson a képre új illesztőpont felvételéhez vagy a kijelölt elhelyezéséhez (S)</translation>
-    </message>
-    <message>
-        <source>Pick on map</source>
-        <translation>Kijelölés a térképen</translation>
-    </message>
-    <message>
-        <source>Click on the main map canvas to give the ground coordinates of the selected GCP (M)</source>
-        <translation>Kattintson a fő térképvásznon a kijelölt illesztőpont terepi koordinátáinak megadásához (M)</translation>
+        <source>Load camera</source>
+        <translation>Kamera betöltése</translation>
     </message>
     <message>
         <source>Loupe</source>
@@ -519,6 +128,277 @@
         <translation>A kurzor alatti képrészlet nagyítva a vászon sarkában</translation>
     </message>
     <message>
+        <source>Mark</source>
+        <translation>Keretjel</translation>
+    </message>
+    <message>
+        <source>Mark id:</source>
+        <translation>Keretjel azonosítója:</translation>
+    </message>
+    <message>
+        <source>Marks</source>
+        <translation>Keretjelek</translation>
+    </message>
+    <message>
+        <source>No distortion table</source>
+        <translation>Nincs elrajzolási táblázat</translation>
+    </message>
+    <message>
+        <source>Not saved!</source>
+        <translation>Nincs mentve!</translation>
+    </message>
+    <message>
+        <source>Open a raw scan</source>
+        <translation>Nyers szkennelt kép megnyitása</translation>
+    </message>
+    <message>
+        <source>Open a scan file</source>
+        <translation>Képfájl megnyitása</translation>
+    </message>
+    <message>
+        <source>Overviews built.</source>
+        <translation>Az áttekintő piramisok elkészültek.</translation>
+    </message>
+    <message>
+        <source>Overviews not built: {error}</source>
+        <translation>Az áttekintő piramisok nem készültek el: {error}</translation>
+    </message>
+    <message>
+        <source>Paste</source>
+        <translation>Beillesztés</translation>
+    </message>
+    <message>
+        <source>Paste distortion table</source>
+        <translation>Elrajzolási táblázat beillesztése</translation>
+    </message>
+    <message>
+        <source>Paste marks</source>
+        <translation>Keretjelek beillesztése</translation>
+    </message>
+    <message>
+        <source>Paste rows "mark, ξ, η" copied from a spreadsheet</source>
+        <translation>Táblázatkezelőből másolt „keretjel, ξ, η” sorok beillesztése</translation>
+    </message>
+    <message>
+        <source>Place at least 3 fiducials.</source>
+        <translation>Helyezzen el legalább 3 keretjelet.</translation>
+    </message>
+    <message>
+        <source>Point of best symmetry (PBS) ξs, ηs</source>
+        <translation>Szimmetriapont (PBS) ξs, ηs</translation>
+    </message>
+    <message>
+        <source>Principal point (PPA) ξ0, η0</source>
+        <translation>Képfőpont (PPA) ξ0, η0</translation>
+    </message>
+    <message>
+        <source>Projective (8 parameters)</source>
+        <translation>Projektív (8 paraméter)</translation>
+    </message>
+    <message>
+        <source>RMS {rms_um:.1f} µm = {rms_px:.2f} px · σ0 {s0:.1f} µm · redundancy {red} · scan pixel {pix:.2f} µm</source>
+        <translation>RMS {rms_um:.1f} µm = {rms_px:.2f} px · σ0 {s0:.1f} µm · fölösmérés {red} · szkennelési pixel {pix:.2f} µm</translation>
+    </message>
+    <message>
+        <source>RPC Ortho</source>
+        <translation>RPC Ortho</translation>
+    </message>
+    <message>
+        <source>Radial distortion</source>
+        <translation>Radiális elrajzolás</translation>
+    </message>
+    <message>
+        <source>Radial distortion from the calibration report: radius r (mm) and Δr (µm); paste with Ctrl+V</source>
+        <translation>Radiális elrajzolás a kalibrálási jegyzőkönyvből: sugár r (mm) és Δr (µm); beillesztés Ctrl+V-vel</translation>
+    </message>
+    <message>
+        <source>Rasters (*.tif *.tiff *.jpg *.png *.vrt);;All files (*)</source>
+        <translation>Raszterek (*.tif *.tiff *.jpg *.png *.vrt);;Minden fájl (*)</translation>
+    </message>
+    <message>
+        <source>Raw scan: a raster layer of the project or a file</source>
+        <translation>Nyers szkennelt kép: a projekt egy raszterrétege vagy egy fájl</translation>
+    </message>
+    <message>
+        <source>Redo</source>
+        <translation>Újra</translation>
+    </message>
+    <message>
+        <source>Redo (Ctrl+Shift+Z)</source>
+        <translation>Újra (Ctrl+Shift+Z)</translation>
+    </message>
+    <message>
+        <source>Remove distortion row</source>
+        <translation>Elrajzolási sor törlése</translation>
+    </message>
+    <message>
+        <source>Remove mark</source>
+        <translation>Keretjel törlése</translation>
+    </message>
+    <message>
+        <source>Remove row</source>
+        <translation>Sor törlése</translation>
+    </message>
+    <message>
+        <source>Rename mark</source>
+        <translation>Keretjel átnevezése</translation>
+    </message>
+    <message>
+        <source>Restored {n} fiducials and {m} GCPs from {file}</source>
+        <translation>{n} keretjel és {m} illesztőpont visszaállítva innen: {file}</translation>
+    </message>
+    <message>
+        <source>Save</source>
+        <translation>Mentés</translation>
+    </message>
+    <message>
+        <source>Save camera</source>
+        <translation>Kamera mentése</translation>
+    </message>
+    <message>
+        <source>Saved {file}</source>
+        <translation>Mentve: {file}</translation>
+    </message>
+    <message>
+        <source>Scan</source>
+        <translation>Kép</translation>
+    </message>
+    <message>
+        <source>Scan rotated by {deg}°</source>
+        <translation>A kép {deg}°-kal elforgatva</translation>
+    </message>
+    <message>
+        <source>Scan rotated by {deg}° and mirrored</source>
+        <translation>A kép {deg}°-kal elforgatva és tükrözve</translation>
+    </message>
+    <message>
+        <source>Similarity (4 parameters)</source>
+        <translation>Hasonlósági (4 paraméter)</translation>
+    </message>
+    <message>
+        <source>Table is ideal − measured (inverted sign)</source>
+        <translation>A táblázat ideális − mért (fordított előjel)</translation>
+    </message>
+    <message>
+        <source>Table is measured − ideal, positive outward</source>
+        <translation>A táblázat mért − ideális, kifelé pozitív</translation>
+    </message>
+    <message>
+        <source>The camera file cannot be read: {error}</source>
+        <translation>A kamerafájl nem olvasható: {error}</translation>
+    </message>
+    <message>
+        <source>The clipboard holds no rows of mark, ξ (mm), η (mm).</source>
+        <translation>A vágólapon nincsenek „keretjel, ξ (mm), η (mm)” sorok.</translation>
+    </message>
+    <message>
+        <source>The clipboard holds no rows of r (mm), Δr (µm).</source>
+        <translation>A vágólapon nincsenek „r (mm), Δr (µm)” sorok.</translation>
+    </message>
+    <message>
+        <source>The file cannot be opened as a raster: {path}</source>
+        <translation>A fájl nem nyitható meg raszterként: {path}</translation>
+    </message>
+    <message>
+        <source>The project file beside the scan cannot be read and was left untouched: {error}</source>
+        <translation>A kép melletti projektfájl nem olvasható, változatlanul hagytuk: {error}</translation>
+    </message>
+    <message>
+        <source>Transform</source>
+        <translation>Transzformáció</translation>
+    </message>
+    <message>
+        <source>Undo</source>
+        <translation>Visszavonás</translation>
+    </message>
+    <message>
+        <source>Undo (Ctrl+Z)</source>
+        <translation>Visszavonás (Ctrl+Z)</translation>
+    </message>
+    <message>
+        <source>Zoom to the predicted position of the next unplaced mark</source>
+        <translation>Nagyítás a következő, még el nem helyezett keretjel várható helyére</translation>
+    </message>
+    <message>
+        <source>col (px)</source>
+        <translation>oszlop (px)</translation>
+    </message>
+    <message>
+        <source>fit RMS {rms:.2f} µm</source>
+        <translation>illesztés RMS {rms:.2f} µm</translation>
+    </message>
+    <message>
+        <source>fit residual (µm)</source>
+        <translation>illesztési eltérés (µm)</translation>
+    </message>
+    <message>
+        <source>r (mm)</source>
+        <translation>r (mm)</translation>
+    </message>
+    <message>
+        <source>r (mm) →  Δr (µm) ↑</source>
+        <translation>r (mm) →  Δr (µm) ↑</translation>
+    </message>
+    <message>
+        <source>row (px)</source>
+        <translation>sor (px)</translation>
+    </message>
+    <message>
+        <source>vη (µm)</source>
+        <translation>vη (µm)</translation>
+    </message>
+    <message>
+        <source>vξ (µm)</source>
+        <translation>vξ (µm)</translation>
+    </message>
+    <message>
+        <source>|v| (px)</source>
+        <translation>|v| (px)</translation>
+    </message>
+    <message>
+        <source>Δr (µm)</source>
+        <translation>Δr (µm)</translation>
+    </message>
+    <message>
+        <source>η (mm)</source>
+        <translation>η (mm)</translation>
+    </message>
+    <message>
+        <source>ξ (mm)</source>
+        <translation>ξ (mm)</translation>
+    </message>
+    <message>
+        <source>…</source>
+        <translation>…</translation>
+    </message>
+</context>
+<context>
+    <name>GcpDock</name>
+    <message>
+        <source>An RPC Ortho task is already running.</source>
+        <translation>Már fut egy RPC Ortho feladat.</translation>
+    </message>
+    <message>
+        <source>Cancel</source>
+        <translation>Mégse</translation>
+    </message>
+    <message>
+        <source>Change GCP CRS</source>
+        <translation>Illesztőpontok koordináta-rendszerének módosítása</translation>
+    </message>
+    <message>
+        <source>Check</source>
+        <translation>Ellenőrző</translation>
+    </message>
+    <message>
+        <source>Click on the main map canvas to give the ground coordinates of the selected GCP (M)</source>
+        <translation>Kattintson a fő térképvásznon a kijelölt illesztőpont terepi koordinátáinak megadásához (M)</translation>
+    </message>
+    <message>
+        <source>Click on the scan to add a GCP or place the selected one (S)</source>
+        <translation>Kattintson a képre új illesztőpont felvételéhez vagy a kijelölt elhelyezéséhez (S)</translation>
+    </message>
+    <message>
         <source>Delete</source>
         <translation>Törlés</translation>
     </message>
@@ -527,36 +407,164 @@
         <translation>A kijelölt illesztőpont törlése (Del)</translation>
     </message>
     <message>
-        <source>Import…</source>
-        <translation>Importálás…</translation>
+        <source>Edit GCP</source>
+        <translation>Illesztőpont szerkesztése</translation>
     </message>
     <message>
-        <source>Import GCPs from a Georeferencer .points file or a CSV file</source>
-        <translation>Illesztőpontok importálása Georeferáló .points vagy CSV fájlból</translation>
-    </message>
-    <message>
-        <source>Export…</source>
-        <translation>Exportálás…</translation>
+        <source>Export GCPs</source>
+        <translation>Illesztőpontok exportálása</translation>
     </message>
     <message>
         <source>Export GCPs to a Georeferencer .points file or a CSV file</source>
         <translation>Illesztőpontok exportálása Georeferáló .points vagy CSV fájlba</translation>
     </message>
     <message>
+        <source>Exported {n} GCPs to {path}</source>
+        <translation>{n} illesztőpont exportálva ide: {path}</translation>
+    </message>
+    <message>
+        <source>Export…</source>
+        <translation>Exportálás…</translation>
+    </message>
+    <message>
+        <source>GCP coordinates CRS</source>
+        <translation>Illesztőpontok koordináta-rendszere</translation>
+    </message>
+    <message>
+        <source>GCP files (*.points *.csv);;All files (*)</source>
+        <translation>Illesztőpont-fájlok (*.points *.csv);;Minden fájl (*)</translation>
+    </message>
+    <message>
+        <source>GCPs not exported: {error}</source>
+        <translation>Az illesztőpontok exportálása sikertelen: {error}</translation>
+    </message>
+    <message>
         <source>GCPs: type coordinates into the cells; pixel positions are GDAL col, row (origin at the top-left corner)</source>
         <translation>Illesztőpontok: a koordináták a cellákba írhatók; a pixelhelyek GDAL oszlop, sor (kezdőpont a bal felső sarok)</translation>
+    </message>
+    <message>
+        <source>Generate RPC VRT</source>
+        <translation>RPC VRT készítése</translation>
+    </message>
+    <message>
+        <source>Generate the RPC VRT first: Orthorectify needs the raster with RPCs.</source>
+        <translation>Először készítse el az RPC VRT-t: az ortorektifikáláshoz RPC-s raszter kell.</translation>
+    </message>
+    <message>
+        <source>Georeferencer points (*.points);;CSV (*.csv)</source>
+        <translation>Georeferáló pontfájl (*.points);;CSV (*.csv)</translation>
+    </message>
+    <message>
+        <source>Ground control</source>
+        <translation>Illesztőpontok</translation>
     </message>
     <message>
         <source>Id</source>
         <translation>Azonosító</translation>
     </message>
     <message>
-        <source>col (px)</source>
-        <translation>oszlop (px)</translation>
+        <source>Import GCPs</source>
+        <translation>Illesztőpontok importálása</translation>
     </message>
     <message>
-        <source>row (px)</source>
-        <translation>sor (px)</translation>
+        <source>Import GCPs from a Georeferencer .points file or a CSV file</source>
+        <translation>Illesztőpontok importálása Georeferáló .points vagy CSV fájlból</translation>
+    </message>
+    <message>
+        <source>Import…</source>
+        <translation>Importálás…</translation>
+    </message>
+    <message>
+        <source>Loupe</source>
+        <translation>Nagyító</translation>
+    </message>
+    <message>
+        <source>Magnify the scan under the cursor in a corner of the canvas</source>
+        <translation>A kurzor alatti képrészlet nagyítva a vászon sarkában</translation>
+    </message>
+    <message>
+        <source>Move GCP</source>
+        <translation>Illesztőpont áthelyezése</translation>
+    </message>
+    <message>
+        <source>Open a scan first.</source>
+        <translation>Először nyisson meg egy szkennelt képet.</translation>
+    </message>
+    <message>
+        <source>Open the scan in the Fiducials dock.</source>
+        <translation>Nyissa meg a képet a Keretjelek panelen.</translation>
+    </message>
+    <message>
+        <source>Orthorectify</source>
+        <translation>Ortorektifikálás</translation>
+    </message>
+    <message>
+        <source>Pick on map</source>
+        <translation>Kijelölés a térképen</translation>
+    </message>
+    <message>
+        <source>Pick on scan</source>
+        <translation>Kijelölés a képen</translation>
+    </message>
+    <message>
+        <source>Place GCP on map</source>
+        <translation>Illesztőpont elhelyezése a térképen</translation>
+    </message>
+    <message>
+        <source>Place GCP on scan</source>
+        <translation>Illesztőpont elhelyezése a képen</translation>
+    </message>
+    <message>
+        <source>Place at least 3 GCPs.</source>
+        <translation>Helyezzen el legalább 3 illesztőpontot.</translation>
+    </message>
+    <message>
+        <source>RMS {px:.2f} px · {um:.1f} µm · {m:.3f} m on {n} GCPs · scale 1:{scale:.0f} · σ0 {s0:.1f} µm</source>
+        <translation>RMS {px:.2f} px · {um:.1f} µm · {m:.3f} m, {n} illesztőponton · méretarány 1:{scale:.0f} · σ0 {s0:.1f} µm</translation>
+    </message>
+    <message>
+        <source>RPC Ortho</source>
+        <translation>RPC Ortho</translation>
+    </message>
+    <message>
+        <source>Redo</source>
+        <translation>Újra</translation>
+    </message>
+    <message>
+        <source>Redo (Ctrl+Shift+Z)</source>
+        <translation>Újra (Ctrl+Shift+Z)</translation>
+    </message>
+    <message>
+        <source>Rename GCP</source>
+        <translation>Illesztőpont átnevezése</translation>
+    </message>
+    <message>
+        <source>Saved {file}</source>
+        <translation>Mentve: {file}</translation>
+    </message>
+    <message>
+        <source>Scan {name}: {w} × {h} px</source>
+        <translation>Kép: {name}, {w} × {h} px</translation>
+    </message>
+    <message>
+        <source>The GCP file cannot be read: {error}</source>
+        <translation>Az illesztőpont-fájl nem olvasható: {error}</translation>
+    </message>
+    <message>
+        <source>The Processing algorithm {id} is not available; enable the RPC Ortho provider.</source>
+        <translation>A(z) {id} Feldolgozás algoritmus nem érhető el; kapcsolja be az RPC Ortho szolgáltatót.</translation>
+    </message>
+    <message>
+        <source>Undo</source>
+        <translation>Visszavonás</translation>
+    </message>
+    <message>
+        <source>Undo (Ctrl+Z)</source>
+        <translation>Visszavonás (Ctrl+Z)</translation>
+    </message>
+    <message>
+        <source>Use</source>
+        <translation>Használat</translation>
     </message>
     <message>
         <source>X (m)</source>
@@ -571,56 +579,48 @@
         <translation>Z (m)</translation>
     </message>
     <message>
+        <source>Z from DEM</source>
+        <translation>Z a domborzatmodellből</translation>
+    </message>
+    <message>
         <source>Z source</source>
         <translation>Z forrása</translation>
     </message>
     <message>
-        <source>Use</source>
-        <translation>Használat</translation>
+        <source>check points RMS {m:.3f} m</source>
+        <translation>ellenőrző pontok RMS {m:.3f} m</translation>
     </message>
     <message>
-        <source>Check</source>
-        <translation>Ellenőrző</translation>
+        <source>col (px)</source>
+        <translation>oszlop (px)</translation>
     </message>
     <message>
-        <source>|v| (px)</source>
-        <translation>|v| (px)</translation>
+        <source>expected</source>
+        <translation>várható</translation>
+    </message>
+    <message>
+        <source>row (px)</source>
+        <translation>sor (px)</translation>
+    </message>
+    <message>
+        <source>suspect: {ids}</source>
+        <translation>gyanús: {ids}</translation>
+    </message>
+    <message>
+        <source>{id} failed or was cancelled; see the log.</source>
+        <translation>{id} sikertelen vagy megszakítva; lásd a naplót.</translation>
+    </message>
+    <message>
+        <source>{id} finished.</source>
+        <translation>{id} befejeződött.</translation>
     </message>
     <message>
         <source>|v| (m)</source>
         <translation>|v| (m)</translation>
     </message>
     <message>
-        <source>Place at least 3 GCPs.</source>
-        <translation>Helyezzen el legalább 3 illesztőpontot.</translation>
-    </message>
-    <message>
-        <source>Generate RPC VRT</source>
-        <translation>RPC VRT készítése</translation>
-    </message>
-    <message>
-        <source>Orthorectify</source>
-        <translation>Ortorektifikálás</translation>
-    </message>
-    <message>
-        <source>Cancel</source>
-        <translation>Mégse</translation>
-    </message>
-    <message>
-        <source>Undo</source>
-        <translation>Visszavonás</translation>
-    </message>
-    <message>
-        <source>Undo (Ctrl+Z)</source>
-        <translation>Visszavonás (Ctrl+Z)</translation>
-    </message>
-    <message>
-        <source>Redo</source>
-        <translation>Újra</translation>
-    </message>
-    <message>
-        <source>Redo (Ctrl+Shift+Z)</source>
-        <translation>Újra (Ctrl+Shift+Z)</translation>
+        <source>|v| (px)</source>
+        <translation>|v| (px)</translation>
     </message>
 </context>
 <context>
@@ -630,20 +630,20 @@
         <translation>Keretjelek panel</translation>
     </message>
     <message>
-        <source>Ground control dock</source>
-        <translation>Illesztőpontok panel</translation>
-    </message>
-    <message>
-        <source>RPC Ortho</source>
-        <translation>RPC Ortho</translation>
-    </message>
-    <message>
         <source>Generate RPC VRT…</source>
         <translation>RPC VRT készítése…</translation>
     </message>
     <message>
+        <source>Ground control dock</source>
+        <translation>Illesztőpontok panel</translation>
+    </message>
+    <message>
         <source>Orthorectify…</source>
         <translation>Ortorektifikálás…</translation>
+    </message>
+    <message>
+        <source>RPC Ortho</source>
+        <translation>RPC Ortho</translation>
     </message>
 </context>
 <context>
@@ -657,16 +657,16 @@
         <translation>Illesztőpont törlése</translation>
     </message>
     <message>
+        <source>Edit GCP</source>
+        <translation>Illesztőpont szerkesztése</translation>
+    </message>
+    <message>
         <source>Place fiducial</source>
         <translation>Keretjel elhelyezése</translation>
     </message>
     <message>
         <source>Remove fiducial</source>
         <translation>Keretjel eltávolítása</translation>
-    </message>
-    <message>
-        <source>Edit GCP</source>
-        <translation>Illesztőpont szerkesztése</translation>
     </message>
 </context>
 <context>
@@ -676,12 +676,12 @@
         <translation>Helyezzen el legalább 3 illesztőpontot kép- és terepi koordinátákkal.</translation>
     </message>
     <message>
-        <source>Place the fiducials first: the resection needs them.</source>
-        <translation>Először a keretjeleket helyezze el: a hátrametszéshez szükségesek.</translation>
-    </message>
-    <message>
         <source>Place at least {n} fiducials.</source>
         <translation>Helyezzen el legalább {n} keretjelet.</translation>
+    </message>
+    <message>
+        <source>Place the fiducials first: the resection needs them.</source>
+        <translation>Először a keretjeleket helyezze el: a hátrametszéshez szükségesek.</translation>
     </message>
     <message>
         <source>The interior orientation module (core/interior.py) is missing.</source>
@@ -699,12 +699,12 @@
         <translation>A szkennelt kép áttekintő piramisainak készítése</translation>
     </message>
     <message>
-        <source>GDAL cannot open the scan: </source>
-        <translation>A GDAL nem tudja megnyitni a képet: </translation>
-    </message>
-    <message>
         <source>Building overviews was cancelled.</source>
         <translation>Az áttekintő piramisok készítése megszakítva.</translation>
+    </message>
+    <message>
+        <source>GDAL cannot open the scan: </source>
+        <translation>A GDAL nem tudja megnyitni a képet: </translation>
     </message>
 </context>
 </TS>

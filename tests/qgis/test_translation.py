@@ -141,3 +141,58 @@ def test_dock_titles_show_in_hungarian_under_hu_locale(qgis_iface, qgis_app, hun
     gcp.cleanup()
     fid.deleteLater()
     gcp.deleteLater()
+
+
+def update_ts(path: str = TS) -> tuple[int, int]:
+    """lupdate for this plugin's contexts: add new source strings to the .ts as unfinished,
+    mark strings no longer in the sources obsolete, keep every existing translation.
+
+    (pylupdate5 would file the module-level `tr()` helpers under "@default"; this uses the
+    same extraction as the completeness test.) Returns (added, obsoleted).
+    """
+    from xml.sax.saxutils import escape
+
+    src = source_messages()
+    old = {}
+    if os.path.exists(path):
+        for ctx in ET.parse(path).getroot().iter("context"):
+            name = ctx.find("name").text
+            for m in ctx.iter("message"):
+                t = m.find("translation")
+                old[(name, m.find("source").text)] = (t.text or "", t.get("type"))
+    keys = sorted(src | set(old))
+    added = obsoleted = 0
+    lines = ['<?xml version="1.0" encoding="utf-8"?>', "<!DOCTYPE TS>", '<TS version="2.1" language="hu_HU">']
+    current = None
+    for ctx, text in keys:
+        if ctx != current:
+            if current is not None:
+                lines.append("</context>")
+            lines += ["<context>", f"    <name>{escape(ctx)}</name>"]
+            current = ctx
+        translation, kind = old.get((ctx, text), ("", "unfinished"))
+        if (ctx, text) not in old:
+            added += 1
+        if (ctx, text) not in src:
+            kind = "obsolete"
+            obsoleted += 1
+        elif kind == "obsolete":
+            kind = None
+        attr = f' type="{kind}"' if kind else ""
+        lines += [
+            "    <message>",
+            f"        <source>{escape(text)}</source>",
+            f"        <translation{attr}>{escape(translation)}</translation>",
+            "    </message>",
+        ]
+    if current is not None:
+        lines.append("</context>")
+    lines.append("</TS>")
+    with open(path, "w", encoding="utf-8") as f:
+        f.write("\n".join(lines) + "\n")
+    return added, obsoleted
+
+
+if __name__ == "__main__":  # python -m tests.qgis.test_translation  → update i18n/rpc_ortho_hu.ts
+    a, o = update_ts()
+    print(f"{TS}: {a} new string(s) to translate, {o} obsolete; then run `make translations`")
