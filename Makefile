@@ -27,6 +27,7 @@ help:
 	@echo "make lint     - ruff check and format check"
 	@echo "make install  - link this checkout into the QGIS profile '$(PROFILE)' as rpc_ortho and enable it"
 	@echo "make bench    - run the benchmarks in bench/"
+	@echo "make screenshots / make translations - docs/img and i18n/*.qm"
 
 deps: $(VENV)/.stamp
 
@@ -85,8 +86,13 @@ install:
 uninstall:
 	rm -f $(QGIS_PLUGINS)/rpc_ortho
 
-translations:
+translations: .deps-apt
+	@echo ">> building i18n/*.qm from i18n/*.ts"
 	lrelease i18n/*.ts
+
+screenshots: deps $(RUNTIME)
+	@echo ">> screenshots of the docks from the real widgets (offscreen) → docs/img"
+	$(PY) scripts/screenshots.py docs/img
 
 zip:
 	@rm -rf build && mkdir -p build/rpc_ortho
