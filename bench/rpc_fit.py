@@ -38,14 +38,18 @@ TARGET_S = 0.2
 GRID = (40, 40, 10)
 
 
-def median_time(fn, runs: int) -> float:
+def run_times(fn, runs: int) -> list:
     fn()  # warm-up (pyproj caches, imports)
     times = []
     for _ in range(runs):
         t0 = time.perf_counter()
         fn()
         times.append(time.perf_counter() - t0)
-    return statistics.median(times)
+    return times
+
+
+def median_time(fn, runs: int) -> float:
+    return statistics.median(run_times(fn, runs))
 
 
 def main() -> None:
@@ -69,7 +73,7 @@ def main() -> None:
           f"one SVD solve {C.size}×39 {t_svd * 1000:.1f} ms")  # fmt: skip
     print()
     head = (
-        f"{'distortion':<11}{'order':>5}{'fit s':>9}{'fit+chk s':>11}{'ratio':>7}"
+        f"{'distortion':<11}{'order':>5}{'fit s':>9}{'min s':>8}{'fit+chk s':>11}{'ratio':>7}"
         f"{'chk RMS px':>12}{'chk max px':>12}{'in-img max':>12}{'min D':>7}{'iter':>5}"
     )
     print(head)
@@ -77,10 +81,11 @@ def main() -> None:
     for kind in ("none", "cubic", "realistic"):
         s = archive_sensor(kind)
         for order in (1, 2, 3):
-            t_fit = median_time(
+            times = run_times(
                 lambda s=s, o=order: fit_rpc_terrain_independent(s, HEIGHT_RANGE, o, GRID, validate=False),
                 args.runs,
             )
+            t_fit, t_min = statistics.median(times), min(times)
             t_all = median_time(
                 lambda s=s, o=order: fit_rpc_terrain_independent(s, HEIGHT_RANGE, o, GRID), args.runs
             )
@@ -88,7 +93,7 @@ def main() -> None:
             inside = check_grid_error(f.rpc, s, HEIGHT_RANGE, GRID, extension=0.0)
             ratio = f"{t_fit / TARGET_S:6.2f}" if order == 3 else "      "
             print(
-                f"{kind:<11}{order:>5}{t_fit:>9.3f}{t_all:>11.3f}{ratio:>7}{f.rms_px:>12.2e}"
+                f"{kind:<11}{order:>5}{t_fit:>9.3f}{t_min:>8.3f}{t_all:>11.3f}{ratio:>7}{f.rms_px:>12.2e}"
                 f"{f.max_px:>12.2e}{inside['max_px']:>12.2e}{f.min_denominator:>7.2f}{f.iterations:>5}"
             )
     print()
@@ -100,6 +105,8 @@ def main() -> None:
     print()
     print(f"target: 3rd-order terrain-independent fit < {TARGET_S} s (median); 'ratio' = fit s / target "
           "(< 1 meets it).")  # fmt: skip
+    print("'fit s': median of the fit alone; 'min s': fastest run (least disturbed by other load);")
+    print("'fit+chk s': median of fit plus validation on the check grid.")
     print("'in-img max': check grid restricted to the image and the height range.")
     print("'realistic' = RC-10-like r⁵ curve: a cubic (RPC00B) cannot represent its r⁵ term; its max is "
           "the representability floor, not a fitting defect.")  # fmt: skip
