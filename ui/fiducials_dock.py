@@ -295,10 +295,13 @@ class FiducialsDock(QDockWidget, FORM_CLASS):
         self.overviewLabel.setText(tr("Building overviews (the scan stays usable meanwhile)…"))
         self.overviewProgress.setValue(0)
         self.overviewProgress.show()
-        task.progressChanged.connect(lambda v: self.overviewProgress.setValue(int(v)))
+        task.progressChanged.connect(self._on_overview_progress)
         task.finished_ok.connect(self._on_overviews_built)
         task.failed.connect(self._on_overviews_failed)
         QgsApplication.taskManager().addTask(task)
+
+    def _on_overview_progress(self, value: float) -> None:
+        self.overviewProgress.setValue(int(value))
 
     def _on_overviews_built(self, path: str) -> None:
         self._task = None
@@ -795,11 +798,20 @@ class FiducialsDock(QDockWidget, FORM_CLASS):
             except (TypeError, RuntimeError):
                 pass
         if self._task is not None:
+            task, self._task = self._task, None
+            for signal, slot in (
+                (task.progressChanged, self._on_overview_progress),
+                (task.finished_ok, self._on_overviews_built),
+                (task.failed, self._on_overviews_failed),
+            ):
+                try:
+                    signal.disconnect(slot)
+                except (TypeError, RuntimeError):
+                    pass
             try:
-                self._task.cancel()
+                task.cancel()
             except RuntimeError:
                 pass
-            self._task = None
         self.canvas.cleanup()
         self._scan_layer = None
         self.session.scan_layer = None

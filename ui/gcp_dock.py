@@ -132,6 +132,7 @@ class GcpDock(QDockWidget, FORM_CLASS):
         self._context = None
         self._rpc_raster = ""
         self.last_results: dict = {}
+        self._running_id = ""
         self.open_reports = True  # open the HTML report when an algorithm finishes
 
         self.canvas = ScanCanvas(self)
@@ -207,10 +208,19 @@ class GcpDock(QDockWidget, FORM_CLASS):
         return QgsProject.instance().crs()
 
     def _on_crs(self, crs) -> None:
+        """A new GCP CRS: the GCPs' X, Y are transformed into it (one undoable step)."""
         if self._updating or not crs.isValid() or crs.authid() == self.session.crs:
             return
         before = self.session.state()
-        after = dict(before, crs=crs.authid() or crs.toWkt())
+        after = self.session.state()
+        after["crs"] = crs.authid() or crs.toWkt()
+        old = QgsCoordinateReferenceSystem(self.session.crs) if self.session.crs else None
+        if old is not None and old.isValid():
+            xf = QgsCoordinateTransform(old, crs, QgsProject.instance())
+            for g in after["gcps"]:
+                if g.get("x") is not None and g.get("y") is not None:
+                    p = xf.transform(QgsPointXY(g["x"], g["y"]))
+                    g["x"], g["y"] = p.x(), p.y()
         self.undo_stack.push(SessionStateCommand(self.session, tr("Change GCP CRS"), before, after))
 
     def dem_layer(self) -> QgsRasterLayer | None:
@@ -518,15 +528,22 @@ class GcpDock(QDockWidget, FORM_CLASS):
         self._context = QgsProcessingContext()
         self._context.setProject(QgsProject.instance())
         self._feedback = QgsProcessingFeedback()
-        self._feedback.progressChanged.connect(lambda v: self.taskProgress.setValue(int(v)))
+        self._feedback.progressChanged.connect(self._on_task_progress)
         task = QgsProcessingAlgRunnerTask(alg, params, self._context, self._feedback)
-        task.executed.connect(lambda ok, results: self._on_executed(algorithm_id, ok, results))
+        self._running_id = algorithm_id
+        task.executed.connect(self._on_task_executed)
         self._task = task
         self.taskProgress.setValue(0)
         self.taskProgress.show()
         self.cancelButton.setEnabled(True)
         QgsApplication.taskManager().addTask(task)
         return True
+
+    def _on_task_progress(self, value: float) -> None:
+        self.taskProgress.setValue(int(value))
+
+    def _on_task_executed(self, ok: bool, results: dict) -> None:
+        self._on_executed(self._running_id, ok, results)
 
     def cancel_task(self) -> None:
         if self._feedback is not None:
@@ -736,7 +753,17 @@ class GcpDock(QDockWidget, FORM_CLASS):
                 self.map_canvas.scene().removeItem(item)
         self._main_items = []
         if self._feedback is not None:
+            try:
+                self._feedback.progressChanged.disconnect(self._on_task_progress)
+            except (TypeError, RuntimeError):
+                pass
             self._feedback.cancel()
+        if self._task is not None:
+            try:
+                self._task.executed.disconnect(self._on_task_executed)
+            except (TypeError, RuntimeError):
+                pass
+            self._task = None
         self.canvas.cleanup()
 
 

@@ -100,3 +100,36 @@ def test_scan_list_follows_the_project_layers(docks, tmp_path):
     assert fid.scanCombo.count() == n + 1 and fid.scanCombo.findText("another scan") >= 0
     QgsProject.instance().removeMapLayer(layer.id())
     assert fid.scanCombo.findText("another scan") < 0
+
+
+def test_changing_the_gcp_crs_transforms_the_gcps_and_undo_restores(docks):
+    from pyproj import Transformer
+    from qgis.core import QgsCoordinateReferenceSystem
+
+    scene, session, stack, _fid, gcp = docks
+    gcp.crsWidget.setCrs(QgsCoordinateReferenceSystem(scene.crs))
+    p = scene.gcps[0]
+    gcp.place_on_ground(p.x, p.y, p.z)
+    before = session.state()
+    gcp.crsWidget.setCrs(QgsCoordinateReferenceSystem("EPSG:4326"))
+    g = session.gcps[0]
+    lon, lat = Transformer.from_crs(scene.crs, "EPSG:4326", always_xy=True).transform(p.x, p.y)
+    assert session.crs == "EPSG:4326"
+    assert g["x"] == pytest.approx(lon, abs=1e-7) and g["y"] == pytest.approx(lat, abs=1e-7)
+    assert g["z"] == p.z
+    stack.undo()
+    assert session.state() == before
+    assert gcp.crsWidget.crs().authid() == scene.crs
+
+
+def test_use_and_check_boxes_are_undoable_edits(docks):
+    scene, session, stack, _fid, gcp = docks
+    gcp.place_on_ground(1.0, 2.0, 3.0)
+    item = gcp.gcpTable.item(0, 8)
+    item.setCheckState(Qt.Checked)
+    assert session.gcps[0]["check"] is True
+    gcp.gcpTable.item(0, 7).setCheckState(Qt.Unchecked)
+    assert session.gcps[0]["enabled"] is False
+    stack.undo()
+    stack.undo()
+    assert session.gcps[0]["check"] is False and session.gcps[0]["enabled"] is True
