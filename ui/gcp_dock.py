@@ -679,6 +679,9 @@ class GcpDock(QDockWidget, FORM_CLASS):
                     r.drow_px * exaggeration,
                     RESIDUAL_COLOR,
                 )
+        sel = s.gcp(self.selected_gcp()) if self.selected_gcp() else None
+        if sel is None or sel.get("col") is not None:
+            self._predicted_pixel = None  # the guided point has been placed (or deselected)
         if self._predicted_pixel is not None:
             c.add_mark(
                 "predicted",

@@ -182,6 +182,7 @@ def test_gcp_clicks_on_scan_and_main_canvas_dem_z_and_live_resection(docks, scen
             exp = click_map_point(gcp.canvas, p.col, -p.row, map_units_per_px=0.01)
             assert new["id"] == session.gcps[-1]["id"] and len(session.gcps) == 6
             assert session.gcps[-1]["col"] == pytest.approx(exp.x(), abs=1e-9)
+            assert gcp._predicted_pixel is None and not gcp.canvas.marks("predicted")
             continue
         gcp.pickScanButton.setChecked(True)
         exp = click_map_point(gcp.canvas, p.col, -p.row, map_units_per_px=0.01)
