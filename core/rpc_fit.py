@@ -153,19 +153,26 @@ def _solve_rational(
     nt = n_terms(order)
     A = np.hstack([T[:, :nt], -y[:, None] * T[:, 1:nt]])
     n_unk = A.shape[1]
-    w = np.ones(len(y))
+
+    def solve(a, b):
+        if regularization > 0.0:
+            a = np.vstack([a, math.sqrt(regularization) * np.eye(n_unk)])
+            b = np.concatenate([b, np.zeros(n_unk)])
+        return np.linalg.lstsq(a, b, rcond=None)[0]  # SVD; no normal equations
+
+    def weights(x):
+        # the linearized residual is D·(fit − y): divide by D (guarded against D → 0)
+        return 1.0 / np.maximum(np.abs(1.0 + T[:, 1:nt] @ x[nt:]), 1e-6)
+
+    # start: unweighted solution on every 4th point (only the weights come from it; the
+    # reweighted iterations below use every point and converge to the same fixed point)
+    step = 4 if len(y) >= 16 * n_unk else 1
+    w = weights(solve(A[::step], y[::step]))
     x = None
     it = 0
     for it in range(1, max_iterations + 1):  # noqa: B007
-        Aw = A * w[:, None]
-        bw = y * w
-        if regularization > 0.0:
-            Aw = np.vstack([Aw, math.sqrt(regularization) * np.eye(n_unk)])
-            bw = np.concatenate([bw, np.zeros(n_unk)])
-        x, *_ = np.linalg.lstsq(Aw, bw, rcond=None)  # SVD; no normal equations
-        den = 1.0 + T[:, 1:nt] @ x[nt:]
-        # the linearized residual is D·(fit − y): divide by D (guarded against D → 0)
-        w_new = 1.0 / np.maximum(np.abs(den), 1e-6)
+        x = solve(A * w[:, None], y * w)
+        w_new = weights(x)
         if np.max(np.abs(w_new / w - 1.0)) < weight_tol:
             break
         w = w_new
