@@ -219,3 +219,31 @@ def test_solve_orientation_report_only(provider_loaded, scene_files, tmp_path):
     assert res["BLUNDERS"] == ""
     with pytest.raises(QgsProcessingException, match="does not exist"):
         processing.run("rpcortho:solveorientation", {"PROJECT": str(tmp_path / "nope.rpcortho.json")})
+
+
+@pytest.mark.parametrize("fmt, sidecar", [(2, "fmt_RPC.TXT"), (3, None)])
+def test_rpc_txt_and_geotiff_tags(provider_loaded, scene_files, tmp_path, fmt, sidecar):
+    import processing
+
+    from core import project as pj
+
+    scene, paths = scene_files
+    scan = str(tmp_path / "fmt.tif")
+    shutil.copy(paths["scan"], scan)
+    project = pj.load(paths["project"])
+    project.image.path = scan
+    proj_path = str(tmp_path / "fmt.rpcortho.json")
+    pj.save(project, proj_path)
+    res = processing.run(
+        "rpcortho:generaterpcvrt",
+        {"PROJECT": proj_path, "FORMAT": fmt, "OUTPUT": str(tmp_path / "fmt_tags.tif")},
+    )
+    if sidecar:
+        assert os.path.exists(str(tmp_path / sidecar)) and res["OUTPUT"] == scan
+    else:
+        assert res["OUTPUT"] == str(tmp_path / "fmt_tags.tif")
+        assert gdal.Open(res["OUTPUT"]).GetDriver().ShortName == "GTiff"
+    got = _gdal_rpc_pixels(res["OUTPUT"], scene, scene.check_points)
+    truth = np.array([(p.true_col, p.true_row) for p in scene.check_points])
+    assert float(np.sqrt(np.mean(np.sum((got - truth) ** 2, axis=1)))) < 0.6
+    assert res["GDAL_MAX_PX"] < 0.05
