@@ -181,7 +181,7 @@ def residual_svg(report: dict, width_px: int = 640, which: str = "rigorous") -> 
     """Residual vectors over the image frame: GCPs (blue) and check points (orange).
 
     Vectors are the rigorous-model (or `which="rpc"`) image residuals in pixels,
-    exaggerated so that the longest is ≈ 8 % of the picture; the scale bar says how many
+    exaggerated so that the longest is 6 % of the picture width; the scale bar says how many
     pixels an arrow of that length means.
     """
     img = report["image"]
