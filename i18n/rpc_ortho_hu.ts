@@ -140,6 +140,14 @@
         <translation>Keretjelek</translation>
     </message>
     <message>
+        <source>Mirror ids</source>
+        <translation>Azonosítók tükrözése</translation>
+    </message>
+    <message>
+        <source>Mirror mark ids</source>
+        <translation>Keretjel-azonosítók tükrözése</translation>
+    </message>
+    <message>
         <source>No distortion table</source>
         <translation>Nincs elrajzolási táblázat</translation>
     </message>
@@ -296,16 +304,36 @@
         <translation>A vágólapon nincsenek „r (mm), Δr (µm)” sorok.</translation>
     </message>
     <message>
+        <source>The fiducial layout is not symmetric: set the ids by hand.</source>
+        <translation>A keretjelek elrendezése nem szimmetrikus: adja meg kézzel az azonosítókat.</translation>
+    </message>
+    <message>
         <source>The file cannot be opened as a raster: {path}</source>
         <translation>A fájl nem nyitható meg raszterként: {path}</translation>
+    </message>
+    <message>
+        <source>The marks were identified on a turned scan: give every measured position the id of the mark 90° clockwise from it (press again for 180°, 270°)</source>
+        <translation>A keretjeleket elforgatott képen azonosította: minden mért hely a tőle 90°-kal az óramutató irányában lévő keretjel azonosítóját kapja (újabb kattintás: 180°, 270°)</translation>
     </message>
     <message>
         <source>The project file beside the scan cannot be read and was left untouched: {error}</source>
         <translation>A kép melletti projektfájl nem olvasható, változatlanul hagytuk: {error}</translation>
     </message>
     <message>
+        <source>The scan is mirrored: swap the ids of the marks left and right of the η axis</source>
+        <translation>A kép tükrözött: az η tengelytől balra és jobbra lévő keretjelek azonosítóinak cseréje</translation>
+    </message>
+    <message>
         <source>Transform</source>
         <translation>Transzformáció</translation>
+    </message>
+    <message>
+        <source>Turn ids 90°</source>
+        <translation>Azonosítók forgatása 90°-kal</translation>
+    </message>
+    <message>
+        <source>Turn mark ids</source>
+        <translation>Keretjel-azonosítók forgatása</translation>
     </message>
     <message>
         <source>Undo</source>

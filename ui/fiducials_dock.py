@@ -182,6 +182,8 @@ class FiducialsDock(QDockWidget, FORM_CLASS):
         self.unplaceButton.clicked.connect(self.unplace_mark)
         self.nextButton.clicked.connect(self.go_to_next)
         self.fullButton.clicked.connect(self.canvas.zoomToFullExtent)
+        self.turnIdsButton.clicked.connect(lambda: self.relabel_marks(turn=True))
+        self.mirrorIdsButton.clicked.connect(lambda: self.relabel_marks(turn=False))
         self.fiducialTable.itemChanged.connect(self._on_mark_item)
         self.fiducialTable.itemSelectionChanged.connect(self._draw)
         for spin in (self.focalSpin, self.ppXSpin, self.ppYSpin, self.psXSpin, self.psYSpin):
@@ -395,6 +397,32 @@ class FiducialsDock(QDockWidget, FORM_CLASS):
             if d <= best_d:
                 best, best_d = k, d
         return best
+
+    def relabel_marks(self, turn: bool = True) -> bool:
+        """Re-identify the measured marks (positions unchanged): each gets the id of the
+        calibrated mark nearest to its own calibrated position turned 90° clockwise
+        ((ξ, η) → (η, −ξ)) or mirrored ((ξ, η) → (−ξ, η)). False if the layout has no
+        such symmetry (a mark with no counterpart within 5 mm)."""
+        cal = self.session.camera.get("fiducials_mm", {})
+        mapping = {}
+        for k in self.session.fiducials:
+            if k not in cal:
+                return False
+            xi, eta = cal[k]
+            tx, ty = (eta, -xi) if turn else (-xi, eta)
+            best = min(cal, key=lambda j: math.hypot(cal[j][0] - tx, cal[j][1] - ty))
+            if math.hypot(cal[best][0] - tx, cal[best][1] - ty) > 5.0:
+                self._message(tr("The fiducial layout is not symmetric: set the ids by hand."), error=True)
+                return False
+            mapping[k] = best
+        if len(set(mapping.values())) != len(mapping):
+            return False
+
+        def mutate(s):
+            s["fiducials"] = {mapping[k]: v for k, v in s["fiducials"].items()}
+
+        self._camera_edit(tr("Turn mark ids") if turn else tr("Mirror mark ids"), mutate)
+        return True
 
     def unplace_mark(self) -> None:
         fid = self.selected_mark()

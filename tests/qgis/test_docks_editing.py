@@ -133,3 +133,32 @@ def test_use_and_check_boxes_are_undoable_edits(docks):
     stack.undo()
     stack.undo()
     assert session.gcps[0]["check"] is False and session.gcps[0]["enabled"] is True
+
+
+def test_marks_identified_on_a_turned_scan_are_relabelled_without_reclicking(docks):
+    from core.interior import InteriorOrientation
+    from tests.qgis.test_docks_support import camera_state
+
+    scene, session, stack, fid, _gcp = docks
+    fid._camera_edit("camera", lambda s: s.__setitem__("camera", camera_state(scene)))
+    cal = scene.camera.fiducials_mm
+    # the user took the scan's rotation the wrong way: each position got the id of the mark
+    # 90° counter-clockwise of the right one (ξ, η) → (−η, ξ)
+    wrong = {}
+    for k, pos in scene.fiducials_px.items():
+        xi, eta = cal[k]
+        j = min(cal, key=lambda m: (cal[m][0] + eta) ** 2 + (cal[m][1] - xi) ** 2)
+        wrong[j] = list(pos)
+    fid._camera_edit("marks", lambda s: s.__setitem__("fiducials", wrong))
+    assert session.fiducials != {k: list(v) for k, v in scene.fiducials_px.items()}
+    assert "90" not in fid.rotationLabel.text()
+    assert fid.relabel_marks(turn=True)
+    assert session.fiducials == {k: list(v) for k, v in scene.fiducials_px.items()}
+    assert "90" in fid.rotationLabel.text()
+    ids, pix, mm = session.fiducial_arrays()
+    assert session.interior.rms_um == pytest.approx(InteriorOrientation.fit(pix, mm, ids=ids).rms_um)
+    stack.undo()
+    assert session.fiducials == wrong
+    assert fid.relabel_marks(turn=False)  # mirror twice is the identity
+    assert fid.relabel_marks(turn=False)
+    assert session.fiducials == wrong
