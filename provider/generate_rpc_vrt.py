@@ -337,11 +337,15 @@ class GenerateRpcVrtAlgorithm(QgsProcessingAlgorithm):
 
             ds = gdal.Open(dem_path)
             if ds is not None:
-                band = ds.GetRasterBand(1)
-                dmin, dmax = band.ComputeRasterMinMax(False)
-                lo = dmin if lo is None else lo
-                hi = dmax if hi is None else hi
-                source = "DEM " + os.path.basename(dem_path)
+                rng = _dem_range_over_footprint(ds, solution)
+                if rng is None:
+                    feedback.pushWarning(
+                        tr("The DEM does not cover the photo's footprint; using the GCP heights ± 50 m.")
+                    )
+                else:
+                    lo = rng[0] if lo is None else lo
+                    hi = rng[1] if hi is None else hi
+                    source = "DEM " + os.path.basename(dem_path) + " over the footprint + 10 %"
         zs = [g.z for g in solution.gcps if g.z is not None]
         if lo is None:
             lo = min(zs) - 50.0
@@ -574,3 +578,50 @@ def _heights_from_dem(gcps, dem_path: str, gcp_crs: str) -> None:
         fu, fv = u - i, v - j
         g.z = float((w[0, 0] * (1 - fu) + w[0, 1] * fu) * (1 - fv) + (w[1, 0] * (1 - fu) + w[1, 1] * fu) * fv)
         g.z_source = "dem:" + os.path.basename(dem_path)
+
+
+def _dem_range_over_footprint(ds, solution):
+    """(min, max) DEM height (m) over the photo's footprint at the mean GCP height, +10 % each side.
+
+    None when the DEM has no valid cell there.
+    """
+    from osgeo import osr
+
+    photo = solution.photo
+    w, h = float(photo.width), float(photo.height)
+    t = np.linspace(0.0, 1.0, 9)
+    cols = np.concatenate([t * w, t * w, np.zeros(9), np.full(9, w)])
+    rows = np.concatenate([np.zeros(9), np.full(9, h), t * h, t * h])
+    z = float(np.mean([g.z for g in solution.gcps if g.z is not None]))
+    x, y = photo.pixel_to_ground(cols, rows, z)
+    lon, lat, _ = solution.frame.to_geodetic(x, y, np.full(x.shape, z))
+    wgs = osr.SpatialReference()
+    wgs.ImportFromEPSG(4326)
+    wgs.SetAxisMappingStrategy(osr.OAMS_TRADITIONAL_GIS_ORDER)
+    dst = ds.GetSpatialRef()
+    if dst is None:
+        return None
+    dst.SetAxisMappingStrategy(osr.OAMS_TRADITIONAL_GIS_ORDER)
+    ct = osr.CoordinateTransformation(wgs, dst)
+    pts = np.array([ct.TransformPoint(float(a), float(b))[:2] for a, b in zip(lon, lat) if np.isfinite(a)])
+    if pts.size == 0:
+        return None
+    gt = ds.GetGeoTransform()
+    inv = np.linalg.inv(np.array([[gt[1], gt[2]], [gt[4], gt[5]]]))
+    pix = (pts - [gt[0], gt[3]]) @ inv.T
+    lo_c, hi_c = pix[:, 0].min(), pix[:, 0].max()
+    lo_r, hi_r = pix[:, 1].min(), pix[:, 1].max()
+    mc, mr = 0.1 * (hi_c - lo_c), 0.1 * (hi_r - lo_r)
+    c0 = int(max(0, np.floor(lo_c - mc)))
+    r0 = int(max(0, np.floor(lo_r - mr)))
+    c1 = int(min(ds.RasterXSize, np.ceil(hi_c + mc)))
+    r1 = int(min(ds.RasterYSize, np.ceil(hi_r + mr)))
+    if c1 <= c0 or r1 <= r0:
+        return None
+    band = ds.GetRasterBand(1)
+    a = band.ReadAsArray(c0, r0, c1 - c0, r1 - r0).astype(float)
+    nodata = band.GetNoDataValue()
+    ok = np.isfinite(a) if nodata is None else (np.isfinite(a) & (a != nodata))
+    if not ok.any():
+        return None
+    return float(a[ok].min()), float(a[ok].max())

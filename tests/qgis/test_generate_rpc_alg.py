@@ -247,3 +247,41 @@ def test_rpc_txt_and_geotiff_tags(provider_loaded, scene_files, tmp_path, fmt, s
     truth = np.array([(p.true_col, p.true_row) for p in scene.check_points])
     assert float(np.sqrt(np.mean(np.sum((got - truth) ** 2, axis=1)))) < 0.6
     assert res["GDAL_MAX_PX"] < 0.05
+
+
+def test_height_range_from_the_dem_over_the_footprint(provider_loaded, scene_files, tmp_path):
+    import processing
+
+    scene, paths = scene_files
+    js = str(tmp_path / "h.json")
+    processing.run(
+        "rpcortho:generaterpcvrt",
+        {
+            "PROJECT": paths["project"],
+            "DEM": paths["dem"],
+            "OUTPUT": str(tmp_path / "h.vrt"),
+            "REPORT_JSON": js,
+        },
+    )
+    with open(js, encoding="utf-8") as f:
+        rpc = json.load(f)["rpc"]
+    # the terrain under the photo (+10 %), not the whole 4 km DEM (120–320 m)
+    x0, y0, x1, y1 = scene.footprint()
+    xs, ys = np.meshgrid(np.linspace(x0, x1, 200), np.linspace(y0, y1, 200))
+    z = scene.dem_height(xs, ys)
+    assert rpc["height_min_m"] <= z.min() + 1e-6 and rpc["height_max_m"] >= z.max() - 1e-6
+    assert rpc["height_min_m"] > 120.0 + 1.0 or rpc["height_max_m"] < 320.0 - 1.0
+    # a DEM that misses the footprint: warn and fall back to the GCP heights
+    far = str(tmp_path / "far_dem.tif")
+    gt = list(scene.dem_geotransform)
+    gt[0] += 100_000.0
+    sc.write_geotiff(far, scene.dem, tuple(gt), scene.crs)
+    processing.run(
+        "rpcortho:generaterpcvrt",
+        {"PROJECT": paths["project"], "DEM": far, "OUTPUT": str(tmp_path / "far.vrt"), "REPORT_JSON": js},
+    )
+    with open(js, encoding="utf-8") as f:
+        rpc = json.load(f)["rpc"]
+    zs = [p.z for p in scene.gcps + scene.check_points]
+    assert rpc["height_min_m"] == pytest.approx(min(zs) - 50.0)
+    assert rpc["height_max_m"] == pytest.approx(max(zs) + 50.0)
