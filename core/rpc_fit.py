@@ -38,6 +38,8 @@ __all__ = [
 
 _CHECK_EXTENSION = 0.05  # the check grid extends 5 % past the image edges and heights
 _N_UNKNOWNS = {1: 7, 2: 19, 3: 39}
+_GUARD_MIN_DEN = 0.2
+_GUARD_LAMBDA = 1e-6
 
 
 class RpcFitWarning(UserWarning):
@@ -345,6 +347,7 @@ def fit_rpc_terrain_independent(
     orientation=None,
     adjustment_rms_m: float | None = None,
     validate: bool = True,
+    artefact_guard: bool = True,
 ) -> RpcFit:
     """Terrain-independent RPC fit to a rigorous `SensorModel` (method.md §5b).
 
@@ -364,6 +367,9 @@ def fit_rpc_terrain_independent(
     validate: measure the fidelity on the independent check grid (default).  False skips
       it (rms_px/max_px NaN; ERR_RAND/ERR_BIAS then use the fit residuals) — for timing or
       when the caller validates itself.
+    artefact_guard: when the unregularized fit's denominator comes within 0.2 of zero on
+      the check grid (a pole nearby), refit with λ = 1e-6 and keep that if its check max is
+      within 25 %; reported in ``RpcFit.warnings``.
     """
     t0 = time.perf_counter()
     _check_converged(orientation)
@@ -420,8 +426,27 @@ def fit_rpc_terrain_independent(
     dc, dr = _errors(rpc, lon, lat, h, col, row)
     e_fit = np.hypot(dc, dr)
 
+    msgs = []
     if validate:
         chk = check_grid_error(rpc, sensor, (hmin, hmax), grid)
+        if artefact_guard and regularization == 0.0 and order > 1 and chk["min_denominator"] < _GUARD_MIN_DEN:
+            # a denominator approaching zero near the grid means a pole close by: refit with a
+            # little Tikhonov regularization and keep it if it is about as faithful
+            alt, it2 = _fit_rpc_to_points(lon, lat, h, col, row, order, _GUARD_LAMBDA, w, hgt)
+            alt_chk = check_grid_error(alt, sensor, (hmin, hmax), grid)
+            if (
+                alt_chk["min_denominator"] > chk["min_denominator"]
+                and alt_chk["max_px"] <= 1.25 * chk["max_px"]
+            ):
+                msgs.append(
+                    f"The unregularized RPC denominator came close to zero ({chk['min_denominator']:.3g}); "
+                    f"refitted with Tikhonov λ = {_GUARD_LAMBDA:g} (min denominator "
+                    f"{alt_chk['min_denominator']:.3g}, check max {alt_chk['max_px']:.4f} px instead of "
+                    f"{chk['max_px']:.4f} px)."
+                )
+                rpc, chk, iterations = alt, alt_chk, it2
+                dc, dr = _errors(rpc, lon, lat, h, col, row)
+                e_fit = np.hypot(dc, dr)
     else:
         chk = {
             "rms_px": float(np.sqrt(np.mean(e_fit**2))), "max_px": float(np.max(e_fit)),
@@ -435,7 +460,6 @@ def fit_rpc_terrain_independent(
     rpc.err_rand_m = math.hypot(adj, fit_rand_m)
     rpc.min_long, rpc.max_long = float(np.min(fp_lon)), float(np.max(fp_lon))
     rpc.min_lat, rpc.max_lat = float(np.min(fp_lat)), float(np.max(fp_lat))
-    msgs = []
     if chk["min_denominator"] < 0.05:
         msgs.append(
             f"RPC denominator comes close to zero ({chk['min_denominator']:.3g}) on the check grid: "

@@ -115,7 +115,10 @@ def test_r5_distortion_floor_is_reported_and_without_spikes():
     """The RC-10-like r⁵ curve cannot be represented by RPC00B to 0.01 px (the cubic floor is
     ≈ 3 µm); the fit must still be smooth: dense-grid max within the check-grid max."""
     s = archive_sensor("realistic")
-    f = fit_rpc_terrain_independent(s, HEIGHT_RANGE, order=3, regularization=1e-6)
+    raw = fit_rpc_terrain_independent(s, HEIGHT_RANGE, order=3, artefact_guard=False)
+    assert raw.min_denominator < 0.2  # unregularized, a pole comes near the grid …
+    f = fit_rpc_terrain_independent(s, HEIGHT_RANGE, order=3)
+    assert any("Tikhonov" in w for w in f.warnings)  # … so the guard refits, and says so
     inside = check_grid_error(f.rpc, s, HEIGHT_RANGE, extension=0.0)
     assert inside["max_px"] < 0.2 and inside["rms_px"] < 0.1
     assert dense_max_error(f.rpc, s, n=81) <= 1.05 * f.max_px

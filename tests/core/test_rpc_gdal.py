@@ -128,7 +128,7 @@ def test_half_pixel_offset_dropped_or_doubled_would_fail(offset, tmp_path, monke
 def test_r5_curve_through_gdal_reports_its_floor(tmp_path):
     """The RC-10-like r⁵ curve: not representable to 0.01 px by RPC00B; measured, bounded."""
     sensor = archive_sensor("realistic")
-    fit = fit_rpc_terrain_independent(sensor, HEIGHT_RANGE, order=3, regularization=1e-6)
+    fit = fit_rpc_terrain_independent(sensor, HEIGHT_RANGE, order=3)
     ds = gdal.Open(write("vrt", make_scan(str(tmp_path), sensor), fit.rpc))
     e = gdal_forward_errors(ds, sensor)
     ds = None
