@@ -14,7 +14,8 @@ none overwrites an existing file unless ``overwrite=True``):
 
 Sidecars (.RPB, _RPC.TXT) are read by GDAL's GTiff driver (and a few others); the VRT
 works whatever the scan's format.  Readers: `read_rpc` (any GDAL dataset) and
-`read_height_mode`.
+`read_height_mode`; `verify_with_gdal` compares GDAL's RPC transformer with the
+rigorous model.
 
 Heights (method.md §6): GDAL treats RPC heights as ellipsoidal.  ``"consistent"``
 mode: GCP heights and DEM in the same vertical datum, DEM CRS not compound (no vertical
@@ -31,6 +32,7 @@ import tempfile
 from dataclasses import dataclass
 from typing import Union
 
+import numpy as np
 from osgeo import gdal
 
 from .errors import RpcError
@@ -46,6 +48,7 @@ __all__ = [
     "read_rpc",
     "rpb_path",
     "rpc_txt_path",
+    "verify_with_gdal",
     "vrt_path",
     "writable_alternative",
     "write_geotiff",
@@ -378,3 +381,61 @@ def read_rpc(path_or_ds: Union[str, gdal.Dataset]) -> RpcModel:
 def read_height_mode(path_or_ds: Union[str, gdal.Dataset]) -> HeightMode | None:
     """The height mode recorded by `write_vrt` / `write_geotiff`, or None if absent."""
     return HeightMode.from_metadata(_open(path_or_ds).GetMetadata() or {})
+
+
+def verify_with_gdal(
+    path_or_ds: Union[str, gdal.Dataset],
+    sensor,
+    height_range: tuple[float, float],
+    n_points: int = 1000,
+    n_layers: int = 10,
+    seed: int = 0,
+    inverse: bool = True,
+) -> dict:
+    """Reopen written RPCs with GDAL's RPC transformer and compare with the rigorous model
+    (method.md §7).
+
+    ``n_points`` random pixels inside the image on ``n_layers`` heights spanning
+    ``height_range`` (RPC_HEIGHT = each layer) are taken to the ground by the rigorous
+    ``sensor``; GDAL's ground → pixel (TransformPoints(1, …), what gdalwarp uses) is compared
+    with the rigorous pixel.  With ``inverse``, GDAL's pixel → ground (iterated to 1e-8 px)
+    is compared through the rigorous forward model.  Returns max_px, rms_px, n,
+    inverse_max_px (NaN if not run).
+    """
+    ds = _open(path_or_ds)
+    if not ds.GetMetadata("RPC"):
+        raise RpcError(f"{ds.GetDescription()} has no RPCs for GDAL to check.")
+    rng = np.random.default_rng(seed)
+    per = max(1, int(np.ceil(n_points / n_layers)))
+    fwd, inv = [], []
+    for hgt in np.linspace(float(height_range[0]), float(height_range[1]), n_layers):
+        col = rng.uniform(0, sensor.width, per)
+        row = rng.uniform(0, sensor.height, per)
+        hh = np.full(per, hgt)
+        lon, lat = sensor.pixel_to_ground(col, row, hh)
+        c, r = sensor.ground_to_pixel(lon, lat, hh)
+        ok = np.isfinite(c) & np.isfinite(r)
+        opts = [
+            "METHOD=RPC",
+            f"RPC_HEIGHT={hgt!r}",
+            "RPC_PIXEL_ERROR_THRESHOLD=1e-8",
+            "RPC_MAX_ITERATIONS=50",
+        ]
+        tr = _gdal(gdal.Transformer, ds, None, opts, what="GDAL cannot build an RPC transformer")
+        pts, _ = tr.TransformPoints(1, list(zip(lon[ok], lat[ok])))
+        pts = np.array(pts, float).reshape(-1, 3)
+        fwd.append(np.hypot(pts[:, 0] - c[ok], pts[:, 1] - r[ok]))
+        if inverse:
+            back, _ = tr.TransformPoints(0, list(zip(col, row)))
+            back = np.array(back, float).reshape(-1, 3)
+            c2, r2 = sensor.ground_to_pixel(back[:, 0], back[:, 1], hh)
+            inv.append(np.hypot(c2 - col, r2 - row))
+        tr = None
+    e = np.concatenate(fwd)
+    ei = np.concatenate(inv) if inv else np.array([np.nan])
+    return {
+        "max_px": float(np.max(e)),
+        "rms_px": float(np.sqrt(np.mean(e * e))),
+        "n": int(e.size),
+        "inverse_max_px": float(np.max(ei)),
+    }

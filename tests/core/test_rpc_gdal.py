@@ -86,7 +86,8 @@ def case(request, tmp_path_factory):
 def test_written_rpc_matches_rigorous_model_through_gdal(case, fmt, tmp_path):
     kind, sensor, fit = case
     scan = make_scan(str(tmp_path), sensor)
-    ds = gdal.Open(write(fmt, scan, fit.rpc))
+    write_path = write(fmt, scan, fit.rpc)
+    ds = gdal.Open(write_path)
     assert ds.GetMetadata("RPC"), f"GDAL sees no RPC in the {fmt} output"
     e = gdal_forward_errors(ds, sensor)
     ei = gdal_inverse_errors(ds, sensor)
@@ -96,6 +97,10 @@ def test_written_rpc_matches_rigorous_model_through_gdal(case, fmt, tmp_path):
     assert e.max() <= BARS[kind]
     print(f"{kind:6s} {fmt:8s} GDAL inverse: max {ei.max():.2e} px")
     assert ei.max() <= BARS[kind]
+    # the core helper the Generate step uses agrees with this independent check
+    v = rpc_io.verify_with_gdal(write_path, sensor, HEIGHT_RANGE)
+    assert v["n"] >= 1000 and v["max_px"] <= BARS[kind] and v["inverse_max_px"] <= BARS[kind]
+    assert v["max_px"] == pytest.approx(e.max(), rel=0.5, abs=1e-9)
 
 
 def test_gdal_3d_points_use_their_own_heights(case, tmp_path):

@@ -195,5 +195,7 @@ def test_bad_inputs(rpc, tmp_path, scan, gdal_exceptions):
         rpc_io.write_vrt(str(junk), rpc)
     with pytest.raises(RpcError, match="no RPCs"):
         rpc_io.read_rpc(scan)
+    with pytest.raises(RpcError, match="no RPCs"):
+        rpc_io.verify_with_gdal(scan, None, (100.0, 400.0))
     # and the writers work in both modes
     assert rpc_io.read_rpc(rpc_io.write_vrt(scan, rpc)).line_off == rpc.line_off
