@@ -279,7 +279,46 @@ def _write_sidecar(scan_path: str, rpc: RpcModel, kind: str, overwrite: bool, pr
         os.replace(produced[0], target)
     finally:
         shutil.rmtree(tmpdir, ignore_errors=True)
+    _check_sidecar_seen(scan_path, rpc, target, what)
     return target
+
+
+def _check_sidecar_seen(scan_path: str, rpc: RpcModel, target: str, what: str) -> None:
+    """Reopen the scan: GDAL must now report exactly these RPCs, else remove the sidecar."""
+    ds = _open(scan_path)
+    driver = ds.GetDriver().ShortName
+    md = ds.GetMetadata("RPC") or {}
+    ds = None
+    seen = None
+    if md:
+        try:
+            seen = RpcModel.from_gdal_metadata(md)
+        except RpcError:
+            seen = None
+    same = seen is not None and all(
+        np.allclose(getattr(seen, a), getattr(rpc, a), rtol=1e-12, atol=0.0)
+        for a in (
+            "line_off",
+            "samp_off",
+            "lat_off",
+            "long_off",
+            "line_num",
+            "samp_num",
+            "line_den",
+            "samp_den",
+        )
+    )
+    if not same:
+        os.unlink(target)
+        reason = (
+            f"GDAL's {driver} driver does not read {what} sidecars"
+            if not md
+            else f"{os.path.basename(scan_path)} already carries other RPCs that GDAL prefers"
+        )
+        raise RpcError(
+            f"{reason}, so the RPCs would be invisible beside {scan_path}; the {what} file was not kept. "
+            "Write the VRT (the default) or a GeoTIFF with RPC tags instead."
+        )
 
 
 def write_rpb(scan_path: str, rpc: RpcModel, overwrite: bool = False, project_path: str | None = None) -> str:

@@ -199,3 +199,18 @@ def test_bad_inputs(rpc, tmp_path, scan, gdal_exceptions):
         rpc_io.verify_with_gdal(scan, None, (100.0, 400.0))
     # and the writers work in both modes
     assert rpc_io.read_rpc(rpc_io.write_vrt(scan, rpc)).line_off == rpc.line_off
+
+
+@pytest.mark.parametrize("fmt", ["rpb", "rpc_txt"])
+def test_sidecar_beside_a_format_gdal_reads_without_sidecars_is_refused(rpc, tmp_path, fmt):
+    """GDAL's JPEG driver ignores .RPB/_RPC.TXT: refuse, keep nothing, point to the VRT."""
+    src = gdal.GetDriverByName("MEM").Create("", 64, 64, 1)
+    jpg = str(tmp_path / "scan.jpg")
+    gdal.GetDriverByName("JPEG").CreateCopy(jpg, src)
+    src = None
+    before = sorted(os.listdir(tmp_path))
+    with pytest.raises(RpcError, match="JPEG driver does not read .*VRT"):
+        rpc_io.write_rpc(jpg, rpc, fmt)
+    assert sorted(os.listdir(tmp_path)) == before
+    rpc_io.write_vrt(jpg, rpc)  # the VRT works for any format
+    same_rpc(rpc_io.read_rpc(str(tmp_path / "scan.vrt")), rpc)
