@@ -6,12 +6,15 @@ The checkout's folder may be named anything, so tests import the plugin through 
 
 from __future__ import annotations
 
+import hashlib
 import os
 import sys
 import tempfile
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-PLUGINS_DIR = os.path.join(tempfile.gettempdir(), f"rpc_ortho_test_plugins_{os.getuid()}")
+# One plugins folder per checkout, so that two clones can run their tests at once.
+_ROOT_TAG = hashlib.sha1(ROOT.encode()).hexdigest()[:10]
+PLUGINS_DIR = os.path.join(tempfile.gettempdir(), f"rpc_ortho_test_plugins_{os.getuid()}_{_ROOT_TAG}")
 
 os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")
 if not os.environ.get("XDG_RUNTIME_DIR"):
