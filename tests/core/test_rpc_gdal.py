@@ -139,3 +139,27 @@ def test_r5_curve_through_gdal_reports_its_floor(tmp_path):
     ds = None
     print(f"\nrealistic r5 vrt GDAL forward: max {e.max():.3f} px, RMS {np.sqrt(np.mean(e**2)):.3f} px")
     assert e.max() < 0.2
+
+
+def test_closed_form_reproduces_itself_through_gdal(tmp_path):
+    """The published closed form (constant terms 0, scales 1) survives the VRT: GDAL evaluates
+    it exactly as RpcModel does; its error against the camera is the reported one (pixels)."""
+    from core.framesensor import FrameSensor
+    from core.geodesy import ProjectedFrame
+    from core.rpc_fit import fit_rpc_closed_form
+    from tests.core.test_rpc_sensors import archive_photo
+
+    photo, frame = archive_photo("none"), ProjectedFrame("EPSG:23700")
+    sensor = FrameSensor(photo, frame)
+    fit = fit_rpc_closed_form(photo, frame, HEIGHT_RANGE)
+    ds = gdal.Open(write("vrt", make_scan(str(tmp_path), sensor), fit.rpc))
+    lon, lat, h, col, row = random_ground_points(sensor, 1000, 33)
+    tr = gdal.Transformer(ds, None, ["METHOD=RPC", "RPC_HEIGHT=0"])
+    pts, ok = tr.TransformPoints(1, list(zip(lon, lat, h)))
+    tr = ds = None
+    pts = np.array(pts)
+    c, r = fit.rpc.ground_to_pixel(lon, lat, h)
+    assert np.max(np.hypot(pts[:, 0] - c, pts[:, 1] - r)) < 1e-6
+    e = np.hypot(pts[:, 0] - col, pts[:, 1] - row)
+    print(f"\nclosed form through GDAL: max {e.max():.3f} px, RMS {np.sqrt(np.mean(e**2)):.3f} px")
+    assert 0.05 < e.max() <= fit.max_px * 1.01
