@@ -18,7 +18,6 @@ import textwrap
 import time
 
 import pytest
-from qgis.PyQt.QtCore import QCoreApplication, QEvent
 
 from tests.conftest import PLUGINS_DIR, ROOT
 from tests.qgis.test_docks_support import camera_state, write_scene_files
@@ -56,16 +55,8 @@ CHILD = textwrap.dedent(
 
 
 @pytest.fixture
-def docks(qgis_iface, qgis_new_project):
-    from rpc_ortho.ui import create_docks
-
-    session, stack, fid, gcp = create_docks(qgis_iface)
-    yield session, stack, fid, gcp
-    fid.cleanup()
-    gcp.cleanup()
-    fid.deleteLater()
-    gcp.deleteLater()
-    QCoreApplication.sendPostedEvents(None, QEvent.DeferredDelete)
+def docks(make_docks):
+    return make_docks(shown=False)
 
 
 def test_killed_qgis_loses_at_most_the_last_click(tmp_path, docks):

@@ -20,6 +20,7 @@ from tests.qgis.test_docks_support import (
     click_map_point,
     drag_map_points,
     prepare_canvas,
+    write_gcp_csv,
     write_scene_files,
 )
 
@@ -33,22 +34,8 @@ def scene_files(tmp_path):
 
 
 @pytest.fixture
-def docks(qgis_iface, qgis_new_project):
-    from rpc_ortho.ui import create_docks
-
-    session, stack, fid, gcp = create_docks(qgis_iface)
-    fid.canvas.setFixedSize(400, 400)
-    gcp.canvas.setFixedSize(400, 400)
-    fid.show()
-    gcp.show()
-    prepare_canvas(fid.canvas)
-    prepare_canvas(gcp.canvas)
-    yield session, stack, fid, gcp
-    fid.cleanup()
-    gcp.cleanup()
-    fid.deleteLater()
-    gcp.deleteLater()
-    QCoreApplication.sendPostedEvents(None, QEvent.DeferredDelete)
+def docks(make_docks):
+    return make_docks()
 
 
 def _set_camera(fid, scene):
@@ -242,11 +229,7 @@ def test_import_export_points_and_csv(docks, scene_files, tmp_path):
     scene, scan, _dem = scene_files
     fid.open_scan(scan)
     session.crs = EOV
-    path = os.path.join(str(tmp_path), "gcps.csv")
-    with open(path, "w") as f:
-        f.write("id,col,row,x,y,z,check\n")
-        for p in scene.gcps:
-            f.write(f"{p.id},{p.col},{p.row},{p.x},{p.y},{p.z},0\n")
+    path = write_gcp_csv(os.path.join(str(tmp_path), "gcps.csv"), scene)
     assert gcp.import_points(path) == len(scene.gcps)
     assert [g["id"] for g in session.gcps] == [p.id for p in scene.gcps]
     out = gcp.export_points(os.path.join(str(tmp_path), "out.points"))

@@ -8,9 +8,8 @@ import time
 import pytest
 from osgeo import gdal
 from qgis.core import QgsApplication, QgsCoordinateReferenceSystem, QgsProject, QgsRasterLayer
-from qgis.PyQt.QtCore import QCoreApplication, QEvent
 
-from tests.qgis.test_docks_support import camera_state, write_scene_files
+from tests.qgis.test_docks_support import camera_state, close_docks, write_gcp_csv, write_scene_files
 
 
 @pytest.fixture
@@ -57,11 +56,7 @@ def test_generate_rpc_vrt_and_orthorectify_from_the_dock(
         QgsProject.instance().addMapLayer(dem)
         gcp.demCombo.setLayer(dem)
         gcp.crsWidget.setCrs(QgsCoordinateReferenceSystem(scene.crs))
-        csv = os.path.join(str(tmp_path), "gcps.csv")
-        with open(csv, "w") as f:
-            f.write("id,col,row,x,y,z,check\n")
-            for p in scene.gcps:
-                f.write(f"{p.id},{p.col},{p.row},{p.x},{p.y},{p.z},0\n")
+        csv = write_gcp_csv(os.path.join(str(tmp_path), "gcps.csv"), scene)
         assert gcp.import_points(csv) == len(scene.gcps)
         assert session.resection is not None
 
@@ -89,9 +84,5 @@ def test_generate_rpc_vrt_and_orthorectify_from_the_dock(
         names = {lyr.source() for lyr in QgsProject.instance().mapLayers().values()}
         assert ortho in names
     finally:
-        fid.cleanup()
-        gcp.cleanup()
-        fid.deleteLater()
-        gcp.deleteLater()
+        close_docks(fid, gcp)
         QgsProject.instance().removeAllMapLayers()
-        QCoreApplication.sendPostedEvents(None, QEvent.DeferredDelete)

@@ -6,30 +6,19 @@ import os
 
 import pytest
 from qgis.core import QgsProject, QgsRasterLayer
-from qgis.PyQt.QtCore import QCoreApplication, QEvent, Qt
+from qgis.PyQt.QtCore import Qt
 from qgis.PyQt.QtTest import QTest
 
-from tests.qgis.test_docks_support import click_map_point, drag_map_points, prepare_canvas, write_scene_files
+from tests.qgis.test_docks_support import click_map_point, drag_map_points, write_scene_files
 
 
 @pytest.fixture
-def docks(qgis_iface, qgis_new_project, tmp_path, monkeypatch):
-    from rpc_ortho.ui import create_docks
-
+def docks(tmp_path, monkeypatch, make_docks):
     monkeypatch.setenv("RPC_ORTHO_CAMERA_LIBRARY", os.path.join(str(tmp_path), "cameras"))
-    session, stack, fid, gcp = create_docks(qgis_iface)
-    for d in (fid, gcp):
-        d.canvas.setFixedSize(400, 400)
-        d.show()
-        prepare_canvas(d.canvas)
+    session, stack, fid, gcp = make_docks()
     scene, scan, dem = write_scene_files(str(tmp_path))
     fid.open_scan(scan)
-    yield scene, session, stack, fid, gcp
-    fid.cleanup()
-    gcp.cleanup()
-    fid.deleteLater()
-    gcp.deleteLater()
-    QCoreApplication.sendPostedEvents(None, QEvent.DeferredDelete)
+    return scene, session, stack, fid, gcp
 
 
 def test_paste_fiducials_and_distortion_from_a_spreadsheet(docks):

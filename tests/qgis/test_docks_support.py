@@ -10,7 +10,7 @@ import os
 import numpy as np
 from osgeo import gdal
 from qgis.core import QgsPointXY, QgsRectangle
-from qgis.PyQt.QtCore import QPoint, Qt
+from qgis.PyQt.QtCore import QCoreApplication, QEvent, QPoint, Qt
 from qgis.PyQt.QtTest import QTest
 
 CANVAS_PX = 400  # canvas widget size used by the tests (square)
@@ -30,6 +30,24 @@ def write_scene_files(folder: str, pixel_size_um: float = 200.0, n_gcps: int = 8
     dem = os.path.join(folder, "dem.tif")
     write_geotiff(dem, scene.dem, scene.dem_geotransform, scene.crs)
     return scene, scan, dem
+
+
+def write_gcp_csv(path: str, scene) -> str:
+    """The scene's GCPs (none a check point) as the dock's id,col,row,x,y,z,check CSV; returns `path`."""
+    with open(path, "w") as f:
+        f.write("id,col,row,x,y,z,check\n")
+        for p in scene.gcps:
+            f.write(f"{p.id},{p.col},{p.row},{p.x},{p.y},{p.z},0\n")
+    return path
+
+
+def close_docks(*docks) -> None:
+    """Clean up (disconnect, stop tasks) and delete docks made by `rpc_ortho.ui.create_docks`."""
+    for d in docks:
+        d.cleanup()
+    for d in docks:
+        d.deleteLater()
+    QCoreApplication.sendPostedEvents(None, QEvent.DeferredDelete)
 
 
 def prepare_canvas(canvas, size: int = CANVAS_PX) -> None:

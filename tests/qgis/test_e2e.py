@@ -26,23 +26,11 @@ gdal.UseExceptions()
 
 
 @pytest.fixture(scope="module")
-def provider_loaded(qgis_iface, qgis_processing):
-    import rpc_ortho
-
-    plugin = rpc_ortho.classFactory(qgis_iface)
-    plugin.initProcessing()
-    yield
-    plugin.unload()
-
-
-@pytest.fixture(scope="module")
-def pipeline(provider_loaded, tmp_path_factory):
+def pipeline(provider_loaded, write_scene_project, tmp_path_factory):
     import processing
 
     out = str(tmp_path_factory.mktemp("e2e"))
-    scene = sc.build_scene(pixel_size_um=150.0)
-    paths = sc.write_scene(scene, out, truth_ortho=False)
-    sc.write_project(scene, paths)
+    scene, paths = write_scene_project(out, pixel_size_um=150.0)
     html_path = os.path.join(out, "report.html")
     json_path = os.path.join(out, "report.json")
     gen = processing.run(

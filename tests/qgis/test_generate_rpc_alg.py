@@ -22,22 +22,8 @@ gdal.UseExceptions()
 
 
 @pytest.fixture(scope="module")
-def provider_loaded(qgis_iface, qgis_processing):
-    import rpc_ortho
-
-    plugin = rpc_ortho.classFactory(qgis_iface)
-    plugin.initProcessing()
-    yield
-    plugin.unload()
-
-
-@pytest.fixture(scope="module")
-def scene_files(tmp_path_factory):
-    out = str(tmp_path_factory.mktemp("gen_rpc_scene"))
-    scene = sc.build_scene(pixel_size_um=200.0)
-    paths = sc.write_scene(scene, out, truth_ortho=False)
-    sc.write_project(scene, paths)
-    return scene, paths
+def scene_files(write_scene_project, tmp_path_factory):
+    return write_scene_project(str(tmp_path_factory.mktemp("gen_rpc_scene")), pixel_size_um=200.0)
 
 
 def _gdal_rpc_pixels(raster, scene, points):

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import os
 
-import pytest
 from osgeo import gdal
 
 from core import scene as sc
@@ -13,16 +12,6 @@ ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)
 MODEL = os.path.join(ROOT, "resources", "models", "rpc_ortho_pipeline.model3")
 
 gdal.UseExceptions()
-
-
-@pytest.fixture(scope="module")
-def provider_loaded(qgis_iface, qgis_processing):
-    import rpc_ortho
-
-    plugin = rpc_ortho.classFactory(qgis_iface)
-    plugin.initProcessing()
-    yield
-    plugin.unload()
 
 
 def _model():
@@ -51,12 +40,10 @@ def test_model_chains_the_two_algorithms(provider_loaded):
     assert not missing, missing
 
 
-def test_model_runs_end_to_end(provider_loaded, tmp_path):
+def test_model_runs_end_to_end(provider_loaded, write_scene_project, tmp_path):
     import processing
 
-    scene = sc.build_scene(pixel_size_um=250.0)
-    paths = sc.write_scene(scene, str(tmp_path), truth_ortho=False)
-    sc.write_project(scene, paths)
+    scene, paths = write_scene_project(str(tmp_path), pixel_size_um=250.0)
     ortho = str(tmp_path / "model_ortho.tif")
     html = str(tmp_path / "model_report.html")
     res = processing.run(

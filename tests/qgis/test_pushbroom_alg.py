@@ -14,16 +14,6 @@ from core.pushbroom_synth import synthetic_liss3_document
 gdal.UseExceptions()
 
 
-@pytest.fixture(scope="module")
-def provider_loaded(qgis_iface, qgis_processing):
-    import rpc_ortho
-
-    plugin = rpc_ortho.classFactory(qgis_iface)
-    plugin.initProcessing()
-    yield
-    plugin.unload()
-
-
 def _scene(tmp_path, name, with_raster=True, **kw):
     doc = synthetic_liss3_document(**kw)
     meta = str(tmp_path / f"{name}.json")

@@ -26,12 +26,8 @@ def env(tmp_path_factory):
 
 
 @pytest.fixture(scope="module")
-def scene_files(tmp_path_factory):
-    out = str(tmp_path_factory.mktemp("qp_scene"))
-    scene = sc.build_scene(pixel_size_um=250.0)
-    paths = sc.write_scene(scene, out, truth_ortho=False)
-    sc.write_project(scene, paths)
-    return scene, paths
+def scene_files(write_scene_project, tmp_path_factory):
+    return write_scene_project(str(tmp_path_factory.mktemp("qp_scene")), pixel_size_um=250.0)
 
 
 def test_plugin_enabled_in_temporary_profile(env):
