@@ -23,13 +23,15 @@ from qgis.PyQt.QtWidgets import (
     QDockWidget,
     QFileDialog,
     QInputDialog,
-    QShortcut,
     QTableWidgetItem,
     QWidget,
 )
 
 from .commands import PlaceFiducialCommand, SessionStateCommand
-from .scan_canvas import PointPickTool, ScanCanvas, map_to_pixel
+from .dock_base import ScanDockMixin, disconnect_quietly, nearest_id
+from .dock_base import fmt_number as _fmt
+from .dock_base import parse_number as _number
+from .scan_canvas import map_to_pixel, xy_to_pixel
 from .tasks import BuildOverviewsTask, has_overviews
 
 FORM_CLASS, _ = uic.loadUiType(os.path.join(os.path.dirname(__file__), "fiducials_dock.ui"))
@@ -54,16 +56,6 @@ def camera_library_dir() -> str:
     return os.path.join(QgsApplication.qgisSettingsDirPath(), "rpc_ortho", "cameras")
 
 
-def _fmt(v, digits: int = 3) -> str:
-    if v is None:
-        return ""
-    try:
-        f = float(v)
-    except (TypeError, ValueError):
-        return str(v)
-    return f"{f:.{digits}f}" if math.isfinite(f) else ""
-
-
 def parse_table_text(text: str) -> list[list[str]]:
     """Rows of cells from spreadsheet text (tabs, semicolons or commas between cells)."""
     rows = []
@@ -79,13 +71,6 @@ def parse_table_text(text: str) -> list[list[str]]:
             cells = line.split()
         rows.append(cells)
     return rows
-
-
-def _number(text: str) -> float | None:
-    try:
-        return float(text.replace(",", ".")) if text.count(",") == 1 and "." not in text else float(text)
-    except ValueError:
-        return None
 
 
 class DistortionCurve(QWidget):
@@ -142,7 +127,7 @@ class DistortionCurve(QWidget):
         p.end()
 
 
-class FiducialsDock(QDockWidget, FORM_CLASS):
+class FiducialsDock(ScanDockMixin, QDockWidget, FORM_CLASS):
     """Dock widget to measure fiducial marks and edit the camera calibration."""
 
     def __init__(self, session, undo_stack, iface=None, parent=None) -> None:
@@ -156,17 +141,8 @@ class FiducialsDock(QDockWidget, FORM_CLASS):
         self._task = None
         self._scan_layer = None
 
-        self.canvas = ScanCanvas(self)
-        self.canvasLayout.addWidget(self.canvas)
-        self.canvas.setMinimumHeight(260)
-        self.loupeCheck.toggled.connect(self.canvas.set_loupe_enabled)
-        self.splitter.setStretchFactor(0, 3)
-        self.splitter.setStretchFactor(1, 2)
+        self._setup_scan_canvas(self._hit_mark, self._on_pick, self._on_moved)
         self.fiducialTable.verticalHeader().hide()
-        self.tool = PointPickTool(self.canvas, hit_test=self._hit_mark)
-        self.tool.picked.connect(self._on_pick)
-        self.tool.moved.connect(self._on_moved)
-        self.canvas.setMapTool(self.tool)
         self.curve = DistortionCurve(self.curveHost)
         self.curveLayout.addWidget(self.curve)
         self.overviewProgress.hide()
@@ -197,30 +173,19 @@ class FiducialsDock(QDockWidget, FORM_CLASS):
         self.loadCameraButton.clicked.connect(self.load_camera)
         self.saveCameraButton.clicked.connect(self.save_camera)
         self.deleteCameraButton.clicked.connect(self.delete_camera)
-        self.undoButton.clicked.connect(self.undo_stack.undo)
-        self.redoButton.clicked.connect(self.undo_stack.redo)
-        self._shortcuts = []
-        for keys, slot in (
-            (QKeySequence.Undo, self.undo_stack.undo),
-            (QKeySequence.Redo, self.undo_stack.redo),
-            (QKeySequence.Paste, self._paste_focused),
-            (QKeySequence(Qt.Key_N), self.go_to_next),
-            (QKeySequence(Qt.Key_Delete), self.unplace_mark),
-        ):
-            sc = QShortcut(QKeySequence(keys), self)
-            sc.setContext(Qt.WidgetWithChildrenShortcut)
-            sc.activated.connect(slot)
-            self._shortcuts.append(sc)
+        self._setup_undo(
+            (
+                (QKeySequence.Paste, self._paste_focused),
+                (QKeySequence(Qt.Key_N), self.go_to_next),
+                (QKeySequence(Qt.Key_Delete), self.unplace_mark),
+            )
+        )
         self.session.changed.connect(self.refresh)
         self.session.scan_changed.connect(self._on_scan_changed)
         QgsProject.instance().layersAdded.connect(self._on_layers_changed)
         QgsProject.instance().layersRemoved.connect(self._on_layers_changed)
         self.session.saved.connect(self._on_saved)
         self.session.save_failed.connect(self._on_save_failed)
-        self.undo_stack.canUndoChanged.connect(self.undoButton.setEnabled)
-        self.undo_stack.canRedoChanged.connect(self.redoButton.setEnabled)
-        self.undoButton.setEnabled(False)
-        self.redoButton.setEnabled(False)
         self.refresh_scan_list()
         self.refresh_library()
         self.refresh()
@@ -382,21 +347,16 @@ class FiducialsDock(QDockWidget, FORM_CLASS):
         if not fid:
             self._message(tr("Add a mark to the table first (its calibrated ξ, η in mm)."))
             return
-        col, row = map_to_pixel_point(x, y)
+        col, row = xy_to_pixel(x, y)
         self.place_mark(fid, col, row)
 
     def _on_moved(self, fid: str, x: float, y: float) -> None:
-        col, row = map_to_pixel_point(x, y)
+        col, row = xy_to_pixel(x, y)
         self.undo_stack.push(PlaceFiducialCommand(self.session, fid, (col, row)))
 
     def _hit_mark(self, point, tolerance: float) -> str:
         col, row = map_to_pixel(point)
-        best, best_d = "", tolerance
-        for k, (c, r) in self.session.fiducials.items():
-            d = math.hypot(c - col, r - row)
-            if d <= best_d:
-                best, best_d = k, d
-        return best
+        return nearest_id(((k, c, r) for k, (c, r) in self.session.fiducials.items()), col, row, tolerance)
 
     def relabel_marks(self, turn: bool = True) -> bool:
         """Re-identify the measured marks (positions unchanged): each gets the id of the
@@ -800,42 +760,26 @@ class FiducialsDock(QDockWidget, FORM_CLASS):
         self.saveLabel.setText(tr("Not saved!"))
         self._message(message, error=True)
 
-    def _message(self, text: str, error: bool = False) -> None:
-        self.overviewLabel.setText(text)
-        if self.iface is not None and hasattr(self.iface, "messageBar"):
-            try:
-                from qgis.core import Qgis
-
-                level = Qgis.Critical if error else Qgis.Info
-                self.iface.messageBar().pushMessage(tr("RPC Ortho"), text, level=level, duration=6)
-            except Exception:
-                pass
+    def _message_label(self):
+        return self.overviewLabel
 
     def cleanup(self) -> None:
         """Called by the plugin's unload: stop tools and tasks, drop signal links."""
-        for signal, slot in (
+        disconnect_quietly(
             (self.session.changed, self.refresh),
             (self.session.scan_changed, self._on_scan_changed),
             (self.session.saved, self._on_saved),
             (self.session.save_failed, self._on_save_failed),
             (QgsProject.instance().layersAdded, self._on_layers_changed),
             (QgsProject.instance().layersRemoved, self._on_layers_changed),
-        ):
-            try:
-                signal.disconnect(slot)
-            except (TypeError, RuntimeError):
-                pass
+        )
         if self._task is not None:
             task, self._task = self._task, None
-            for signal, slot in (
+            disconnect_quietly(
                 (task.progressChanged, self._on_overview_progress),
                 (task.finished_ok, self._on_overviews_built),
                 (task.failed, self._on_overviews_failed),
-            ):
-                try:
-                    signal.disconnect(slot)
-                except (TypeError, RuntimeError):
-                    pass
+            )
             try:
                 task.cancel()
             except RuntimeError:
@@ -843,7 +787,3 @@ class FiducialsDock(QDockWidget, FORM_CLASS):
         self.canvas.cleanup()
         self._scan_layer = None
         self.session.scan_layer = None
-
-
-def map_to_pixel_point(x: float, y: float) -> tuple[float, float]:
-    return float(x), float(-y)

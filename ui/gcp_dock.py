@@ -14,7 +14,6 @@ import math
 import os
 
 from qgis.core import (
-    Qgis,
     QgsApplication,
     QgsCoordinateReferenceSystem,
     QgsCoordinateTransform,
@@ -32,10 +31,13 @@ from qgis.gui import QgsMapLayerComboBox, QgsProjectionSelectionWidget, QgsRubbe
 from qgis.PyQt import uic
 from qgis.PyQt.QtCore import QCoreApplication, Qt, QUrl
 from qgis.PyQt.QtGui import QColor, QDesktopServices, QKeySequence
-from qgis.PyQt.QtWidgets import QDockWidget, QFileDialog, QShortcut, QTableWidgetItem
+from qgis.PyQt.QtWidgets import QDockWidget, QFileDialog, QTableWidgetItem
 
 from .commands import AddGcpCommand, DeleteGcpCommand, EditGcpCommand, SessionStateCommand
-from .scan_canvas import PointPickTool, ScanCanvas, map_to_pixel
+from .dock_base import ScanDockMixin, disconnect_quietly, nearest_id
+from .dock_base import fmt_number as _fmt
+from .dock_base import parse_number as _number
+from .scan_canvas import PointPickTool, map_to_pixel, xy_to_pixel
 
 FORM_CLASS, _ = uic.loadUiType(os.path.join(os.path.dirname(__file__), "gcp_dock.ui"))
 
@@ -50,23 +52,6 @@ ALG_ORTHO = "rpcortho:orthorectify"
 
 def tr(text: str) -> str:
     return QCoreApplication.translate("GcpDock", text)
-
-
-def _fmt(v, digits: int) -> str:
-    if v is None:
-        return ""
-    f = float(v)
-    return f"{f:.{digits}f}" if math.isfinite(f) else ""
-
-
-def _number(text: str):
-    text = text.strip().replace(",", ".")
-    if not text:
-        return None
-    try:
-        return float(text)
-    except ValueError:
-        return None
 
 
 def sample_bilinear(layer: QgsRasterLayer, x: float, y: float, band: int = 1) -> float | None:
@@ -114,7 +99,7 @@ def sample_bilinear(layer: QgsRasterLayer, x: float, y: float, band: int = 1) ->
     return float(top * (1 - fv) + bottom * fv)
 
 
-class GcpDock(QDockWidget, FORM_CLASS):
+class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
     """Dock widget to measure ground control points and watch the live resection."""
 
     def __init__(self, session, undo_stack, iface=None, parent=None) -> None:
@@ -135,17 +120,8 @@ class GcpDock(QDockWidget, FORM_CLASS):
         self._running_id = ""
         self.open_reports = True  # open the HTML report when an algorithm finishes
 
-        self.canvas = ScanCanvas(self)
-        self.canvasLayout.addWidget(self.canvas)
-        self.canvas.setMinimumHeight(260)
-        self.loupeCheck.toggled.connect(self.canvas.set_loupe_enabled)
-        self.splitter.setStretchFactor(0, 3)
-        self.splitter.setStretchFactor(1, 2)
+        self._setup_scan_canvas(self._hit_gcp, self._on_scan_pick, self._on_scan_moved)
         self.gcpTable.verticalHeader().hide()
-        self.tool = PointPickTool(self.canvas, hit_test=self._hit_gcp)
-        self.tool.picked.connect(self._on_scan_pick)
-        self.tool.moved.connect(self._on_scan_moved)
-        self.canvas.setMapTool(self.tool)
 
         self.map_canvas = iface.mapCanvas() if iface is not None else None
         self.map_tool = None
@@ -176,24 +152,13 @@ class GcpDock(QDockWidget, FORM_CLASS):
         self.rpcButton.clicked.connect(lambda: self.run_algorithm(ALG_RPC))
         self.orthoButton.clicked.connect(lambda: self.run_algorithm(ALG_ORTHO))
         self.cancelButton.clicked.connect(self.cancel_task)
-        self.undoButton.clicked.connect(self.undo_stack.undo)
-        self.redoButton.clicked.connect(self.undo_stack.redo)
-        self.undo_stack.canUndoChanged.connect(self.undoButton.setEnabled)
-        self.undo_stack.canRedoChanged.connect(self.redoButton.setEnabled)
-        self.undoButton.setEnabled(self.undo_stack.canUndo())
-        self.redoButton.setEnabled(self.undo_stack.canRedo())
-        self._shortcuts = []
-        for keys, slot in (
-            (QKeySequence.Undo, self.undo_stack.undo),
-            (QKeySequence.Redo, self.undo_stack.redo),
-            (QKeySequence(Qt.Key_Delete), self.delete_selected),
-            (QKeySequence(Qt.Key_S), self.pickScanButton.toggle),
-            (QKeySequence(Qt.Key_M), self.pickMapButton.toggle),
-        ):
-            sc = QShortcut(QKeySequence(keys), self)
-            sc.setContext(Qt.WidgetWithChildrenShortcut)
-            sc.activated.connect(slot)
-            self._shortcuts.append(sc)
+        self._setup_undo(
+            (
+                (QKeySequence(Qt.Key_Delete), self.delete_selected),
+                (QKeySequence(Qt.Key_S), self.pickScanButton.toggle),
+                (QKeySequence(Qt.Key_M), self.pickMapButton.toggle),
+            )
+        )
 
         self.session.changed.connect(self.refresh)
         self.session.scan_changed.connect(self._on_scan_changed)
@@ -263,7 +228,7 @@ class GcpDock(QDockWidget, FORM_CLASS):
     def _on_scan_pick(self, x: float, y: float) -> None:
         if not self.pickScanButton.isChecked() or self.session.scan_path is None:
             return
-        col, row = float(x), float(-y)
+        col, row = xy_to_pixel(x, y)
         self.place_on_scan(col, row)
 
     def place_on_scan(self, col: float, row: float) -> str:
@@ -281,18 +246,13 @@ class GcpDock(QDockWidget, FORM_CLASS):
         return gid
 
     def _on_scan_moved(self, gid: str, x: float, y: float) -> None:
-        self.undo_stack.push(EditGcpCommand(self.session, gid, tr("Move GCP"), col=float(x), row=float(-y)))
+        col, row = xy_to_pixel(x, y)
+        self.undo_stack.push(EditGcpCommand(self.session, gid, tr("Move GCP"), col=col, row=row))
 
     def _hit_gcp(self, point, tolerance: float) -> str:
         col, row = map_to_pixel(point)
-        best, best_d = "", tolerance
-        for g in self.session.gcps:
-            if g.get("col") is None:
-                continue
-            d = math.hypot(g["col"] - col, g["row"] - row)
-            if d <= best_d:
-                best, best_d = g["id"], d
-        return best
+        placed = ((g["id"], g["col"], g["row"]) for g in self.session.gcps if g.get("col") is not None)
+        return nearest_id(placed, col, row, tolerance)
 
     def _on_pick_map_toggled(self, on: bool) -> None:
         if self.map_canvas is None or self.map_tool is None:
@@ -728,26 +688,16 @@ class GcpDock(QDockWidget, FORM_CLASS):
     def _on_saved(self, path: str) -> None:
         self.saveLabel.setText(tr("Saved {file}").format(file=os.path.basename(path)))
 
-    def _message(self, text: str, error: bool = False) -> None:
-        self.saveLabel.setText(text)
-        if self.iface is not None and hasattr(self.iface, "messageBar"):
-            try:
-                level = Qgis.Critical if error else Qgis.Info
-                self.iface.messageBar().pushMessage(tr("RPC Ortho"), text, level=level, duration=6)
-            except Exception:
-                pass
+    def _message_label(self):
+        return self.saveLabel
 
     def cleanup(self) -> None:
         """Called by the plugin's unload: restore the map tool, remove markers, stop tasks."""
-        for signal, slot in (
+        disconnect_quietly(
             (self.session.changed, self.refresh),
             (self.session.scan_changed, self._on_scan_changed),
             (self.session.saved, self._on_saved),
-        ):
-            try:
-                signal.disconnect(slot)
-            except (TypeError, RuntimeError):
-                pass
+        )
         self.pickMapButton.setChecked(False)
         if self.map_canvas is not None:
             if self.map_tool is not None and self.map_canvas.mapTool() is self.map_tool:
@@ -756,16 +706,10 @@ class GcpDock(QDockWidget, FORM_CLASS):
                 self.map_canvas.scene().removeItem(item)
         self._main_items = []
         if self._feedback is not None:
-            try:
-                self._feedback.progressChanged.disconnect(self._on_task_progress)
-            except (TypeError, RuntimeError):
-                pass
+            disconnect_quietly((self._feedback.progressChanged, self._on_task_progress))
             self._feedback.cancel()
         if self._task is not None:
-            try:
-                self._task.executed.disconnect(self._on_task_executed)
-            except (TypeError, RuntimeError):
-                pass
+            disconnect_quietly((self._task.executed, self._on_task_executed))
             self._task = None
         self.canvas.cleanup()
 

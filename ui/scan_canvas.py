@@ -31,6 +31,11 @@ def map_to_pixel(point: QgsPointXY) -> tuple[float, float]:
     return float(point.x()), float(-point.y())
 
 
+def xy_to_pixel(x: float, y: float) -> tuple[float, float]:
+    """Canvas map (x, y), as `PointPickTool` emits them → scan pixel (col, row)."""
+    return float(x), float(-y)
+
+
 class ScanCanvas(QgsMapCanvas):
     """A map canvas showing one raw scan in pixel coordinates, with labelled marks."""
 

@@ -1,0 +1,114 @@
+"""What the Fiducials and Ground control docks share: the embedded scan canvas with its
+pick tool, undo/redo buttons and shortcuts, messages, table cell numbers, and quiet
+signal disconnection on cleanup. (Strings a dock shows in its own words stay in the
+dock's module, under its translation context.)
+
+Pixel convention as in `scan_canvas`: the canvas shows the scan with `x = col`, `y = -row`.
+"""
+
+from __future__ import annotations
+
+import math
+
+from qgis.PyQt.QtCore import QCoreApplication, Qt
+from qgis.PyQt.QtGui import QKeySequence
+from qgis.PyQt.QtWidgets import QShortcut
+
+from .scan_canvas import PointPickTool, ScanCanvas
+
+
+def tr(text: str) -> str:
+    return QCoreApplication.translate("RpcOrtho", text)
+
+
+def fmt_number(v, digits: int = 3) -> str:
+    """A table cell: `v` with `digits` decimals; '' for None or a non-finite number."""
+    if v is None:
+        return ""
+    try:
+        f = float(v)
+    except (TypeError, ValueError):
+        return str(v)
+    return f"{f:.{digits}f}" if math.isfinite(f) else ""
+
+
+def parse_number(text: str) -> float | None:
+    """A typed or pasted number; a single decimal comma is accepted ("1,5" = 1.5). None if not one."""
+    text = text.strip()
+    try:
+        return float(text.replace(",", ".")) if text.count(",") == 1 and "." not in text else float(text)
+    except ValueError:
+        return None
+
+
+def nearest_id(points, col: float, row: float, tolerance: float) -> str:
+    """The id of the (id, col, row) point nearest to pixel (col, row) within `tolerance` px, else ''."""
+    best, best_d = "", tolerance
+    for key, c, r in points:
+        d = math.hypot(c - col, r - row)
+        if d <= best_d:
+            best, best_d = key, d
+    return best
+
+
+def disconnect_quietly(*pairs) -> None:
+    """Disconnect each (signal, slot); one never connected or already deleted is passed over."""
+    for signal, slot in pairs:
+        try:
+            signal.disconnect(slot)
+        except (TypeError, RuntimeError):
+            pass
+
+
+class ScanDockMixin:
+    """For a dock form with canvasLayout, loupeCheck, splitter, undoButton and redoButton,
+    `self.session`, `self.undo_stack` and `self.iface`."""
+
+    def _setup_scan_canvas(self, hit_test, on_pick, on_moved) -> None:
+        """The embedded scan canvas (`self.canvas`) with its pick/drag tool (`self.tool`)."""
+        self.canvas = ScanCanvas(self)
+        self.canvasLayout.addWidget(self.canvas)
+        self.canvas.setMinimumHeight(260)
+        self.loupeCheck.toggled.connect(self.canvas.set_loupe_enabled)
+        self.splitter.setStretchFactor(0, 3)
+        self.splitter.setStretchFactor(1, 2)
+        self.tool = PointPickTool(self.canvas, hit_test=hit_test)
+        self.tool.picked.connect(on_pick)
+        self.tool.moved.connect(on_moved)
+        self.canvas.setMapTool(self.tool)
+
+    def _setup_undo(self, shortcuts) -> None:
+        """Undo/redo buttons and Ctrl+Z/Ctrl+Y, plus the dock's own (keys, slot) `shortcuts`,
+        active while the focus is inside the dock."""
+        self.undoButton.clicked.connect(self.undo_stack.undo)
+        self.redoButton.clicked.connect(self.undo_stack.redo)
+        self.undo_stack.canUndoChanged.connect(self.undoButton.setEnabled)
+        self.undo_stack.canRedoChanged.connect(self.redoButton.setEnabled)
+        self.undoButton.setEnabled(self.undo_stack.canUndo())
+        self.redoButton.setEnabled(self.undo_stack.canRedo())
+        self._shortcuts = []
+        for keys, slot in (
+            (QKeySequence.Undo, self.undo_stack.undo),
+            (QKeySequence.Redo, self.undo_stack.redo),
+            *shortcuts,
+        ):
+            sc = QShortcut(QKeySequence(keys), self)
+            sc.setContext(Qt.WidgetWithChildrenShortcut)
+            sc.activated.connect(slot)
+            self._shortcuts.append(sc)
+
+    def _message_label(self):
+        """The label in the dock that shows the last message."""
+        raise NotImplementedError
+
+    def _message(self, text: str, error: bool = False) -> None:
+        """Show `text` in the dock and in the QGIS message bar (critical if `error`)."""
+        self._message_label().setText(text)
+        if self.iface is not None and hasattr(self.iface, "messageBar"):
+            try:
+                from qgis.core import Qgis
+
+                level = Qgis.Critical if error else Qgis.Info
+                self.iface.messageBar().pushMessage(tr("RPC Ortho"), text, level=level, duration=6)
+            except Exception:
+                pass
