@@ -21,20 +21,10 @@ from core.pushbroom import (
     sidereal_angle_rad,
 )
 from core.pushbroom_io import pushbroom_from_dict
-from core.pushbroom_synth import circular_orbit_state, synthetic_liss3_document
+from core.pushbroom_synth import circular_orbit_state
 from core.sensor import SensorModel
 
 UTC = dt.timezone.utc
-
-
-@pytest.fixture(scope="module")
-def doc():
-    return synthetic_liss3_document()
-
-
-@pytest.fixture(scope="module")
-def model(doc):
-    return pushbroom_from_dict(doc)
 
 
 # ----------------------------------------------------------- sidereal angle

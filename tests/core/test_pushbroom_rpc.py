@@ -11,7 +11,6 @@ import pytest
 from osgeo import gdal
 
 from core.pushbroom_io import pushbroom_from_dict
-from core.pushbroom_synth import synthetic_liss3_document
 from core.rpc_reverse import (
     ReverseRpc,
     check_points,
@@ -23,16 +22,6 @@ from core.rpc_reverse import (
 HEIGHTS = (-100.0, 1500.0)
 
 gdal.UseExceptions()
-
-
-@pytest.fixture(scope="module")
-def doc():
-    return synthetic_liss3_document()
-
-
-@pytest.fixture(scope="module")
-def model(doc):
-    return pushbroom_from_dict(doc)
 
 
 @pytest.fixture(scope="module")

@@ -1,0 +1,24 @@
+"""Fixtures shared by the core tests.
+
+`doc` and `model`: the synthetic IRS-1C LISS-III-like push-broom scene of
+core/pushbroom_synth.py (default parameters), as its metadata document and as the
+PushbroomModel read from it; one of each per test module. A module that needs another
+scene defines its own `doc` (tests/core/test_pushbroom_io.py does); it wins.
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from core.pushbroom_io import pushbroom_from_dict
+from core.pushbroom_synth import synthetic_liss3_document
+
+
+@pytest.fixture(scope="module")
+def doc():
+    return synthetic_liss3_document()
+
+
+@pytest.fixture(scope="module")
+def model(doc):
+    return pushbroom_from_dict(doc)
