@@ -131,7 +131,7 @@ def geodetic_to_ecef(lon, lat, h, ellipsoid: str = "WGS84") -> tuple[np.ndarray,
 
 def ecef_to_geodetic(x, y, z, ellipsoid: str = "WGS84") -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """ECEF (X, Y, Z) m → geodetic (lon°, lat°, h m): Bowring's start, then fixed-point
-    iteration to < 1e-14 rad (sub-nanometre for terrestrial and orbital heights)."""
+    iteration to < 1e-14 rad (sub-nanometre for terrestrial and orbital heights); NaN in, NaN out."""
     a, f = ellipsoid_parameters(ellipsoid)
     e2 = f * (2 - f)
     b = a * (1 - f)
@@ -148,7 +148,7 @@ def ecef_to_geodetic(x, y, z, ellipsoid: str = "WGS84") -> tuple[np.ndarray, np.
         n = a / np.sqrt(1 - e2 * sp**2)
         h = p * cp + z * sp - a * np.sqrt(1 - e2 * sp**2)
         new = np.arctan2(z, p * (1 - e2 * n / (n + h)))
-        done = np.all(np.abs(new - phi) < 1e-14)
+        done = not np.any(np.abs(new - phi) >= 1e-14)  # NaN rows (rays that miss) do not hold it up
         phi = new
         if done:
             break

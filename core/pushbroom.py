@@ -36,6 +36,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import geodesy
 from .errors import SensorModelError
 
 WGS84_A = 6378137.0
@@ -113,32 +114,15 @@ def sidereal_angle_rad(epoch: _dt.datetime, t_s) -> np.ndarray:
 
 
 def geodetic_to_ecef(lon_deg, lat_deg, h_m) -> np.ndarray:
-    """WGS84 geodetic (degrees, degrees, metres) → ECEF (…, 3) metres."""
-    lon = np.radians(np.asarray(lon_deg, dtype=float))
-    lat = np.radians(np.asarray(lat_deg, dtype=float))
-    h = np.asarray(h_m, dtype=float)
-    sl = np.sin(lat)
-    n = WGS84_A / np.sqrt(1.0 - WGS84_E2 * sl**2)
-    x = (n + h) * np.cos(lat) * np.cos(lon)
-    y = (n + h) * np.cos(lat) * np.sin(lon)
-    z = (n * (1.0 - WGS84_E2) + h) * sl
+    """WGS84 geodetic (degrees, degrees, metres) → ECEF (…, 3) metres (core.geodesy's, stacked)."""
+    x, y, z = geodesy.geodetic_to_ecef(lon_deg, lat_deg, h_m, "WGS84")
     return np.stack(np.broadcast_arrays(x, y, z), axis=-1)
 
 
 def ecef_to_geodetic(xyz) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """ECEF (…, 3) metres → WGS84 (lon°, lat°, h m); fixed-point iteration, converged to < 1e-12 rad."""
+    """ECEF (…, 3) metres → WGS84 (lon°, lat°, h m) (core.geodesy's, converged to < 1e-14 rad)."""
     xyz = np.asarray(xyz, dtype=float)
-    x, y, z = xyz[..., 0], xyz[..., 1], xyz[..., 2]
-    p = np.hypot(x, y)
-    lat = np.arctan2(z, p * (1.0 - WGS84_E2))
-    for _ in range(6):
-        sl = np.sin(lat)
-        n = WGS84_A / np.sqrt(1.0 - WGS84_E2 * sl**2)
-        h = p * np.cos(lat) + z * sl - WGS84_A * np.sqrt(1.0 - WGS84_E2 * sl**2)
-        lat = np.arctan2(z, p * (1.0 - WGS84_E2 * n / (n + h)))
-    sl = np.sin(lat)
-    h = p * np.cos(lat) + z * sl - WGS84_A * np.sqrt(1.0 - WGS84_E2 * sl**2)
-    return np.degrees(np.arctan2(y, x)), np.degrees(lat), h
+    return geodesy.ecef_to_geodetic(xyz[..., 0], xyz[..., 1], xyz[..., 2], "WGS84")
 
 
 def _up_vector(lon_deg, lat_deg) -> np.ndarray:
