@@ -28,7 +28,8 @@ OUTPUT              GeoTIFF path
 =================== ======================================================================
 
 Outputs: OUTPUT, GDALWARP_COMMAND (the equivalent command line), ERROR_THRESHOLD_PX,
-MAX_DEVIATION_PX (measured, source pixels), GSD_M.
+MAX_DEVIATION_PX (measured maximum on the sampled rows, source pixels; the default threshold
+keeps the 99.9th percentile ≤ 0.05 px and the maximum ≤ 0.1 px), GSD_M.
 """
 
 from __future__ import annotations
@@ -205,8 +206,9 @@ class OrthorectifyAlgorithm(QgsProcessingAlgorithm):
                 maxValue=ortho.MAX_ERROR_THRESHOLD_PX,
             ),
             tr(
-                "gdalwarp -et, in pixels of the input image. −1 chooses the largest of 0.05, 0.025, … "
-                "whose measured deviation from the exact transform is within 0.05 px; 0 = exact (slow)."
+                "gdalwarp -et, in pixels of the input image. −1 chooses the largest of 0.05, 0.035, 0.025, … "
+                "whose measured deviation from the exact transform is within 0.05 px at 99.9 % of the "
+                "sampled pixels (none beyond 0.1 px); 0 = exact (slow)."
             ),
             advanced=True,
         )
@@ -298,22 +300,25 @@ class OrthorectifyAlgorithm(QgsProcessingAlgorithm):
         feedback.pushInfo(
             tr(
                 "Output: {w} × {h} px at {res} m; approximation error threshold {et} px; measured deviation "
-                "from the exact transform: max {mx:.4f} px, RMS {rms:.4f} px ({n} sample pixels)"
+                "from the exact transform: max {mx:.4f} px, 99.9 % {p:.4f} px, RMS {rms:.4f} px "
+                "({n} sample pixels)"
             ).format(
                 w=w,
                 h=h,
                 res=f"{plan.resolution_m:g}",
                 et=f"{plan.error_threshold_px:g}",
                 mx=dev.get("max_px", float("nan")),
+                p=dev.get("p999_px", float("nan")),
                 rms=dev.get("rms_px", float("nan")),
                 n=dev.get("points", 0),
             )
         )
-        if dev and dev.get("max_px", 0.0) > ortho.MAX_DEVIATION_PX:
+        if dev and not ortho.deviation_acceptable(dev):
             feedback.reportError(
                 tr(
-                    "The chosen threshold deviates by {mx:.3f} px (> 0.05 px) from the exact transform."
-                ).format(mx=dev["max_px"])
+                    "With this threshold the geometry deviates from the exact transform by more than 0.05 px "
+                    "(99.9th percentile {p:.3f} px, max {mx:.3f} px): lower ERROR_THRESHOLD or use −1."
+                ).format(p=dev["p999_px"], mx=dev["max_px"])
             )
         feedback.pushCommandInfo(plan.gdalwarp_command())
 

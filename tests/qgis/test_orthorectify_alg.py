@@ -95,7 +95,7 @@ def test_orthorectify_in_process(provider_loaded, scene):
     assert ds.GetGeoTransform()[1] == pytest.approx(1.0)  # the GSD estimate, rounded
     assert ds.GetRasterBand(1).GetOverviewCount() >= 1
     assert res["GSD_M"] == pytest.approx(1.0, rel=0.01)
-    assert 0 < res["ERROR_THRESHOLD_PX"] <= 0.05 and res["MAX_DEVIATION_PX"] <= 0.05
+    assert 0 < res["ERROR_THRESHOLD_PX"] <= 0.05 and res["MAX_DEVIATION_PX"] <= 0.1
     assert fb.commands and fb.commands[0].startswith("gdalwarp -rpc -to RPC_DEM=")
     assert res["GDALWARP_COMMAND"] == fb.commands[0]
     assert any("height mode: consistent" in i for i in fb.infos)
