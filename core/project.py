@@ -699,7 +699,7 @@ def save(project: Project, path: str, keep_backup: bool = True) -> None:
             f"Project not saved to {path}: {exc}. The file on disk is unchanged."
         ) from None
     try:
-        _atomic_write(path, text.encode("utf-8"), keep_backup=keep_backup)
+        write_atomically(path, text.encode("utf-8"), keep_backup=keep_backup)
     except _BackupNotUpdatedError as exc:
         raise ProjectFileError(
             f"Project saved to {path}, but the previous version could not be kept as "
@@ -716,12 +716,13 @@ class _BackupNotUpdatedError(OSError):
     """The new file is in place but the previous version could not be kept as `.bak`."""
 
 
-def _atomic_write(path: str, data: bytes, keep_backup: bool) -> None:
+def write_atomically(path: str, data: bytes, keep_backup: bool = False) -> None:
     """Write `data` to `path` atomically; with `keep_backup`, the previous file becomes `path.bak`.
 
     Order: new temp file (fsync) → copy of the old file to a second temp file (fsync) →
     rename the new file into place → rename the copy to `.bak`. A failure before the
-    first rename leaves both `path` and the old `.bak` untouched.
+    first rename leaves both `path` and the old `.bak` untouched. A new file gets the
+    umask's permissions, a replaced one keeps its own. Raises OSError.
     """
     folder = os.path.dirname(path)
     name = os.path.basename(path)
@@ -830,7 +831,7 @@ def _read_text(path: str, what: str) -> str:
 def _write_text(path: str, text: str, what: str) -> None:
     path = os.path.abspath(path)
     try:
-        _atomic_write(path, text.encode("utf-8"), keep_backup=False)
+        write_atomically(path, text.encode("utf-8"))
     except OSError as exc:
         raise ProjectFileError(f"{what} not written to {path}: {exc.strerror or exc}") from None
 

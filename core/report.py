@@ -28,10 +28,11 @@ import html
 import json
 import math
 import os
-import tempfile
 from datetime import datetime, timezone
 
 import numpy as np
+
+from .project import write_atomically
 
 REPORT_FORMAT = "rpc_ortho.accuracy_report"
 REPORT_VERSION = 1
@@ -435,16 +436,9 @@ def render_html(report: dict, svg: str | None = None) -> str:
 
 
 def _atomic_write(path: str, text: str) -> None:
-    folder = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(prefix=".tmp_", dir=folder)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    """UTF-8 `text` to `path` atomically, with core.project's writer (fsync, the umask's
+    permissions for a new file); raises OSError."""
+    write_atomically(os.path.abspath(path), text.encode("utf-8"))
 
 
 def write_report(
