@@ -10,7 +10,6 @@ from __future__ import annotations
 from qgis.core import (
     QgsCoordinateReferenceSystem,
     QgsPointXY,
-    QgsProject,
     QgsRasterLayer,
     QgsRectangle,
     QgsWkbTypes,
@@ -236,12 +235,3 @@ class PointPickTool(QgsMapTool):
             self.picked.emit(p.x(), p.y())
         self._press_pos = None
         self._drag_key = ""
-
-
-def open_scan_layer(path: str) -> QgsRasterLayer:
-    layer = QgsRasterLayer(path, "scan", "gdal")
-    return layer
-
-
-def loaded_raster_layers() -> list[QgsRasterLayer]:
-    return [lyr for lyr in QgsProject.instance().mapLayers().values() if isinstance(lyr, QgsRasterLayer)]

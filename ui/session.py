@@ -17,8 +17,6 @@ import os
 
 from qgis.PyQt.QtCore import QCoreApplication, QObject, pyqtSignal
 
-PROJECT_SUFFIX = ".rpcortho.json"
-
 
 def tr(text: str) -> str:
     return QCoreApplication.translate("RpcOrthoSession", text)
@@ -362,25 +360,6 @@ class OrientationSession(QObject):
 
     def active_gcps(self) -> list[dict]:
         return [g for g in self.gcps if g.get("enabled", True) and not g.get("check", False) and _complete(g)]
-
-    def frame_camera(self):
-        from ..core.camera import FrameCamera, RadialDistortion
-
-        cam = self.camera
-        distortion = None
-        table = [r for r in cam.get("distortion_table", []) if len(r) >= 2]
-        if table:
-            r = [float(t[0]) for t in table]
-            dr = [float(t[1]) for t in table]
-            distortion = RadialDistortion.fit(r, dr, sign=int(cam.get("distortion_sign", 1)))
-        return FrameCamera(
-            focal_mm=float(cam["focal_mm"]),
-            principal_point_mm=tuple(cam["principal_point_mm"]),
-            symmetry_point_mm=tuple(cam.get("symmetry_point_mm") or cam["principal_point_mm"]),
-            fiducials_mm={k: tuple(v) for k, v in cam.get("fiducials_mm", {}).items()},
-            distortion=distortion,
-            name=cam.get("name", ""),
-        )
 
     # --- guided picking --------------------------------------------------------
     def predict_fiducials(self) -> dict[str, tuple[float, float]]:
