@@ -305,6 +305,18 @@ def test_real_warper_stays_within_the_bound(coord_scene):
     dev = np.hypot(c1 - c0, r1 - r0)[valid]
     assert np.percentile(dev, 99.9) <= ortho.MAX_DEVIATION_PX
     assert dev.max() <= 2 * ortho.MAX_DEVIATION_PX
+    # the replay of GDALApproxTransform in core/ortho.py is what the warper does, pixel for pixel
+    w, h = plan.size
+    rows = ortho._exact_rows(plan, gdal.Open(coord_scene["src"]), h)
+    xs = np.arange(w) + 0.5
+    for j in range(0, h, 7):
+        exact, ok, inside = rows[j]
+        approx = ortho._approx_row(xs, exact, plan.error_threshold_px)
+        v = valid[j]
+        if not v.any():
+            continue
+        assert np.abs(approx[v, 0] - c1[j][v]).max() < 1e-3
+        assert np.abs(approx[v, 1] - r1[j][v]).max() < 1e-3
     # the exact warp itself equals the exact transformer
     src = gdal.Open(coord_scene["src"])
     dst = gdal.GetDriverByName("MEM").Create("", 1, 1)
@@ -324,7 +336,7 @@ def test_real_warper_stays_within_the_bound(coord_scene):
         c2, r2 = _warp_coordinates(coord_scene, plan, et)
         real = np.hypot(c2 - c0, r2 - r0)[valid & (c2 > 0)].max()
         plan.error_threshold_px = et
-        replay = ortho.approximation_deviation(plan)["max_px"]
+        replay = ortho.approximation_deviation(plan, rows=120)["max_px"]
         assert real > ortho.MAX_DEVIATION_PX
         assert 0.6 < replay / real < 1.5
 
