@@ -5,7 +5,6 @@ from __future__ import annotations
 import numpy as np
 import pyproj
 import pytest
-from osgeo import osr
 
 from core.errors import InputError
 from core.geodesy import (
@@ -21,6 +20,7 @@ from core.geodesy import (
     projected_derivatives,
     transformer,
 )
+from tests.core.test_framesensor import gdal_wgs84_to
 
 RNG = np.random.default_rng(2026)
 
@@ -46,13 +46,7 @@ def test_transformer_cached_and_always_xy():
 @pytest.mark.parametrize("dst", ["EPSG:23700", "EPSG:32634", "EPSG:3035"])
 def test_transformer_matches_gdal(dst):
     """The same pipeline as GDAL's OGRCoordinateTransformation (< 1 mm)."""
-    src = osr.SpatialReference()
-    src.ImportFromEPSG(4326)
-    d = osr.SpatialReference()
-    d.SetFromUserInput(dst)
-    for s in (src, d):
-        s.SetAxisMappingStrategy(osr.OAMS_TRADITIONAL_GIS_ORDER)
-    ct = osr.CoordinateTransformation(src, d)
+    ct = gdal_wgs84_to(dst)
     lon = RNG.uniform(16.2, 22.8, 200)
     lat = RNG.uniform(45.8, 48.5, 200)
     ref = np.array([ct.TransformPoint(float(a), float(b), 0.0)[:2] for a, b in zip(lon, lat)])

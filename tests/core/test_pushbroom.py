@@ -125,10 +125,9 @@ def test_synthetic_scene_is_liss3_like(doc, model):
     assert abs(np.mean(lat_fp) - 47.5) < 1.0 and abs(np.mean(lon_fp) - 19.0) < 1.0
 
 
-def test_ephemeris_interpolation_against_the_analytic_orbit(doc, model):
-    truth = doc["orbit_truth"]
-    t = np.linspace(model.ephemeris.times_s[0], model.ephemeris.times_s[-1], 301)
-    r_true, v_true = circular_orbit_state(
+def _true_orbit(truth: dict, t):
+    """ECI (r, v) at times t on the analytic circular orbit the synthetic scene was made from."""
+    return circular_orbit_state(
         t,
         truth["radius_m"],
         math.radians(truth["inclination_deg"]),
@@ -136,6 +135,12 @@ def test_ephemeris_interpolation_against_the_analytic_orbit(doc, model):
         math.radians(truth["argument_of_latitude_deg"]),
         truth["at_t_s"],
     )
+
+
+def test_ephemeris_interpolation_against_the_analytic_orbit(doc, model):
+    truth = doc["orbit_truth"]
+    t = np.linspace(model.ephemeris.times_s[0], model.ephemeris.times_s[-1], 301)
+    r_true, v_true = _true_orbit(truth, t)
     r, v = model.ephemeris.interpolate(t)
     assert np.max(np.linalg.norm(r - r_true, axis=1)) < 1e-4  # metres
     assert np.max(np.linalg.norm(v - v_true, axis=1)) < 1e-6  # m/s
@@ -155,14 +160,7 @@ def test_boresight_points_to_the_earth_centre_and_detectors_fan_by_ifov(doc):
     truth = doc["orbit_truth"]
     row = np.array([0.5, 2000.5, 3999.5])
     t = m.row_to_time(row)
-    r_eci, _ = circular_orbit_state(
-        t,
-        truth["radius_m"],
-        math.radians(truth["inclination_deg"]),
-        math.radians(truth["raan_deg"]),
-        math.radians(truth["argument_of_latitude_deg"]),
-        truth["at_t_s"],
-    )
+    r_eci, _ = _true_orbit(truth, t)
     theta = np.radians([_gmst_iau1982_deg(m.epoch + dt.timedelta(seconds=float(x))) for x in t])
     c, s = np.cos(theta), np.sin(theta)
     r_ecef = np.stack([c * r_eci[:, 0] + s * r_eci[:, 1], -s * r_eci[:, 0] + c * r_eci[:, 1], r_eci[:, 2]], 1)
