@@ -463,3 +463,31 @@ def test_unknown_crs_and_out_of_range_parameters(scene):
     with pytest.raises(InputError, match="resampling"):
         _plan(scene, resampling="magic")
     assert issubclass(ortho.WarpCancelledError, OrientationError)
+
+
+def test_height_mode_recorded_by_rpc_io_is_used(scene, tmp_path):
+    """A raster whose metadata says its RPCs are ellipsoidal (core/rpc_io.HeightMode) is
+    orthorectified with the DEM declared EGM96, unless the caller says otherwise."""
+    from core.rpc_io import HeightMode
+
+    vrt = str(tmp_path / "ellipsoidal.vrt")
+    ds = gdal.Translate(vrt, scene["src"], format="VRT")
+    ds.SetMetadata(gdal.Open(scene["src"]).GetMetadata("RPC"), "RPC")
+    for k, v in HeightMode("ellipsoidal", "egm96_15.gtx").to_metadata().items():
+        ds.SetMetadataItem(k, v)
+    ds = None
+    plan = ortho.plan_orthorectify(
+        vrt, scene["dem"], str(tmp_path / "o.tif"), "EPSG:23700", error_threshold_px=0.05
+    )
+    assert plan.height_mode == "ellipsoidal"
+    assert "RPC_DEM_SRS=EPSG:23700+5773" in plan.transformer_options
+    assert any("recorded in the RPC raster's metadata" in n for n in plan.notes)
+    plan = ortho.plan_orthorectify(
+        vrt,
+        scene["dem"],
+        str(tmp_path / "o.tif"),
+        "EPSG:23700",
+        height_mode="consistent",
+        error_threshold_px=0.05,
+    )
+    assert plan.height_mode == "consistent" and not any("RPC_DEM_SRS" in o for o in plan.transformer_options)
