@@ -12,21 +12,6 @@ from qgis.core import QgsApplication, QgsCoordinateReferenceSystem, QgsProject, 
 from tests.qgis.test_docks_support import camera_state, close_docks, write_gcp_csv, write_scene_files
 
 
-@pytest.fixture
-def provider(qgis_app):
-    from rpc_ortho.provider.provider import RpcOrthoProvider
-
-    reg = QgsApplication.processingRegistry()
-    p = reg.providerById("rpcortho")
-    added = None
-    if p is None:
-        added = RpcOrthoProvider()
-        reg.addProvider(added)
-    yield reg.providerById("rpcortho")
-    if added is not None:
-        reg.removeProvider(added)
-
-
 def _wait(app, dock, timeout_s=180.0):
     t0 = time.time()
     while dock._task is not None and time.time() - t0 < timeout_s:
@@ -36,7 +21,7 @@ def _wait(app, dock, timeout_s=180.0):
 
 
 def test_generate_rpc_vrt_and_orthorectify_from_the_dock(
-    qgis_app, qgis_iface, qgis_new_project, provider, tmp_path
+    qgis_app, qgis_iface, qgis_new_project, provider_loaded, tmp_path
 ):
     from rpc_ortho.ui import create_docks
     from rpc_ortho.ui.gcp_dock import ALG_ORTHO, ALG_RPC
