@@ -115,12 +115,24 @@ def test_r5_distortion_floor_is_reported_and_without_spikes():
     """The RC-10-like r⁵ curve cannot be represented by RPC00B to 0.01 px (the cubic floor is
     ≈ 3 µm); the fit must still be smooth: dense-grid max within the check-grid max."""
     s = archive_sensor("realistic")
-    raw = fit_rpc_terrain_independent(s, HEIGHT_RANGE, order=3, artefact_guard=False)
+    raw = fit_rpc_terrain_independent(s, HEIGHT_RANGE, order=3, artefact_guard=False, refine=False)
     assert raw.min_denominator < 0.2  # unregularized, a pole comes near the grid …
+    lin = fit_rpc_terrain_independent(s, HEIGHT_RANGE, order=3, refine=False)
+    assert any("Tikhonov" in w for w in lin.warnings)  # … so the guard refits, and says so
+    lin_inside = check_grid_error(lin.rpc, s, HEIGHT_RANGE, extension=0.0)
+    assert lin_inside["max_px"] < 0.2 and lin_inside["rms_px"] < 0.1
+    # the nonlinear refinement (default) lowers both, and keeps the poles away
     f = fit_rpc_terrain_independent(s, HEIGHT_RANGE, order=3)
-    assert any("Tikhonov" in w for w in f.warnings)  # … so the guard refits, and says so
+    assert f.refined and f.refine_iterations > 0
+    assert f.linear_max_px == pytest.approx(lin.max_px) and f.linear_rms_px == pytest.approx(lin.rms_px)
+    assert f.max_px < 0.8 * lin.max_px and f.rms_px < 0.6 * lin.rms_px
     inside = check_grid_error(f.rpc, s, HEIGHT_RANGE, extension=0.0)
-    assert inside["max_px"] < 0.2 and inside["rms_px"] < 0.1
+    print(
+        f"\nr5 ±7 µm inside the image: linear max {lin_inside['max_px']:.4f} "
+        f"RMS {lin_inside['rms_px']:.4f} px; refined max {inside['max_px']:.4f} RMS {inside['rms_px']:.4f} px"
+    )
+    assert inside["max_px"] < 0.8 * lin_inside["max_px"] and inside["rms_px"] < 0.6 * lin_inside["rms_px"]
+    assert inside["max_px"] < 0.11 and inside["rms_px"] < 0.05  # measured 0.094 / 0.042
     assert dense_max_error(f.rpc, s, n=81) <= 1.05 * f.max_px
     assert f.min_denominator > 0.3
 
