@@ -131,8 +131,10 @@ def _check_height_range(height_range) -> tuple[float, float]:
 def _check_footprint(lon: np.ndarray, lat: np.ndarray) -> None:
     if not (np.all(np.isfinite(lon)) and np.all(np.isfinite(lat))):
         raise RpcError(
-            "The image footprint could not be computed (rays miss the terrain): "
-            "check the exterior orientation and the height range."
+            "The image footprint could not be computed: the sensor model gives no ground point "
+            "for some image corners or edges (rays that miss the terrain, or — for a push-broom "
+            "model — image times outside the ephemeris/attitude coverage). Check the sensor "
+            "orientation (exterior orientation or orbit data) and the height range."
         )
     if np.max(np.abs(lat)) > 89.0:
         raise RpcError(

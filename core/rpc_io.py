@@ -6,7 +6,8 @@ none overwrites an existing file unless ``overwrite=True``):
 * `write_vrt` — a VRT beside the raw scan, same base name (``photo.tif`` →
   ``photo.vrt``), source path relative to the VRT, the RPCs in
   ``<Metadata domain="RPC">`` (``SetMetadata(dict, "RPC")``) and the height mode in the
-  default domain (`HEIGHT_MODE_KEY`, `GEOID_GRID_KEY`, `VERTICAL_DATUM_KEY`);
+  default domain (`HEIGHT_MODE_KEY`, `GEOID_GRID_KEY`, `VERTICAL_DATUM_KEY`,
+  `HEIGHTS_NATIVE_KEY`);
 * `write_rpb` — ``photo.RPB`` beside the scan (GDAL's own RPB writer);
 * `write_rpc_txt` — ``photo_RPC.TXT`` beside the scan (GDAL's own writer);
 * `write_geotiff` — a GeoTIFF copy of the scan with the RPCs in its TIFF RPC tag
@@ -20,7 +21,8 @@ rigorous model.
 Heights (method.md §6): GDAL treats RPC heights as ellipsoidal.  ``"consistent"``
 mode: GCP heights and DEM in the same vertical datum, DEM CRS not compound (no vertical
 shift by GDAL).  ``"ellipsoidal"`` mode: GCP heights converted to ellipsoidal with a
-geoid grid (e.g. ``egm96_15.gtx``); the DEM must then be declared with its vertical CRS.
+geoid grid (e.g. ``egm96_15.gtx``), or natively ellipsoidal (``native=True``, e.g. a
+push-broom line-of-sight model); the DEM must then be declared with its vertical CRS.
 """
 
 from __future__ import annotations
@@ -40,6 +42,7 @@ from .rpc import RpcModel
 
 __all__ = [
     "GEOID_GRID_KEY",
+    "HEIGHTS_NATIVE_KEY",
     "HEIGHT_MODES",
     "HEIGHT_MODE_KEY",
     "VERTICAL_DATUM_KEY",
@@ -61,6 +64,7 @@ __all__ = [
 HEIGHT_MODE_KEY = "RPCORTHO_HEIGHT_MODE"
 GEOID_GRID_KEY = "RPCORTHO_GEOID_GRID"
 VERTICAL_DATUM_KEY = "RPCORTHO_VERTICAL_DATUM"
+HEIGHTS_NATIVE_KEY = "RPCORTHO_HEIGHTS_NATIVE"
 HEIGHT_MODES = ("consistent", "ellipsoidal")
 
 
@@ -69,21 +73,34 @@ class HeightMode:
     """How the RPC heights relate to the DEM (method.md §6).
 
     mode: "consistent" (GCP heights and DEM in one vertical datum, DEM CRS not
-    compound) or "ellipsoidal" (RPC heights ellipsoidal via ``geoid_grid``; declare the
-    DEM's vertical CRS).  vertical_datum: free text, e.g. "Baltic 1977" or "EGM96".
+    compound) or "ellipsoidal" (RPC heights ellipsoidal; declare the DEM's vertical CRS).
+    geoid_grid: the grid that converted orthometric GCP heights to ellipsoidal ones —
+    required for "ellipsoidal" unless ``native``.  native: the heights are ellipsoidal by
+    construction, nothing was converted (e.g. a push-broom line-of-sight model in WGS84
+    ECEF): ``HeightMode("ellipsoidal", native=True)``; only with "ellipsoidal".
+    vertical_datum: free text, e.g. "Baltic 1977", "EGM96" or "WGS84 ellipsoid".
+    The Orthorectify step reads the mode (`HEIGHT_MODE_KEY`): "ellipsoidal" — native or
+    converted — makes it declare the DEM's vertical datum so GDAL shifts its heights.
     """
 
     mode: str = "consistent"
     geoid_grid: str | None = None
     vertical_datum: str | None = None
+    native: bool = False
 
     def __post_init__(self):
         if self.mode not in HEIGHT_MODES:
             raise RpcError(f"Height mode {self.mode!r} is unknown: use 'consistent' or 'ellipsoidal'.")
-        if self.mode == "ellipsoidal" and not self.geoid_grid:
+        if self.native and self.mode != "ellipsoidal":
+            raise RpcError(
+                "Only ellipsoidal heights can be native (ellipsoidal by construction): use "
+                "HeightMode('ellipsoidal', native=True), or 'consistent' without native."
+            )
+        if self.mode == "ellipsoidal" and not self.geoid_grid and not self.native:
             raise RpcError(
                 "Ellipsoidal height mode needs the geoid grid used to convert the heights "
-                "(e.g. 'egm96_15.gtx')."
+                "(e.g. 'egm96_15.gtx'), or native=True when the heights are ellipsoidal by "
+                "construction (nothing converted)."
             )
 
     def to_metadata(self) -> dict:
@@ -92,13 +109,18 @@ class HeightMode:
             md[GEOID_GRID_KEY] = str(self.geoid_grid)
         if self.vertical_datum:
             md[VERTICAL_DATUM_KEY] = str(self.vertical_datum)
+        if self.native:
+            md[HEIGHTS_NATIVE_KEY] = "YES"
         return md
 
     @classmethod
     def from_metadata(cls, md: dict) -> HeightMode | None:
         if not md or HEIGHT_MODE_KEY not in md:
             return None
-        return cls(md[HEIGHT_MODE_KEY], md.get(GEOID_GRID_KEY) or None, md.get(VERTICAL_DATUM_KEY) or None)
+        native = str(md.get(HEIGHTS_NATIVE_KEY, "")).strip().upper() in ("YES", "TRUE", "1")
+        return cls(
+            md[HEIGHT_MODE_KEY], md.get(GEOID_GRID_KEY) or None, md.get(VERTICAL_DATUM_KEY) or None, native
+        )
 
 
 # ----------------------------------------------------------------------------------------

@@ -41,7 +41,7 @@ def _write_vrt(rpc, raster_path: str, vrt_path: str, overwrite: bool) -> str:
     """core.rpc_io's VRT writer; the LOS heights are WGS84 ellipsoidal, said in the VRT's metadata."""
     from ..core import rpc_io
 
-    mode = rpc_io.HeightMode("consistent", vertical_datum="WGS84 ellipsoidal heights (push-broom LOS model)")
+    mode = rpc_io.HeightMode("ellipsoidal", vertical_datum="WGS84 ellipsoid (push-broom LOS)", native=True)
     return rpc_io.write_vrt(raster_path, rpc, out_path=vrt_path, height_mode=mode, overwrite=overwrite)
 
 

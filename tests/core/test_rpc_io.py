@@ -140,6 +140,35 @@ def test_height_mode_validation():
         HeightMode("ellipsoidal")
     with pytest.raises(RpcError, match="unknown"):
         HeightMode("orthometric")
+    with pytest.raises(RpcError, match="native"):
+        HeightMode("consistent", native=True)
+
+
+def test_native_ellipsoidal_heights_recorded_and_seen_by_orthorectify(scan, rpc):
+    """Push-broom LOS heights are ellipsoidal by construction (no geoid grid): recorded as
+    such, read back, and the Orthorectify step (core.ortho) treats them as ellipsoidal, i.e.
+    declares an orthometric DEM on EGM96 so that GDAL adds the geoid."""
+    from osgeo import osr
+
+    from core import ortho
+
+    mode = HeightMode("ellipsoidal", vertical_datum="WGS84 ellipsoid", native=True)
+    out = rpc_io.write_vrt(scan, rpc, height_mode=mode, overwrite=True)
+    assert rpc_io.read_height_mode(out) == mode
+    md = gdal.Open(out).GetMetadata()
+    assert md[rpc_io.HEIGHT_MODE_KEY] == "ellipsoidal" and md[rpc_io.HEIGHTS_NATIVE_KEY] == "YES"
+    assert rpc_io.GEOID_GRID_KEY not in md
+    assert ortho.height_mode_from_metadata(gdal.Open(out)) == "ellipsoidal"
+    srs = osr.SpatialReference()
+    srs.ImportFromEPSG(32634)
+    opts = ortho.transformer_options("dem.tif", srs, ortho.height_mode_from_metadata(gdal.Open(out)))
+    assert "RPC_DEM_SRS=EPSG:32634+5773" in opts
+    # a converted (non-native) ellipsoidal record is not native
+    out2 = rpc_io.write_vrt(
+        scan, rpc, out_path=scan[:-4] + "_c.vrt", height_mode=HeightMode("ellipsoidal", "egm96_15.gtx")
+    )
+    assert rpc_io.read_height_mode(out2).native is False
+    assert rpc_io.HEIGHTS_NATIVE_KEY not in gdal.Open(out2).GetMetadata()
 
 
 @pytest.mark.parametrize("fmt", ["vrt", "rpb", "rpc_txt", "geotiff"])
