@@ -437,25 +437,12 @@ class GenerateRpcVrtAlgorithm(QgsProcessingAlgorithm):
         return scan_path
 
     def _gdal_check(self, raster_path, solution, height_range):
-        """Reopen the written raster with GDAL's RPC transformer; max px deviation from the rigorous model."""
-        from osgeo import gdal
+        """Reopen the written raster with GDAL's RPC transformer (core.rpc_io.verify_with_gdal):
+        max px deviation from the rigorous model at 400 pixels on 10 heights, and how many."""
+        from ..core import rpc_io
 
-        ds = gdal.Open(raster_path)
-        photo = solution.photo
-        rng = np.random.default_rng(1)
-        n = 400
-        col = rng.uniform(0, photo.width, n)
-        row = rng.uniform(0, photo.height, n)
-        h = rng.uniform(height_range[0], height_range[1], n)
-        x, y = photo.pixel_to_ground(col, row, h)
-        lon, lat, hh = solution.frame.to_geodetic(x, y, h)
-        dev = []
-        for i in range(n):
-            tr_ = gdal.Transformer(ds, None, ["METHOD=RPC", f"RPC_HEIGHT={hh[i]:.6f}"])
-            ok, p = tr_.TransformPoint(1, float(lon[i]), float(lat[i]), 0.0)
-            if ok:
-                dev.append(np.hypot(p[0] - col[i], p[1] - row[i]))
-        return float(np.max(dev)) if dev else float("nan"), len(dev)
+        v = rpc_io.verify_with_gdal(raster_path, solution.sensor(), height_range, n_points=400, inverse=False)
+        return v["max_px"], v["n"]
 
     # ------------------------------------------------------------------ run
     def processAlgorithm(self, parameters, context, feedback):
