@@ -198,6 +198,7 @@ class PushbroomRpcAlgorithm(QgsProcessingAlgorithm):
             self.addOutput(QgsProcessingOutputNumber(key, label))
 
     def processAlgorithm(self, parameters, context, feedback):
+        from ..core.project import write_atomically
         from ..core.pushbroom_io import read_pushbroom
         from ..core.rpc_io import rpb_path
         from ..core.rpc_reverse import check_points, fit_and_validate, validation_html
@@ -278,11 +279,9 @@ class PushbroomRpcAlgorithm(QgsProcessingAlgorithm):
         base = os.path.splitext(output)[0] + "_pushbroom_report"
         json_path = self.parameterAsFileOutput(parameters, self.REPORT_JSON, context) or base + ".json"
         html_path = self.parameterAsFileOutput(parameters, self.REPORT_HTML, context) or base + ".html"
-        try:
-            with open(json_path, "w", encoding="utf-8") as f:
-                json.dump(report, f, indent=1)
-            with open(html_path, "w", encoding="utf-8") as f:
-                f.write(validation_html(report))
+        try:  # atomically, with the writer of the orientation project and the frame reports
+            write_atomically(json_path, json.dumps(report, indent=1).encode("utf-8"))
+            write_atomically(html_path, validation_html(report).encode("utf-8"))
         except OSError as exc:
             raise QgsProcessingException(tr("Cannot write the report: ") + str(exc)) from exc
         fw, rv = report["forward"], report["reverse"]
