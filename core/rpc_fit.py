@@ -322,7 +322,8 @@ def _fit_rpc_to_points(
 
 
 _REFINE_MAX_POINTS = 4000
-_REFINE_ABOVE_PX = 1e-4  # the linearized fit is already exact enough below this (fit max)
+_REFINE_MAX_GROWTH = 1.25  # refined check max may exceed the linear one by this factor
+_REFINE_ABOVE_PX = 1e-3  # a tenth of the 0.01 px bar: below it (fit max) the linearized fit is kept
 
 
 def _refine_rpc(rpc: RpcModel, lon, lat, h, col, row, order: int, subset=None) -> tuple[RpcModel, int]:
@@ -443,11 +444,13 @@ def _check_points(sensor, height_range, grid=(40, 40, 10), extension=_CHECK_EXTE
     return lon, lat, h, np.asarray(col, float), np.asarray(row, float)
 
 
-def _check_stats(rpc: RpcModel, pts) -> dict:
+def _check_stats(rpc: RpcModel, pts, inside=None) -> dict:
+    """Error statistics on check points; with a boolean ``inside`` mask also
+    ``inside_max_px``/``inside_rms_px`` (e.g. the points inside the image and height range)."""
     lon, lat, h, col, row = pts
     dc, dr = _errors(rpc, lon, lat, h, col, row)
     e = np.hypot(dc, dr)
-    return {
+    out = {
         "rms_px": float(np.sqrt(np.mean(e * e))),
         "max_px": float(np.max(e)),
         "rms_col_px": float(np.sqrt(np.mean(dc * dc))),
@@ -455,6 +458,10 @@ def _check_stats(rpc: RpcModel, pts) -> dict:
         "n": int(e.size),
         "min_denominator": _min_denominator(rpc, lon, lat, h),
     }
+    if inside is not None and np.any(inside):
+        out["inside_max_px"] = float(np.max(e[inside]))
+        out["inside_rms_px"] = float(np.sqrt(np.mean(e[inside] ** 2)))
+    return out
 
 
 def check_grid_error(
@@ -516,14 +523,15 @@ def fit_rpc_terrain_independent(
       the check grid (a pole nearby), refit with λ = 1e-6 and keep that if its check max is
       within 25 %; reported in ``RpcFit.warnings``.
     refine: after the linearized fit, minimize the true residuals by Levenberg–Marquardt
-      (`refine_rational`, on a sub-grid of ≤ `_REFINE_MAX_POINTS` fit points that keeps the
-      grid's edges and corners, the denominator
-      kept ≥ 0.2 — or its start value — at every fit point) and keep the result if the
-      check grid's max error is not larger and its min |D| stays ≥ 0.2 (or the linear
-      fit's).  Skipped when the linearized fit's max error at the fit points is already
-      ≤ 1e-4 px (no gain possible).  ``RpcFit.refined`` says whether it was kept; ``linear_rms_px`` /
-      ``linear_max_px`` are the linearized fit's check-grid figures.  Skipped when
-      ``regularization`` > 0 (the linear regularized solution is what was asked for).
+      (`refine_rational` on every k-th fit point, ≤ `_REFINE_MAX_POINTS`, all fit points
+      guarding the denominator at ≥ 0.2 or its start value) and keep the result if, on the
+      check grid, its RMS is lower, its max inside the image and height range is not
+      larger, its max over the whole (extended) grid at most 25 % larger and its min |D|
+      ≥ 0.2 (or the linear fit's).  Skipped when the linearized fit's max error at the fit
+      points is already ≤ 0.001 px (a tenth of the bar: nothing to gain), and when
+      ``regularization`` > 0 (the regularized linear solution is what was asked for).
+      ``RpcFit.refined`` says whether it was kept; ``linear_rms_px``/``linear_max_px`` are
+      the linearized fit's check-grid figures.
     """
     t0 = time.perf_counter()
     _check_converged(orientation)
@@ -611,11 +619,26 @@ def fit_rpc_terrain_independent(
         # least-squares solution); kept only if the independent check grid agrees
         ref, refine_iterations = _refine_rpc(rpc, lon, lat, h, col, row, order, sub)
         if validate:
-            ref_chk = _check_stats(ref, pts)
-            ok = ref_chk["max_px"] <= chk["max_px"] and ref_chk["min_denominator"] >= min(
-                _GUARD_MIN_DEN, chk["min_denominator"]
+            c_pts, r_pts, h_pts = pts[3], pts[4], pts[2]
+            inside = (
+                (c_pts >= 0)
+                & (c_pts <= w)
+                & (r_pts >= 0)
+                & (r_pts <= hgt)
+                & (h_pts >= hmin)
+                & (h_pts <= hmax)
+            )
+            lin_in = _check_stats(rpc, pts, inside)
+            ref_chk = _check_stats(ref, pts, inside)
+            ok = (
+                ref_chk["rms_px"] < chk["rms_px"]
+                and ref_chk.get("inside_max_px", 0.0) <= lin_in.get("inside_max_px", 0.0)
+                and ref_chk["max_px"] <= _REFINE_MAX_GROWTH * chk["max_px"]
+                and ref_chk["min_denominator"] >= min(_GUARD_MIN_DEN, chk["min_denominator"])
             )
             if ok:
+                ref_chk.pop("inside_max_px", None)
+                ref_chk.pop("inside_rms_px", None)
                 rpc, chk, refined = ref, ref_chk, True
         else:
             rpc, refined = ref, True

@@ -15,18 +15,23 @@ import pytest
 from core.errors import RpcError
 from core.framesensor import FrameSensor
 from core.geodesy import ProjectedFrame, projected_derivatives
+from core.rpc import rpc_terms
 from core.rpc_fit import (
     RpcFitWarning,
+    _solve_rational,
     check_grid_error,
     fit_rpc_closed_form,
     fit_rpc_from_gcps,
     fit_rpc_terrain_independent,
+    refine_rational,
+    solve_rational,
 )
 from tests.core.test_rpc_sensors import (
     HEIGHT_RANGE,
     archive_photo,
     archive_sensor,
     random_ground_points,
+    scene_sensor,
 )
 from tests.synthetic import gcps_for
 
@@ -135,6 +140,68 @@ def test_r5_distortion_floor_is_reported_and_without_spikes():
     assert inside["max_px"] < 0.11 and inside["rms_px"] < 0.05  # measured 0.094 / 0.042
     assert dense_max_error(f.rpc, s, n=81) <= 1.05 * f.max_px
     assert f.min_denominator > 0.3
+
+
+def test_refine_rational_reaches_the_true_least_squares_solution():
+    """LM on y − N/D from the linearized start = scipy's MINPACK least_squares (an independent
+    solver) on the same problem; the linearized (1/D-weighted) solution is not that optimum."""
+    from scipy.optimize import least_squares
+
+    rng = np.random.default_rng(5)
+    L, P, H = rng.uniform(-1, 1, (3, 1500))
+    T = rpc_terms(L, P, H)
+    r2 = L**2 + P**2
+    y = 0.8 * L * (1 + 0.05 * r2 - 0.02 * r2**2) / (1 + 0.1 * H) + 0.01 * P  # not exactly rational
+    num, den, _ = solve_rational(T, y, 3, 0.0)
+    assert _solve_rational is solve_rational
+
+    def resid(x):
+        return y - (T @ x[:20]) / (1.0 + T[:, 1:] @ x[20:])
+
+    def cost(n, d):
+        return float(np.sum(resid(np.concatenate([n, d[1:]])) ** 2))
+
+    # no denominator floor: the pure least-squares problem
+    rnum, rden, it = refine_rational(T, y, num, den, 3, rel_tol=1e-10, max_iterations=200, min_denominator=0)
+    assert it > 1 and rden[0] == 1.0
+    ref = least_squares(resid, np.concatenate([num, den[1:]]), method="lm", xtol=1e-15, ftol=1e-15)
+    assert cost(rnum, rden) < 0.9 * cost(num, den)
+    assert cost(rnum, rden) <= float(np.sum(ref.fun**2)) * (1 + 1e-6)
+    # with the default floor (0.2, or the start's min |D| when that is lower — here the
+    # linearized fit of this non-rational y already has a near-pole): never nearer a pole
+    d0 = float(np.min(np.abs(T @ den)))
+    gnum, gden, _ = refine_rational(T, y, num, den, 3, rel_tol=1e-10, max_iterations=200)
+    assert float(np.min(np.abs(T @ gden))) >= min(0.2, d0) - 1e-12
+    assert cost(gnum, gden) < cost(num, den)
+
+
+def test_weak_r5_curve_meets_the_bar_without_artefacts():
+    """A ±7 µm curve with a small r⁵ term (0.9 µm at 150 mm): 0.01 px at 1 000 random points
+    and on the dense grid over the whole image (corners included); denominators far from 0."""
+    s = archive_sensor("weak_r5")
+    f = fit_rpc_terrain_independent(s, HEIGHT_RANGE, order=3)
+    lon, lat, h, col, row = random_ground_points(s, 1000, 21)
+    c, r = f.rpc.ground_to_pixel(lon, lat, h)
+    assert np.max(np.hypot(c - col, r - row)) <= BAR_DISTORTION
+    assert dense_max_error(f.rpc, s, n=81) <= BAR_DISTORTION
+    assert f.max_px <= BAR_DISTORTION and f.min_denominator > 0.3
+
+
+def test_scene_camera_limit_is_measured():
+    """core.scene's camera (±4 µm, but an r⁵ term of 13 µm at 150 mm), 100 µm scan: above the
+    0.01 px bar (measured 0.016 px refined, 0.022 linearized, inside the image); the
+    refinement's gain is real."""
+    s, _, hr = scene_sensor(100.0)
+    lin = fit_rpc_terrain_independent(s, hr, order=3, refine=False)
+    f = fit_rpc_terrain_independent(s, hr, order=3)
+    li = check_grid_error(lin.rpc, s, hr, extension=0.0)
+    fi = check_grid_error(f.rpc, s, hr, extension=0.0)
+    print(f"\nscene camera 100 µm: inside max {li['max_px']:.4f} → {fi['max_px']:.4f} px (refined)")
+    assert f.refined and fi["max_px"] < 0.8 * li["max_px"] and fi["rms_px"] < 0.6 * li["rms_px"]
+    assert fi["max_px"] < 0.02
+    # no artefacts: the denominator guard's floor holds and the dense grid stays within the check max
+    assert f.min_denominator >= 0.2
+    assert dense_max_error(f.rpc, s, n=81, heights=np.linspace(*hr, 5)) <= 1.05 * f.max_px
 
 
 def test_orders_converge(plain):

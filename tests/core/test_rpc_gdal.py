@@ -3,8 +3,12 @@ evaluated by GDAL's own RPC transformer, reproduces the rigorous camera (FramePh
 FrameSensor) at ≥ 1 000 random points inside the image and the height range.
 
 Bars at 3rd order: max ≤ 0.001 px without distortion, ≤ 0.01 px with a realistic ±7 µm
-cubic-form radial distortion curve.  Forward = ground → pixel (TransformPoints(1, …)),
-the direction gdalwarp uses; the inverse (pixel + height → ground) is checked too.
+radial distortion curve that RPC00B can follow: the cubic-form curve and a curve with a
+small r⁵ term (``weak_r5``: t − 1.05 t³ + 0.05 t⁵, r⁵ term 0.9 µm at 150 mm).  Curves with
+a strong r⁵ term (the RC-10-like t − 1.9 t³ + 0.6 t⁵, 14 µm) stay above the bar even after
+the nonlinear refinement: measured and bounded below, limits in core/rpc_fit.py's docstring.
+Forward = ground → pixel (TransformPoints(1, …)), the direction gdalwarp uses; the inverse
+(pixel + height → ground) is checked too.
 """
 
 from __future__ import annotations
@@ -20,7 +24,7 @@ from core import rpc_io
 from core.rpc_fit import fit_rpc_terrain_independent
 from tests.core.test_rpc_sensors import HEIGHT_RANGE, archive_sensor, random_ground_points
 
-BARS = {"none": 0.001, "cubic": 0.01}
+BARS = {"none": 0.001, "cubic": 0.01, "weak_r5": 0.01}
 FORMATS = ("vrt", "rpb", "rpc_txt", "geotiff")
 LAYERS = np.linspace(HEIGHT_RANGE[0], HEIGHT_RANGE[1], 10)
 
@@ -75,7 +79,7 @@ def gdal_inverse_errors(ds, sensor, n_per_layer=50, seed=100):
     return np.concatenate(errs)
 
 
-@pytest.fixture(scope="module", params=["none", "cubic"])
+@pytest.fixture(scope="module", params=["none", "cubic", "weak_r5"])
 def case(request, tmp_path_factory):
     sensor = archive_sensor(request.param)
     fit = fit_rpc_terrain_independent(sensor, HEIGHT_RANGE, order=3)
@@ -130,15 +134,33 @@ def test_half_pixel_offset_dropped_or_doubled_would_fail(offset, tmp_path, monke
     assert fit.max_px < 1e-3  # our own evaluation is self-consistent; only GDAL exposes it
 
 
-def test_r5_curve_through_gdal_reports_its_floor(tmp_path):
-    """The RC-10-like r⁵ curve: not representable to 0.01 px by RPC00B; measured, bounded."""
+@pytest.fixture(scope="module")
+def r5_fits():
     sensor = archive_sensor("realistic")
-    fit = fit_rpc_terrain_independent(sensor, HEIGHT_RANGE, order=3)
-    ds = gdal.Open(write("vrt", make_scan(str(tmp_path), sensor), fit.rpc))
-    e = gdal_forward_errors(ds, sensor)
-    ds = None
-    print(f"\nrealistic r5 vrt GDAL forward: max {e.max():.3f} px, RMS {np.sqrt(np.mean(e**2)):.3f} px")
-    assert e.max() < 0.2
+    fits = {r: fit_rpc_terrain_independent(sensor, HEIGHT_RANGE, order=3, refine=r) for r in (False, True)}
+    return sensor, fits
+
+
+@pytest.mark.parametrize("fmt", FORMATS)
+def test_r5_curve_through_gdal_reports_its_floor(r5_fits, fmt, tmp_path):
+    """The RC-10-like r⁵ curve: not representable to 0.01 px by RPC00B; measured (linearized
+    and refined, every format), bounded; the refinement's gain survives GDAL."""
+    sensor, fits = r5_fits
+    errs = {}
+    for refine, fit in fits.items():
+        d = tmp_path / f"refine_{refine}"
+        d.mkdir()
+        ds = gdal.Open(write(fmt, make_scan(str(d), sensor), fit.rpc))
+        errs[refine] = gdal_forward_errors(ds, sensor)
+        ds = None
+    for refine, e in errs.items():
+        print(
+            f"\nrealistic r5 {fmt:8s} refine={refine!s:5s} GDAL forward: max {e.max():.4f} px, "
+            f"RMS {np.sqrt(np.mean(e**2)):.4f} px"
+        )
+    assert errs[False].max() < 0.2
+    assert errs[True].max() < 0.11 and np.sqrt(np.mean(errs[True] ** 2)) < 0.05  # measured 0.09 / 0.04
+    assert errs[True].max() < 0.8 * errs[False].max()
 
 
 def test_closed_form_reproduces_itself_through_gdal(tmp_path):

@@ -29,11 +29,26 @@ from tests.synthetic import random_frame_photo, realistic_distortion_k
 FOCAL_MM = 152.0
 PIXEL_UM = 20.0
 HEIGHT_RANGE = (100.0, 400.0)
+WEAK_R5_SHAPE = (1.0, -1.05, 0.05)  # ±7 µm, r⁵ term ≈ 0.9 µm at 150 mm
 CUBIC_A = 0.14  # µm/mm: Δr = a·r·(1 − (r/130 mm)²) → +7.0 µm at 75 mm, −7.0 µm at 150 mm
 
 
 def cubic_distortion() -> RadialDistortion:
     return RadialDistortion([CUBIC_A, -CUBIC_A / 130.0**2], terms=(1, 3))
+
+
+def shaped_distortion(amplitude_um: float, shape, r0_mm: float = 150.0) -> RadialDistortion:
+    """Δr ∝ a·t + b·t³ + c·t⁵ (t = r / r0_mm, shape = (a, b, c)) scaled to ±amplitude_um on
+    [0, r0_mm]; no k0."""
+    a, b, c = shape
+    t = np.linspace(0.0, 1.0, 20001)
+    s = amplitude_um / float(np.max(np.abs(a * t + b * t**3 + c * t**5)))
+    return RadialDistortion.from_k(k1=s * a / r0_mm, k2=s * b / r0_mm**3, k3=s * c / r0_mm**5, with_k0=False)
+
+
+def r5_term_um(distortion: RadialDistortion, r_mm: float = 150.0) -> float:
+    """|k3|·r⁵ (µm): the size of the curve's r⁵ term at r_mm — what RPC00B cannot follow."""
+    return abs(float(distortion.k.get("k3", 0.0))) * r_mm**5
 
 
 def archive_photo(
@@ -55,6 +70,8 @@ def archive_photo(
     )
     if distortion == "cubic":
         photo.camera.distortion = cubic_distortion()
+    elif distortion == "weak_r5":
+        photo.camera.distortion = shaped_distortion(7.0, WEAK_R5_SHAPE)
     elif distortion not in ("none", "realistic"):
         raise ValueError(distortion)
     return photo
@@ -62,6 +79,35 @@ def archive_photo(
 
 def archive_sensor(distortion: str = "none", seed: int = 1, crs="EPSG:23700", **kw) -> FrameSensor:
     return FrameSensor(archive_photo(distortion, seed, **kw), ProjectedFrame(crs))
+
+
+def scene_sensor(pixel_size_um: float = 100.0, photo_scale: float = 10_000.0):
+    """core.scene's RC-10-like camera (±4 µm curve to 160 mm, k3·r⁵ = 13 µm at 150 mm, scan
+    turned 90°, anisotropic pixels) as a `FrameSensor` through core's camera code: the
+    scene's own camera, scan affine (from its true fiducials) and exterior orientation.
+    Returns (sensor, scene, height_range) — heights = the scene DEM's range."""
+    from core.camera import FrameCamera, FramePhoto
+    from core.interior import InteriorOrientation
+    from core.scene import build_scene
+
+    scene = build_scene(pixel_size_um=pixel_size_um, photo_scale=photo_scale, n_gcps=4, n_checks=0)
+    sc = scene.camera
+    k0, k1, k2, k3 = sc.distortion_k
+    camera = FrameCamera(
+        focal_mm=sc.focal_mm,
+        principal_point_mm=sc.principal_point_mm,
+        symmetry_point_mm=sc.symmetry_point_mm,
+        fiducials_mm=sc.fiducials_mm,
+        distortion=RadialDistortion.from_k(k0=k0, k1=k1, k2=k2, k3=k3),
+        name=sc.name,
+    )
+    ids = list(sc.fiducials_mm)
+    mm = np.array([sc.fiducials_mm[i] for i in ids])
+    px = np.column_stack(scene.scan.image_to_pixel(mm[:, 0], mm[:, 1]))
+    interior = InteriorOrientation.fit(px, mm, model="affine", ids=ids)
+    photo = FramePhoto(camera, interior, scene.exterior, scene.width, scene.height, use_distortion=True)
+    heights = (float(np.min(scene.dem)), float(np.max(scene.dem)))
+    return FrameSensor(photo, ProjectedFrame(scene.crs)), scene, heights
 
 
 def random_ground_points(sensor, n: int, rng, height_range=HEIGHT_RANGE):
@@ -107,6 +153,18 @@ def test_cubic_floor_separates_the_two_curves():
     # the r⁵ curve cannot be represented by a cubic to better than ~3 µm (0.15 px at 20 µm)
     assert cubic_floor_um(cubic_distortion()) < 1e-9
     assert cubic_floor_um(RadialDistortion.from_k(**realistic_distortion_k(7.0))) > 1.0
+
+
+def test_scene_sensor_reproduces_the_scene_truth():
+    """scene_sensor (core's camera code) = core.scene's own first-principles projection."""
+    sensor, scene, heights = scene_sensor()
+    rng = np.random.default_rng(4)
+    x = scene.exterior.x0 + rng.uniform(-800, 800, 200)
+    y = scene.exterior.y0 + rng.uniform(-800, 800, 200)
+    z = rng.uniform(*heights, 200)
+    c0, r0 = scene.ground_to_pixel(x, y, z)
+    c1, r1 = sensor.photo.ground_to_pixel(x, y, z)
+    assert np.max(np.hypot(c1 - c0, r1 - r0)) < 1e-6
 
 
 @pytest.mark.parametrize("distortion", ["none", "cubic"])
