@@ -2,8 +2,11 @@
 
 * `fit_rpc_terrain_independent` — the default: a 3D virtual grid through any
   `core.sensor.SensorModel`, normalized to [−1, 1], line and samp fitted separately by
-  linear least squares (SVD) on ``N − line·D' = line`` with 1/D reweighting (Tao & Hu),
-  optional Tikhonov regularization, orders 1/2/3.
+  linear least squares (SVD) on ``N − line·D' = line`` with 1/D reweighting (Tao & Hu,
+  `solve_rational`), optional Tikhonov regularization, orders 1/2/3; then (default) a
+  Levenberg–Marquardt refinement of the TRUE residuals ``line − N/D`` (`refine_rational`,
+  analytic Jacobian, denominator kept away from zero), kept only when the check grid
+  confirms the gain.
 * `fit_rpc_closed_form` — the published closed form (method.md §5a), first order,
   kept for reproducibility; its error is reported, it is not meant for production.
 * `fit_rpc_from_gcps` — terrain-dependent fit to GCPs only, for images without a
@@ -13,6 +16,39 @@ Every fitter returns an `RpcFit`: the `RpcModel` plus its fidelity (RMS and max 
 in pixels against the rigorous model or the check points).  The fidelity check grid
 is independent of the fit grid: offset half a step and extending ≥ 5 % past the image
 edges and the height range.
+
+What a 3rd-order RPC can reproduce (bench/rpc_fit.py --sweep; archive photo 152 mm,
+240 mm scan at 20 µm, 1:20 000, EOV, errors inside the image and height range, corners
+included, refined):
+
+* no distortion: 1.4e-8 px; a ±7 µm cubic-form curve (Δr = k1·r + k2·r³): 2.4e-5 px —
+  the linearized fit is already exact, the refinement is not run;
+* radial curves with an r⁵ term: the error grows with the size of that term,
+  T5 = |k3|·(150 mm)⁵, about 0.006–0.007 px per µm of T5 at 20 µm pixels (linearized:
+  up to 0.0094) — the bar 0.01 px is met for T5 ≲ 1.5 µm (measured: ±7 µm curves t − 1.1 t³ + 0.075 t⁵,
+  T5 = 1.4 µm: 0.0084 px; t − 1.05 t³ + 0.05 t⁵, T5 = 0.9 µm: 0.0052 px), not above it
+  (t − 1.15 t³ + 0.1 t⁵, T5 = 1.9 µm: 0.0123 px; the RC-10-like t − 1.9 t³ + 0.6 t⁵ of
+  tests/synthetic.py: ±5 µm 0.072 px, ±7 µm 0.094–0.096 px (linearized 0.13), ±10 µm
+  0.133 px; only ±0.5 µm of that shape meets the bar).  The error is in image µm, so in
+  pixels it halves at 40 µm (±7 µm: 0.048 px); core.scene's camera (±4 µm, T5 = 13 µm):
+  0.016 px at 100 µm (linearized 0.022), 0.079 px at 20 µm.
+* Why: RPC00B is cubic/cubic in (lon, lat, h).  A division-type (Padé) distortion
+  x·(1 + a r²)/(1 + b r²) composed with the projective camera is cubic/cubic too, so a
+  rational fit follows r³ and r⁵ better than any polynomial, but (i) even the best
+  (minimax) cubic/cubic in the image plane leaves ≈ 0.018 px over the full 240 mm scan
+  (0.012 px over the 230 mm film) for the ±7 µm t − 1.9 t³ + 0.6 t⁵ curve, whose
+  extrapolation to the scan corners (r = 170 mm) is steep; (ii) the camera is projective
+  in the sensor's Cartesian frame (EOV metres), not in lon/lat: the map projection's
+  curvature costs another factor 2–4 (the same fit in a frame linear in lon/lat reaches
+  0.023 px with margin 0.05).  Starting the refinement from several Padé-structured
+  denominators D·(D² + β(Ns² + Nl²)), β ∈ [−0.6, 1.5], ends in the same optimum as the
+  linearized start; weighting the edge or the margin trades the inside for the margin.
+  A smaller fit margin (``margin=0.05``) lowers the inside max to 0.059 px (±7 µm) but
+  doubles the error just outside the image.
+* Fit time: the refinement adds ≈ 10–15 QR factorizations of a 4 000 × 39 matrix
+  (bench: 3rd-order r⁵ fit ≈ 0.3 s linearized, ≈ 0.5–0.7 s refined on a loaded 2-core
+  machine); it is skipped when the linearized fit is exact to 0.001 px, so distortion-free
+  and cubic-curve fits cost what they did.
 """
 
 from __future__ import annotations
