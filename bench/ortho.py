@@ -38,6 +38,7 @@ from osgeo import gdal  # noqa: E402
 from core import ortho  # noqa: E402
 from tests.core.test_ortho import eov, frame_rpc, write_dem  # noqa: E402  (the same synthetic camera)
 
+CPU_SECONDS: dict = {}  # user + system CPU seconds of each child, by its argument list
 GSD_M = 0.075
 SCALE = 6000.0
 TARGET = "EPSG:23700"
@@ -105,11 +106,13 @@ def run_ours(vrt: str, dem: str, out: str, et: str = "auto") -> None:
 
 
 def timed_child(args: list[str], cwd: str) -> tuple[float, float, str]:
-    """Run a child; wall time (s), its peak RSS (MB, from a wrapper's RUSAGE_CHILDREN) and stdout."""
+    """Run a child; wall time (s), its peak RSS (MB, from a wrapper's RUSAGE_CHILDREN) and stdout;
+    its CPU time goes to CPU_SECONDS (on a shared machine the CPU ratio is the steadier figure)."""
     wrapper = (
         "import resource, subprocess, sys; p = subprocess.run(sys.argv[1:], capture_output=True, text=True);"
         "sys.stdout.write(p.stdout); sys.stderr.write(p.stderr[-2000:]);"
-        "print('RSS_KB', resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss); sys.exit(p.returncode)"
+        "r = resource.getrusage(resource.RUSAGE_CHILDREN); print('RSS_KB', r.ru_maxrss);"
+        "print('CPU_S', r.ru_utime + r.ru_stime); sys.exit(p.returncode)"
     )
     t0 = time.perf_counter()
     p = subprocess.run([sys.executable, "-c", wrapper, *args], cwd=cwd, capture_output=True, text=True)
@@ -117,6 +120,8 @@ def timed_child(args: list[str], cwd: str) -> tuple[float, float, str]:
     if p.returncode != 0:
         raise SystemExit(f"failed: {' '.join(args)}\n{p.stdout}\n{p.stderr}")
     rss_kb = [float(line.split()[1]) for line in p.stdout.splitlines() if line.startswith("RSS_KB")][-1]
+    cpu = [float(line.split()[1]) for line in p.stdout.splitlines() if line.startswith("CPU_S")][-1]
+    CPU_SECONDS[tuple(args)] = cpu
     return wall, rss_kb / 1024.0, p.stdout
 
 
@@ -153,10 +158,12 @@ def main() -> None:
             folder,
         )
         r = json.loads([line for line in out.splitlines() if line.startswith("RESULT ")][-1][7:])
+        r["cpu_s"] = list(CPU_SECONDS.values())[-1]
         results.append((label, wall, rss, r))
         print(
             f"{label}: {wall:7.1f} s wall (plan {r['plan_s']:.1f} s, warp + overviews {r['warp_s']:.1f} s), "
-            f"peak RSS {rss:5.0f} MB, -et {r['et']:g} px, {r['size'][0]} × {r['size'][1]} px at "
+            f"CPU {r['cpu_s']:.1f} s, peak RSS {rss:5.0f} MB, -et {r['et']:g} px, "
+            f"{r['size'][0]} × {r['size'][1]} px at "
             f"{r['resolution_m']} m, {r['threads']} threads",
             flush=True,
         )
@@ -165,9 +172,10 @@ def main() -> None:
     plain = ["gdalwarp", "-rpc", "-to", "RPC_DEM=dem.tif", "-t_srs", TARGET, "in.vrt", "out.tif"]
     print("plain: " + " ".join(plain) + "  (running…)", flush=True)
     t_plain, rss_plain, _ = timed_child(plain, folder)
+    cpu_plain = CPU_SECONDS[tuple(plain)]
     pds = gdal.Open(os.path.join(folder, "out.tif"))
     print(
-        f"plain: {t_plain:7.1f} s wall, peak RSS {rss_plain:5.0f} MB, "
+        f"plain: {t_plain:7.1f} s wall, CPU {cpu_plain:.1f} s, peak RSS {rss_plain:5.0f} MB, "
         f"{pds.RasterXSize} × {pds.RasterYSize} px at {pds.GetGeoTransform()[1]:.4f} m"
     )
     pds = None
@@ -188,7 +196,8 @@ def main() -> None:
         ratio = t_plain / wall
         yes = {True: "yes", False: "NO"}
         print(
-            f"{label}: RATIO plain/ours = {ratio:.1f}× (≥ 15×: {yes[ratio >= 15]}); deviation from the plain "
+            f"{label}: RATIO plain/ours = {ratio:.1f}× wall (≥ 15×: {yes[ratio >= 15]}), "
+            f"{cpu_plain / r['cpu_s']:.1f}× CPU; deviation from the plain "
             f"(exact) transform at {dev['points']} pixels ({dev['rows']} rows × all columns × chunk widths): "
             f"max {dev['max_px']:.4f} px (≤ 0.05: {yes[dev['max_px'] <= 0.05]}), "
             f"p99.9 {dev['p999_px']:.4f} px (≤ 0.05: {yes[dev['p999_px'] <= 0.05]}), "
