@@ -42,13 +42,16 @@ included, refined):
   curvature costs another factor 2–4 (the same fit in a frame linear in lon/lat reaches
   0.023 px with margin 0.05).  Starting the refinement from several Padé-structured
   denominators D·(D² + β(Ns² + Nl²)), β ∈ [−0.6, 1.5], ends in the same optimum as the
-  linearized start; weighting the edge or the margin trades the inside for the margin.
+  linearized start; weighting the edge or the margin trades the inside for the margin, and
+  an L4 / Lawson-type reweighting toward minimax gains < 2 % inside (0.093 px) for up to
+  40 % more error just outside the image — not adopted.
   A smaller fit margin (``margin=0.05``) lowers the inside max to 0.059 px (±7 µm) but
   doubles the error just outside the image.
-* Fit time: the refinement adds ≈ 10–15 QR factorizations of a 4 000 × 39 matrix
-  (bench: 3rd-order r⁵ fit ≈ 0.3 s linearized, ≈ 0.5–0.7 s refined on a loaded 2-core
-  machine); it is skipped when the linearized fit is exact to 0.001 px, so distortion-free
-  and cubic-curve fits cost what they did.
+* Fit time: the refinement adds ≈ 6 LM iterations per coordinate (one QR of a 4 000 × 40
+  matrix each; bench: 3rd-order r⁵ fit ≈ 0.25–0.3 s linearized, ≈ 0.45–0.6 s refined on
+  the shared, loaded 2-core machine — above the 0.2 s target, which the linearized
+  distortion-free and cubic-curve fits meet); it is skipped when the linearized fit is
+  exact to 0.001 px, so those fits cost what they did.
 """
 
 from __future__ import annotations
@@ -371,8 +374,9 @@ def _refine_rpc(rpc: RpcModel, lon, lat, h, col, row, order: int, subset=None) -
     yl = (line - rpc.line_off) / rpc.line_scale
     ys = (samp - rpc.samp_off) / rpc.samp_scale
     sub = slice(None) if subset is None or np.count_nonzero(subset) < 2 * _N_UNKNOWNS[order] else subset
-    ln, ld, i1 = refine_rational(T[sub], yl[sub], rpc.line_num, rpc.line_den, order, T_guard=T)
-    sn, sd, i2 = refine_rational(T[sub], ys[sub], rpc.samp_num, rpc.samp_den, order, T_guard=T)
+    # rel_tol 1e-3: the last 0.1 % of the cost does not move the check-grid figures (measured)
+    ln, ld, i1 = refine_rational(T[sub], yl[sub], rpc.line_num, rpc.line_den, order, T_guard=T, rel_tol=1e-3)
+    sn, sd, i2 = refine_rational(T[sub], ys[sub], rpc.samp_num, rpc.samp_den, order, T_guard=T, rel_tol=1e-3)
     return rpc.copy_with(line_num=ln, line_den=ld, samp_num=sn, samp_den=sd), max(i1, i2)
 
 
