@@ -182,6 +182,7 @@ class OrientationSession(QObject):
                         x=float(g["x"]),
                         y=float(g["y"]),
                         z=None if g.get("z") is None else float(g["z"]),
+                        crs=g.get("crs") or None,
                         enabled=bool(g["enabled"]),
                         check=bool(g["check"]),
                         z_source=g.get("z_source") or "manual",
@@ -232,6 +233,7 @@ class OrientationSession(QObject):
                     "y": g.y,
                     "z": g.z,
                     "z_source": g.z_source,
+                    "crs": g.crs,
                     "enabled": g.enabled,
                     "check": g.check,
                 }
@@ -287,6 +289,29 @@ class OrientationSession(QObject):
     def gcp(self, gid: str) -> dict | None:
         i = self.gcp_index(gid)
         return self.gcps[i] if i >= 0 else None
+
+    def gcp_xy(self, g: dict, crs: str | None = None) -> tuple[float, float] | None:
+        """Ground (x, y) of GCP `g` in `crs` (default: the object CRS `self.crs`), or None.
+
+        A GCP with its own `crs` is transformed horizontally (pyproj, always x = easting /
+        longitude), as `core.orientation.control_points` does for the resection; None when
+        the GCP has no ground position yet or cannot be transformed.
+        """
+        if g.get("x") is None or g.get("y") is None:
+            return None
+        x, y = float(g["x"]), float(g["y"])
+        src, dst = g.get("crs") or self.crs, crs or self.crs
+        if not src or not dst or src == dst:
+            return x, y
+        try:
+            from ..core.geodesy import transformer
+
+            tx, ty = transformer(src, dst).transform(x, y, errcheck=False)
+        except Exception:  # an unknown CRS text: no position to show, never a traceback
+            return None
+        if not (math.isfinite(tx) and math.isfinite(ty)):
+            return None
+        return float(tx), float(ty)
 
     def new_gcp_id(self) -> str:
         used = {g["id"] for g in self.gcps}
@@ -421,6 +446,7 @@ def _gcp_defaults(g: dict) -> dict:
         "y": g.get("y"),
         "z": g.get("z"),
         "z_source": g.get("z_source", "manual"),
+        "crs": g.get("crs") or None,  # the GCP's own CRS of x, y; None: the session's (object) CRS
         "enabled": bool(g.get("enabled", True)),
         "check": bool(g.get("check", False)),
     }
