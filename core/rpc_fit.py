@@ -25,8 +25,8 @@ included, refined):
   the linearized fit is already exact, the refinement is not run;
 * radial curves with an r⁵ term: the error grows with the size of that term,
   T5 = |k3|·(150 mm)⁵, about 0.006–0.007 px per µm of T5 at 20 µm pixels (linearized:
-  up to 0.0094) — the bar 0.01 px is met for T5 ≲ 1.5 µm (measured: ±7 µm curves t − 1.1 t³ + 0.075 t⁵,
-  T5 = 1.4 µm: 0.0084 px; t − 1.05 t³ + 0.05 t⁵, T5 = 0.9 µm: 0.0052 px), not above it
+  up to 0.0094) — the bar 0.01 px is met for T5 ≲ 1.5 µm (measured: ±7 µm curves
+  t − 1.1 t³ + 0.075 t⁵, T5 = 1.4 µm: 0.0084 px; t − 1.05 t³ + 0.05 t⁵, T5 = 0.9 µm: 0.0052 px), not above it
   (t − 1.15 t³ + 0.1 t⁵, T5 = 1.9 µm: 0.0123 px; the RC-10-like t − 1.9 t³ + 0.6 t⁵ of
   tests/synthetic.py: ±5 µm 0.072 px, ±7 µm 0.094–0.096 px (linearized 0.13), ±10 µm
   0.133 px; only ±0.5 µm of that shape meets the bar).  The error is in image µm, so in
@@ -367,8 +367,7 @@ _REFINE_ABOVE_PX = 1e-3  # a tenth of the 0.01 px bar: below it (fit max) the li
 
 def _refine_rpc(rpc: RpcModel, lon, lat, h, col, row, order: int, subset=None) -> tuple[RpcModel, int]:
     """`refine_rational` for line and samp of `rpc` on its fit points (or the boolean
-    ``subset`` of them, e.g. a sub-grid with the edges); every fit point guards the
-    denominator."""
+    ``subset`` of them, see `_subgrid_mask`); every fit point guards the denominator."""
     T = rpc_terms(*rpc.normalize_ground(lon, lat, h))
     samp, line = pixel_to_rpc_image(col, row)
     yl = (line - rpc.line_off) / rpc.line_scale
