@@ -403,6 +403,18 @@
 <context>
     <name>GcpDock</name>
     <message>
+        <source>GCP {id} cannot be transformed from {src} to {dst}</source>
+        <translation>A(z) {id} illesztőpont nem transzformálható a(z) {src} rendszerből a(z) {dst} rendszerbe</translation>
+    </message>
+    <message>
+        <source>Kept in its own CRS {crs}: x {x}, y {y}; it cannot be transformed into the dock&apos;s CRS.</source>
+        <translation>Saját koordináta-rendszerében ({crs}) tárolva: x {x}, y {y}; nem transzformálható a panel koordináta-rendszerébe.</translation>
+    </message>
+    <message>
+        <source>Kept in its own CRS {crs}: x {x}, y {y}; shown here in the dock&apos;s CRS. Typing X or Y stores the point in the dock&apos;s CRS.</source>
+        <translation>Saját koordináta-rendszerében ({crs}) tárolva: x {x}, y {y}; itt a panel koordináta-rendszerében látható. Ha X-et vagy Y-t beírja, a pont a panel koordináta-rendszerében tárolódik.</translation>
+    </message>
+    <message>
         <source>An RPC Ortho task is already running.</source>
         <translation>Már fut egy RPC Ortho feladat.</translation>
     </message>

@@ -10,6 +10,7 @@ and the predicted scan position of a ground point clicked first (guided picking)
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 
@@ -172,8 +173,20 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
             return crs
         return QgsProject.instance().crs()
 
+    def gcp_crs_text(self) -> str:
+        """The dock's GCP CRS as the session stores a CRS: the authority id, else WKT."""
+        crs = self.gcp_crs()
+        return crs.authid() or crs.toWkt()
+
+    def _own_crs_field(self) -> str | None:
+        """The `crs` of x, y typed or picked in the dock: None when the dock's CRS is the object CRS."""
+        text = self.gcp_crs_text()
+        return None if text == self.session.crs else text
+
     def _on_crs(self, crs) -> None:
-        """A new GCP CRS: the GCPs' X, Y are transformed into it (one undoable step)."""
+        """A new GCP CRS (the object CRS): the X, Y of the GCPs in the object CRS are transformed
+        into it (one undoable step). GCPs with their own CRS keep it and their coordinates
+        untouched; the table shows them transformed into the dock's CRS."""
         if self._updating or not crs.isValid() or crs.authid() == self.session.crs:
             return
         before = self.session.state()
@@ -183,6 +196,8 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
         if old is not None and old.isValid():
             xf = QgsCoordinateTransform(old, crs, QgsProject.instance())
             for g in after["gcps"]:
+                if g.get("crs"):
+                    continue  # in its own CRS: nothing to transform
                 if g.get("x") is not None and g.get("y") is not None:
                     p = xf.transform(QgsPointXY(g["x"], g["y"]))
                     g["x"], g["y"] = p.x(), p.y()
@@ -197,12 +212,13 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
             return
         self.session.dem_layer = layer.id() if layer is not None else ""
 
-    def sample_dem(self, x: float, y: float) -> float | None:
-        """Z (DEM units, m) at ground (x, y) given in the GCP CRS; bilinear; None outside."""
+    def sample_dem(self, x: float, y: float, crs: str | None = None) -> float | None:
+        """Z (DEM units, m) at ground (x, y) given in `crs` (default: the GCP CRS); bilinear; None outside."""
         dem = self.dem_layer()
         if dem is None:
             return None
-        xf = QgsCoordinateTransform(self.gcp_crs(), dem.crs(), QgsProject.instance())
+        src = QgsCoordinateReferenceSystem(crs) if crs else self.gcp_crs()
+        xf = QgsCoordinateTransform(src, dem.crs(), QgsProject.instance())
         p = xf.transform(QgsPointXY(x, y))
         return sample_bilinear(dem, p.x(), p.y())
 
@@ -284,7 +300,7 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
                 z_source = "dem:" + dem.name()
         gid = self.selected_gcp()
         g = self.session.gcp(gid) if gid else None
-        fields = {"x": x, "y": y}
+        fields = {"x": x, "y": y, "crs": self._own_crs_field()}
         if z is not None:
             fields.update(z=z, z_source=z_source)
         if g is not None and g.get("x") is None:
@@ -306,7 +322,8 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
         if z is None:
             zs = [p["z"] for p in self.session.gcps if p.get("z") is not None]
             z = sum(zs) / len(zs) if zs else 0.0
-        pred = self.session.predict_gcp_pixel(g["x"], g["y"], z)
+        xy = self.session.gcp_xy(g)
+        pred = self.session.predict_gcp_pixel(xy[0], xy[1], z) if xy is not None else None
         if pred is not None:
             self._predicted_pixel = pred
             self.canvas.zoom_to_pixel(*pred, half_width_px=max(100.0, 0.03 * self.session.width))
@@ -344,9 +361,17 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
         fields = {key: value}
         if key == "z":
             fields["z_source"] = "manual"
+        if key in ("x", "y"):
+            # typed in the dock's CRS: a GCP kept in its own CRS is stored in the dock's CRS from now on
+            own = self._own_crs_field()
+            if (g.get("crs") or None) != own:
+                xy = self.session.gcp_xy(g, self.gcp_crs_text())
+                other = "y" if key == "x" else "x"
+                fields[other] = None if xy is None else xy[1 if other == "y" else 0]
+                fields["crs"] = own
         if key in ("x", "y") and value is not None and g.get("z") is None:
-            x = value if key == "x" else g.get("x")
-            y = value if key == "y" else g.get("y")
+            x = fields.get("x", g.get("x"))
+            y = fields.get("y", g.get("y"))
             if x is not None and y is not None:
                 z = self.sample_dem(x, y)
                 if z is not None:
@@ -386,7 +411,7 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
             used.add(gid)
             z, zsrc = p.z, p.z_source
             if z is None:
-                z = self.sample_dem(p.x, p.y)
+                z = self.sample_dem(p.x, p.y, p.crs)
                 zsrc = "dem:" + self.dem_layer().name() if z is not None else "manual"
             after["gcps"].append(
                 {
@@ -399,6 +424,7 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
                     "z_source": zsrc,
                     "enabled": p.enabled,
                     "check": p.check,
+                    "crs": p.crs,  # the file's CRS (`.points` #CRS:, CSV crs column); None: the object CRS
                 }
             )
         self.undo_stack.push(SessionStateCommand(self.session, tr("Import GCPs"), before, after))
@@ -416,19 +442,33 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
         gcps = self.session.to_project().gcps
         try:
             if path.lower().endswith(".csv"):
-                cp.write_gcp_csv(path, gcps)
+                cp.write_gcp_csv(path, gcps)  # each GCP with its own CRS (crs column)
             else:
                 res = {}
                 if self.session.resection is not None:
                     for r in self.session.resection.residuals + self.session.resection.checks:
                         res[r.id] = (r.dcol_px, -r.drow_px)
-                crs = self.gcp_crs()
-                cp.write_georeferencer_points(path, gcps, crs.authid() or crs.toWkt(), res)
+                crs = self.gcp_crs_text()
+                cp.write_georeferencer_points(path, self._in_crs(gcps, crs), crs, res)
         except Exception as e:
             self._message(tr("GCPs not exported: {error}").format(error=e), error=True)
             return ""
         self._message(tr("Exported {n} GCPs to {path}").format(n=len(gcps), path=path))
         return path
+
+    def _in_crs(self, gcps, crs: str) -> list:
+        """`ControlPoint`s with x, y transformed into `crs` (a `.points` file has one map CRS)."""
+        out = []
+        for g in gcps:
+            xy = self.session.gcp_xy({"x": g.x, "y": g.y, "crs": g.crs}, crs)
+            if xy is None:
+                raise ValueError(
+                    tr("GCP {id} cannot be transformed from {src} to {dst}").format(
+                        id=g.id, src=g.crs or self.session.crs, dst=crs
+                    )
+                )
+            out.append(dataclasses.replace(g, x=xy[0], y=xy[1], crs=None))
+        return out
 
     # --- processing actions ---------------------------------------------------------------
     def rpc_raster(self) -> str:
@@ -568,16 +608,18 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
                 for r in s.resection.residuals + s.resection.checks:
                     res[r.id] = r
             self.gcpTable.setRowCount(len(s.gcps))
+            dock_crs = self.gcp_crs_text()
+            xy_digits = 8 if self.gcp_crs().isGeographic() else 3
             for i, g in enumerate(s.gcps):
                 r = res.get(g["id"])
-                geographic = self.gcp_crs().isGeographic()
-                xy_digits = 8 if geographic else 3
+                xy = s.gcp_xy(g, dock_crs)  # the GCP's own CRS → the dock's, for display only
+                own = self._own_crs_tip(g, xy)
                 cells = {
                     C_ID: g["id"],
                     C_COL: _fmt(g.get("col"), 2),
                     C_ROW: _fmt(g.get("row"), 2),
-                    C_X: _fmt(g.get("x"), xy_digits),
-                    C_Y: _fmt(g.get("y"), xy_digits),
+                    C_X: _fmt(None if xy is None else xy[0], xy_digits),
+                    C_Y: _fmt(None if xy is None else xy[1], xy_digits),
                     C_Z: _fmt(g.get("z"), 2),
                     C_ZSRC: g.get("z_source", ""),
                     C_VPX: _fmt(r.length_px, 2) if r is not None else "",
@@ -593,6 +635,9 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
                         item.setFlags(item.flags() & ~Qt.ItemIsEditable)
                     if r is not None and r.blunder and c == C_VPX:
                         item.setForeground(QColor(220, 0, 0))
+                    if own and c in (C_X, C_Y):
+                        item.setToolTip(own)
+                        item.setForeground(CHECK_COLOR.darker(150))
                     self.gcpTable.setItem(i, c, item)
             if keep and s.gcp(keep) is not None:
                 self.gcpTable.selectRow(s.gcp_index(keep))
@@ -613,6 +658,22 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
         else:
             self.rmsLabel.setText(s.resection_error or s.interior_error)
         self._draw()
+
+    def _own_crs_tip(self, g: dict, xy) -> str:
+        """Tooltip of the X, Y cells of a GCP kept in a CRS other than the dock's ('' otherwise)."""
+        own = g.get("crs")
+        if not own or own == self.gcp_crs_text():
+            return ""
+        crs = QgsCoordinateReferenceSystem(own)
+        name = crs.userFriendlyIdentifier() if crs.isValid() else own
+        if xy is None:
+            return tr(
+                "Kept in its own CRS {crs}: x {x}, y {y}; it cannot be transformed into the dock's CRS."
+            ).format(crs=name, x=g.get("x"), y=g.get("y"))
+        return tr(
+            "Kept in its own CRS {crs}: x {x}, y {y}; shown here in the dock's CRS. "
+            "Typing X or Y stores the point in the dock's CRS."
+        ).format(crs=name, x=g.get("x"), y=g.get("y"))
 
     def _draw(self) -> None:
         s = self.session
@@ -662,11 +723,13 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
             self.gcp_crs(), self.map_canvas.mapSettings().destinationCrs(), QgsProject.instance()
         )
         exaggeration = 20.0
+        dock_crs = self.gcp_crs_text()
         for g in self.session.gcps:
-            if g.get("x") is None or g.get("y") is None:
+            xy = self.session.gcp_xy(g, dock_crs)
+            if xy is None:
                 continue
             try:
-                p = xf.transform(QgsPointXY(g["x"], g["y"]))
+                p = xf.transform(QgsPointXY(*xy))
             except Exception:
                 continue
             m = QgsVertexMarker(self.map_canvas)
@@ -680,7 +743,7 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
                 band = QgsRubberBand(self.map_canvas, QgsWkbTypes.LineGeometry)
                 band.setColor(RESIDUAL_COLOR)
                 band.setWidth(2)
-                end = xf.transform(QgsPointXY(g["x"] + r.dx_m * exaggeration, g["y"] + r.dy_m * exaggeration))
+                end = xf.transform(QgsPointXY(xy[0] + r.dx_m * exaggeration, xy[1] + r.dy_m * exaggeration))
                 band.addPoint(p, False)
                 band.addPoint(end, True)
                 self._main_items.append(band)
