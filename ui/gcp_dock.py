@@ -6,6 +6,11 @@ into the chosen GCP CRS), or typed into the table. Z is sampled bilinearly from 
 chosen DEM layer and can be overridden by hand. From three GCPs on the resection runs
 live through `core.resection`: RMS in the dock, residual vectors on both canvases,
 and the predicted scan position of a ground point clicked first (guided picking).
+
+The dock's CRS is the project's object CRS. A GCP may keep its own CRS (imported from a
+`.points` file or CSV in another CRS): its x, y are stored untouched (autosaved with
+their `crs`), shown in the table and on the map transformed into the dock's CRS, and a
+change of the dock's CRS transforms only the GCPs in the object CRS (one undoable step).
 """
 
 from __future__ import annotations

@@ -101,11 +101,19 @@ def test_the_table_shows_own_crs_gcps_in_the_dock_crs_and_a_crs_change_keeps_the
         assert float(gcp.gcpTable.item(i, C_X).text()) == pytest.approx(p.x, abs=1e-3)
         assert float(gcp.gcpTable.item(i, C_Y).text()) == pytest.approx(p.y, abs=1e-3)
     assert "EPSG:4326" in gcp.gcpTable.item(0, C_X).toolTip()
+    assert gcp.gcpTable.item(2, C_X).toolTip() == ""  # in the object CRS
+    # the main-canvas markers: each GCP where it lies (canvas in Web Mercator)
+    gcp.map_canvas.setDestinationCrs(QgsCoordinateReferenceSystem("EPSG:3857"))
+    gcp.refresh()
+    markers = [m for m in gcp._main_items if type(m).__name__ == "QgsVertexMarker"]
+    assert len(markers) == len(session.gcps)
+    to_web = Transformer.from_crs("EPSG:23700", "EPSG:3857", always_xy=True)
+    for m, p in zip(markers[:3], scene.gcps[:3]):
+        assert (m.center().x(), m.center().y()) == pytest.approx(to_web.transform(p.x, p.y), abs=2e-3)
     # another dock CRS: the object-CRS GCPs are transformed into it, the own-CRS ones keep theirs
     before = session.state()
     gcp.crsWidget.setCrs(QgsCoordinateReferenceSystem("EPSG:3857"))
     assert session.crs == "EPSG:3857"
-    to_web = Transformer.from_crs("EPSG:23700", "EPSG:3857", always_xy=True)
     for i, p in enumerate(scene.gcps[:3]):
         wx, wy = to_web.transform(p.x, p.y)
         assert float(gcp.gcpTable.item(i, C_X).text()) == pytest.approx(wx, abs=2e-3)
