@@ -99,6 +99,11 @@ class RpcFit:
     ``refined``: the nonlinear refinement of the true residuals was kept (terrain-independent
     fit); ``linear_rms_px``/``linear_max_px``: the linearized solution's check-grid error
     before it; ``refine_iterations``: Levenberg–Marquardt iterations (max of line, samp).
+    ``regularization``: the Tikhonov λ of the (linearized) solution kept — the caller's, or
+    the artefact guard's 1e-6 when its refit was kept (the refinement, if ``refined``,
+    starts from that solution); ``guard_triggered``: the unregularized fit came within 0.2
+    of a pole on the check grid, so the artefact guard refitted with λ = 1e-6 (kept if
+    ``regularization`` is that λ; terrain-independent fit).
     """
 
     rpc: RpcModel
@@ -122,6 +127,8 @@ class RpcFit:
     refine_iterations: int = 0
     linear_rms_px: float = math.nan
     linear_max_px: float = math.nan
+    regularization: float = 0.0
+    guard_triggered: bool = False
 
     def summary(self) -> str:
         return (
@@ -560,7 +567,8 @@ def fit_rpc_terrain_independent(
       when the caller validates itself.
     artefact_guard: when the unregularized fit's denominator comes within 0.2 of zero on
       the check grid (a pole nearby), refit with λ = 1e-6 and keep that if its check max is
-      within 25 %; reported in ``RpcFit.warnings``.
+      within 25 %; reported in ``RpcFit.warnings``, recorded in ``RpcFit.guard_triggered`` and
+      ``RpcFit.regularization`` (the λ kept).
     refine: after the linearized fit, minimize the true residuals by Levenberg–Marquardt
       (`refine_rational` on every k-th fit point, ≤ `_REFINE_MAX_POINTS`, all fit points
       guarding the denominator at ≥ 0.2 or its start value) and keep the result if, on the
@@ -630,12 +638,15 @@ def fit_rpc_terrain_independent(
     e_fit = np.hypot(dc, dr)
 
     msgs = []
+    lam_used = float(regularization)
+    guard_triggered = False
     pts = _check_points(sensor, (hmin, hmax), grid) if validate else None
     if validate:
         chk = _check_stats(rpc, pts)
         if artefact_guard and regularization == 0.0 and order > 1 and chk["min_denominator"] < _GUARD_MIN_DEN:
             # a denominator approaching zero near the grid means a pole close by: refit with a
             # little Tikhonov regularization and keep it if it is about as faithful
+            guard_triggered = True
             alt, it2 = _fit_rpc_to_points(lon, lat, h, col, row, order, _GUARD_LAMBDA, w, hgt)
             alt_chk = _check_stats(alt, pts)
             if (
@@ -648,7 +659,7 @@ def fit_rpc_terrain_independent(
                     f"{alt_chk['min_denominator']:.3g}, check max {alt_chk['max_px']:.4f} px instead of "
                     f"{chk['max_px']:.4f} px)."
                 )
-                rpc, chk, iterations = alt, alt_chk, it2
+                rpc, chk, iterations, lam_used = alt, alt_chk, it2, _GUARD_LAMBDA
     linear_rms = chk["rms_px"] if validate else math.nan
     linear_max = chk["max_px"] if validate else math.nan
     refine_iterations = 0
@@ -712,6 +723,7 @@ def fit_rpc_terrain_independent(
         iterations=iterations, min_denominator=chk["min_denominator"], gsd_m=gsd,
         seconds=time.perf_counter() - t0, warnings=msgs, refined=refined,
         refine_iterations=refine_iterations, linear_rms_px=linear_rms, linear_max_px=linear_max,
+        regularization=lam_used, guard_triggered=guard_triggered,
     )  # fmt: skip
 
 
@@ -819,6 +831,7 @@ def fit_rpc_from_gcps(
         fit_rms_px=float(np.sqrt(np.mean(e_fit**2))), fit_max_px=float(np.max(e_fit)),
         n_fit=n, n_check=int(check.sum()), iterations=iterations, gsd_m=gsd,
         seconds=time.perf_counter() - t0, leave_one_out_rms_px=loo, warnings=msgs,
+        regularization=float(regularization),
     )  # fmt: skip
 
 

@@ -122,13 +122,18 @@ def test_r5_distortion_floor_is_reported_and_without_spikes():
     s = archive_sensor("realistic")
     raw = fit_rpc_terrain_independent(s, HEIGHT_RANGE, order=3, artefact_guard=False, refine=False)
     assert raw.min_denominator < 0.2  # unregularized, a pole comes near the grid …
+    assert raw.regularization == 0.0 and not raw.guard_triggered
     lin = fit_rpc_terrain_independent(s, HEIGHT_RANGE, order=3, refine=False)
     assert any("Tikhonov" in w for w in lin.warnings)  # … so the guard refits, and says so
+    # … and records the λ it used (the caller asked for 0): a report must not say "λ = 0"
+    assert lin.guard_triggered and lin.regularization == pytest.approx(1e-6)
+    assert lin.min_denominator > raw.min_denominator
     lin_inside = check_grid_error(lin.rpc, s, HEIGHT_RANGE, extension=0.0)
     assert lin_inside["max_px"] < 0.2 and lin_inside["rms_px"] < 0.1
     # the nonlinear refinement (default) lowers both, and keeps the poles away
     f = fit_rpc_terrain_independent(s, HEIGHT_RANGE, order=3)
     assert f.refined and f.refine_iterations > 0
+    assert f.guard_triggered and f.regularization == pytest.approx(1e-6)  # refined from the guard's fit
     assert f.linear_max_px == pytest.approx(lin.max_px) and f.linear_rms_px == pytest.approx(lin.rms_px)
     assert f.max_px < 0.8 * lin.max_px and f.rms_px < 0.6 * lin.rms_px
     inside = check_grid_error(f.rpc, s, HEIGHT_RANGE, extension=0.0)
@@ -220,6 +225,14 @@ def test_ground_side_grid(plain):
 def test_regularization_keeps_accuracy(cubic):
     f = fit_rpc_terrain_independent(cubic, HEIGHT_RANGE, order=3, regularization=1e-8, grid=(20, 20, 6))
     assert f.max_px <= BAR_DISTORTION
+    # the caller's λ is what is recorded; the guard (λ = 0 only) does not run
+    assert f.regularization == 1e-8 and not f.guard_triggered
+
+
+def test_unguarded_fits_record_no_regularization(plain_fit, cubic_fit):
+    # denominators far from zero (> 0.3): the guard is not triggered, λ stays the caller's 0
+    for f in (plain_fit, cubic_fit):
+        assert f.regularization == 0.0 and not f.guard_triggered
 
 
 def test_error_estimates_filled(plain_fit):
