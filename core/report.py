@@ -346,6 +346,12 @@ def render_html(report: dict, svg: str | None = None) -> str:
                 f'<span data-key="rpc.check_grid.rms_px">{_fmt(grid.get("rms_px"), 5)}</span> px, max '
                 f'<span data-key="rpc.check_grid.max_px">{_fmt(grid.get("max_px"), 5)}</span> px.'
             )
+        lam = _num(rpc.get("regularization"))
+        if lam:
+            guard = " (artefact guard: the unregularized fit came near a pole)"
+            parts.append(
+                f" Tikhonov regularization λ = {lam:g}{guard if rpc.get('artefact_guard_triggered') else ''}."
+            )
         parts.append("</p>")
     if svg is None:
         svg = residual_svg(report)
@@ -603,6 +609,10 @@ def add_rpc_fit(
         "fit_rms_px": _num(fit.fit_rms_px),
         "fit_points": int(fit.n_fit),
         "min_denominator": _num(fit.min_denominator),
+        # the Tikhonov λ actually used: the caller's, or the artefact guard's when its refit was kept
+        "regularization": _num(getattr(fit, "regularization", None)),
+        "artefact_guard_triggered": bool(getattr(fit, "guard_triggered", False)),
+        "refined": bool(getattr(fit, "refined", False)),
         "err_bias_m": _num(rpc.err_bias_m),
         "err_rand_m": _num(rpc.err_rand_m),
         "fit_seconds": _num(fit.seconds),
