@@ -171,9 +171,9 @@ class GenerateRpcVrtAlgorithm(QgsProcessingAlgorithm):
             ),
             tr(
                 "Weight of the Tikhonov term on the normalized RPC coefficients (terrain-independent "
-                "fit). Empty: fit without, and if the rational function comes near a pole on the "
-                "check grid, refit with λ = 1e-7 … 1e-5 and keep the one with the smallest maximum "
-                "check-grid error (reported)."
+                "fit). Empty: fit without, and if a denominator comes within 0.2 of zero (a pole) on "
+                "the check grid, refit with λ = 1e-6 and keep that if its maximum check-grid error is "
+                "within 25 % (0 does the same). A value > 0 is used as given. The λ used is in the reports."
             ),
             advanced=True,
         )
@@ -364,25 +364,20 @@ class GenerateRpcVrtAlgorithm(QgsProcessingAlgorithm):
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
             if method == "terrain":
-                candidates = [0.0, 1e-7, 1e-6, 1e-5] if regularization is None else [regularization]
-                fit = None
-                for lam in candidates:
-                    f = rpc_fit.fit_rpc_terrain_independent(
-                        solution.sensor(),
-                        height_range,
-                        order=order,
-                        regularization=lam,
-                        orientation=solution.resection,
-                        adjustment_rms_m=solution.resection.rms_m,
-                    )
-                    f.regularization = lam
-                    if fit is None or f.max_px < fit.max_px:
-                        fit = f
-                    if not (f.min_denominator < 0.05):
-                        break
+                # λ empty or 0: fit without regularization; core.rpc_fit's artefact guard refits
+                # with a little λ near a pole. λ > 0: used as given (no guard).
+                # RpcFit.regularization records the λ actually used.
+                fit = rpc_fit.fit_rpc_terrain_independent(
+                    solution.sensor(),
+                    height_range,
+                    order=order,
+                    regularization=0.0 if regularization is None else regularization,
+                    orientation=solution.resection,
+                    adjustment_rms_m=solution.resection.rms_m,
+                )
                 if fit.regularization:
                     feedback.pushInfo(
-                        f"The unregularized fit comes near a pole; kept Tikhonov λ = {fit.regularization:g} "
+                        f"RPC fitted with Tikhonov λ = {fit.regularization:g} "
                         f"(check-grid max {fit.max_px:.5f} px)"
                     )
             elif method == "closed":
@@ -502,7 +497,6 @@ class GenerateRpcVrtAlgorithm(QgsProcessingAlgorithm):
             rp.add_rpc_fit(report, fit, height_range, use_distortion)
             report["rpc"]["gdal_check"] = {"max_px": gdal_max, "points": gdal_n}
             report["rpc"]["height_mode"] = solution.heights
-            report["rpc"]["regularization"] = getattr(fit, "regularization", None)
             rp.add_rpc_residuals(report, fit.rpc, solution.frame, solution.gcps)
             report["outputs"]["raster"] = raster
         except OrientationError as exc:

@@ -271,3 +271,58 @@ def test_height_range_from_the_dem_over_the_footprint(provider_loaded, scene_fil
     zs = [p.z for p in scene.gcps + scene.check_points]
     assert rpc["height_min_m"] == pytest.approx(min(zs) - 50.0)
     assert rpc["height_max_m"] == pytest.approx(max(zs) + 50.0)
+
+
+def test_report_gives_the_regularization_the_fit_used(provider_loaded, scene_files, tmp_path):
+    """3rd order (the default) on the scene (distortion with an r⁵ term): the unregularized fit
+    comes near a pole, core.rpc_fit's artefact guard refits with λ = 1e-6 — the report must say
+    so (it said 0), and agree with an independent core fit of the same orientation and heights."""
+    import processing
+
+    from core import project as pj
+    from core.orientation import solve_project
+    from core.rpc_fit import fit_rpc_terrain_independent
+
+    _, paths = scene_files
+    js = str(tmp_path / "o3.json")
+    res = processing.run(
+        "rpcortho:generaterpcvrt",
+        {"PROJECT": paths["project"], "OUTPUT": str(tmp_path / "o3.vrt"), "REPORT_JSON": js},
+    )
+    with open(js, encoding="utf-8") as f:
+        rpc = json.load(f)["rpc"]
+    assert rpc["order"] == 3
+    assert rpc["regularization"] == pytest.approx(1e-6)
+    assert rpc["artefact_guard_triggered"] is True
+    assert any("Tikhonov" in w for w in rpc["warnings"])
+    with open(str(tmp_path / "o3_report.html"), encoding="utf-8") as f:
+        assert "λ = 1e-06" in f.read()
+    sol = solve_project(pj.load(paths["project"]))
+    ref = fit_rpc_terrain_independent(
+        sol.sensor(),
+        (rpc["height_min_m"], rpc["height_max_m"]),
+        order=3,
+        orientation=sol.resection,
+        adjustment_rms_m=sol.resection.rms_m,
+    )
+    assert ref.guard_triggered and rpc["regularization"] == ref.regularization
+    assert res["CHECK_GRID_MAX_PX"] == pytest.approx(ref.max_px, rel=1e-6)
+    assert (
+        rpc["min_denominator"] == pytest.approx(ref.min_denominator, rel=1e-6) and ref.min_denominator > 0.2
+    )
+    # the user's explicit λ > 0 is used as given (no guard), and reported as such
+    js7 = str(tmp_path / "o3_l7.json")
+    processing.run(
+        "rpcortho:generaterpcvrt",
+        {
+            "PROJECT": paths["project"],
+            "ORDER": 2,
+            "REGULARIZATION": 1e-7,
+            "OUTPUT": str(tmp_path / "o3_l7.vrt"),
+            "REPORT_JSON": js7,
+        },
+    )
+    with open(js7, encoding="utf-8") as f:
+        rpc7 = json.load(f)["rpc"]
+    assert rpc7["regularization"] == pytest.approx(1e-7, rel=1e-12)
+    assert rpc7["artefact_guard_triggered"] is False and rpc7["refined"] is False
