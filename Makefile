@@ -75,13 +75,13 @@ format: deps
 bench: deps
 	@for b in bench/*.py; do echo ">> $$b"; $(PY) $$b || exit 1; done
 
-install:
+install: $(RUNTIME)
 	@mkdir -p $(QGIS_PLUGINS)
 	@ln -sfn $(CURDIR) $(QGIS_PLUGINS)/rpc_ortho
 	@echo ">> linked $(CURDIR) → $(QGIS_PLUGINS)/rpc_ortho"
-	@QT_QPA_PLATFORM=offscreen /usr/bin/qgis_process.bin --profile $(PROFILE) plugins enable rpc_ortho >/dev/null 2>&1 \
-	  && echo ">> enabled rpc_ortho in profile $(PROFILE)" \
-	  || echo ">> start QGIS and enable RPC Ortho under Plugins ▸ Manage and Install Plugins"
+	@if [ "$(PROFILE)" = default ] && /usr/bin/qgis_process.bin plugins enable rpc_ortho >/dev/null 2>&1; then \
+	  echo ">> enabled rpc_ortho in profile $(PROFILE)"; \
+	else echo ">> start QGIS with profile $(PROFILE) and enable RPC Ortho under Plugins ▸ Manage and Install Plugins"; fi
 
 uninstall:
 	rm -f $(QGIS_PLUGINS)/rpc_ortho
