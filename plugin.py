@@ -76,8 +76,8 @@ class RpcOrthoPlugin:
         self.initProcessing()
         self.toolbar = self.iface.addToolBar(tr("RPC Ortho"))
         self.toolbar.setObjectName("RpcOrthoToolbar")
-        self.add_action(tr("Generate RPC VRT…"), self.run_generate_rpc)
-        self.add_action(tr("Orthorectify…"), self.run_orthorectify)
+        self.add_action(tr("Generate RPC VRT…"), self.run_generate_rpc, icon="generate_rpc.svg")
+        self.add_action(tr("Orthorectify…"), self.run_orthorectify, icon="orthorectify.svg")
         try:
             from .ui import docks_for_plugin
         except ImportError:  # the docks are optional until ui/ provides them

@@ -37,13 +37,13 @@ def docks_for_plugin(plugin) -> list:
     session, undo_stack, fid, gcp = create_docks(iface, iface.mainWindow())
     plugin.session = session
     plugin.undo_stack = undo_stack
-    for dock, area, text in (
-        (fid, Qt.RightDockWidgetArea, tr("Fiducials dock")),
-        (gcp, Qt.RightDockWidgetArea, tr("Ground control dock")),
+    for dock, area, text, icon in (
+        (fid, Qt.RightDockWidgetArea, tr("Fiducials dock"), "fiducials.svg"),
+        (gcp, Qt.RightDockWidgetArea, tr("Ground control dock"), "gcp.svg"),
     ):
         iface.addDockWidget(area, dock)
         plugin.docks.append(dock)
-        action = plugin.add_action(text, dock.setVisible, checkable=True)
+        action = plugin.add_action(text, dock.setVisible, icon=icon, checkable=True)
         action.setChecked(dock.isVisible())
         plugin._connect(dock.visibilityChanged, action.setChecked)
         dock.hide()

@@ -25,6 +25,13 @@ def test_plugin_loads_and_unloads_cleanly(qgis_iface, qgis_app):
     assert "RpcOrthoToolbar" in during["toolbars"]
     assert len(plugin.actions) >= 2
     assert plugin._connections, "actions' signal connections are tracked"
+    # every action shows its own icon (a missing file would render a null pixmap)
+    images = []
+    for action in plugin.actions:
+        pixmap = action.icon().pixmap(24, 24)
+        assert not pixmap.isNull(), action.text()
+        images.append(bytes(pixmap.toImage().constBits().asstring(pixmap.toImage().sizeInBytes())))
+    assert len(set(images)) == len(images), "two actions share one icon"
 
     plugin.unload()
     qgis_app.processEvents()
