@@ -220,17 +220,22 @@ def _open(path_or_ds) -> gdal.Dataset:
 # writers
 
 
+def _set_rpc_metadata(ds, rpc: RpcModel, height_mode: HeightMode | None, extra_metadata: dict | None = None):
+    """The RPC domain, plus the height mode (and any extra keys) in the default domain."""
+    ds.SetMetadata(rpc.to_gdal_metadata(), "RPC")
+    md = ds.GetMetadata() or {}
+    md.update((height_mode or HeightMode()).to_metadata())
+    if extra_metadata:
+        md.update({str(k): str(v) for k, v in extra_metadata.items()})
+    ds.SetMetadata(md)
+
+
 def _translate_to_vrt(scan_path, tmp, rpc, height_mode, extra_metadata) -> None:
     src = _open(scan_path)
     ds = None
     try:
         ds = _gdal(gdal.Translate, tmp, src, format="VRT", what=f"GDAL could not write a VRT for {scan_path}")
-        ds.SetMetadata(rpc.to_gdal_metadata(), "RPC")
-        md = ds.GetMetadata() or {}
-        md.update((height_mode or HeightMode()).to_metadata())
-        if extra_metadata:
-            md.update({str(k): str(v) for k, v in extra_metadata.items()})
-        ds.SetMetadata(md)
+        _set_rpc_metadata(ds, rpc, height_mode, extra_metadata)
         ds.FlushCache()
     finally:
         ds = None  # close the VRT (writes it) before its source
@@ -363,10 +368,7 @@ def _copy_with_rpc(scan_path, tmp, rpc, height_mode, creation_options, target) -
     vrt = out = None
     try:
         vrt = _gdal(gdal.Translate, "", src, format="VRT", what=f"GDAL cannot read {scan_path}")
-        vrt.SetMetadata(rpc.to_gdal_metadata(), "RPC")
-        md = vrt.GetMetadata() or {}
-        md.update((height_mode or HeightMode()).to_metadata())
-        vrt.SetMetadata(md)
+        _set_rpc_metadata(vrt, rpc, height_mode)
         opts = ["PROFILE=GDALGeoTIFF"] + list(creation_options or ["TILED=YES", "COMPRESS=DEFLATE"])
         drv = gdal.GetDriverByName("GTiff")
         out = _gdal(drv.CreateCopy, tmp, vrt, 0, opts, what=f"GDAL could not write {target}")
