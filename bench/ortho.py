@@ -95,6 +95,7 @@ def run_ours(vrt: str, dem: str, out: str, et: str = "auto") -> None:
                 "warp_s": t2 - t1,
                 "rss_mb": rss_mb,
                 "et": plan.error_threshold_px,
+                "method": plan.method,
                 "deviation": plan.deviation,
                 "size": list(res.size),
                 "resolution_m": plan.resolution_m,
@@ -130,7 +131,7 @@ def main() -> None:
     ap.add_argument("--size", default="17698x16880", help="scan size WIDTHxHEIGHT (default 17698x16880)")
     ap.add_argument("--rows", type=int, default=64, help="sample rows for the deviation (default 64)")
     ap.add_argument("--data-dir", default=os.path.join(ROOT, "bench", "output"), help="where the data go")
-    ap.add_argument("--published-et", type=float, default=0.05, help="also run ours at this -et (0 = skip)")
+    ap.add_argument("--published-et", type=float, default=0.0, help="also run ours at this -et (0 = skip)")
     ap.add_argument("--worker", nargs=4, metavar=("VRT", "DEM", "OUT", "ET"), help=argparse.SUPPRESS)
     a = ap.parse_args()
     if a.worker:
@@ -181,7 +182,8 @@ def main() -> None:
     pds = None
 
     # deviation through the transformers, on many whole rows of our output grid: the plain
-    # command uses the exact transformer at every pixel; ours, GDAL's approximation at -et
+    # command uses the exact transformer at every pixel; ours, the DEM-grid transformer (exact
+    # nodes on the DEM cell lines, bilinear between them) or GDAL's approximation at -et
     plan = ortho.plan_orthorectify(
         data["vrt"],
         data["dem"],
@@ -190,15 +192,27 @@ def main() -> None:
         error_threshold_px=0.05,
         verify=False,
     )
-    rows_data = ortho._exact_rows(plan, gdal.Open(data["vrt"]), a.rows)
+    src_ds = gdal.Open(data["vrt"])
+    rows_data = ortho._exact_rows(plan, src_ds, a.rows)
+    grid_plan = None
     for label, wall, rss, r in results:
-        dev = ortho._deviation(rows_data, plan.size[0], r["et"])
+        if r["method"] == "dem-grid":
+            if grid_plan is None:
+                grid_plan = ortho.plan_orthorectify(
+                    data["vrt"], data["dem"], os.path.join(folder, "dev.tif"), TARGET
+                )
+                assert grid_plan.method == "dem-grid" and grid_plan.size == plan.size
+            dev = ortho.grid_deviation(grid_plan, src_ds, rows_data)
+            how = f"DEM grid, {dev['nodes']} nodes every {dev['grid_step_px'][0]:.2f} px"
+        else:
+            dev = ortho._deviation(rows_data, plan.size[0], r["et"])
+            how = f"-et {r['et']:g}, all chunk widths"
         ratio = t_plain / wall
         yes = {True: "yes", False: "NO"}
         print(
             f"{label}: RATIO plain/ours = {ratio:.1f}× wall (≥ 15×: {yes[ratio >= 15]}), "
             f"{cpu_plain / r['cpu_s']:.1f}× CPU; deviation from the plain "
-            f"(exact) transform at {dev['points']} pixels ({dev['rows']} rows × all columns × chunk widths): "
+            f"(exact) transform at {dev['points']} pixels ({dev['rows']} rows × all columns; {how}): "
             f"max {dev['max_px']:.4f} px (≤ 0.05: {yes[dev['max_px'] <= 0.05]}), "
             f"p99.9 {dev['p999_px']:.4f} px (≤ 0.05: {yes[dev['p999_px'] <= 0.05]}), "
             f"RMS {dev['rms_px']:.4f} px "

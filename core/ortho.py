@@ -57,7 +57,7 @@ from .errors import InputError, RpcError
 
 MAX_DEVIATION_PX = 0.05
 """Bound on the geometric deviation from the exact transform (source pixels, Euclidean), as
-applied by :func:`deviation_acceptable` (99.9th percentile; maximum ≤ 2×)."""
+applied by :func:`deviation_acceptable` to the maximum on the sampled pixels."""
 
 GDAL_CACHE_MAX_BYTES = 256 * 1024 * 1024
 """GDAL's block cache is capped at this during a run (restored after), to bound memory."""
@@ -383,6 +383,51 @@ def footprint_bounds(
 
 
 @dataclass
+class DemGrid:
+    """The exact transform (output pixel → source pixel, through the RPCs and the DEM) at
+    nodes placed on the DEM's cell lines, for gdalwarp's geolocation-array transformer.
+
+    GDAL interpolates the DEM bilinearly, so the output → source mapping has kinks along
+    the lines through the DEM cell centres and is smooth in between.  When the DEM is in the
+    target CRS and north-up those lines are straight lines of the output grid; nodes on them
+    (and ``subdivisions`` − 1 more lines between two of them) let bilinear interpolation
+    follow the mapping to a few thousandths of a pixel, where GDAL's approximate transformer
+    (linear along rows, tested only at middle points) cannot.
+
+    Node (i, j) sits at the output pixel position (``x_offset_px + i·x_step_px``,
+    ``y_offset_px + j·y_step_px``), GDAL's pixel-corner convention (pixel centres at
+    ``k + 0.5``); ``cols``/``rows`` (ny, nx) hold the exact source column/row there, in the
+    same convention.  Nodes whose transform fails hold −1e7 (outside any source)."""
+
+    x_offset_px: float
+    y_offset_px: float
+    x_step_px: float
+    y_step_px: float
+    subdivisions: tuple[int, int]
+    cols: np.ndarray
+    rows: np.ndarray
+
+    @property
+    def nodes(self) -> int:
+        return int(self.cols.size)
+
+    def geolocation_metadata(self, path: str) -> dict:
+        """GDAL GEOLOCATION metadata (TOP_LEFT_CORNER convention) for arrays stored at ``path``
+        (band 1: source column, band 2: source row)."""
+        return {
+            "X_DATASET": path,
+            "X_BAND": "1",
+            "Y_DATASET": path,
+            "Y_BAND": "2",
+            "PIXEL_OFFSET": repr(float(self.x_offset_px)),
+            "LINE_OFFSET": repr(float(self.y_offset_px)),
+            "PIXEL_STEP": repr(float(self.x_step_px)),
+            "LINE_STEP": repr(float(self.y_step_px)),
+            "GEOREFERENCING_CONVENTION": "TOP_LEFT_CORNER",
+        }
+
+
+@dataclass
 class OrthoPlan:
     """Everything the warp needs, explicit: what :func:`run_orthorectify` executes and logs."""
 
@@ -408,6 +453,8 @@ class OrthoPlan:
     coverage: DemCoverage | None = None
     deviation: dict | None = None
     notes: list[str] = field(default_factory=list)
+    method: str = "approx"  # "dem-grid" (exact nodes on the DEM cell lines) or "approx" (-et)
+    grid: DemGrid | None = None
 
     @property
     def size(self) -> tuple[int, int]:
@@ -481,6 +528,14 @@ class OrthoPlan:
             args += ["-co", o]
         args += [self.source_path, self.output_path]
         cmd = shlex.join(str(a) for a in args)
+        if self.method == "dem-grid" and self.grid is not None:
+            g = self.grid
+            cmd += (
+                f"  # this exact transform is evaluated at {g.cols.shape[1]} × {g.cols.shape[0]} nodes on "
+                f"the DEM cell lines ({g.x_step_px:.3f} × {g.y_step_px:.3f} output px apart) and "
+                "interpolated bilinearly between them: gdalwarp -to SRC_METHOD=NO_GEOTRANSFORM "
+                "-to DST_METHOD=GEOLOC_ARRAY with the nodes as the output's GEOLOCATION arrays"
+            )
         if self.cog:
             cmd += "  # then: gdal_translate -of COG -co COMPRESS=" + self.compress + " (internal overviews)"
         elif self.overviews:
@@ -629,7 +684,20 @@ def _plan_orthorectify(
     if w * h > 2_000_000_000 or w < 1 or h < 1:
         raise InputError(f"the output would be {w} × {h} pixels: check the resolution and the extent")
     if error_threshold_px is None:
-        plan.error_threshold_px, plan.deviation = choose_error_threshold(plan, src_ds)
+        if choose_dem_grid(plan, src_ds, dem_ds):
+            g = plan.grid
+            notes.append(
+                f"geometry: the exact RPC + DEM transform at {g.nodes} nodes on the DEM cell lines "
+                f"(every {g.x_step_px:.2f} × {g.y_step_px:.2f} output px), bilinear in between; measured "
+                f"deviation from the exact transform max {plan.deviation['max_px']:.4f} px"
+            )
+        else:
+            plan.error_threshold_px, plan.deviation = choose_error_threshold(plan, src_ds)
+            notes.append(
+                "geometry: GDAL's approximate transformer at -et "
+                f"{plan.error_threshold_px:g} px (the DEM is not a north-up grid in the target CRS, so "
+                "the exact nodes cannot follow its cell lines)"
+            )
     else:
         plan.error_threshold_px = float(error_threshold_px)
         if verify:
@@ -743,18 +811,19 @@ def approximation_deviation(
     return _deviation(_exact_rows(plan, src_ds, rows), plan.size[0], plan.error_threshold_px)
 
 
-ERROR_THRESHOLD_LADDER_PX = (0.05, 0.035, 0.025, 0.018, 0.0125, 0.009, 0.00625, 0.0045)
+ERROR_THRESHOLD_LADDER_PX = (0.05, 0.035, 0.025, 0.018, 0.0125, 0.009, 0.00625, 0.0045, 0.003, 0.002)
 
 
 def deviation_acceptable(dev: dict, max_deviation_px: float = MAX_DEVIATION_PX) -> bool:
-    """The acceptance rule for a threshold: on the sampled pixels, the 99.9th percentile of
-    the deviation is ≤ ``max_deviation_px`` and the maximum ≤ twice that.
+    """The acceptance rule: the maximum deviation from the exact transform on the sampled
+    pixels is ≤ ``max_deviation_px``.
 
-    Why not the maximum alone: GDAL tests the interpolation only at the middle point of each
-    row segment, so two DEM kinks of opposite sign inside one segment can cancel there and
-    leave ~0.1 px at rare pixels whatever the threshold (measured: max ≈ 0.08–0.11 px at
-    -et 0.0125–0.05 on the bench scene, p99.9 ≈ 0.03–0.08 px); only -et 0 bounds the max."""
-    return dev["p999_px"] <= max_deviation_px and dev["max_px"] <= 2.0 * max_deviation_px
+    With GDAL's approximate transformer this needs small thresholds: it tests the
+    interpolation only at the middle point of each row segment, and the smooth curvature of
+    the mapping and a DEM kink of opposite sign can cancel there (measured on the bench
+    scene: max ≈ 0.06 px at -et 0.02, 0.044 px at -et 0.01, 0.030 px at -et 0.005).  The
+    DEM-grid method (:func:`choose_dem_grid`) does not have this weakness."""
+    return dev["max_px"] <= max_deviation_px
 
 
 def choose_error_threshold(
@@ -782,6 +851,213 @@ def choose_error_threshold(
         "points": 0,
         "rows": 0,
     }
+
+
+# --- the DEM grid: exact nodes on the DEM cell lines, bilinear in between ------------------------
+
+GRID_STEP_LADDER_PX = (20.0, 10.0, 5.0)
+"""Largest node spacing (output px) tried first; the DEM cell is split into equal parts."""
+GRID_ACCEPT_FRACTION = 0.6
+"""A node spacing is accepted when the sampled maximum deviation is ≤ this × MAX_DEVIATION_PX
+(a margin for the pixels between the sampled rows)."""
+GRID_MAX_NODES = 20_000_000
+
+
+def _same_horizontal_crs(a: osr.SpatialReference, b: osr.SpatialReference) -> bool:
+    a2, b2 = a.Clone(), b.Clone()
+    for x in (a2, b2):
+        if x.IsCompound():
+            x.StripVertical()
+    return bool(a2.IsSame(b2))
+
+
+@dataclass
+class GridLayout:
+    x_offset_px: float
+    y_offset_px: float
+    x_step_px: float
+    y_step_px: float
+    subdivisions: tuple[int, int]
+    nx: int
+    ny: int
+
+
+def dem_grid_layout(plan: OrthoPlan, dem_ds: gdal.Dataset, step_px: float) -> GridLayout | None:
+    """Node lines on the DEM cell-centre lines of a north-up DEM in the target CRS, each
+    DEM cell split into equal parts of at most ``step_px`` output pixels; None when the DEM
+    lines are not straight lines of the output grid (another CRS, a rotated DEM) or the
+    nodes would be too many (a DEM much finer than the output)."""
+    dgt = dem_ds.GetGeoTransform(can_return_null=True)
+    if not dgt or dgt[2] != 0.0 or dgt[4] != 0.0:
+        return None
+    target = _srs(plan.target_wkt)
+    if not _same_horizontal_crs(_dem_srs(dem_ds), target):
+        return None
+    gt = plan.geotransform
+    res = plan.resolution_m
+    w, h = plan.size
+
+    def axis(origin_dst: float, origin_dem: float, cell_dem: float, sign: float):
+        cell_px = abs(cell_dem) / res
+        sub = max(1, math.ceil(cell_px / step_px - 1e-9))
+        step = cell_px / sub
+        centre = sign * (origin_dem + 0.5 * cell_dem - origin_dst) / res  # a DEM centre line, output px
+        return centre - math.ceil(centre / step) * step, step, sub  # first node line ≤ 0
+
+    xoff, xstep, xsub = axis(gt[0], dgt[0], dgt[1], 1.0)
+    yoff, ystep, ysub = axis(gt[3], dgt[3], dgt[5], -1.0)
+    if min(xstep, ystep) < 2.0:
+        return None
+    nx = math.ceil((w - xoff) / xstep) + 1
+    ny = math.ceil((h - yoff) / ystep) + 1
+    if nx * ny > GRID_MAX_NODES:
+        return None
+    return GridLayout(xoff, yoff, xstep, ystep, (xsub, ysub), nx, ny)
+
+
+def compute_dem_grid(
+    plan: OrthoPlan, src_ds: gdal.Dataset, layout: GridLayout, progress: ProgressFn | None = None
+) -> DemGrid:
+    """The exact transform (GDAL's RPC transformer with the plan's options, as the plain
+    command uses it) at every node of ``layout``."""
+    dst = gdal.GetDriverByName("MEM").Create("", 1, 1, 1, gdal.GDT_Byte)
+    dst.SetGeoTransform(plan.geotransform)
+    dst.SetProjection(plan.target_wkt)
+    tr = _rpc_transformer(src_ds, dst, plan.transformer_options)
+    xs = layout.x_offset_px + np.arange(layout.nx) * layout.x_step_px
+    cols = np.empty((layout.ny, layout.nx))
+    rows = np.empty((layout.ny, layout.nx))
+    batch = max(1, 200_000 // layout.nx)
+    for j0 in range(0, layout.ny, batch):
+        js = np.arange(j0, min(j0 + batch, layout.ny))
+        gx, gy = np.meshgrid(xs, layout.y_offset_px + js * layout.y_step_px)
+        out, ok = _transform(tr, 1, np.column_stack([gx.ravel(), gy.ravel()]))
+        out[~ok] = -1e7
+        cols[js] = out[:, 0].reshape(len(js), layout.nx)
+        rows[js] = out[:, 1].reshape(len(js), layout.nx)
+        if progress is not None and not progress(js[-1] / layout.ny, "transforming the grid nodes"):
+            raise WarpCancelledError("orthorectification cancelled while transforming the grid nodes")
+    return DemGrid(
+        layout.x_offset_px,
+        layout.y_offset_px,
+        layout.x_step_px,
+        layout.y_step_px,
+        layout.subdivisions,
+        cols,
+        rows,
+    )
+
+
+class _GridWarpSetup:
+    """The in-memory pieces of a DEM-grid warp: the node arrays as a 2-band Float64 raster,
+    a copy of the source without georeferencing (VRT) and, for :meth:`transformer`, a
+    pixel-less destination carrying the GEOLOCATION metadata.  Use as a context manager: the
+    /vsimem files are removed on exit."""
+
+    TRANSFORMER_OPTIONS = ("SRC_METHOD=NO_GEOTRANSFORM", "DST_METHOD=GEOLOC_ARRAY")
+
+    def __init__(self, plan: OrthoPlan):
+        if plan.grid is None:
+            raise RpcError("the plan has no DEM grid")
+        self.plan = plan
+        tag = uuid.uuid4().hex[:12]
+        self.geoloc_path = f"/vsimem/rpcortho_{tag}_geoloc.tif"
+        self.source_path = f"/vsimem/rpcortho_{tag}_source.vrt"
+
+    def __enter__(self) -> _GridWarpSetup:
+        g = self.plan.grid
+        ny, nx = g.cols.shape
+        geo = gdal.GetDriverByName("GTiff").Create(self.geoloc_path, nx, ny, 2, gdal.GDT_Float64)
+        geo.GetRasterBand(1).WriteArray(g.cols)
+        geo.GetRasterBand(2).WriteArray(g.rows)
+        geo = None
+        src = gdal.Translate(self.source_path, self.plan.source_path, format="VRT")
+        if src is None:
+            raise RpcError(f"GDAL cannot read {self.plan.source_path!r}: {gdal.GetLastErrorMsg()}")
+        src.SetMetadata({}, "RPC")
+        src.SetProjection("")
+        src = None
+        return self
+
+    def __exit__(self, *exc) -> None:
+        for p in (self.geoloc_path, self.source_path):
+            gdal.Unlink(p)
+
+    @property
+    def metadata(self) -> dict:
+        return self.plan.grid.geolocation_metadata(self.geoloc_path)
+
+    def transformer(self) -> gdal.Transformer:
+        """The transformer the warp uses (destination → source through the node arrays)."""
+        w, h = self.plan.size
+        dst = gdal.GetDriverByName("VRT").Create("", w, h, 1, gdal.GDT_Byte)  # no pixel buffer
+        dst.SetGeoTransform(self.plan.geotransform)
+        dst.SetProjection(self.plan.target_wkt)
+        dst.SetMetadata(self.metadata, "GEOLOCATION")
+        self._dst = dst
+        return gdal.Transformer(gdal.Open(self.source_path), dst, list(self.TRANSFORMER_OPTIONS))
+
+
+def _sample_ys(h: int, rows: int) -> np.ndarray:
+    return np.floor((np.arange(rows) + 0.5) / rows * h) + 0.5
+
+
+def grid_deviation(plan: OrthoPlan, src_ds: gdal.Dataset | None = None, rows=None) -> dict:
+    """Measured deviation (source px) of the DEM-grid transformer the warp uses from the exact
+    transformer, at every pixel centre of ``rows`` output rows (a count, or the rows of
+    :func:`_exact_rows` already computed); pixels outside the source do not count."""
+    src_ds = src_ds or open_raster(plan.source_path)
+    rows_data = rows if isinstance(rows, list) else _exact_rows(plan, src_ds, rows or sample_rows(plan))
+    w, h = plan.size
+    xs = np.arange(w) + 0.5
+    parts = []
+    with _GridWarpSetup(plan) as setup:
+        tr = setup.transformer()
+        for y, (exact, _ok, inside) in zip(_sample_ys(h, len(rows_data)), rows_data):
+            ours, ok2 = _transform(tr, 1, np.column_stack([xs, np.full(w, y)]))
+            m = inside & ok2
+            parts.append(np.hypot(*(ours[m] - exact[m]).T))
+    d = np.concatenate(parts) if parts else np.zeros(0)
+    g = plan.grid
+    return {
+        "method": "dem-grid",
+        "grid_step_px": [g.x_step_px, g.y_step_px],
+        "nodes": g.nodes,
+        "error_threshold_px": 0.0,
+        "max_px": float(d.max()) if d.size else 0.0,
+        "p999_px": float(np.percentile(d, 99.9)) if d.size else 0.0,
+        "rms_px": float(np.sqrt((d**2).mean())) if d.size else 0.0,
+        "points": int(d.size),
+        "rows": len(rows_data),
+    }
+
+
+def choose_dem_grid(
+    plan: OrthoPlan,
+    src_ds: gdal.Dataset,
+    dem_ds: gdal.Dataset,
+    max_deviation_px: float = MAX_DEVIATION_PX,
+    rows: int | None = None,
+) -> bool:
+    """Try the DEM-grid method with the node spacings of ``GRID_STEP_LADDER_PX``; on success
+    the plan holds the grid and its measured deviation (maximum ≤ GRID_ACCEPT_FRACTION ×
+    ``max_deviation_px`` on the sampled rows) and True is returned."""
+    rows_data = None
+    for step in GRID_STEP_LADDER_PX:
+        layout = dem_grid_layout(plan, dem_ds, step)
+        if layout is None:
+            break
+        plan.grid = compute_dem_grid(plan, src_ds, layout)
+        plan.method = "dem-grid"
+        plan.error_threshold_px = 0.0
+        rows_data = rows_data or _exact_rows(plan, src_ds, rows or sample_rows(plan))
+        dev = grid_deviation(plan, src_ds, rows_data)
+        if dev["max_px"] <= GRID_ACCEPT_FRACTION * max_deviation_px:
+            plan.deviation = dev
+            return True
+    plan.grid = None
+    plan.method = "approx"
+    return False
 
 
 @dataclass
@@ -857,9 +1133,13 @@ def run_orthorectify(
 
 def _warp_to(tmp: str, tmp_cog: str, plan: OrthoPlan, callback, warp_share: float, cancelled: list) -> bool:
     """gdal.Warp into ``tmp``, then overviews or the COG copy; False when GDAL fails."""
-    ds = gdal.Warp(
-        tmp, plan.source_path, options=gdal.WarpOptions(**plan.warp_options_kwargs(), callback=callback)
-    )
+    if plan.method == "dem-grid":
+        ds = _create_output(tmp, plan)
+        ds = _grid_warp_into(ds, plan, callback)
+    else:
+        ds = gdal.Warp(
+            tmp, plan.source_path, options=gdal.WarpOptions(**plan.warp_options_kwargs(), callback=callback)
+        )
     if ds is None or cancelled:
         return False
     if plan.overviews and not plan.cog:
@@ -886,6 +1166,69 @@ def _warp_to(tmp: str, tmp_cog: str, plan: OrthoPlan, callback, warp_share: floa
         _remove_quietly(tmp)
         os.replace(tmp_cog, tmp)
     return not cancelled
+
+
+def _output_bands(plan: OrthoPlan, src: gdal.Dataset) -> tuple[int, bool, bool]:
+    """(data bands, source has an alpha band, output gets an alpha band) as gdalwarp decides."""
+    n = src.RasterCount
+    src_alpha = n > 1 and src.GetRasterBand(n).GetColorInterpretation() == gdal.GCI_AlphaBand
+    return n - int(src_alpha), src_alpha, bool(plan.alpha or src_alpha)
+
+
+def _create_output(path: str, plan: OrthoPlan) -> gdal.Dataset:
+    """The empty output GeoTIFF of a DEM-grid warp, as gdalwarp would create it: the source's
+    data type, data bands and colour interpretation, an alpha band when asked (or when the
+    source has one), nodata, the plan's grid, CRS and creation options."""
+    src = open_raster(plan.source_path)
+    n, _, out_alpha = _output_bands(plan, src)
+    w, h = plan.size
+    dtype = src.GetRasterBand(1).DataType
+    ds = gdal.GetDriverByName("GTiff").Create(path, w, h, n + int(out_alpha), dtype, plan.creation_options())
+    if ds is None:
+        raise RpcError(f"GDAL cannot create {path!r}: {gdal.GetLastErrorMsg()}")
+    ds.SetGeoTransform(plan.geotransform)
+    ds.SetProjection(plan.target_wkt)
+    md = src.GetMetadata() or {}
+    if md:
+        ds.SetMetadata(md)
+    for b in range(1, n + 1):
+        band = ds.GetRasterBand(b)
+        band.SetColorInterpretation(src.GetRasterBand(b).GetColorInterpretation())
+        if plan.nodata is not None and not out_alpha:
+            band.SetNoDataValue(plan.nodata)
+    if out_alpha:
+        ds.GetRasterBand(n + 1).SetColorInterpretation(gdal.GCI_AlphaBand)
+    return ds
+
+
+def _grid_warp_into(ds: gdal.Dataset, plan: OrthoPlan, callback=None, resampling: str | None = None):
+    """gdalwarp into the existing ``ds`` through the DEM grid (geolocation arrays on the
+    destination, the source without georeferencing): what :func:`run_orthorectify` runs for
+    ``method == "dem-grid"``.  Returns ``ds`` (None when GDAL fails); the GEOLOCATION metadata
+    is removed again before returning, so the output does not keep it."""
+    src = open_raster(plan.source_path)
+    _, src_alpha, out_alpha = _output_bands(plan, src)
+    src = None
+    with _GridWarpSetup(plan) as setup:
+        ds.SetMetadata(setup.metadata, "GEOLOCATION")
+        try:
+            kw = dict(
+                resampleAlg=resampling or plan.resampling,
+                errorThreshold=0.0,
+                transformerOptions=list(setup.TRANSFORMER_OPTIONS),
+                multithread=plan.threads > 1,
+                warpOptions=[f"NUM_THREADS={plan.threads}", "INIT_DEST=NO_DATA"],
+                warpMemoryLimit=plan.warp_memory_mb,
+                srcAlpha=src_alpha,
+                dstAlpha=out_alpha,
+                callback=callback,
+            )
+            if plan.nodata is not None and not out_alpha:
+                kw["dstNodata"] = plan.nodata
+            res = gdal.Warp(ds, setup.source_path, options=gdal.WarpOptions(**kw))
+        finally:
+            ds.SetMetadata(None, "GEOLOCATION")
+    return ds if res is not None else None
 
 
 def _overview_levels(w: int, h: int, min_size: int = 256) -> list[int]:

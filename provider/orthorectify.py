@@ -20,16 +20,18 @@ NODATA              optional output nodata value (default 0 unless ALPHA)
 ALPHA               bool: add an alpha band
 COG                 bool: write a Cloud Optimized GeoTIFF
 OVERVIEWS           bool (default true): internal overviews
-ERROR_THRESHOLD     px of the source image; −1 (default) = choose and verify the largest
-                    threshold whose measured deviation from the exact transform ≤ 0.05 px
+ERROR_THRESHOLD     px of the source image; −1 (default) = choose and verify: the DEM grid
+                    (exact nodes on the DEM cell lines) when the DEM is a north-up grid in
+                    the target CRS, else the largest gdalwarp -et whose measured deviation
+                    from the exact transform ≤ 0.05 px; ≥ 0 = that -et
 THREADS             0 = all CPUs
 WARP_MEMORY         MB (16…4096, default 512)
 OUTPUT              GeoTIFF path
 =================== ======================================================================
 
-Outputs: OUTPUT, GDALWARP_COMMAND (the equivalent command line), ERROR_THRESHOLD_PX,
-MAX_DEVIATION_PX (measured maximum on the sampled rows, source pixels; the default threshold
-keeps the 99.9th percentile ≤ 0.05 px and the maximum ≤ 0.1 px), GSD_M.
+Outputs: OUTPUT, GDALWARP_COMMAND (the equivalent command line), ERROR_THRESHOLD_PX (0 with
+the DEM grid), MAX_DEVIATION_PX (measured maximum on the sampled rows, source pixels; the
+default keeps it ≤ 0.05 px), GSD_M.
 """
 
 from __future__ import annotations
@@ -98,9 +100,12 @@ class OrthorectifyAlgorithm(QgsProcessingAlgorithm):
             "Orthorectifies a raster with RPCs over a DEM with GDAL's warper, in-process (the "
             "equivalent gdalwarp command line is logged). Unlike the plain command "
             "'gdalwarp -rpc -to RPC_DEM=dem.tif', which silently uses the exact (slow) transformer, "
-            "the speed choices are explicit: threads, warp memory and the approximation error "
-            "threshold, which by default is chosen and verified so that the geometry stays within "
-            "0.05 source pixels of the exact transform. The DEM may be in any CRS; heights are used "
+            "the speed choices are explicit: threads, warp memory and how the exact transform is "
+            "approximated. By default, when the DEM is a north-up grid in the target CRS, the exact "
+            "RPC + DEM transform is computed at nodes on the DEM's cell lines (where its bilinear "
+            "surface has its kinks) and gdalwarp interpolates between them; otherwise GDAL's "
+            "approximation threshold is chosen. Either way the deviation from the exact transform "
+            "is measured and kept within 0.05 source pixels. The DEM may be in any CRS; heights are used "
             "as they are (consistent datum) or declared EGM96 to be converted to ellipsoidal. "
             "No occlusion handling: a DSM gives 'ghosts' beside buildings."
         )
@@ -206,9 +211,11 @@ class OrthorectifyAlgorithm(QgsProcessingAlgorithm):
                 maxValue=ortho.MAX_ERROR_THRESHOLD_PX,
             ),
             tr(
-                "gdalwarp -et, in pixels of the input image. −1 chooses the largest of 0.05, 0.035, 0.025, … "
-                "whose measured deviation from the exact transform is within 0.05 px at 99.9 % of the "
-                "sampled pixels (none beyond 0.1 px); 0 = exact (slow)."
+                "−1 (default): the DEM grid (exact transform at nodes on the DEM cell lines, bilinear "
+                "between them) when the DEM is a north-up grid in the target CRS, else the largest "
+                "gdalwarp -et of 0.05, 0.035, 0.025, … whose measured deviation from the exact transform "
+                "is within 0.05 px on the sampled rows. ≥ 0: gdalwarp -et in pixels of the input image "
+                "(0 = exact, slow)."
             ),
             advanced=True,
         )
@@ -269,7 +276,7 @@ class OrthorectifyAlgorithm(QgsProcessingAlgorithm):
         et = self.parameterAsDouble(parameters, self.ERROR_THRESHOLD, context)
         resolution = self.parameterAsDouble(parameters, self.RESOLUTION, context)
 
-        feedback.pushInfo(tr("Checking the inputs and verifying the approximation threshold…"))
+        feedback.pushInfo(tr("Checking the inputs and verifying the geometry against the exact transform…"))
         try:
             plan = ortho.plan_orthorectify(
                 src.source(),
@@ -299,14 +306,20 @@ class OrthorectifyAlgorithm(QgsProcessingAlgorithm):
         w, h = plan.size
         feedback.pushInfo(
             tr(
-                "Output: {w} × {h} px at {res} m; approximation error threshold {et} px; measured deviation "
+                "Output: {w} × {h} px at {res} m; {how}; measured deviation "
                 "from the exact transform: max {mx:.4f} px, 99.9 % {p:.4f} px, RMS {rms:.4f} px "
                 "({n} sample pixels)"
             ).format(
                 w=w,
                 h=h,
                 res=f"{plan.resolution_m:g}",
-                et=f"{plan.error_threshold_px:g}",
+                how=(
+                    tr("DEM grid of {n} exact nodes every {s:.2f} px").format(
+                        n=plan.grid.nodes, s=plan.grid.x_step_px
+                    )
+                    if plan.method == "dem-grid"
+                    else tr("approximation error threshold {et} px").format(et=f"{plan.error_threshold_px:g}")
+                ),
                 mx=dev.get("max_px", float("nan")),
                 p=dev.get("p999_px", float("nan")),
                 rms=dev.get("rms_px", float("nan")),
@@ -317,8 +330,8 @@ class OrthorectifyAlgorithm(QgsProcessingAlgorithm):
             feedback.reportError(
                 tr(
                     "With this threshold the geometry deviates from the exact transform by more than 0.05 px "
-                    "(99.9th percentile {p:.3f} px, max {mx:.3f} px): lower ERROR_THRESHOLD or use −1."
-                ).format(p=dev["p999_px"], mx=dev["max_px"])
+                    "(max {mx:.3f} px on the sampled rows): lower ERROR_THRESHOLD or use −1."
+                ).format(mx=dev["max_px"])
             )
         feedback.pushCommandInfo(plan.gdalwarp_command())
 

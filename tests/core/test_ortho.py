@@ -260,14 +260,73 @@ def test_gdalwarp_command_line_is_complete(scene):
 # --- the approximation error threshold ------------------------------------------------------
 
 
-def test_default_threshold_is_verified_and_bounded(scene):
+def test_default_uses_the_dem_grid_on_the_dem_cell_lines(scene):
+    """DEM and output in EOV: the default plan evaluates the exact transform at nodes whose
+    lines pass through the DEM cell centres (where GDAL's bilinear DEM has its kinks) and
+    measures the deviation of the warp's own transformer from the exact one."""
     plan = _plan(scene)
+    assert plan.method == "dem-grid" and plan.error_threshold_px == 0.0
+    g = plan.grid
+    dem = gdal.Open(scene["dem"])
+    dgt = dem.GetGeoTransform()
+    res = plan.resolution_m
+    for step, off, origin, dem_origin, cell in (
+        (g.x_step_px, g.x_offset_px, plan.bounds[0], dgt[0], dgt[1]),
+        (g.y_step_px, g.y_offset_px, -plan.bounds[3], -dgt[3], -dgt[5]),
+    ):
+        assert step <= ortho.GRID_STEP_LADDER_PX[0] and off <= 0.0
+        # DEM centre lines, in output pixels, fall on node lines
+        centres = ((dem_origin + (np.arange(5) + 10.5) * cell) - origin) / res
+        k = (centres - off) / step
+        assert np.abs(k - np.round(k)).max() < 1e-6
+    dev = plan.deviation
+    assert dev["method"] == "dem-grid" and dev["points"] > 10000
+    assert dev["max_px"] <= ortho.GRID_ACCEPT_FRACTION * ortho.MAX_DEVIATION_PX
+    assert dev["rms_px"] < dev["max_px"]
+
+
+def test_dem_grid_off_the_cell_lines_is_visibly_worse(scene):
+    """The measurement can fail: the same nodes shifted by half a step (no longer on the
+    DEM's kink lines) deviate several times more."""
+    plan = _plan(scene)
+    good = plan.deviation["max_px"]
+    g = plan.grid
+    layout = ortho.GridLayout(
+        g.x_offset_px - g.x_step_px / 2,
+        g.y_offset_px - g.y_step_px / 2,
+        g.x_step_px,
+        g.y_step_px,
+        g.subdivisions,
+        g.cols.shape[1] + 1,
+        g.cols.shape[0] + 1,
+    )
+    plan.grid = ortho.compute_dem_grid(plan, gdal.Open(scene["src"]), layout)
+    shifted = ortho.grid_deviation(plan)["max_px"]
+    assert shifted > 3 * good
+
+
+def _reprojected_dem(scene, epsg: int) -> str:
+    out = os.path.join(scene["folder"], f"dem_{epsg}.tif")
+    if not os.path.exists(out):
+        gdal.Warp(out, scene["dem"], dstSRS=f"EPSG:{epsg}", resampleAlg="bilinear")
+    return out
+
+
+def test_dem_in_another_crs_falls_back_to_a_verified_threshold(scene):
+    """A DEM in Web Mercator: its cell lines are not output grid lines, so the plan uses
+    GDAL's approximate transformer with the largest threshold whose measured maximum
+    deviation is ≤ 0.05 px."""
+    dem = _reprojected_dem(scene, 3857)
+    plan = ortho.plan_orthorectify(
+        scene["src"], dem, os.path.join(scene["folder"], "o3857.tif"), "EPSG:23700"
+    )
+    assert plan.method == "approx" and plan.grid is None
     assert 0 < plan.error_threshold_px <= ortho.DEFAULT_ERROR_THRESHOLD_PX
     dev = plan.deviation
-    assert ortho.deviation_acceptable(dev)
-    assert dev["p999_px"] <= ortho.MAX_DEVIATION_PX and dev["max_px"] <= 2 * ortho.MAX_DEVIATION_PX
+    assert ortho.deviation_acceptable(dev) and dev["max_px"] <= ortho.MAX_DEVIATION_PX
     assert dev["rms_px"] < dev["p999_px"] <= dev["max_px"]
     assert dev["points"] > 10000
+    assert any("approximate transformer" in n for n in plan.notes)
 
 
 def test_chunk_widths_halve_the_output_width():
@@ -279,6 +338,7 @@ def test_replayed_approximation_detects_a_coarse_threshold(scene):
     """The replay must not be a check that cannot fail: at -et 0.5 px it reports deviations
     far above 0.05 px (the midpoint test misses the DEM's kinks: up to several pixels)."""
     plan = _plan(scene, error_threshold_px=0.5)
+    assert plan.method == "approx"
     assert plan.deviation["max_px"] > 10 * ortho.MAX_DEVIATION_PX
 
 
@@ -291,21 +351,72 @@ def _warp_coordinates(scene, plan, et):
     return ds.GetRasterBand(1).ReadAsArray(), ds.GetRasterBand(2).ReadAsArray()
 
 
-def test_real_warper_stays_within_the_bound(coord_scene):
+def _valid(c0, r0, *more):
+    v = (c0 > 1) & (r0 > 1) & (c0 < 699) & (r0 < 659)
+    for c in more:
+        v &= c > 0
+    return v
+
+
+def test_real_grid_warper_matches_the_exact_warp_everywhere(coord_scene):
     """The warped coordinate image gives the source position GDAL's warper used for each
-    output pixel: with the chosen threshold 99.9 % of the pixels are within 0.05 px of the
-    exact (-et 0) warp and none beyond 0.1 px, over the whole output (not only the sampled
-    rows), and the exact warp agrees with the exact transformer at pixel centres."""
+    output pixel: through the DEM grid, every interior pixel of the whole output is within
+    the bound of the exact (-et 0) warp, and the plan's measured deviation is what the real
+    warper does."""
     plan = _plan(coord_scene)
+    assert plan.method == "dem-grid"
+    c0, r0 = _warp_coordinates(coord_scene, plan, 0.0)
+    w, h = plan.size
+    ds = gdal.GetDriverByName("MEM").Create("", w, h, 2, gdal.GDT_Float32)
+    ds.SetGeoTransform(plan.geotransform)
+    ds.SetProjection(plan.target_wkt)
+    for b in (1, 2):
+        ds.GetRasterBand(b).SetNoDataValue(-1)
+    plan.nodata = -1
+    assert ortho._grid_warp_into(ds, plan, resampling="bilinear") is not None
+    assert not ds.GetMetadata("GEOLOCATION")  # removed again
+    c1, r1 = ds.GetRasterBand(1).ReadAsArray(), ds.GetRasterBand(2).ReadAsArray()
+    valid = _valid(c0, r0, c1, r1)
+    assert valid.sum() > 300000
+    dev = np.hypot(c1 - c0, r1 - r0)[valid]
+    assert dev.max() <= ortho.MAX_DEVIATION_PX
+    assert dev.max() == pytest.approx(plan.deviation["max_px"], rel=1.0, abs=0.01)
+    # a grid that misses the kink lines is measurably worse in the real warper too
+    g = plan.grid
+    plan.grid = ortho.compute_dem_grid(
+        plan,
+        gdal.Open(coord_scene["src"]),
+        ortho.GridLayout(
+            g.x_offset_px - g.x_step_px / 2,
+            g.y_offset_px - g.y_step_px / 2,
+            g.x_step_px,
+            g.y_step_px,
+            g.subdivisions,
+            g.cols.shape[1] + 1,
+            g.cols.shape[0] + 1,
+        ),
+    )
+    ortho._grid_warp_into(ds, plan, resampling="bilinear")
+    c2, r2 = ds.GetRasterBand(1).ReadAsArray(), ds.GetRasterBand(2).ReadAsArray()
+    v2 = valid & _valid(c0, r0, c2, r2)
+    assert np.hypot(c2 - c0, r2 - r0)[v2].max() > 3 * dev.max()
+
+
+def test_real_approximate_warper_stays_within_the_bound(coord_scene):
+    """The fallback: with the threshold chosen on sampled rows, 99.9 % of the whole output
+    is within 0.05 px of the exact warp and none beyond 0.1 px, and the replay of
+    GDALApproxTransform in core/ortho.py is what the warper does, pixel for pixel."""
+    plan = _plan(coord_scene, error_threshold_px=0.05, verify=False)
+    et, sampled = ortho.choose_error_threshold(plan)
+    assert 0 < et and sampled["max_px"] <= ortho.MAX_DEVIATION_PX
     c0, r0 = _warp_coordinates(coord_scene, plan, 0.0)
     c1, r1 = _warp_coordinates(coord_scene, plan, plan.error_threshold_px)
     # interior pixels only (bilinear needs both neighbours; edges mix in nodata)
-    valid = (c0 > 1) & (r0 > 1) & (c0 < 699) & (r0 < 659) & (c1 > 0) & (r1 > 0)
+    valid = _valid(c0, r0, c1, r1)
     assert valid.sum() > 300000
     dev = np.hypot(c1 - c0, r1 - r0)[valid]
     assert np.percentile(dev, 99.9) <= ortho.MAX_DEVIATION_PX
     assert dev.max() <= 2 * ortho.MAX_DEVIATION_PX
-    # the replay of GDALApproxTransform in core/ortho.py is what the warper does, pixel for pixel
     w, h = plan.size
     rows = ortho._exact_rows(plan, gdal.Open(coord_scene["src"]), h)
     xs = np.arange(w) + 0.5

@@ -95,7 +95,11 @@ def test_orthorectify_in_process(provider_loaded, scene):
     assert ds.GetGeoTransform()[1] == pytest.approx(1.0)  # the GSD estimate, rounded
     assert ds.GetRasterBand(1).GetOverviewCount() >= 1
     assert res["GSD_M"] == pytest.approx(1.0, rel=0.01)
-    assert 0 < res["ERROR_THRESHOLD_PX"] <= 0.05 and res["MAX_DEVIATION_PX"] <= 0.1
+    # DEM and output in EOV: the DEM grid (no -et approximation), verified within 0.05 px
+    assert res["ERROR_THRESHOLD_PX"] == 0.0 and 0 < res["MAX_DEVIATION_PX"] <= 0.05
+    assert any("DEM grid of" in i for i in fb.infos)
+    assert "DST_METHOD=GEOLOC_ARRAY" in res["GDALWARP_COMMAND"]
+    assert not ds.GetMetadata("GEOLOCATION")
     assert fb.commands and fb.commands[0].startswith("gdalwarp -rpc -to RPC_DEM=")
     assert res["GDALWARP_COMMAND"] == fb.commands[0]
     assert any("height mode: consistent" in i for i in fb.infos)
@@ -115,6 +119,20 @@ def test_explicit_resolution_extent_and_alpha(provider_loaded, scene):
     assert ds.RasterCount == 2
     assert ds.GetRasterBand(2).GetColorInterpretation() == gdal.GCI_AlphaBand
     assert np.all(ds.GetRasterBand(2).ReadAsArray() == 255)  # the centre is all inside the footprint
+
+
+@pytest.mark.parametrize("threshold", [-1.0, 0.02])
+def test_alpha_band_with_either_method(provider_loaded, scene, threshold):
+    """The alpha band is made the same way through the DEM grid (default) and through -et;
+    the two orthophotos agree where both have data."""
+    out = os.path.join(scene["folder"], f"ortho_alpha_{threshold:g}.tif")
+    res = _run(_params(scene, out, ALPHA=True, RESAMPLING=1, ERROR_THRESHOLD=threshold))
+    ds = gdal.Open(out)
+    assert ds.RasterCount == 2 and ds.GetRasterBand(2).GetColorInterpretation() == gdal.GCI_AlphaBand
+    assert ds.GetRasterBand(1).GetNoDataValue() is None
+    alpha = ds.GetRasterBand(2).ReadAsArray()
+    assert 0.5 < (alpha == 255).mean() < 1.0 and set(np.unique(alpha)) <= {0, 255}
+    assert (res["ERROR_THRESHOLD_PX"] == 0.0) == (threshold < 0)
 
 
 def _expect_error(params, pattern, feedback=None):
