@@ -6,19 +6,27 @@ pixel, which is slow.  This module builds the same warp with its speed choices e
 bounded:
 
 * multithreading (``-multi -wo NUM_THREADS=n``), warp memory (``-wm``, MB);
-* the approximation error threshold ``-et`` (``error_threshold_px``).  GDAL's approximate
-  transformer (``alg/gdaltransformer.cpp``, ``GDALApproxTransform``) transforms the first,
-  middle and last point of a row of output pixels exactly and accepts the linear
-  interpolation between the ends when ``|Δcol| + |Δrow|`` at the middle point is ≤ the
-  threshold, otherwise it halves the row recursively.  The warper calls it destination →
-  source, so the threshold is in **source** pixels (columns/rows of the input raster), as an
-  L1 distance, and is only tested at the middle points.  Because the DEM is bilinear (kinks
-  between DEM cells), the bound is not a guarantee everywhere: :func:`approximation_deviation`
-  measures the real deviation by replaying GDAL's algorithm on whole output rows (for every
-  chunk width the warper may use) against the exact ``GenImgProjTransformer`` at every pixel,
-  and :func:`choose_error_threshold` lowers the threshold until the measured deviation
-  passes :func:`deviation_acceptable` (99.9 % of the sampled pixels within
-  ``MAX_DEVIATION_PX`` = 0.05 source px, none beyond 0.1 px); ``-et 0`` if none does.
+* how the exact transform is approximated, always measured against it
+  (``MAX_DEVIATION_PX`` = 0.05 source px, maximum over whole sampled output rows):
+
+  - **the DEM grid** (default when the DEM is a north-up grid in the target CRS,
+    :func:`choose_dem_grid`).  GDAL interpolates the DEM bilinearly, so the output → source
+    mapping is smooth inside each DEM cell and has kinks on the lines through the DEM
+    cell centres.  The exact transform (GDAL's own RPC transformer, as the plain command
+    uses it) is evaluated at nodes on those lines, each cell split into equal parts of
+    ≤ 20 output px (:class:`DemGrid`), and handed to gdalwarp as the *output's*
+    geolocation arrays (``-to SRC_METHOD=NO_GEOTRANSFORM -to DST_METHOD=GEOLOC_ARRAY``),
+    which it interpolates bilinearly: the kinks fall on node lines, so the deviation is
+    a few thousandths of a pixel (bench: 0.0024 px) for ~1 exact transform per 360 pixels;
+  - **GDAL's approximate transformer** ``-et`` (``error_threshold_px``, the fallback for
+    DEMs in another CRS, or when asked).  ``GDALApproxTransform`` transforms the first,
+    middle and last point of a row of output pixels exactly and accepts the linear
+    interpolation when ``|Δcol| + |Δrow|`` at the middle point is ≤ the threshold, else
+    halves the row.  Tested only at middle points, the mapping's curvature and a DEM kink
+    can cancel there, so :func:`approximation_deviation` replays GDAL's algorithm on whole
+    output rows (for every chunk width the warper may use) against the exact transformer
+    and :func:`choose_error_threshold` lowers the threshold until the maximum is ≤ 0.05 px
+    (``-et 0`` if none does).
 
 Heights (method.md §6): GDAL treats RPC heights as ellipsoidal.
 
