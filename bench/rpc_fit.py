@@ -46,6 +46,7 @@ from tests.core.test_rpc_sensors import (  # noqa: E402
     archive_photo,
     archive_sensor,
     r5_term_um,
+    rpc00b_can_reach,
     scene_sensor,
     shaped_distortion,
 )
@@ -187,6 +188,16 @@ def main() -> None:
         print(f"closed form (published, 1st order, scales 1), distortion {kind}: "
               f"check RMS {cf.rms_px:.3f} px, max {cf.max_px:.3f} px")  # fmt: skip
     print()
+    # the floor, decided exactly: is there ANY RPC00B within ε at 8 × 8 × 6 in-image points?
+    for kind in ("none", "cubic", "weak_r5", "realistic"):
+        s = archive_sensor(kind)
+        cert = {eps: rpc00b_can_reach(s, eps) for eps in (0.01, 0.03)}
+        words = ", ".join(
+            f"within {eps} px: {'yes' if all(c.values()) else 'NO (no RPC00B can)'}"
+            for eps, c in cert.items()
+        )
+        print(f"LP certificate, distortion {kind:9s}: {words}")
+    print()
     print(f"target: 3rd-order terrain-independent fit < {TARGET_S} s (median); 'ratio' = ref s / target "
           "(< 1 meets it).")  # fmt: skip
     print("'lin s': median of the fit alone, linearized only (refine=False); 'ref s': the default fit")
@@ -196,7 +207,8 @@ def main() -> None:
     print("'in max/RMS': as returned, check grid restricted to the image and the height range;")
     print("'LM it': Levenberg–Marquardt iterations when the refinement was kept (0: not run or not kept).")
     print("'realistic' = RC-10-like r⁵ curve: RPC00B (cubic/cubic in lon, lat, h) cannot follow its r⁵ term;")
-    print("the refinement lowers the error but the 0.01 px bar stays out of reach (see --sweep).")
+    print("the refinement lowers the error, but the LP certificate above proves that no RPC00B at all")
+    print("comes within 0.03 px of it, so the 0.01 px bar is out of reach of the format (see also --sweep).")
     if args.sweep:
         sweep()
 

@@ -64,6 +64,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.linalg import solve_triangular
 
+from ._blas import blas_single_threaded
 from .errors import RpcError
 from .rpc import RpcModel, n_terms, pixel_to_rpc_image, rpc_terms
 
@@ -532,6 +533,7 @@ def check_grid_error(
 # terrain-independent fit
 
 
+@blas_single_threaded
 def fit_rpc_terrain_independent(
     sensor,
     height_range: tuple[float, float],
@@ -731,6 +733,7 @@ def fit_rpc_terrain_independent(
 # GCP-only fit
 
 
+@blas_single_threaded
 def fit_rpc_from_gcps(
     lon,
     lat,

@@ -143,8 +143,9 @@ def r5_fits():
 
 @pytest.mark.parametrize("fmt", FORMATS)
 def test_r5_curve_through_gdal_reports_its_floor(r5_fits, fmt, tmp_path):
-    """The RC-10-like r⁵ curve: not representable to 0.01 px by RPC00B; measured (linearized
-    and refined, every format), bounded; the refinement's gain survives GDAL."""
+    """The RC-10-like r⁵ curve: not representable to 0.01 px by RPC00B (proven by the LP
+    certificate below: no RPC00B within 0.03 px); measured (linearized and refined, every
+    format), bounded; the refinement's gain survives GDAL."""
     sensor, fits = r5_fits
     errs = {}
     for refine, fit in fits.items():
@@ -161,6 +162,20 @@ def test_r5_curve_through_gdal_reports_its_floor(r5_fits, fmt, tmp_path):
     assert errs[False].max() < 0.2
     assert errs[True].max() < 0.11 and np.sqrt(np.mean(errs[True] ** 2)) < 0.05  # measured 0.09 / 0.04
     assert errs[True].max() < 0.8 * errs[False].max()
+
+
+def test_no_rpc00b_can_carry_the_r5_curve_to_the_bar():
+    """Why the r⁵ curve misses 0.01 px, proven rather than assumed: a linear-programming
+    certificate shows that NO 3rd-order RPC (any coefficients, no pole) reproduces this
+    camera within 0.03 px even at just 8 × 8 × 6 points inside the image and the height
+    range, in either coordinate; for the cubic-form and the weak-r⁵ ±7 µm curves the same
+    test finds RPCs within 0.01 px (the certificate can come out either way)."""
+    from tests.core.test_rpc_sensors import rpc00b_can_reach
+
+    assert rpc00b_can_reach(archive_sensor("realistic"), 0.03) == {"line": False, "samp": False}
+    assert rpc00b_can_reach(archive_sensor("realistic"), 0.01) == {"line": False, "samp": False}
+    for kind in ("none", "cubic", "weak_r5"):
+        assert rpc00b_can_reach(archive_sensor(kind), 0.01) == {"line": True, "samp": True}, kind
 
 
 def test_closed_form_reproduces_itself_through_gdal(tmp_path):

@@ -10,7 +10,8 @@ of a `tests.synthetic.random_frame_photo`: 152 mm camera, 230 mm film scanned at
   −7 µm at 150 mm), which a 3rd-order RPC can represent exactly (x·r² is cubic);
 * ``"realistic"`` — tests.synthetic's RC-10/RMK-like curve Δr ∝ t − 1.9 t³ + 0.6 t⁵,
   ±7 µm: its r⁵ term is beyond what any cubic (RPC00B) can represent, see
-  `cubic_floor_um`.
+  `cubic_floor_um` and the exact LP certificate `rpc00b_can_reach` (no RPC00B comes
+  within 0.03 px of this camera).
 
 The tests in this file check the helpers themselves.
 """
@@ -178,3 +179,56 @@ def test_sensor_round_trip_and_scale(distortion):
     lo, la = s.pixel_to_ground(np.array([5000.0, 5100.0]), np.array([5000.0, 5000.0]), np.full(2, 250.0))
     dist = pyproj.Geod(ellps="WGS84").inv(lo[0], la[0], lo[1], la[1])[2]
     assert dist == pytest.approx(40.0, rel=0.1)
+
+
+def rpc00b_can_reach(sensor, eps_px: float, n: int = 8, layers: int = 6, height_range=HEIGHT_RANGE) -> dict:
+    """Whether ANY 3rd-order RPC (RPC00B: cubic/cubic in normalized lon, lat, h, denominator
+    without a zero) reproduces ``sensor`` within ``eps_px`` at every point of an n × n ×
+    layers grid inside the image and the height range — decided exactly, per coordinate, by
+    linear programming (the Chebyshev feasibility test of rational approximation):
+
+        |N(t) − y·D(t)| ≤ ε·D(t),  D(t) ≥ 1   at every grid point t
+
+    is linear in the 40 coefficients of N and D, and any pole-free rational with error ≤ ε
+    can be scaled to satisfy it (then D's constant term is normalized to 1, as in RPC00B).
+    Infeasible means no RPC00B can do it, on those points and hence anywhere that includes
+    them.  Returns {"line": bool, "samp": bool}."""
+    from scipy.optimize import linprog
+
+    from core.rpc import pixel_to_rpc_image, rpc_terms
+    from core.rpc_fit import fit_rpc_terrain_independent
+
+    # any RPC's normalization will do: the offsets and scales only condition the LP
+    rpc = fit_rpc_terrain_independent(
+        sensor, height_range, order=3, margin=0.0, refine=False, validate=False
+    ).rpc
+    C, R, H = np.meshgrid(
+        np.linspace(0, sensor.width, n),
+        np.linspace(0, sensor.height, n),
+        np.linspace(*height_range, layers),
+        indexing="ij",
+    )
+    lon, lat = sensor.pixel_to_ground(C.ravel(), R.ravel(), H.ravel())
+    h = H.ravel()
+    col, row = sensor.ground_to_pixel(lon, lat, h)
+    T = rpc_terms(*rpc.normalize_ground(lon, lat, h))
+    samp, line = pixel_to_rpc_image(col, row)
+    out = {}
+    for name, y, scale in (
+        ("line", (line - rpc.line_off) / rpc.line_scale, rpc.line_scale),
+        ("samp", (samp - rpc.samp_off) / rpc.samp_scale, rpc.samp_scale),
+    ):
+        e = eps_px / scale
+        A = np.vstack(
+            [
+                np.hstack([T, -(y + e)[:, None] * T]),
+                np.hstack([-T, (y - e)[:, None] * T]),
+                np.hstack([np.zeros_like(T), -T]),
+            ]
+        )
+        b = np.concatenate([np.zeros(2 * len(y)), -np.ones(len(y))])
+        res = linprog(np.zeros(40), A_ub=A, b_ub=b, bounds=[(-1e6, 1e6)] * 40, method="highs")
+        if res.status not in (0, 2):
+            raise RuntimeError(f"LP undecided: {res.message}")
+        out[name] = res.status == 0
+    return out
