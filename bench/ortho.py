@@ -202,7 +202,7 @@ def main() -> None:
                     data["vrt"], data["dem"], os.path.join(folder, "dev.tif"), TARGET
                 )
                 assert grid_plan.method == "dem-grid" and grid_plan.size == plan.size
-            dev = ortho.grid_deviation(grid_plan, src_ds, rows_data)
+            dev = ortho._grid_deviation(grid_plan, rows_data)
             how = f"DEM grid, {dev['nodes']} nodes every {dev['grid_step_px'][0]:.2f} px"
         else:
             dev = ortho._deviation(rows_data, plan.size[0], r["et"])

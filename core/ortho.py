@@ -391,6 +391,20 @@ def footprint_bounds(
 
 
 @dataclass
+class GridLayout:
+    """Where the nodes of a :class:`DemGrid` are: node (i, j), 0 ≤ i < nx, 0 ≤ j < ny, sits
+    at the output pixel position (``x_offset_px + i·x_step_px``, ``y_offset_px + j·y_step_px``),
+    GDAL's pixel-corner convention (pixel centres at ``k + 0.5``)."""
+
+    x_offset_px: float
+    y_offset_px: float
+    x_step_px: float
+    y_step_px: float
+    nx: int
+    ny: int
+
+
+@dataclass
 class DemGrid:
     """The exact transform (output pixel → source pixel, through the RPCs and the DEM) at
     nodes placed on the DEM's cell lines, for gdalwarp's geolocation-array transformer.
@@ -398,20 +412,15 @@ class DemGrid:
     GDAL interpolates the DEM bilinearly, so the output → source mapping has kinks along
     the lines through the DEM cell centres and is smooth in between.  When the DEM is in the
     target CRS and north-up those lines are straight lines of the output grid; nodes on them
-    (and ``subdivisions`` − 1 more lines between two of them) let bilinear interpolation
+    (and on equally spaced lines between two of them) let bilinear interpolation
     follow the mapping to a few thousandths of a pixel, where GDAL's approximate transformer
     (linear along rows, tested only at middle points) cannot.
 
-    Node (i, j) sits at the output pixel position (``x_offset_px + i·x_step_px``,
-    ``y_offset_px + j·y_step_px``), GDAL's pixel-corner convention (pixel centres at
-    ``k + 0.5``); ``cols``/``rows`` (ny, nx) hold the exact source column/row there, in the
-    same convention.  Nodes whose transform fails hold −1e7 (outside any source)."""
+    ``cols``/``rows`` (ny, nx) hold the exact source column/row at the nodes of ``layout``,
+    in GDAL's pixel-corner convention.  Nodes whose transform fails hold −1e7 (outside any
+    source)."""
 
-    x_offset_px: float
-    y_offset_px: float
-    x_step_px: float
-    y_step_px: float
-    subdivisions: tuple[int, int]
+    layout: GridLayout
     cols: np.ndarray
     rows: np.ndarray
 
@@ -422,15 +431,16 @@ class DemGrid:
     def geolocation_metadata(self, path: str) -> dict:
         """GDAL GEOLOCATION metadata (TOP_LEFT_CORNER convention) for arrays stored at ``path``
         (band 1: source column, band 2: source row)."""
+        g = self.layout
         return {
             "X_DATASET": path,
             "X_BAND": "1",
             "Y_DATASET": path,
             "Y_BAND": "2",
-            "PIXEL_OFFSET": repr(float(self.x_offset_px)),
-            "LINE_OFFSET": repr(float(self.y_offset_px)),
-            "PIXEL_STEP": repr(float(self.x_step_px)),
-            "LINE_STEP": repr(float(self.y_step_px)),
+            "PIXEL_OFFSET": repr(float(g.x_offset_px)),
+            "LINE_OFFSET": repr(float(g.y_offset_px)),
+            "PIXEL_STEP": repr(float(g.x_step_px)),
+            "LINE_STEP": repr(float(g.y_step_px)),
             "GEOREFERENCING_CONVENTION": "TOP_LEFT_CORNER",
         }
 
@@ -461,8 +471,12 @@ class OrthoPlan:
     coverage: DemCoverage | None = None
     deviation: dict | None = None
     notes: list[str] = field(default_factory=list)
-    method: str = "approx"  # "dem-grid" (exact nodes on the DEM cell lines) or "approx" (-et)
-    grid: DemGrid | None = None
+    grid: DemGrid | None = None  # the DEM-grid method's nodes; None: GDAL's -et
+
+    @property
+    def method(self) -> str:
+        """The method: "dem-grid" (exact nodes on the DEM cell lines) or "approx" (gdalwarp -et)."""
+        return "approx" if self.grid is None else "dem-grid"
 
     @property
     def size(self) -> tuple[int, int]:
@@ -536,10 +550,10 @@ class OrthoPlan:
             args += ["-co", o]
         args += [self.source_path, self.output_path]
         cmd = shlex.join(str(a) for a in args)
-        if self.method == "dem-grid" and self.grid is not None:
-            g = self.grid
+        if self.grid is not None:
+            g = self.grid.layout
             cmd += (
-                f"  # this exact transform is evaluated at {g.cols.shape[1]} × {g.cols.shape[0]} nodes on "
+                f"  # this exact transform is evaluated at {g.nx} × {g.ny} nodes on "
                 f"the DEM cell lines ({g.x_step_px:.3f} × {g.y_step_px:.3f} output px apart) and "
                 "interpolated bilinearly between them: gdalwarp -to SRC_METHOD=NO_GEOTRANSFORM "
                 "-to DST_METHOD=GEOLOC_ARRAY with the nodes as the output's GEOLOCATION arrays"
@@ -693,9 +707,9 @@ def _plan_orthorectify(
         raise InputError(f"the output would be {w} × {h} pixels: check the resolution and the extent")
     if error_threshold_px is None:
         if choose_dem_grid(plan, src_ds, dem_ds):
-            g = plan.grid
+            g = plan.grid.layout
             notes.append(
-                f"geometry: the exact RPC + DEM transform at {g.nodes} nodes on the DEM cell lines "
+                f"geometry: the exact RPC + DEM transform at {plan.grid.nodes} nodes on the DEM cell lines "
                 f"(every {g.x_step_px:.2f} × {g.y_step_px:.2f} output px), bilinear in between; measured "
                 f"deviation from the exact transform max {plan.deviation['max_px']:.4f} px"
             )
@@ -741,20 +755,30 @@ def _approx_row(xs: np.ndarray, exact: np.ndarray, max_error: float) -> np.ndarr
     return out
 
 
+def _output_transformer(plan: OrthoPlan, src_ds: gdal.Dataset) -> gdal.Transformer:
+    """The exact transformer the plain command uses: output pixel ↔ source pixel."""
+    dst = gdal.GetDriverByName("MEM").Create("", 1, 1, 1, gdal.GDT_Byte)
+    dst.SetGeoTransform(plan.geotransform)
+    dst.SetProjection(plan.target_wkt)
+    return _rpc_transformer(src_ds, dst, plan.transformer_options)
+
+
+def _sample_ys(h: int, rows: int) -> np.ndarray:
+    """Pixel-centre y of ``rows`` output rows spread over an output of height ``h``."""
+    return np.floor((np.arange(rows) + 0.5) / rows * h) + 0.5
+
+
 def _exact_rows(
     plan: OrthoPlan, src_ds: gdal.Dataset, rows: int
 ) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
     """Exact source (col, row) at every pixel centre of ``rows`` output rows spread over the
     grid: (exact (w, 2), transform ok (w,), inside the source image (w,)) per row."""
     w, h = plan.size
-    dst = gdal.GetDriverByName("MEM").Create("", 1, 1, 1, gdal.GDT_Byte)
-    dst.SetGeoTransform(plan.geotransform)
-    dst.SetProjection(plan.target_wkt)
-    tr = _rpc_transformer(src_ds, dst, plan.transformer_options)
+    tr = _output_transformer(plan, src_ds)
     xs = np.arange(w) + 0.5
     out = []
-    for y in (np.arange(rows) + 0.5) / rows * h:
-        exact, ok = _transform(tr, 1, np.column_stack([xs, np.full(w, math.floor(y) + 0.5)]))
+    for y in _sample_ys(h, rows):
+        exact, ok = _transform(tr, 1, np.column_stack([xs, np.full(w, y)]))
         inside = ok & (exact[:, 0] >= 0) & (exact[:, 1] >= 0)
         inside &= (exact[:, 0] <= src_ds.RasterXSize) & (exact[:, 1] <= src_ds.RasterYSize)
         out.append((exact, ok, inside))
@@ -783,6 +807,11 @@ def _deviation(rows_data, width: int, error_threshold_px: float) -> dict:
                 d = np.hypot(*(approx - exact[seg]).T)[inside[seg]]
                 if d.size:
                     parts.append(d)
+    return _deviation_stats(parts, len(rows_data), error_threshold_px)
+
+
+def _deviation_stats(parts: list, rows: int, error_threshold_px: float) -> dict:
+    """max / 99.9th percentile / RMS (source px) of the deviations in ``parts``."""
     d = np.concatenate(parts) if parts else np.zeros(0)
     return {
         "error_threshold_px": error_threshold_px,
@@ -790,7 +819,7 @@ def _deviation(rows_data, width: int, error_threshold_px: float) -> dict:
         "p999_px": float(np.percentile(d, 99.9)) if d.size else 0.0,
         "rms_px": float(np.sqrt((d**2).mean())) if d.size else 0.0,
         "points": int(d.size),
-        "rows": len(rows_data),
+        "rows": rows,
     }
 
 
@@ -851,14 +880,7 @@ def choose_error_threshold(
             plan.error_threshold_px = et
             return et, dev
     plan.error_threshold_px = 0.0
-    return 0.0, {
-        "error_threshold_px": 0.0,
-        "max_px": 0.0,
-        "p999_px": 0.0,
-        "rms_px": 0.0,
-        "points": 0,
-        "rows": 0,
-    }
+    return 0.0, _deviation_stats([], 0, 0.0)
 
 
 # --- the DEM grid: exact nodes on the DEM cell lines, bilinear in between ------------------------
@@ -879,17 +901,6 @@ def _same_horizontal_crs(a: osr.SpatialReference, b: osr.SpatialReference) -> bo
     return bool(a2.IsSame(b2))
 
 
-@dataclass
-class GridLayout:
-    x_offset_px: float
-    y_offset_px: float
-    x_step_px: float
-    y_step_px: float
-    subdivisions: tuple[int, int]
-    nx: int
-    ny: int
-
-
 def dem_grid_layout(plan: OrthoPlan, dem_ds: gdal.Dataset, step_px: float) -> GridLayout | None:
     """Node lines on the DEM cell-centre lines of a north-up DEM in the target CRS, each
     DEM cell split into equal parts of at most ``step_px`` output pixels; None when the DEM
@@ -907,31 +918,25 @@ def dem_grid_layout(plan: OrthoPlan, dem_ds: gdal.Dataset, step_px: float) -> Gr
 
     def axis(origin_dst: float, origin_dem: float, cell_dem: float, sign: float):
         cell_px = abs(cell_dem) / res
-        sub = max(1, math.ceil(cell_px / step_px - 1e-9))
-        step = cell_px / sub
+        step = cell_px / max(1, math.ceil(cell_px / step_px - 1e-9))  # the cell in equal parts
         centre = sign * (origin_dem + 0.5 * cell_dem - origin_dst) / res  # a DEM centre line, output px
-        return centre - math.ceil(centre / step) * step, step, sub  # first node line ≤ 0
+        return centre - math.ceil(centre / step) * step, step  # first node line ≤ 0
 
-    xoff, xstep, xsub = axis(gt[0], dgt[0], dgt[1], 1.0)
-    yoff, ystep, ysub = axis(gt[3], dgt[3], dgt[5], -1.0)
+    xoff, xstep = axis(gt[0], dgt[0], dgt[1], 1.0)
+    yoff, ystep = axis(gt[3], dgt[3], dgt[5], -1.0)
     if min(xstep, ystep) < 2.0:
         return None
     nx = math.ceil((w - xoff) / xstep) + 1
     ny = math.ceil((h - yoff) / ystep) + 1
     if nx * ny > GRID_MAX_NODES:
         return None
-    return GridLayout(xoff, yoff, xstep, ystep, (xsub, ysub), nx, ny)
+    return GridLayout(xoff, yoff, xstep, ystep, nx, ny)
 
 
-def compute_dem_grid(
-    plan: OrthoPlan, src_ds: gdal.Dataset, layout: GridLayout, progress: ProgressFn | None = None
-) -> DemGrid:
+def compute_dem_grid(plan: OrthoPlan, src_ds: gdal.Dataset, layout: GridLayout) -> DemGrid:
     """The exact transform (GDAL's RPC transformer with the plan's options, as the plain
     command uses it) at every node of ``layout``."""
-    dst = gdal.GetDriverByName("MEM").Create("", 1, 1, 1, gdal.GDT_Byte)
-    dst.SetGeoTransform(plan.geotransform)
-    dst.SetProjection(plan.target_wkt)
-    tr = _rpc_transformer(src_ds, dst, plan.transformer_options)
+    tr = _output_transformer(plan, src_ds)
     xs = layout.x_offset_px + np.arange(layout.nx) * layout.x_step_px
     cols = np.empty((layout.ny, layout.nx))
     rows = np.empty((layout.ny, layout.nx))
@@ -943,17 +948,7 @@ def compute_dem_grid(
         out[~ok] = -1e7
         cols[js] = out[:, 0].reshape(len(js), layout.nx)
         rows[js] = out[:, 1].reshape(len(js), layout.nx)
-        if progress is not None and not progress(js[-1] / layout.ny, "transforming the grid nodes"):
-            raise WarpCancelledError("orthorectification cancelled while transforming the grid nodes")
-    return DemGrid(
-        layout.x_offset_px,
-        layout.y_offset_px,
-        layout.x_step_px,
-        layout.y_step_px,
-        layout.subdivisions,
-        cols,
-        rows,
-    )
+    return DemGrid(layout, cols, rows)
 
 
 class _GridWarpSetup:
@@ -1006,16 +1001,16 @@ class _GridWarpSetup:
         return gdal.Transformer(gdal.Open(self.source_path), dst, list(self.TRANSFORMER_OPTIONS))
 
 
-def _sample_ys(h: int, rows: int) -> np.ndarray:
-    return np.floor((np.arange(rows) + 0.5) / rows * h) + 0.5
-
-
-def grid_deviation(plan: OrthoPlan, src_ds: gdal.Dataset | None = None, rows=None) -> dict:
+def grid_deviation(plan: OrthoPlan, src_ds: gdal.Dataset | None = None, rows: int | None = None) -> dict:
     """Measured deviation (source px) of the DEM-grid transformer the warp uses from the exact
-    transformer, at every pixel centre of ``rows`` output rows (a count, or the rows of
-    :func:`_exact_rows` already computed); pixels outside the source do not count."""
+    transformer, at every pixel centre of ``rows`` output rows; pixels outside the source do
+    not count."""
     src_ds = src_ds or open_raster(plan.source_path)
-    rows_data = rows if isinstance(rows, list) else _exact_rows(plan, src_ds, rows or sample_rows(plan))
+    return _grid_deviation(plan, _exact_rows(plan, src_ds, rows or sample_rows(plan)))
+
+
+def _grid_deviation(plan: OrthoPlan, rows_data) -> dict:
+    """:func:`grid_deviation` on the rows of :func:`_exact_rows` already computed."""
     w, h = plan.size
     xs = np.arange(w) + 0.5
     parts = []
@@ -1025,18 +1020,12 @@ def grid_deviation(plan: OrthoPlan, src_ds: gdal.Dataset | None = None, rows=Non
             ours, ok2 = _transform(tr, 1, np.column_stack([xs, np.full(w, y)]))
             m = inside & ok2
             parts.append(np.hypot(*(ours[m] - exact[m]).T))
-    d = np.concatenate(parts) if parts else np.zeros(0)
     g = plan.grid
     return {
         "method": "dem-grid",
-        "grid_step_px": [g.x_step_px, g.y_step_px],
+        "grid_step_px": [g.layout.x_step_px, g.layout.y_step_px],
         "nodes": g.nodes,
-        "error_threshold_px": 0.0,
-        "max_px": float(d.max()) if d.size else 0.0,
-        "p999_px": float(np.percentile(d, 99.9)) if d.size else 0.0,
-        "rms_px": float(np.sqrt((d**2).mean())) if d.size else 0.0,
-        "points": int(d.size),
-        "rows": len(rows_data),
+        **_deviation_stats(parts, len(rows_data), 0.0),
     }
 
 
@@ -1056,15 +1045,13 @@ def choose_dem_grid(
         if layout is None:
             break
         plan.grid = compute_dem_grid(plan, src_ds, layout)
-        plan.method = "dem-grid"
         plan.error_threshold_px = 0.0
         rows_data = rows_data or _exact_rows(plan, src_ds, rows or sample_rows(plan))
-        dev = grid_deviation(plan, src_ds, rows_data)
+        dev = _grid_deviation(plan, rows_data)
         if dev["max_px"] <= GRID_ACCEPT_FRACTION * max_deviation_px:
             plan.deviation = dev
             return True
     plan.grid = None
-    plan.method = "approx"
     return False
 
 

@@ -315,7 +315,7 @@ class OrthorectifyAlgorithm(QgsProcessingAlgorithm):
                 res=f"{plan.resolution_m:g}",
                 how=(
                     tr("DEM grid of {n} exact nodes every {s:.2f} px").format(
-                        n=plan.grid.nodes, s=plan.grid.x_step_px
+                        n=plan.grid.nodes, s=plan.grid.layout.x_step_px
                     )
                     if plan.method == "dem-grid"
                     else tr("approximation error threshold {et} px").format(et=f"{plan.error_threshold_px:g}")

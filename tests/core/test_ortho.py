@@ -8,6 +8,7 @@ coordinates the warper used (bilinear resampling reproduces a linear field exact
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 
@@ -266,7 +267,7 @@ def test_default_uses_the_dem_grid_on_the_dem_cell_lines(scene):
     measures the deviation of the warp's own transformer from the exact one."""
     plan = _plan(scene)
     assert plan.method == "dem-grid" and plan.error_threshold_px == 0.0
-    g = plan.grid
+    g = plan.grid.layout
     dem = gdal.Open(scene["dem"])
     dgt = dem.GetGeoTransform()
     res = plan.resolution_m
@@ -285,22 +286,23 @@ def test_default_uses_the_dem_grid_on_the_dem_cell_lines(scene):
     assert dev["rms_px"] < dev["max_px"]
 
 
+def _half_step_off(g):
+    """The same node spacing shifted by half a step: the nodes no longer on the DEM's kink lines."""
+    return dataclasses.replace(
+        g,
+        x_offset_px=g.x_offset_px - g.x_step_px / 2,
+        y_offset_px=g.y_offset_px - g.y_step_px / 2,
+        nx=g.nx + 1,
+        ny=g.ny + 1,
+    )
+
+
 def test_dem_grid_off_the_cell_lines_is_visibly_worse(scene):
     """The measurement can fail: the same nodes shifted by half a step (no longer on the
     DEM's kink lines) deviate several times more."""
     plan = _plan(scene)
     good = plan.deviation["max_px"]
-    g = plan.grid
-    layout = ortho.GridLayout(
-        g.x_offset_px - g.x_step_px / 2,
-        g.y_offset_px - g.y_step_px / 2,
-        g.x_step_px,
-        g.y_step_px,
-        g.subdivisions,
-        g.cols.shape[1] + 1,
-        g.cols.shape[0] + 1,
-    )
-    plan.grid = ortho.compute_dem_grid(plan, gdal.Open(scene["src"]), layout)
+    plan.grid = ortho.compute_dem_grid(plan, gdal.Open(scene["src"]), _half_step_off(plan.grid.layout))
     shifted = ortho.grid_deviation(plan)["max_px"]
     assert shifted > 3 * good
 
@@ -382,20 +384,7 @@ def test_real_grid_warper_matches_the_exact_warp_everywhere(coord_scene):
     assert dev.max() <= ortho.MAX_DEVIATION_PX
     assert dev.max() == pytest.approx(plan.deviation["max_px"], rel=1.0, abs=0.01)
     # a grid that misses the kink lines is measurably worse in the real warper too
-    g = plan.grid
-    plan.grid = ortho.compute_dem_grid(
-        plan,
-        gdal.Open(coord_scene["src"]),
-        ortho.GridLayout(
-            g.x_offset_px - g.x_step_px / 2,
-            g.y_offset_px - g.y_step_px / 2,
-            g.x_step_px,
-            g.y_step_px,
-            g.subdivisions,
-            g.cols.shape[1] + 1,
-            g.cols.shape[0] + 1,
-        ),
-    )
+    plan.grid = ortho.compute_dem_grid(plan, gdal.Open(coord_scene["src"]), _half_step_off(plan.grid.layout))
     ortho._grid_warp_into(ds, plan, resampling="bilinear")
     c2, r2 = ds.GetRasterBand(1).ReadAsArray(), ds.GetRasterBand(2).ReadAsArray()
     v2 = valid & _valid(c0, r0, c2, r2)
