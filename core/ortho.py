@@ -501,22 +501,30 @@ class OrthoPlan:
         opts.append(f"NUM_THREADS={self.threads}")
         return opts
 
+    def kernel_kwargs(self) -> dict:
+        """gdal.WarpOptions of the warp itself, whichever transformer: resampling, threads,
+        warp memory (the speed choices the command line logs)."""
+        return dict(
+            resampleAlg=self.resampling,
+            multithread=self.threads > 1,
+            warpOptions=[f"NUM_THREADS={self.threads}", "INIT_DEST=NO_DATA"],
+            warpMemoryLimit=self.warp_memory_mb,
+        )
+
     def warp_options_kwargs(self) -> dict:
+        """gdal.WarpOptions of the -et method: gdalwarp creates the output."""
         kw = dict(
             format="GTiff",
             dstSRS=self.target_wkt,
             outputBounds=self.bounds,
             xRes=self.resolution_m,
             yRes=self.resolution_m,
-            resampleAlg=self.resampling,
             rpc=True,
             transformerOptions=list(self.transformer_options),
             errorThreshold=self.error_threshold_px,
-            multithread=self.threads > 1,
-            warpOptions=[f"NUM_THREADS={self.threads}", "INIT_DEST=NO_DATA"],
-            warpMemoryLimit=self.warp_memory_mb,
             creationOptions=self.creation_options(),
             dstAlpha=self.alpha,
+            **self.kernel_kwargs(),
         )
         if self.nodata is not None:
             kw["dstNodata"] = self.nodata
@@ -1207,13 +1215,11 @@ def _grid_warp_into(ds: gdal.Dataset, plan: OrthoPlan, callback=None, resampling
     with _GridWarpSetup(plan) as setup:
         ds.SetMetadata(setup.metadata, "GEOLOCATION")
         try:
-            kw = dict(
+            kw = plan.kernel_kwargs()
+            kw.update(
                 resampleAlg=resampling or plan.resampling,
                 errorThreshold=0.0,
                 transformerOptions=list(setup.TRANSFORMER_OPTIONS),
-                multithread=plan.threads > 1,
-                warpOptions=[f"NUM_THREADS={plan.threads}", "INIT_DEST=NO_DATA"],
-                warpMemoryLimit=plan.warp_memory_mb,
                 srcAlpha=src_alpha,
                 dstAlpha=out_alpha,
                 callback=callback,
