@@ -1197,7 +1197,7 @@ def _create_output(path: str, plan: OrthoPlan) -> gdal.Dataset:
     for b in range(1, n + 1):
         band = ds.GetRasterBand(b)
         band.SetColorInterpretation(src.GetRasterBand(b).GetColorInterpretation())
-        if plan.nodata is not None and not out_alpha:
+        if plan.nodata is not None:
             band.SetNoDataValue(plan.nodata)
     if out_alpha:
         ds.GetRasterBand(n + 1).SetColorInterpretation(gdal.GCI_AlphaBand)
@@ -1224,7 +1224,7 @@ def _grid_warp_into(ds: gdal.Dataset, plan: OrthoPlan, callback=None, resampling
                 dstAlpha=out_alpha,
                 callback=callback,
             )
-            if plan.nodata is not None and not out_alpha:
+            if plan.nodata is not None:
                 kw["dstNodata"] = plan.nodata
             res = gdal.Warp(ds, setup.source_path, options=gdal.WarpOptions(**kw))
         finally:

@@ -441,6 +441,23 @@ def test_real_approximate_warper_stays_within_the_bound(coord_scene):
         assert 0.6 < replay / real < 1.5
 
 
+def test_both_methods_make_the_same_bands_nodata_and_alpha(scene):
+    """The DEM grid creates the output itself; it must make what gdalwarp makes with the
+    logged -dstnodata / -dstalpha (here both asked)."""
+    out = {}
+    for et in (None, 0.02):
+        plan = _plan(scene, out=f"nd_alpha_{et}.tif", nodata=7, alpha=True, error_threshold_px=et)
+        ortho.run_orthorectify(plan)
+        ds = gdal.Open(plan.output_path)
+        out[plan.method] = (
+            ds.RasterCount,
+            ds.GetRasterBand(1).GetNoDataValue(),
+            ds.GetRasterBand(2).GetColorInterpretation(),
+            ds.GetRasterBand(1).DataType,
+        )
+    assert out["dem-grid"] == out["approx"] == (2, 7.0, gdal.GCI_AlphaBand, gdal.GDT_Byte)
+
+
 # --- the run ---------------------------------------------------------------------------------
 
 
