@@ -196,20 +196,18 @@ def rpc00b_can_reach(sensor, eps_px: float, n: int = 8, layers: int = 6, height_
     from scipy.optimize import linprog
 
     from core.rpc import pixel_to_rpc_image, rpc_terms
-    from core.rpc_fit import fit_rpc_terrain_independent
+    from core.rpc_fit import _image_side_points, fit_rpc_terrain_independent
 
     # any RPC's normalization will do: the offsets and scales only condition the LP
     rpc = fit_rpc_terrain_independent(
         sensor, height_range, order=3, margin=0.0, refine=False, validate=False
     ).rpc
-    C, R, H = np.meshgrid(
+    lon, lat, h = _image_side_points(
+        sensor,
         np.linspace(0, sensor.width, n),
         np.linspace(0, sensor.height, n),
         np.linspace(*height_range, layers),
-        indexing="ij",
     )
-    lon, lat = sensor.pixel_to_ground(C.ravel(), R.ravel(), H.ravel())
-    h = H.ravel()
     col, row = sensor.ground_to_pixel(lon, lat, h)
     T = rpc_terms(*rpc.normalize_ground(lon, lat, h))
     samp, line = pixel_to_rpc_image(col, row)
