@@ -52,6 +52,10 @@
         <translation>Kamera</translation>
     </message>
     <message>
+        <source>Camera loaded: {file}</source>
+        <translation>Kamera betöltve: {file}</translation>
+    </message>
+    <message>
         <source>Camera name</source>
         <translation>Kamera neve</translation>
     </message>
@@ -82,6 +86,10 @@
     <message>
         <source>Delete</source>
         <translation>Törlés</translation>
+    </message>
+    <message>
+        <source>Each row of the distortion table must be [r (mm), Δr (µm)], not {value!r}.</source>
+        <translation>Az elrajzolási táblázat minden sora [r (mm), Δr (µm)] kell legyen, nem {value!r}.</translation>
     </message>
     <message>
         <source>Edit calibrated coordinates</source>
@@ -134,6 +142,10 @@
     <message>
         <source>Mark id:</source>
         <translation>Keretjel azonosítója:</translation>
+    </message>
+    <message>
+        <source>Mark {id}</source>
+        <translation>{id} keretjel</translation>
     </message>
     <message>
         <source>Marks</source>
@@ -296,12 +308,28 @@
         <translation>A kamerafájl nem olvasható: {error}</translation>
     </message>
     <message>
+        <source>The camera file {file} was not loaded: {error}</source>
+        <translation>A(z) {file} kamerafájl nem lett betöltve: {error}</translation>
+    </message>
+    <message>
         <source>The clipboard holds no rows of mark, ξ (mm), η (mm).</source>
         <translation>A vágólapon nincsenek „keretjel, ξ (mm), η (mm)” sorok.</translation>
     </message>
     <message>
         <source>The clipboard holds no rows of r (mm), Δr (µm).</source>
         <translation>A vágólapon nincsenek „r (mm), Δr (µm)” sorok.</translation>
+    </message>
+    <message>
+        <source>The distortion table has a negative radial distance r (mm).</source>
+        <translation>Az elrajzolási táblázatban negatív radiális távolság (r, mm) van.</translation>
+    </message>
+    <message>
+        <source>The distortion table must be a list of [r (mm), Δr (µm)] rows.</source>
+        <translation>Az elrajzolási táblázatnak [r (mm), Δr (µm)] sorok listájának kell lennie.</translation>
+    </message>
+    <message>
+        <source>The distortion table needs lists r_mm and delta_r_um of the same length.</source>
+        <translation>Az elrajzolási táblázathoz azonos hosszúságú r_mm és delta_r_um listák kellenek.</translation>
     </message>
     <message>
         <source>The fiducial layout is not symmetric: set the ids by hand.</source>
@@ -324,6 +352,10 @@
         <translation>A kép tükrözött: az η tengelytől balra és jobbra lévő keretjelek azonosítóinak cseréje</translation>
     </message>
     <message>
+        <source>This is not a camera file: it has no focal_mm.</source>
+        <translation>Ez nem kamerafájl: nincs benne focal_mm.</translation>
+    </message>
+    <message>
         <source>Transform</source>
         <translation>Transzformáció</translation>
     </message>
@@ -344,6 +376,10 @@
         <translation>Visszavonás (Ctrl+Z)</translation>
     </message>
     <message>
+        <source>Unknown distortion sign {value!r}: use 1 or &quot;measured_minus_ideal_positive_outward&quot;, −1 or &quot;ideal_minus_measured&quot;.</source>
+        <translation>Ismeretlen elrajzolási előjel: {value!r}; használja az 1 vagy &quot;measured_minus_ideal_positive_outward&quot;, illetve a −1 vagy &quot;ideal_minus_measured&quot; értéket.</translation>
+    </message>
+    <message>
         <source>Zoom to the predicted position of the next unplaced mark</source>
         <translation>Nagyítás a következő, még el nem helyezett keretjel várható helyére</translation>
     </message>
@@ -352,12 +388,20 @@
         <translation>oszlop (px)</translation>
     </message>
     <message>
+        <source>fiducials_mm must map mark ids to [ξ, η] in mm.</source>
+        <translation>A fiducials_mm a keretjelek azonosítóihoz [ξ, η] mm-párokat kell rendeljen.</translation>
+    </message>
+    <message>
         <source>fit RMS {rms:.2f} µm</source>
         <translation>illesztés RMS {rms:.2f} µm</translation>
     </message>
     <message>
         <source>fit residual (µm)</source>
         <translation>illesztési eltérés (µm)</translation>
+    </message>
+    <message>
+        <source>focal_mm must be positive, not {value:g}.</source>
+        <translation>A focal_mm értékének pozitívnak kell lennie, nem {value:g}.</translation>
     </message>
     <message>
         <source>r (mm)</source>
@@ -378,6 +422,22 @@
     <message>
         <source>vξ (µm)</source>
         <translation>vξ (µm)</translation>
+    </message>
+    <message>
+        <source>{what} must be a finite number, not {value!r}.</source>
+        <translation>{what}: véges számnak kell lennie, nem {value!r}.</translation>
+    </message>
+    <message>
+        <source>{what} must be a number, not {value!r}.</source>
+        <translation>{what}: számnak kell lennie, nem {value!r}.</translation>
+    </message>
+    <message>
+        <source>{what} must be a pair [ξ, η] in mm, not {value!r}.</source>
+        <translation>{what}: [ξ, η] számpárnak kell lennie mm-ben, nem {value!r}.</translation>
+    </message>
+    <message>
+        <source>{what}: ξ = {xi:g} mm, η = {eta:g} mm lies outside the film (|ξ|, |η| ≤ {limit:g} mm). Pixel positions (col, row) are not calibrated coordinates.</source>
+        <translation>{what}: ξ = {xi:g} mm, η = {eta:g} mm a filmen kívül esik (|ξ|, |η| ≤ {limit:g} mm). A pixelpozíciók (oszlop, sor) nem kalibrált koordináták.</translation>
     </message>
     <message>
         <source>|v| (px)</source>

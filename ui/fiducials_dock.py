@@ -56,6 +56,136 @@ def camera_library_dir() -> str:
     return os.path.join(QgsApplication.qgisSettingsDirPath(), "rpc_ortho", "cameras")
 
 
+FILM_LIMIT_MM = 150.0
+"""Largest |ξ|, |η| (mm) accepted for a calibrated fiducial. Aerial frame cameras expose
+23 × 23 cm on 24 cm roll film, so every mark lies within ±120 mm of the film centre; 150 mm
+leaves a margin and still refuses pixel positions (hundreds to thousands) taken for mm."""
+
+
+class CameraFileError(ValueError):
+    """A camera file or pasted table the dock cannot use; the message says why (translated)."""
+
+
+def _finite(v, what: str) -> float:
+    if isinstance(v, bool):
+        raise CameraFileError(tr("{what} must be a number, not {value!r}.").format(what=what, value=v))
+    try:
+        f = float(v)
+    except (TypeError, ValueError, OverflowError):
+        raise CameraFileError(
+            tr("{what} must be a number, not {value!r}.").format(what=what, value=v)
+        ) from None
+    if not math.isfinite(f):
+        raise CameraFileError(tr("{what} must be a finite number, not {value!r}.").format(what=what, value=v))
+    return f
+
+
+def _pair_mm(v, what: str) -> list[float]:
+    if not isinstance(v, (list, tuple)) or len(v) != 2:
+        raise CameraFileError(
+            tr("{what} must be a pair [ξ, η] in mm, not {value!r}.").format(what=what, value=v)
+        )
+    return [_finite(v[0], what), _finite(v[1], what)]
+
+
+def check_film_mm(xi: float, eta: float, what: str) -> None:
+    """CameraFileError when (ξ, η) lies outside ±FILM_LIMIT_MM: not a film position in mm."""
+    if abs(xi) > FILM_LIMIT_MM or abs(eta) > FILM_LIMIT_MM:
+        raise CameraFileError(
+            tr(
+                "{what}: ξ = {xi:g} mm, η = {eta:g} mm lies outside the film (|ξ|, |η| ≤ {limit:g} mm). "
+                "Pixel positions (col, row) are not calibrated coordinates."
+            ).format(what=what, xi=xi, eta=eta, limit=FILM_LIMIT_MM)
+        )
+
+
+def _distortion_sign(v) -> int:
+    """±1 from the dock's 1/−1 or camera.json's "measured_minus_ideal…" / "ideal_minus_measured…"."""
+    if isinstance(v, str):
+        low = v.strip().lower()
+        if low.startswith("measured"):
+            return 1
+        if low.startswith("ideal"):
+            return -1
+    elif not isinstance(v, bool) and v in (1, -1):
+        return int(v)
+    raise CameraFileError(
+        tr(
+            'Unknown distortion sign {value!r}: use 1 or "measured_minus_ideal_positive_outward", '
+            '−1 or "ideal_minus_measured".'
+        ).format(value=v)
+    )
+
+
+def camera_state_from_json(doc) -> dict:
+    """The dock's camera state from a camera file in any of the formats the plugin writes or reads:
+
+    * the dock's camera library: ``distortion_table`` [[r_mm, Δr_µm], …], ``distortion_sign`` ±1;
+    * the camera JSON of Generate RPC VRT (CAMERA): ``distortion_table`` {``r_mm``: […],
+      ``delta_r_um``: […], ``sign``: "measured_minus_ideal_positive_outward" (+1) or "ideal…" (−1)};
+    * an orientation project (``*.rpcortho.json``): its ``camera`` with ``distortion``
+      {``r_mm``, ``delta_r_um``, ``sign`` ±1}.
+
+    Lengths in mm, Δr in µm; fiducials must lie within ±FILM_LIMIT_MM. Raises CameraFileError
+    with a message naming the field for anything else."""
+    if isinstance(doc, dict) and isinstance(doc.get("camera"), dict) and "focal_mm" not in doc:
+        doc = doc["camera"]  # an orientation project: its camera
+    if not isinstance(doc, dict) or "focal_mm" not in doc:
+        raise CameraFileError(tr("This is not a camera file: it has no focal_mm."))
+    focal = _finite(doc["focal_mm"], "focal_mm")
+    if focal <= 0:
+        raise CameraFileError(tr("focal_mm must be positive, not {value:g}.").format(value=focal))
+    pp = _pair_mm(doc.get("principal_point_mm") or [0.0, 0.0], "principal_point_mm")
+    ps = _pair_mm(doc.get("symmetry_point_mm") or pp, "symmetry_point_mm")
+    fids = doc.get("fiducials_mm") or {}
+    if not isinstance(fids, dict):
+        raise CameraFileError(tr("fiducials_mm must map mark ids to [ξ, η] in mm."))
+    marks = {}
+    for k, v in fids.items():
+        xy = _pair_mm(v, "fiducials_mm." + str(k))
+        check_film_mm(xy[0], xy[1], tr("Mark {id}").format(id=k))
+        marks[str(k)] = xy
+    table, sign = doc.get("distortion_table"), doc.get("distortion_sign", 1)
+    if table is None and isinstance(doc.get("distortion"), dict):
+        table = doc["distortion"]  # the project's camera.distortion
+    if isinstance(table, dict):
+        r = table.get("r_mm")
+        d = table.get("delta_r_um")
+        if not isinstance(r, list) or not isinstance(d, list) or len(r) != len(d):
+            raise CameraFileError(
+                tr("The distortion table needs lists r_mm and delta_r_um of the same length.")
+            )
+        pairs = list(zip(r, d))
+        sign = table.get("sign", 1)
+    elif isinstance(table, list):
+        pairs = []
+        for row in table:
+            if not isinstance(row, (list, tuple)) or len(row) != 2:
+                raise CameraFileError(
+                    tr("Each row of the distortion table must be [r (mm), Δr (µm)], not {value!r}.").format(
+                        value=row
+                    )
+                )
+            pairs.append(tuple(row))
+    elif table in (None, ""):
+        pairs = []
+    else:
+        raise CameraFileError(tr("The distortion table must be a list of [r (mm), Δr (µm)] rows."))
+    rows = [[_finite(r, "r_mm"), _finite(d, "delta_r_um")] for r, d in pairs]
+    if any(r < 0 for r, _ in rows):
+        raise CameraFileError(tr("The distortion table has a negative radial distance r (mm)."))
+    name = doc.get("name") or ""
+    return {
+        "name": str(name),
+        "focal_mm": focal,
+        "principal_point_mm": pp,
+        "symmetry_point_mm": ps,
+        "fiducials_mm": marks,
+        "distortion_table": rows,
+        "distortion_sign": _distortion_sign(sign),
+    }
+
+
 def parse_table_text(text: str) -> list[list[str]]:
     """Rows of cells from spreadsheet text (tabs, semicolons or commas between cells)."""
     rows = []
@@ -598,21 +728,35 @@ class FiducialsDock(ScanDockMixin, QDockWidget, FORM_CLASS):
         self._message(tr("Camera saved: {path}").format(path=path))
         return path
 
-    def load_camera(self) -> None:
-        path = self.libraryCombo.currentData()
+    def load_camera(self, path: str | None = None) -> bool:
+        """Put the camera of `path` (default: the library entry chosen) into the project:
+        any format of :func:`camera_state_from_json`; a file the dock cannot use is refused
+        with a message, the camera left as it was. False then."""
+        path = path if isinstance(path, str) and path else self.libraryCombo.currentData()
         if not path:
-            return
+            return False
         try:
-            with open(path, encoding="utf-8") as f:
-                cam = json.load(f)
-        except (OSError, ValueError) as e:
-            self._message(tr("The camera file cannot be read: {error}").format(error=e), error=True)
-            return
+            with open(path, encoding="utf-8-sig") as f:
+                cam = camera_state_from_json(json.load(f))
+        except (
+            OSError,
+            ValueError,
+            RecursionError,
+        ) as e:  # JSONDecodeError and CameraFileError are ValueErrors
+            self._message(
+                tr("The camera file {file} was not loaded: {error}").format(
+                    file=os.path.basename(path), error=e
+                ),
+                error=True,
+            )
+            return False
 
         def mutate(s):
-            s["camera"] = dict(s["camera"], **cam)
+            s["camera"] = cam
 
         self._camera_edit(tr("Load camera"), mutate)
+        self._message(tr("Camera loaded: {file}").format(file=os.path.basename(path)))
+        return True
 
     def delete_camera(self) -> None:
         path = self.libraryCombo.currentData()

@@ -151,3 +151,73 @@ def test_marks_identified_on_a_turned_scan_are_relabelled_without_reclicking(doc
     assert fid.relabel_marks(turn=False)  # mirror twice is the identity
     assert fid.relabel_marks(turn=False)
     assert session.fiducials == wrong
+
+
+def test_camera_json_of_generate_rpc_vrt_loads_and_bad_files_are_refused_in_the_dock(docks, tmp_path):
+    """Regression (issue 10 §5): the camera.json that Generate RPC VRT reads (distortion_table
+    {r_mm, delta_r_um, sign: "measured_minus_ideal…"}) raised ValueError in the dock's refresh."""
+    import json
+
+    from rpc_ortho.ui.fiducials_dock import camera_library_dir
+
+    scene, session, stack, fid, _gcp = docks
+    lib = camera_library_dir()
+    os.makedirs(lib, exist_ok=True)
+    cam = scene.camera.to_dict()  # what core.scene writes as camera.json for the Processing algorithm
+    assert isinstance(cam["distortion_table"], dict)
+    with open(os.path.join(lib, "rc10.json"), "w", encoding="utf-8") as f:
+        json.dump(cam, f)
+    fid.refresh_library()
+    fid.libraryCombo.setCurrentIndex(fid.libraryCombo.findText("rc10"))
+    assert fid.load_camera()
+    c = session.camera
+    assert c["focal_mm"] == scene.camera.focal_mm
+    assert c["principal_point_mm"] == list(scene.camera.principal_point_mm)
+    assert c["symmetry_point_mm"] == list(scene.camera.symmetry_point_mm)
+    assert c["fiducials_mm"] == {k: list(v) for k, v in scene.camera.fiducials_mm.items()}
+    assert c["distortion_table"] == [list(t) for t in scene.camera.distortion_table()]
+    assert c["distortion_sign"] == 1
+    assert fid.focalSpin.value() == pytest.approx(scene.camera.focal_mm)
+    assert fid.distortionTable.rowCount() == len(scene.camera.distortion_table())
+    # the fitted curve reproduces the scene's Δr(r) (the table is rounded to 0.1 µm)
+    for r in (20.0, 80.0, 150.0):
+        assert abs(fid.curve.curve(r) - float(scene.camera.delta_r_um(r))) < 0.1
+    # the opposite convention ("ideal minus measured") gives sign −1, as the algorithm reads it
+    cam["distortion_table"]["sign"] = "ideal_minus_measured"
+    with open(os.path.join(lib, "rc10.json"), "w", encoding="utf-8") as f:
+        json.dump(cam, f)
+    assert fid.load_camera()
+    assert session.camera["distortion_sign"] == -1
+    # an orientation project file's camera (distortion {r_mm, delta_r_um, sign}) loads too
+    from core.project import save
+
+    session.camera["name"] = "from the project"
+    project = session.to_project()
+    ppath = os.path.join(str(tmp_path), "other.rpcortho.json")
+    save(project, ppath)
+    stack.undo()
+    assert fid.load_camera(ppath)
+    assert session.camera["distortion_sign"] == -1 and len(session.camera["distortion_table"]) == 16
+    # files the dock cannot use: a message in the dock, the camera unchanged, no exception
+    before = session.state()
+    bad = {
+        "garbage.json": "{not json",
+        "list.json": "[1, 2]",
+        "nofocal.json": json.dumps({"name": "x"}),
+        "rows.json": json.dumps({"focal_mm": 152, "distortion_table": [[10, 1, 2]]}),
+        "sign.json": json.dumps(
+            {"focal_mm": 152, "distortion_table": {"r_mm": [1], "delta_r_um": [1], "sign": "?"}}
+        ),
+        "film.json": json.dumps({"focal_mm": 152, "fiducials_mm": {"1": [86.0, 2208.0]}}),
+        "nan.json": '{"focal_mm": NaN}',
+    }
+    for name, text in bad.items():
+        p = os.path.join(str(tmp_path), name)
+        with open(p, "w", encoding="utf-8") as f:
+            f.write(text)
+        fid.overviewLabel.setText("")
+        assert fid.load_camera(p) is False, name
+        assert name in fid.overviewLabel.text() and "not loaded" in fid.overviewLabel.text(), name
+        assert session.state() == before, name
+        if name == "film.json":
+            assert "outside the film" in fid.overviewLabel.text()
