@@ -478,10 +478,14 @@ class FiducialsDock(ScanDockMixin, QDockWidget, FORM_CLASS):
             self._message(tr("Add a mark to the table first (its calibrated ξ, η in mm)."))
             return
         col, row = xy_to_pixel(x, y)
-        self.place_mark(fid, col, row)
+        if self._inside_scan(col, row):
+            self.place_mark(fid, col, row)
 
     def _on_moved(self, fid: str, x: float, y: float) -> None:
         col, row = xy_to_pixel(x, y)
+        if not self._inside_scan(col, row):
+            self._draw()
+            return
         self.undo_stack.push(PlaceFiducialCommand(self.session, fid, (col, row)))
 
     def _hit_mark(self, point, tolerance: float) -> str:

@@ -250,7 +250,8 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
         if not self.pickScanButton.isChecked() or self.session.scan_path is None:
             return
         col, row = xy_to_pixel(x, y)
-        self.place_on_scan(col, row)
+        if self._inside_scan(col, row):
+            self.place_on_scan(col, row)
 
     def place_on_scan(self, col: float, row: float) -> str:
         """Give the selected GCP its pixel if it has none, else add a new GCP. Returns its id."""
@@ -268,6 +269,9 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
 
     def _on_scan_moved(self, gid: str, x: float, y: float) -> None:
         col, row = xy_to_pixel(x, y)
+        if not self._inside_scan(col, row):
+            self.refresh()
+            return
         self.undo_stack.push(EditGcpCommand(self.session, gid, tr("Move GCP"), col=col, row=row))
 
     def _hit_gcp(self, point, tolerance: float) -> str:
@@ -292,8 +296,14 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
             self._previous_map_tool = None
 
     def _on_map_pick(self, x: float, y: float) -> None:
+        """One ground click: place it, then give the main map its previous tool back (Pick on
+        map off), so that later clicks on the map pan or select as before instead of adding
+        ground-only GCPs."""
         p = self.map_point_to_gcp_crs(QgsPointXY(x, y))
-        self.place_on_ground(p.x(), p.y())
+        try:
+            self.place_on_ground(p.x(), p.y())
+        finally:
+            self.pickMapButton.setChecked(False)
 
     def place_on_ground(self, x: float, y: float, z: float | None = None) -> str:
         """Ground (x, y[, z]) in the GCP CRS for the selected GCP, or a new one (guided)."""

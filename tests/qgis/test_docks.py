@@ -352,3 +352,48 @@ def test_a_damaged_project_file_is_reported_and_never_overwritten(docks, scene_f
     assert "Autosave off" in fid.saveLabel.text()
     assert "1" in session.fiducials  # the user can keep working …
     assert open(project, "rb").read() == before  # … but the file is left as it was
+
+
+def test_pick_on_map_takes_one_click_and_clicks_outside_the_scan_are_refused(docks, scene_files, qgis_canvas):
+    """Regression (issue 10 §5): Pick on map stayed on after a pick, so every later click on the
+    main map silently added a ground-only GCP; clicks outside the scan (col −1639) were accepted."""
+    from qgis.gui import QgsMapToolPan
+
+    session, stack, fid, gcp = docks
+    scene, scan, _dem = scene_files
+    fid.open_scan(scan)
+    _set_camera(fid, scene)
+    gcp.crsWidget.setCrs(QgsCoordinateReferenceSystem(EOV))
+    canvas = qgis_canvas
+    canvas.setDestinationCrs(QgsCoordinateReferenceSystem(EOV))
+    prepare_canvas(canvas)
+    pan = QgsMapToolPan(canvas)
+    canvas.setMapTool(pan)
+
+    # a click left of the scan on the scan canvas: refused, with a message
+    gcp.pickScanButton.setChecked(True)
+    exp = click_map_point(gcp.canvas, -1639.0, -500.0, map_units_per_px=0.5)
+    assert exp.x() < 0
+    assert session.gcps == [] and "outside the scan" in gcp.saveLabel.text()
+    click_map_point(gcp.canvas, scene.width + 10.0, -500.0, map_units_per_px=0.5)
+    assert session.gcps == []
+    assert canvas.mapTool() is pan  # nothing armed the main map
+    # the same on the Fiducials dock's canvas
+    fid.select_mark("1")
+    click_map_point(fid.canvas, 500.0, 30.0, map_units_per_px=0.5)  # row −30
+    assert session.fiducials == {} and "outside the scan" in fid.overviewLabel.text()
+
+    # scan click → the main map's pick tool is armed; one ground click → back to the pan tool
+    p = scene.gcps[0]
+    click_map_point(gcp.canvas, p.col, -p.row, map_units_per_px=0.05)
+    assert len(session.gcps) == 1 and canvas.mapTool() is gcp.map_tool and gcp.pickMapButton.isChecked()
+    click_map_point(canvas, p.x, p.y, map_units_per_px=0.01)
+    g = session.gcps[0]
+    assert abs(g["x"] - p.x) < 0.01 and abs(g["y"] - p.y) < 0.01
+    assert not gcp.pickMapButton.isChecked()
+    assert canvas.mapTool() is pan
+    # later clicks on the main map add nothing
+    for dx in (100.0, 200.0):
+        click_map_point(canvas, p.x + dx, p.y, map_units_per_px=0.01)
+    assert len(session.gcps) == 1
+    assert session.gcps[0]["x"] == g["x"]
