@@ -335,6 +335,26 @@ def projected_derivatives(crs, lon, lat, step_deg: float = 1e-5, geodetic_crs="E
 # --------------------------------------------------------------------------- heights
 
 
+def proj_search_paths() -> list[str]:
+    """The folders PROJ searches for grids, for messages; never raises.
+
+    pyproj's `get_data_dir()` raises `DataDirError` inside a virtual environment when the
+    `proj` program (Debian package proj-bin, not a dependency) is not on PATH and
+    PROJ_DATA/PROJ_LIB are unset, although PROJ itself still finds Debian's proj-data
+    through its built-in path; GDAL reports that path (the same PROJ library).
+    """
+    try:
+        return [pyproj.datadir.get_data_dir()]
+    except Exception:  # DataDirError, or any failure while only building a message
+        pass
+    try:
+        from osgeo import osr
+
+        return [p for p in (osr.GetPROJSearchPaths() or []) if p]
+    except Exception:
+        return []
+
+
 class HeightConverter:
     """Orthometric H ↔ ellipsoidal h with a geoid grid: h = H + N(lon, lat).
 
@@ -352,9 +372,10 @@ class HeightConverter:
         try:
             self._t = pyproj.Transformer.from_pipeline(pipe)
         except ProjError as exc:
+            searched = "; ".join(proj_search_paths()) or "PROJ's default data directories"
             raise InputError(
                 f"The geoid grid {grid!r} was not found or cannot be read "
-                f"(searched {pyproj.datadir.get_data_dir()}). "
+                f"(searched {searched}). "
                 "Install it (Debian: apt install proj-data, which ships egm96_15.gtx) or give the "
                 "grid file's full path."
             ) from exc

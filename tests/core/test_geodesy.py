@@ -2,9 +2,15 @@
 
 from __future__ import annotations
 
+import os
+import re
+import subprocess
+import sys
+
 import numpy as np
 import pyproj
 import pytest
+from pyproj.exceptions import DataDirError
 
 from core.errors import InputError
 from core.geodesy import (
@@ -201,3 +207,56 @@ def test_height_converter_against_nga_egm96_test_values():
 def test_height_converter_missing_grid():
     with pytest.raises(InputError, match="geoid grid 'no_such_geoid.gtx' was not found"):
         HeightConverter("no_such_geoid.gtx")
+
+
+def _searched_folders(message: str) -> list[str]:
+    m = re.search(r"\(searched (.*?)\)\. ", message)
+    assert m, message
+    return m.group(1).split("; ")
+
+
+def test_height_converter_missing_grid_when_pyproj_has_no_data_dir(monkeypatch):
+    """In a venv without the `proj` program (proj-bin) on PATH, pyproj's get_data_dir() raises
+    DataDirError: the error stays an InputError that names real PROJ data folders."""
+
+    def no_data_dir():
+        raise DataDirError("Valid PROJ data directory not found.")
+
+    monkeypatch.setattr(pyproj.datadir, "get_data_dir", no_data_dir)
+    with pytest.raises(InputError, match="geoid grid 'no_such_geoid.gtx' was not found") as exc:
+        HeightConverter("no_such_geoid.gtx")
+    searched = _searched_folders(str(exc.value))
+    assert any(os.path.exists(os.path.join(d, "proj.db")) for d in searched), searched
+
+
+def test_height_converter_missing_grid_without_proj_program(tmp_path):
+    """The same in a child process of this Python with PATH free of `proj` and PROJ_DATA/PROJ_LIB unset
+    (a fresh machine with only the Makefile's packages): an InputError, and EGM96 still works."""
+    env = {k: v for k, v in os.environ.items() if k not in ("PROJ_DATA", "PROJ_LIB")}
+    env["PATH"] = os.pathsep.join(
+        d for d in env.get("PATH", "").split(os.pathsep) if d and not os.path.exists(os.path.join(d, "proj"))
+    )
+    root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+    code = (
+        "from core.errors import InputError\n"
+        "from core.geodesy import HeightConverter\n"
+        "print('N', round(float(HeightConverter().geoid_undulation(19.0, 47.0)), 2))\n"
+        "try:\n"
+        "    HeightConverter('no_such_geoid.gtx')\n"
+        "except InputError as e:\n"
+        "    print('InputError', e)\n"
+    )
+    out = subprocess.run(
+        [sys.executable, "-W", "ignore", "-c", code],
+        cwd=root,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert out.returncode == 0, out.stderr
+    lines = out.stdout.splitlines()
+    # EGM96 undulation at 19° E 47° N (Hungary) is about +43.7 m
+    assert abs(float(lines[0].split()[1]) - 43.7) < 0.1, out.stdout
+    assert lines[1].startswith("InputError The geoid grid 'no_such_geoid.gtx' was not found"), out.stdout
+    assert any(os.path.exists(os.path.join(d, "proj.db")) for d in _searched_folders(lines[1]))
