@@ -13,6 +13,12 @@ none overwrites an existing file unless ``overwrite=True``):
 * `write_geotiff` — a GeoTIFF copy of the scan with the RPCs in its TIFF RPC tag
   (``photo_rpc.tif`` by default) and the height mode in its GDAL metadata.
 
+The VRT and the GeoTIFF carry no geotransform, SRS, GCPs or geolocation arrays, whatever
+the scan has (a world file, GeoTIFF tags, an ``.aux.xml``: core/raster.py): with both RPCs
+and a geotransform, GDAL's transformer, ``gdalwarp`` without ``-rpc`` and QGIS would use the
+geotransform.  The sidecars cannot change that: a scan with its own georeference keeps it
+beside an .RPB or _RPC.TXT (``gdalwarp -rpc`` still uses the RPCs).
+
 Sidecars (.RPB, _RPC.TXT) are read by GDAL's GTiff driver (and a few others); the VRT
 works whatever the scan's format.  Readers: `read_rpc` (any GDAL dataset) and
 `read_height_mode`; `verify_with_gdal` compares GDAL's RPC transformer with the
@@ -38,6 +44,7 @@ import numpy as np
 from osgeo import gdal
 
 from .errors import RpcError
+from .raster import pixel_space_vrt_xml, strip_georeference
 from .rpc import RpcModel
 
 __all__ = [
@@ -268,6 +275,11 @@ def write_vrt(
         _translate_to_vrt(scan_path, tmp, rpc, height_mode, extra_metadata)
         with open(tmp, encoding="utf-8") as fh:
             xml = fh.read()
+        # the scan's own georeference (world file, GeoTIFF tags, .aux.xml, GCPs) must not
+        # reach the VRT: GDAL, gdalwarp without -rpc and QGIS would place it by that
+        xml = strip_georeference(xml, keep_rpc=True)
+        with open(tmp, "w", encoding="utf-8") as fh:
+            fh.write(xml)
         # the temporary name differs from the final one only in the file name, so the
         # relative source path stays valid after the rename
         if 'domain="RPC"' not in xml:
@@ -367,7 +379,8 @@ def _copy_with_rpc(scan_path, tmp, rpc, height_mode, creation_options, target) -
     src = _open(scan_path)
     vrt = out = None
     try:
-        vrt = _gdal(gdal.Translate, "", src, format="VRT", what=f"GDAL cannot read {scan_path}")
+        # the scan in pixel space: its own georeference never reaches the GeoTIFF
+        vrt = _gdal(gdal.Open, pixel_space_vrt_xml(scan_path), what=f"GDAL cannot read {scan_path}")
         _set_rpc_metadata(vrt, rpc, height_mode)
         opts = ["PROFILE=GDALGeoTIFF"] + list(creation_options or ["TILED=YES", "COMPRESS=DEFLATE"])
         drv = gdal.GetDriverByName("GTiff")
