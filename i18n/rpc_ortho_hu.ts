@@ -120,6 +120,10 @@
         <translation>Könyvtár</translation>
     </message>
     <message>
+        <source>Line {line}: {column} = {value!r} is not a number.</source>
+        <translation>{line}. sor: {column} = {value!r} nem szám.</translation>
+    </message>
+    <message>
         <source>Load</source>
         <translation>Betöltés</translation>
     </message>
@@ -146,6 +150,10 @@
     <message>
         <source>Mark {id}</source>
         <translation>{id} keretjel</translation>
+    </message>
+    <message>
+        <source>Mark {id}: col {col:g}, row {row:g} px lies outside the scan (0…{w} × 0…{h} px).</source>
+        <translation>{id} keretjel: az oszlop {col:g}, sor {row:g} px a szkennelt képen kívül esik (0…{w} × 0…{h} px).</translation>
     </message>
     <message>
         <source>Marks</source>
@@ -176,6 +184,10 @@
         <translation>Képfájl megnyitása</translation>
     </message>
     <message>
+        <source>Open the scan first: the pasted col, row are positions on it.</source>
+        <translation>Először nyissa meg a szkennelt képet: a beillesztett oszlop, sor értékek azon mért pozíciók.</translation>
+    </message>
+    <message>
         <source>Overviews built.</source>
         <translation>Az áttekintő piramisok elkészültek.</translation>
     </message>
@@ -198,6 +210,18 @@
     <message>
         <source>Paste rows "mark, ξ, η" copied from a spreadsheet</source>
         <translation>Táblázatkezelőből másolt „keretjel, ξ, η” sorok beillesztése</translation>
+    </message>
+    <message>
+        <source>Pasted {n} marks: calibrated ξ, η (mm) and measured col, row (px).</source>
+        <translation>{n} keretjel beillesztve: kalibrált ξ, η (mm) és mért oszlop, sor (px).</translation>
+    </message>
+    <message>
+        <source>Pasted {n} marks: calibrated ξ, η (mm).</source>
+        <translation>{n} keretjel beillesztve: kalibrált ξ, η (mm).</translation>
+    </message>
+    <message>
+        <source>Pasted {n} marks: measured col, row (px).</source>
+        <translation>{n} keretjel beillesztve: mért oszlop, sor (px).</translation>
     </message>
     <message>
         <source>Place at least 3 fiducials.</source>
@@ -340,6 +364,14 @@
         <translation>A fájl nem nyitható meg raszterként: {path}</translation>
     </message>
     <message>
+        <source>The header names ξ without η (or col without row): give both.</source>
+        <translation>A fejlécben ξ szerepel η nélkül (vagy oszlop sor nélkül): adja meg mindkettőt.</translation>
+    </message>
+    <message>
+        <source>The header {header!r} names no column the marks table knows: use id, ξ (xi, x_mm), η (eta, y_mm) and/or col, row (px).</source>
+        <translation>A(z) {header!r} fejléc egyetlen ismert oszlopot sem nevez meg: használja az id, ξ (xi, x_mm), η (eta, y_mm) és/vagy col, row (px) neveket.</translation>
+    </message>
+    <message>
         <source>The marks were identified on a turned scan: give every measured position the id of the mark 90° clockwise from it (press again for 180°, 270°)</source>
         <translation>A keretjeleket elforgatott képen azonosította: minden mért hely a tőle 90°-kal az óramutató irányában lévő keretjel azonosítóját kapja (újabb kattintás: 180°, 270°)</translation>
     </message>
@@ -354,6 +386,10 @@
     <message>
         <source>This is not a camera file: it has no focal_mm.</source>
         <translation>Ez nem kamerafájl: nincs benne focal_mm.</translation>
+    </message>
+    <message>
+        <source>To paste measured positions, start the text with a header row such as id,col,row.</source>
+        <translation>Mért pozíciók beillesztéséhez kezdje a szöveget egy fejléccel, például id,col,row.</translation>
     </message>
     <message>
         <source>Transform</source>

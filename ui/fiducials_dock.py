@@ -203,6 +203,89 @@ def parse_table_text(text: str) -> list[list[str]]:
     return rows
 
 
+MARK_COLUMNS = {
+    "id": ("id", "mark", "marks", "fiducial", "fid", "name", "no", "nr", "point"),
+    "xi": ("xi", "ξ", "ximm", "ξmm", "xmm", "x"),
+    "eta": ("eta", "η", "etamm", "ηmm", "ymm", "y"),
+    "col": ("col", "column", "colpx", "xpx", "sample"),
+    "row": ("row", "rowpx", "ypx", "line"),
+}
+"""Header names of a pasted marks table (compared in lower case without spaces, brackets or
+underscores: "ξ (mm)", "x_mm", "Row [px]" all match); x, y without unit are film mm."""
+
+
+def _column_key(cell: str) -> str:
+    norm = "".join(c for c in cell.lower() if c.isalnum())
+    for key, names in MARK_COLUMNS.items():
+        if norm in names:
+            return key
+    return ""
+
+
+def fields_named(text: str) -> bool:
+    """True when the first row of `text` is a header naming a column of MARK_COLUMNS."""
+    rows = parse_table_text(text)
+    return (
+        bool(rows) and any(_column_key(c) for c in rows[0]) and all(_number(c) is None for c in rows[0][1:])
+    )
+
+
+def parse_marks_table(rows: list[list[str]]) -> tuple[list[tuple[str, dict]], set]:
+    """(mark id, {"xi", "eta" (mm) and/or "col", "row" (px)}) per row of a pasted table, and
+    the set of fields given ({"xi"}, {"col"} or both). A first row without numbers after its
+    first cell is a header (:data:`MARK_COLUMNS`); else the rows are "mark, ξ, η" or "ξ, η".
+    CameraFileError for a header naming no known column, ξ without η (col without row), or a
+    cell that is not a number."""
+    if not rows:
+        return [], set()
+    head = rows[0]
+    if len(head) >= 2 and all(_number(c) is None for c in head[1:]):
+        keys = [_column_key(c) for c in head]
+        where = {k: i for i, k in reversed(list(enumerate(keys))) if k}
+        if not ({"xi", "eta"} <= set(where) or {"col", "row"} <= set(where)):
+            if ("xi" in where) != ("eta" in where) or ("col" in where) != ("row" in where):
+                raise CameraFileError(tr("The header names ξ without η (or col without row): give both."))
+            raise CameraFileError(
+                tr(
+                    "The header {header!r} names no column the marks table knows: use id, ξ (xi, x_mm), "
+                    "η (eta, y_mm) and/or col, row (px)."
+                ).format(header=",".join(head))
+            )
+        fields = {k for k in ("xi", "col") if k in where and ("eta" if k == "xi" else "row") in where}
+        out = []
+        for n, cells in enumerate(rows[1:], start=2):
+            values = {}
+            for k in ("xi", "eta", "col", "row"):
+                if k not in where or ("xi" if k in ("xi", "eta") else "col") not in fields:
+                    continue
+                cell = cells[where[k]] if where[k] < len(cells) else ""
+                v = _number(cell)
+                if v is None or not math.isfinite(v):
+                    raise CameraFileError(
+                        tr("Line {line}: {column} = {value!r} is not a number.").format(
+                            line=n, column=head[where[k]], value=cell
+                        )
+                    )
+                values[k] = v
+            fid = cells[where["id"]].strip() if "id" in where and where["id"] < len(cells) else ""
+            out.append((fid or str(len(out) + 1), values))
+        return out, fields
+    out = []
+    for cells in rows:
+        nums = [_number(c) for c in cells]
+        if len(cells) >= 3 and nums[1] is not None and nums[2] is not None:
+            out.append((cells[0], {"xi": nums[1], "eta": nums[2]}))
+        elif len(cells) == 2 and nums[0] is not None and nums[1] is not None:
+            out.append((str(len(out) + 1), {"xi": nums[0], "eta": nums[1]}))
+    for _fid, v in out:
+        for k in ("xi", "eta"):
+            if not math.isfinite(v[k]):
+                raise CameraFileError(
+                    tr("{what} must be a finite number, not {value!r}.").format(what=k, value=v[k])
+                )
+    return out, {"xi"} if out else set()
+
+
 class DistortionCurve(QWidget):
     """The radial distortion table (dots) and the fitted polynomial Δr(r) (line)."""
 
@@ -557,25 +640,67 @@ class FiducialsDock(ScanDockMixin, QDockWidget, FORM_CLASS):
         self._camera_edit(tr("Remove mark"), mutate)
 
     def paste_marks(self, text: str | None = None) -> int:
-        """Paste rows "mark, ξ (mm), η (mm)" (or "ξ, η" numbered 1…) from a spreadsheet."""
+        """Paste marks from a spreadsheet or CSV; returns the number of marks pasted (0: refused).
+
+        With a header row the columns are taken by name (:data:`MARK_COLUMNS`: id, ξ/xi/x_mm,
+        η/eta/y_mm for the calibrated coordinates, col/row for measured pixel positions, other
+        columns ignored), so a fiducial CSV ``id,col,row`` fills the measured positions. Without
+        one the rows are "mark, ξ (mm), η (mm)" (or "ξ, η" numbered 1…). Calibrated coordinates
+        beyond ±FILM_LIMIT_MM and positions off the scan refuse the whole paste with a message."""
         text = QApplication.clipboard().text() if text is None or not isinstance(text, str) else text
-        marks = []
-        for cells in parse_table_text(text):
-            nums = [_number(c) for c in cells]
-            if len(cells) >= 3 and nums[1] is not None and nums[2] is not None:
-                marks.append((cells[0], nums[1], nums[2]))
-            elif len(cells) == 2 and nums[0] is not None and nums[1] is not None:
-                marks.append((str(len(marks) + 1), nums[0], nums[1]))
+        try:
+            marks, fields = parse_marks_table(parse_table_text(text))
+            for fid, values in marks:
+                if "col" in values:
+                    self._check_on_scan(fid, values["col"], values["row"])
+        except CameraFileError as e:
+            self._message(str(e), error=True)
+            return 0
+        for fid, values in marks:
+            try:
+                if "xi" in values:
+                    check_film_mm(values["xi"], values["eta"], tr("Mark {id}").format(id=fid))
+            except CameraFileError as e:
+                hint = (
+                    ""
+                    if fields_named(text)
+                    else " "
+                    + tr("To paste measured positions, start the text with a header row such as id,col,row.")
+                )
+                self._message(str(e) + hint, error=True)
+                return 0
         if not marks:
             self._message(tr("The clipboard holds no rows of mark, ξ (mm), η (mm)."), error=True)
             return 0
 
         def mutate(s):
-            for fid, xi, eta in marks:
-                s["camera"].setdefault("fiducials_mm", {})[fid] = [xi, eta]
+            for fid, values in marks:
+                if "xi" in values:
+                    s["camera"].setdefault("fiducials_mm", {})[fid] = [values["xi"], values["eta"]]
+                if "col" in values:
+                    s["fiducials"][fid] = [values["col"], values["row"]]
 
         self._camera_edit(tr("Paste marks"), mutate)
+        if fields == {"xi", "col"}:
+            self._message(
+                tr("Pasted {n} marks: calibrated ξ, η (mm) and measured col, row (px).").format(n=len(marks))
+            )
+        elif fields == {"col"}:
+            self._message(tr("Pasted {n} marks: measured col, row (px).").format(n=len(marks)))
+        else:
+            self._message(tr("Pasted {n} marks: calibrated ξ, η (mm).").format(n=len(marks)))
         return len(marks)
+
+    def _check_on_scan(self, fid: str, col: float, row: float) -> None:
+        w, h = self.session.width, self.session.height
+        if self.session.scan_path is None:
+            raise CameraFileError(tr("Open the scan first: the pasted col, row are positions on it."))
+        if not (0.0 <= col <= w and 0.0 <= row <= h):
+            raise CameraFileError(
+                tr("Mark {id}: col {col:g}, row {row:g} px lies outside the scan (0…{w} × 0…{h} px).").format(
+                    id=fid, col=col, row=row, w=w, h=h
+                )
+            )
 
     def _paste_focused(self) -> None:
         if self.distortionTable.hasFocus():
@@ -611,6 +736,12 @@ class FiducialsDock(ScanDockMixin, QDockWidget, FORM_CLASS):
             if value is None:
                 self.refresh()
                 return
+            try:
+                check_film_mm(value if col == COL_XI else 0.0, value if col == COL_ETA else 0.0, fid)
+            except CameraFileError as e:
+                self._message(str(e), error=True)
+                self.refresh()
+                return
 
             def set_cal(s):
                 cal = s["camera"].setdefault("fiducials_mm", {})
@@ -628,6 +759,9 @@ class FiducialsDock(ScanDockMixin, QDockWidget, FORM_CLASS):
                 return
             pos = list(self.session.fiducials.get(fid, [0.0, 0.0]))
             pos[col - COL_COL] = value
+            if not self._inside_scan(*pos):
+                self.refresh()
+                return
             self.undo_stack.push(PlaceFiducialCommand(self.session, fid, pos))
         else:
             self.refresh()

@@ -221,3 +221,64 @@ def test_camera_json_of_generate_rpc_vrt_loads_and_bad_files_are_refused_in_the_
         assert session.state() == before, name
         if name == "film.json":
             assert "outside the film" in fid.overviewLabel.text()
+
+
+def test_pasted_marks_are_read_by_their_header_and_values_off_the_film_are_refused(docks, tmp_path):
+    """Regression (issue 10 §5): a pasted `id,col,row,…` fiducial CSV was taken as ξ, η
+    (ξ = 86 mm, η = 2208 mm); now the header names the columns and values off the film or the
+    scan are refused with a message, nothing changed."""
+    from core import scene as sc
+
+    scene, session, stack, fid, _gcp = docks
+    paths = sc.write_scene(scene, str(tmp_path / "files"), truth_ortho=False)
+    csv_text = open(paths["fiducials_csv"], encoding="utf-8").read()  # id,col,row,xi_mm,eta_mm
+    assert csv_text.startswith("id,col,row,")
+    assert fid.paste_marks(csv_text) == 8
+    for k, (c, r) in scene.fiducials_px.items():
+        assert session.fiducials[k] == [pytest.approx(c, abs=5e-4), pytest.approx(r, abs=5e-4)]
+        xi, eta = scene.camera.fiducials_mm[k]
+        assert session.camera["fiducials_mm"][k] == [
+            pytest.approx(xi, abs=5e-4),
+            pytest.approx(eta, abs=5e-4),
+        ]
+    assert "ξ, η (mm) and measured col, row (px)" in fid.overviewLabel.text()
+    # with the calibration and the positions, the interior orientation is the core's
+    assert session.interior is not None and session.interior.rms_px < 1.0
+    stack.undo()
+    assert session.fiducials == {} and session.camera["fiducials_mm"] == {}
+
+    # only col, row (the Processing algorithm's fiducial CSV): measured positions, calibration untouched
+    only = "id;col;row;enabled\n" + "\n".join(f"{k};{c};{r};1" for k, (c, r) in scene.fiducials_px.items())
+    assert fid.paste_marks(only) == 8
+    assert session.camera["fiducials_mm"] == {} and len(session.fiducials) == 8
+    stack.undo()
+    # headers in the calibration report's words: "Mark, ξ (mm), η (mm)"
+    text = "Mark\tξ (mm)\tη (mm)\n" + "\n".join(
+        f"{k}\t{x}\t{y}" for k, (x, y) in scene.camera.fiducials_mm.items()
+    )
+    assert fid.paste_marks(text) == 8
+    assert session.camera["fiducials_mm"]["3"] == [106.002, -105.996] and session.fiducials == {}
+    stack.undo()
+
+    before = session.state()
+    refused = {
+        # the old trap: pixel positions without a header are not film millimetres
+        "1,86.0,2208.0\n2,2214.0,2210.0": "outside the film",
+        "id,x_mm,y_mm\n1,-106,106\n2,160.5,0": "outside the film",
+        "id,col,row\n1,-1639,500": "outside the scan",
+        f"id,col,row\n1,100,{scene.height + 5}": "outside the scan",
+        "id,col,row\n1,abc,500": "not a number",
+        "id,foo,bar\n1,2,3": "names no column",
+        "id,xi\n1,2": "without",
+    }
+    for text, why in refused.items():
+        fid.overviewLabel.setText("")
+        assert fid.paste_marks(text) == 0, text
+        assert why in fid.overviewLabel.text(), (text, fid.overviewLabel.text())
+        assert session.state() == before, text
+    assert "header row such as id,col,row" in (fid.paste_marks("1,86.0,2208.0") or fid.overviewLabel.text())
+    # a typed ξ beyond the film is refused as well
+    fid.paste_marks("A\t-106\t106")
+    fid.fiducialTable.item(0, 1).setText("2208")
+    assert session.camera["fiducials_mm"]["A"] == [-106.0, 106.0]
+    assert "outside the film" in fid.overviewLabel.text()
