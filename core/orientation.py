@@ -405,6 +405,17 @@ def orientation_report(solution: OrientationSolution) -> dict:
         )
     kx, ky, kz = _centre_keys(solution.object_crs)
     c = solution.centre_crs
+    glon, glat, gh = (float(np.ravel(v)[0]) for v in solution.frame.to_geodetic([eo.x0], [eo.y0], [eo.z0]))
+    if isinstance(solution.frame, LocalEnuFrame):
+        angles_frame = (
+            "local ENU frame at the origin (x east, y north, z up; R = Rω·Rφ·Rκ, camera vector "
+            "Rᵀ·(X − X0)); x0_m/y0_m/z0_m are ENU coordinates"
+        )
+    else:
+        angles_frame = (
+            f"projected frame of {solution.object_crs.name} (x east, y north along the grid, z the "
+            "height; R = Rω·Rφ·Rκ, camera vector Rᵀ·(X − X0))"
+        )
     exterior = {
         "frame": frame,
         "heights": solution.heights,
@@ -423,6 +434,9 @@ def orientation_report(solution: OrientationSolution) -> dict:
         "sigma_kappa_deg": _f(math.degrees(std[5])),
         "rotation_matrix": [[_f(v) for v in row] for row in eo.rotation],
         "centre_in_object_crs": {kx: _f(c[0]), ky: _f(c[1]), kz: _f(c[2])},
+        # h: ellipsoidal in the ENU frame; in the projected frame the height as the GCPs give it
+        "centre_geographic": {"lon_deg": _f(glon), "lat_deg": _f(glat), "h_m": _f(gh)},
+        "angles_frame": angles_frame,
         "converged": bool(res.converged),
         "iterations": int(res.iterations),
         "initial_values": res.initial_method,

@@ -66,14 +66,30 @@ def new_report(image_path: str = "", width_px: int = 0, height_px: int = 0) -> d
         "gcps": [],
         "check_points": [],
         "rpc": None,
-        "accuracy": {"rigorous": None, "rpc": None, "ortho": None},
+        "accuracy": {k: None for k in ACCURACY_ROWS},
         "outputs": {},
         "notes": [],
     }
 
 
+ASPRS_R95_FACTOR = 1.7308
+"""Accuracy_r = 1.7308 × RMSE_r: the horizontal radial accuracy at the 95 % confidence level
+of the ASPRS Positional Accuracy Standards for Digital Geospatial Data (2014, Appendix D;
+NSSDA), which assumes RMSE_x ≈ RMSE_y (RMSE_min / RMSE_max ≥ 0.6)."""
+
+ASPRS_R95_FORMULA = "Accuracy_r = 1.7308 × RMSE_r (ASPRS 2014 / NSSDA, valid when RMSE_min/RMSE_max ≥ 0.6)"
+
+ACCURACY_ROWS = ("rigorous", "rpc", "rigorous_checks", "rpc_checks", "ortho")
+
+
 def accuracy_row(dcol_px, drow_px, dx_m, dy_m, gsd_m: float | None) -> dict | None:
-    """One row of the accuracy table from per-point residual components (px and m)."""
+    """One row of the accuracy table from per-point residual components (px and m).
+
+    Per axis as the ASPRS Positional Accuracy Standards define them: RMSE_x = √(Σdx²/n),
+    RMSE_y = √(Σdy²/n), RMSE_r = √(RMSE_x² + RMSE_y²) (= ``rms_m``), and the 95 %
+    horizontal accuracy ``accuracy_r95_m`` = 1.7308 × RMSE_r (`ASPRS_R95_FORMULA`;
+    ``accuracy_r95_applicable`` says whether RMSE_min/RMSE_max ≥ 0.6, its condition).
+    Pixels likewise: rmse_col_px, rmse_row_px, rms_px (radial)."""
     dcol = np.asarray([v for v in dcol_px if v is not None], float)
     drow = np.asarray([v for v in drow_px if v is not None], float)
     dx = np.asarray([v for v in dx_m if v is not None], float)
@@ -82,32 +98,48 @@ def accuracy_row(dcol_px, drow_px, dx_m, dy_m, gsd_m: float | None) -> dict | No
         return None
     rms_px = float(np.sqrt(np.mean(dcol**2 + drow**2))) if dcol.size else None
     rms_m = float(np.sqrt(np.mean(dx**2 + dy**2))) if dx.size else None
-    return {
+    row = {
         "count": int(max(dx.size, dcol.size)),
         "rms_px": rms_px,
         "rms_m": rms_m,
         "rms_gsd": (rms_m / gsd_m) if (rms_m is not None and gsd_m) else None,
+        "rmse_col_px": float(np.sqrt(np.mean(dcol**2))) if dcol.size else None,
+        "rmse_row_px": float(np.sqrt(np.mean(drow**2))) if drow.size else None,
+        "rmse_x_m": None,
+        "rmse_y_m": None,
+        "rmse_r_m": rms_m,
+        "accuracy_r95_m": None,
+        "accuracy_r95_applicable": None,
     }
+    if dx.size:
+        rx = float(np.sqrt(np.mean(dx**2)))
+        ry = float(np.sqrt(np.mean(dy**2)))
+        row.update(rmse_x_m=rx, rmse_y_m=ry, accuracy_r95_m=ASPRS_R95_FACTOR * rms_m)
+        hi = max(rx, ry)
+        row["accuracy_r95_applicable"] = bool(hi == 0.0 or min(rx, ry) / hi >= 0.6)
+    return row
+
+
+def _points_row(points, prefix: str, gsd) -> dict | None:
+    return accuracy_row(
+        [p.get(prefix + "dcol_px") for p in points],
+        [p.get(prefix + "drow_px") for p in points],
+        [p.get(prefix + "dx_m") for p in points],
+        [p.get(prefix + "dy_m") for p in points],
+        gsd,
+    )
 
 
 def fill_accuracy(report: dict) -> dict:
-    """Recompute the rigorous and RPC rows from the per-GCP residuals (in place)."""
+    """Recompute the rigorous and RPC rows, at the GCPs and at the check points, from the
+    per-point residuals (in place)."""
     gsd = (report.get("scale") or {}).get("gsd_m")
-    g = report["gcps"]
-    report["accuracy"]["rigorous"] = accuracy_row(
-        [p.get("dcol_px") for p in g],
-        [p.get("drow_px") for p in g],
-        [p.get("dx_m") for p in g],
-        [p.get("dy_m") for p in g],
-        gsd,
-    )
-    report["accuracy"]["rpc"] = accuracy_row(
-        [p.get("rpc_dcol_px") for p in g],
-        [p.get("rpc_drow_px") for p in g],
-        [p.get("rpc_dx_m") for p in g],
-        [p.get("rpc_dy_m") for p in g],
-        gsd,
-    )
+    acc = report["accuracy"]
+    acc["rigorous"] = _points_row(report["gcps"], "", gsd)
+    acc["rpc"] = _points_row(report["gcps"], "rpc_", gsd)
+    acc["rigorous_checks"] = _points_row(report["check_points"], "", gsd)
+    acc["rpc_checks"] = _points_row(report["check_points"], "rpc_", gsd)
+    report["accuracy_formula"] = ASPRS_R95_FORMULA
     return report
 
 
@@ -149,22 +181,31 @@ def _fmt(v, digits: int = 3) -> str:
 ACCURACY_LABELS = (
     ("rigorous", "Rigorous model at GCPs (image residual × scale)"),
     ("rpc", "RPC model at GCPs"),
-    ("ortho", "Orthophoto at check points"),
+    ("rigorous_checks", "Rigorous model at check points"),
+    ("rpc_checks", "RPC model at check points"),
+    ("ortho", "Orthophoto at check points (scan pixel → RPC + DEM)"),
 )
+
+ACCURACY_CAPTION = "Positional accuracy (per-axis RMSE, ASPRS)"
 
 
 def format_accuracy_table(report: dict) -> str:
-    """The published accuracy table as plain text (for the console)."""
+    """The accuracy table as plain text (for the console): per-axis RMSE and the 95 %
+    horizontal accuracy (ASPRS), RMS in px and GSD."""
     lines = [
-        f"{'':50s} {'n':>4s} {'RMS px':>9s} {'RMS m':>9s} {'RMS GSD':>9s}",
+        ACCURACY_CAPTION,
+        f"{'':52s} {'n':>4s} {'RMSE_x m':>9s} {'RMSE_y m':>9s} {'RMSE_r m':>9s} {'95% m':>9s} "
+        f"{'RMS px':>9s} {'RMS GSD':>9s}",
     ]
     for key, label in ACCURACY_LABELS:
         r = report["accuracy"].get(key) or {}
         n = str(r.get("count", "—")) if r else "—"
         lines.append(
-            f"{label:50s} {n:>4s} {_fmt(r.get('rms_px')):>9s} {_fmt(r.get('rms_m')):>9s} "
+            f"{label:52s} {n:>4s} {_fmt(r.get('rmse_x_m')):>9s} {_fmt(r.get('rmse_y_m')):>9s} "
+            f"{_fmt(r.get('rms_m')):>9s} {_fmt(r.get('accuracy_r95_m')):>9s} {_fmt(r.get('rms_px')):>9s} "
             f"{_fmt(r.get('rms_gsd')):>9s}"
         )
+    lines.append("95 %: " + ASPRS_R95_FORMULA)
     sc = report.get("scale") or {}
     if sc:
         lines.append(f"image scale 1:{_fmt(sc.get('image_scale'), 0)}, GSD {_fmt(sc.get('gsd_m'))} m")
@@ -311,26 +352,34 @@ def render_html(report: dict, svg: str | None = None) -> str:
         f'<span data-key="scale.image_scale">{_fmt(sc.get("image_scale"), 0)}</span>, '
         f'GSD <span data-key="scale.gsd_m">{_fmt(sc.get("gsd_m"))}</span> m.</p>'
     )
-    parts.append('<table id="accuracy"><caption>Accuracy (the published table)</caption>')
-    parts.append("<tr><th></th><th>points</th><th>RMS (px)</th><th>RMS (m)</th><th>RMS (GSD)</th></tr>")
+    parts.append(f'<table id="accuracy"><caption>{esc(ACCURACY_CAPTION)}</caption>')
+    parts.append(
+        "<tr><th></th><th>points</th><th>RMSE<sub>x</sub> (m)</th><th>RMSE<sub>y</sub> (m)</th>"
+        "<th>RMSE<sub>r</sub> (m)</th><th>95 % horizontal (m)</th><th>RMS (px)</th><th>RMS (GSD)</th></tr>"
+    )
     for key, label in ACCURACY_LABELS:
         row = report["accuracy"].get(key)
         if row is None:
             parts.append(
-                f"<tr><th>{esc(label)}</th><td colspan='4' class='note'>not measured"
-                + (" — run Orthorectify and measure check points" if key == "ortho" else "")
+                f"<tr><th>{esc(label)}</th><td colspan='7' class='note'>not measured"
+                + (" — run Orthorectify" if key == "ortho" else "")
                 + "</td></tr>"
             )
             continue
         parts.append(
             f"<tr><th>{esc(label)}</th>"
             f'<td class="num" data-key="accuracy.{key}.count">{row.get("count")}</td>'
-            + _cell(report, f"accuracy.{key}.rms_px")
-            + _cell(report, f"accuracy.{key}.rms_m")
-            + _cell(report, f"accuracy.{key}.rms_gsd")
+            + "".join(
+                _cell(report, f"accuracy.{key}.{k}")
+                for k in ("rmse_x_m", "rmse_y_m", "rmse_r_m", "accuracy_r95_m", "rms_px", "rms_gsd")
+            )
             + "</tr>"
         )
     parts.append("</table>")
+    parts.append(f"<p class='note'>95 % horizontal accuracy: {esc(ASPRS_R95_FORMULA)}.</p>")
+    orow = report["accuracy"].get("ortho") or {}
+    if orow.get("source"):
+        parts.append(f"<p class='note'>Orthophoto row: {esc(str(orow['source']))}.</p>")
     grid = (report.get("rpc") or {}).get("check_grid")
     rpc = report.get("rpc") or {}
     if rpc:
@@ -377,6 +426,31 @@ def render_html(report: dict, svg: str | None = None) -> str:
                 + f"<td>{unit}</td></tr>"
             )
         parts.append("</table>")
+        cc = eo.get("centre_in_object_crs") or {}
+        cg = eo.get("centre_geographic") or {}
+        if cc or cg:
+            parts.append('<table id="centre"><caption>Projection centre</caption>')
+            if cc:
+                cells = "".join(
+                    f"<td>{esc(k.split('_')[0])} ({'m' if k.endswith('_m') else '°'})</td>"
+                    + _cell(report, f"exterior.centre_in_object_crs.{k}", 3 if k.endswith("_m") else 8)
+                    for k in cc
+                )
+                parts.append(f"<tr><th>{esc(str(eo.get('object_crs') or ''))}</th>{cells}</tr>")
+            if cg:
+                hk = "ellipsoidal h" if eo.get("frame") == "enu" else "h as the GCPs give it"
+                parts.append(
+                    f"<tr><th>geographic (lon °, lat °, {hk} m)</th><td>lon</td>"
+                    + _cell(report, "exterior.centre_geographic.lon_deg", 8)
+                    + "<td>lat</td>"
+                    + _cell(report, "exterior.centre_geographic.lat_deg", 8)
+                    + "<td>h</td>"
+                    + _cell(report, "exterior.centre_geographic.h_m", 3)
+                    + "</tr>"
+                )
+            parts.append("</table>")
+        if eo.get("angles_frame"):
+            parts.append(f"<p class='note'>ω, φ, κ and X0, Y0, Z0: {esc(str(eo['angles_frame']))}.</p>")
         parts.append(
             f'<p>σ0 = <span data-key="exterior.sigma0_um">{_fmt(eo.get("sigma0_um"))}</span> µm, '
             f"redundancy {eo.get('redundancy')}, {eo.get('iterations')} iterations.</p>"
@@ -512,9 +586,25 @@ def report_from_orientation(orientation: dict, project=None) -> dict:
     }
     eo = orientation.get("exterior") or {}
     rep["exterior"] = {k: eo.get(k) for k in _EO_KEYS}
+    fr = eo.get("frame") or {}
+    enu = fr.get("kind") == "enu"
+    origin = None
+    if enu:
+        origin = {k: fr.get("origin_" + k) for k in ("lon_deg", "lat_deg", "h_m")}
     rep["exterior"].update(
-        crs=(eo.get("frame") or {}).get("object_crs"),
-        frame=(eo.get("frame") or {}).get("kind"),
+        # the frame x0_m/y0_m/z0_m and the angles are in (not the object CRS when ENU)
+        crs=(
+            "local ENU frame (origin lon {:.6f}°, lat {:.6f}°, h {:.1f} m)".format(
+                *(v if v is not None else float("nan") for v in origin.values())
+            )
+            if enu
+            else fr.get("object_crs")
+        ),
+        object_crs=fr.get("object_crs"),
+        frame=fr.get("kind"),
+        frame_origin=origin,
+        centre_geographic=eo.get("centre_geographic"),
+        angles_frame=eo.get("angles_frame"),
         heights=eo.get("heights"),
         std={k: eo.get("sigma_" + k) for k in _EO_KEYS},
         sigma0_um=eo.get("sigma0_um"),
@@ -555,14 +645,17 @@ def report_from_orientation(orientation: dict, project=None) -> dict:
     return fill_accuracy(rep)
 
 
-def add_rpc_residuals(report: dict, rpc, frame, points, gsd_m: float | None = None) -> dict:
+def add_rpc_residuals(report: dict, rpc, frame, points, gsd_m: float | None = None, crs=None) -> dict:
     """Per-point residuals through the RPC (in place), like the rigorous ones.
 
-    `points`: objects with id, col, row, x, y, z in the frame (core.resection.GroundControlPoint,
-    as `OrientationSolution.gcps` holds them); `frame.to_geodetic` gives the RPC ground.
+    `points`: objects with id, col, row, x, y, z (core.resection.GroundControlPoint, as
+    `OrientationSolution.gcps` holds them), in `crs` (the object CRS) — or, with
+    ``crs=None``, already in the frame's coordinates.  The ground goes through the same
+    chain as the RPC's own ground: ``frame.from_crs`` then ``frame.to_geodetic`` (so an ENU
+    frame's GCPs are not read as ENU coordinates).
     Image residual = RPC(ground) − measured pixel; ground residual = surveyed − the point
-    where the measured pixel's RPC ray meets the height z (the same sense as the rigorous
-    model's image residual × scale).
+    where the measured pixel's RPC ray meets the height, in the frame's metres (east,
+    north; the same sense and axes as the rigorous model's image residual × scale).
     """
     pts = list(points)
     if not pts:
@@ -572,6 +665,8 @@ def add_rpc_residuals(report: dict, rpc, frame, points, gsd_m: float | None = No
     z = np.array([p.z for p in pts], float)
     col = np.array([p.col for p in pts], float)
     row = np.array([p.row for p in pts], float)
+    if crs is not None:
+        x, y, z = (np.asarray(v, float) for v in frame.from_crs(x, y, z, crs))
     lon, lat, h = frame.to_geodetic(x, y, z)
     c_rpc, r_rpc = rpc.ground_to_pixel(lon, lat, h)
     lon_m, lat_m = rpc.pixel_to_ground(col, row, h)

@@ -497,7 +497,7 @@ class GenerateRpcVrtAlgorithm(QgsProcessingAlgorithm):
             rp.add_rpc_fit(report, fit, height_range, use_distortion)
             report["rpc"]["gdal_check"] = {"max_px": gdal_max, "points": gdal_n}
             report["rpc"]["height_mode"] = solution.heights
-            rp.add_rpc_residuals(report, fit.rpc, solution.frame, solution.gcps)
+            rp.add_rpc_residuals(report, fit.rpc, solution.frame, solution.gcps, crs=solution.object_crs)
             report["outputs"]["raster"] = raster
         except OrientationError as exc:
             raise QgsProcessingException(str(exc)) from exc
