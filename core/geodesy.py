@@ -23,6 +23,7 @@ Angles are degrees in every public function here; heights and coordinates metres
 from __future__ import annotations
 
 import functools
+import re
 from typing import Protocol, runtime_checkable
 
 import numpy as np
@@ -355,18 +356,42 @@ def proj_search_paths() -> list[str]:
         return []
 
 
+_PROJ_SYNTAX = re.compile(r"(^|\s)[+@]|[\",\x00-\x1f]")
+
+
+def check_grid_name(grid) -> str:
+    """`grid` if it is a geoid grid file name (``egm96_15.gtx``) or a path, else InputError.
+
+    PROJ syntax is refused (``"egm96_15.gtx +step +proj=affine +zoff=100"`` would otherwise
+    add 100 m to every height): a ``+`` or ``@`` starting a word, quotes, commas (grid lists)
+    and control characters.  Spaces inside a path are allowed (the grid is quoted for PROJ).
+    """
+    if not isinstance(grid, str) or not grid.strip():
+        raise InputError("The geoid grid must be a grid file name (e.g. egm96_15.gtx) or a path.")
+    grid = grid.strip()
+    if _PROJ_SYNTAX.search(grid):
+        raise InputError(
+            f"The geoid grid {grid!r} is not a grid file name or path: give only the file "
+            "(e.g. egm96_15.gtx, us_nga_egm08_25.tif or /path/to/geoid.gtx), without PROJ options, "
+            "quotes or commas."
+        )
+    return grid
+
+
 class HeightConverter:
     """Orthometric H ↔ ellipsoidal h with a geoid grid: h = H + N(lon, lat).
 
-    `grid` is a PROJ grid file name (searched in PROJ's data directories) or a path.
+    `grid` is a PROJ grid file name (searched in PROJ's data directories) or a path
+    (`check_grid_name`: no PROJ syntax).
     Longitudes and latitudes in degrees of the grid's geographic frame (WGS84 for EGM96).
     """
 
     def __init__(self, grid: str = "egm96_15.gtx"):
+        grid = check_grid_name(grid)
         self.grid = grid
         pipe = (
             "+proj=pipeline +step +proj=unitconvert +xy_in=deg +xy_out=rad "
-            f"+step +proj=vgridshift +grids={grid} +multiplier=1 "
+            f'+step +proj=vgridshift +grids="{grid}" +multiplier=1 '
             "+step +proj=unitconvert +xy_in=rad +xy_out=deg"
         )
         try:

@@ -34,7 +34,7 @@ import tempfile
 from dataclasses import dataclass, field
 from typing import Any
 
-from .errors import ProjectFileError
+from .errors import InputError, ProjectFileError
 
 FORMAT_NAME = "rpc_ortho.project"
 FORMAT_VERSION = 1
@@ -251,6 +251,16 @@ def _text(value, where: str, allow_empty: bool = False) -> str:
     if not allow_empty and not value.strip():
         raise _fail(where, "must not be empty")
     return value
+
+
+def _grid_name(value, where: str) -> str:
+    """A geoid grid file name or path (core.geodesy.check_grid_name: no PROJ syntax)."""
+    from .geodesy import check_grid_name
+
+    try:
+        return check_grid_name(_text(value, where))
+    except InputError as exc:
+        raise _fail(where, "must be a grid file name or path: " + str(exc)) from None
 
 
 def _choice(value, where: str, choices: tuple):
@@ -564,7 +574,7 @@ def _settings_from_dict(s: dict, base_dir: str) -> Settings:
     return Settings(
         frame=_choice(s.get("frame", d.frame), "settings.frame", FRAMES),
         height_mode=_choice(s.get("height_mode", d.height_mode), "settings.height_mode", HEIGHT_MODES),
-        geoid_grid=None if grid is None else _text(grid, "settings.geoid_grid"),
+        geoid_grid=None if grid is None else _grid_name(grid, "settings.geoid_grid"),
         use_distortion=_bool(s.get("use_distortion", d.use_distortion), "settings.use_distortion"),
         blunder_threshold=_positive(
             s.get("blunder_threshold", d.blunder_threshold), "settings.blunder_threshold"
