@@ -46,7 +46,8 @@ def test_the_injected_pipeline_no_longer_adds_100_m(egm96):
 
 
 def test_a_path_with_spaces_is_a_grid_path(egm96, tmp_path):
-    src = next((f"{d}/egm96_15.gtx" for d in proj_search_paths() if os.path.isfile(f"{d}/egm96_15.gtx")), None)
+    found = [os.path.join(d, "egm96_15.gtx") for d in proj_search_paths()]
+    src = next((p for p in found if os.path.isfile(p)), None)
     if src is None:  # pragma: no cover
         pytest.skip("egm96_15.gtx is not a file in PROJ's search paths")
     folder = tmp_path / "my geoids"
@@ -54,7 +55,8 @@ def test_a_path_with_spaces_is_a_grid_path(egm96, tmp_path):
     path = folder / "egm 96.gtx"
     shutil.copyfile(src, path)
     lon, lat = np.array([18.0, 19.5, 21.0]), np.array([46.0, 47.5, 48.0])
-    assert np.allclose(HeightConverter(str(path)).geoid_undulation(lon, lat), egm96.geoid_undulation(lon, lat))
+    n = HeightConverter(str(path)).geoid_undulation(lon, lat)
+    assert np.allclose(n, egm96.geoid_undulation(lon, lat))
 
 
 def test_the_project_file_refuses_proj_syntax_in_geoid_grid(tmp_path):
