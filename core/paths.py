@@ -13,8 +13,9 @@ filesystem).
 
 * an output that is the same file as an input is an error, whatever OVERWRITE says;
 * two outputs that are the same file are an error;
-* an output that is an existing folder, or an existing file without write permission
-  (no ``w`` bit, also for root), is an error: it is never replaced silently.
+* an output that is an existing folder, an existing orientation project
+  (``*.rpcortho.json``, also one no input names) or an existing file without write
+  permission (no ``w`` bit, also for root) is an error: it is never replaced silently.
 
 The inputs of a raster are all the files GDAL reads for it (`raster_files`: the VRT and
 its source files, sidecars such as ``.RPB`` / ``.aux.xml`` / world files).
@@ -36,6 +37,7 @@ from collections.abc import Iterable, Sequence
 from osgeo import gdal
 
 from .errors import InputError
+from .project import PROJECT_SUFFIX
 
 __all__ = [
     "PROJECT_KEY",
@@ -156,6 +158,11 @@ def check_outputs(outputs: Labelled, inputs: Labelled = (), rasters: Iterable[st
                 )
         if os.path.isdir(path):
             raise InputError(f"{label} {path} is a folder: give a file name.")
+        if os.path.lexists(path) and path.lower().endswith(PROJECT_SUFFIX):
+            raise InputError(
+                f"{label} {path} is an orientation project: it would be destroyed. Choose another "
+                "output path; the project was left untouched."
+            )
         if os.path.lexists(path) and _read_only(path):
             raise InputError(
                 f"{label} {path} exists and is read-only: it was left untouched. Choose another "

@@ -743,8 +743,16 @@
         <translation>gyanús: {ids}</translation>
     </message>
     <message>
-        <source>{id} failed or was cancelled; see the log.</source>
-        <translation>{id} sikertelen vagy megszakítva; lásd a naplót.</translation>
+        <source>{id} failed: {reason}</source>
+        <translation>{id} sikertelen: {reason}</translation>
+    </message>
+    <message>
+        <source>cancelled or stopped without a message (see the log)</source>
+        <translation>megszakítva vagy üzenet nélkül leállt (lásd a naplót)</translation>
+    </message>
+    <message>
+        <source>{path} exists and was not written by RPC Ortho for this project: it was left untouched. Rename or move it, then press again.</source>
+        <translation>{path} már létezik, és nem az RPC Ortho írta ehhez a projekthez: érintetlen maradt. Nevezze át vagy helyezze át, majd nyomja meg újra.</translation>
     </message>
     <message>
         <source>{id} finished.</source>

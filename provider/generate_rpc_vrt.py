@@ -17,8 +17,10 @@ import numpy as np
 from qgis.core import (
     QgsProcessing,
     QgsProcessingAlgorithm,
+    QgsProcessingContext,
     QgsProcessingException,
     QgsProcessingMultiStepFeedback,
+    QgsProcessingOutputLayerDefinition,
     QgsProcessingOutputNumber,
     QgsProcessingOutputString,
     QgsProcessingParameterBoolean,
@@ -40,6 +42,59 @@ FORMATS = ("vrt", "rpb", "rpctxt", "gtiff")
 
 def tr(text: str) -> str:
     return QCoreApplication.translate("GenerateRpcVrt", text)
+
+
+class RpcRasterDestination(QgsProcessingParameterRasterDestination):
+    """The raster destination of Generate RPC VRT: a temporary or generated file name ends in
+    .vrt (the default format) instead of the provider's .tif; .tif is accepted for GeoTIFF."""
+
+    def clone(self):
+        copy = RpcRasterDestination(
+            self.name(),
+            self.description(),
+            self.defaultValue(),
+            self.flags() & self.FlagOptional,
+            self.createByDefault(),
+        )
+        copy.setFlags(self.flags())
+        copy.setHelp(self.help())
+        return copy
+
+    def defaultFileExtension(self):
+        return "vrt"
+
+    def createFileFilter(self):
+        return "VRT (*.vrt *.VRT);;GeoTIFF (*.tif *.tiff *.TIF *.TIFF)"
+
+    def supportedOutputRasterLayerExtensions(self):
+        return ["vrt", "tif", "tiff"]
+
+
+def _default_destination(value) -> tuple[bool, object]:
+    """(the OUTPUT value asks for the default path, the project to load the result into):
+    empty, None and a temporary output (string or QgsProcessingOutputLayerDefinition, as the
+    Toolbox dialog passes it) mean the default path."""
+    if isinstance(value, QgsProcessingOutputLayerDefinition):
+        sink = value.sink.staticValue()
+        return sink in (None, "", QgsProcessing.TEMPORARY_OUTPUT), value.destinationProject
+    return value in (None, "", QgsProcessing.TEMPORARY_OUTPUT), None
+
+
+def _load_written(context, registered: str | None, written: str, project) -> None:
+    """Make the layer loaded on completion the raster actually written: the registration of
+    ``registered`` (the destination path, when the writer changed it) moves to ``written``;
+    a default-path output the caller wants loaded (``project``) is registered."""
+    layers = context.layersToLoadOnCompletion()
+    if registered and registered in layers:
+        if registered == written:
+            return
+        details = layers.pop(registered)
+        layers[written] = details
+        context.setLayersToLoadOnCompletion(layers)
+    elif project is not None:
+        context.addLayerToLoadOnCompletion(
+            written, QgsProcessingContext.LayerDetails(os.path.basename(written), project, "OUTPUT")
+        )
 
 
 class GenerateRpcVrtAlgorithm(QgsProcessingAlgorithm):
@@ -220,13 +275,12 @@ class GenerateRpcVrtAlgorithm(QgsProcessingAlgorithm):
             tr("Replace an existing VRT/sidecar of the same name; if off, an existing file is an error."),
         )
         add(
-            QgsProcessingParameterRasterDestination(
-                self.OUTPUT, tr("Raster with RPCs"), optional=True, createByDefault=True
-            ),
+            RpcRasterDestination(self.OUTPUT, tr("Raster with RPCs"), optional=True, createByDefault=True),
             tr(
-                "The VRT (or GeoTIFF) carrying the RPCs; empty or a temporary output means beside "
-                "the raw scan with the same base name. For RPB/_RPC.TXT the sidecar goes beside the raw "
-                "scan and this output is the scan itself."
+                "The VRT (or GeoTIFF) carrying the RPCs; empty or a temporary output means the scan's "
+                "base name beside the project file (beside the raw scan without a project). The "
+                "extension follows the format (.vrt, .tif); the path written is returned. For "
+                "RPB/_RPC.TXT the sidecar goes beside the raw scan and this output is the scan itself."
             ),
         )
         add(
@@ -410,9 +464,10 @@ class GenerateRpcVrtAlgorithm(QgsProcessingAlgorithm):
             feedback.pushWarning(m)
         return fit
 
-    def _write(self, fmt, rpc, scan_path, output, overwrite, solution):
-        """Write the RPC (core.rpc_io); returns the raster path GDAL should open to see it."""
-        from ..core import rpc_io
+    def _write(self, fmt, rpc, scan_path, output, overwrite, solution, project_path=None):
+        """Write the RPC (core.rpc_io); returns the raster path GDAL should open to see it.
+        A VRT made for a project file carries core.paths.PROJECT_KEY (whose VRT it is)."""
+        from ..core import paths, rpc_io
 
         settings = solution.project.settings
         if solution.heights == "ellipsoidal":
@@ -420,7 +475,10 @@ class GenerateRpcVrtAlgorithm(QgsProcessingAlgorithm):
         else:
             mode = rpc_io.HeightMode("consistent")
         if fmt == "vrt":
-            return rpc_io.write_vrt(scan_path, rpc, out_path=output, height_mode=mode, overwrite=overwrite)
+            extra = {paths.PROJECT_KEY: paths.project_marker(output, project_path)} if project_path else None
+            return rpc_io.write_vrt(
+                scan_path, rpc, out_path=output, height_mode=mode, overwrite=overwrite, extra_metadata=extra
+            )
         if fmt == "gtiff":
             return rpc_io.write_geotiff(
                 scan_path, rpc, out_path=output, height_mode=mode, overwrite=overwrite
@@ -439,6 +497,33 @@ class GenerateRpcVrtAlgorithm(QgsProcessingAlgorithm):
         v = rpc_io.verify_with_gdal(raster_path, solution.sensor(), height_range, n_points=400, inverse=False)
         return v["max_px"], v["n"]
 
+    def _check_paths(self, parameters, context, project, project_path, fmt, target, html, json_, svg):
+        """core.paths.check_outputs before anything is written: the RPC file, the reports and the
+        residual SVG against every input (project and its .bak, the scan and every file GDAL reads
+        for it, the DEMs, the camera, fiducial and GCP files) and each other."""
+        from ..core import paths
+
+        dem = self.parameterAsRasterLayer(parameters, self.DEM, context)
+        inputs = [("PROJECT", project_path), ("PROJECT backup", project_path and project_path + ".bak")]
+        scan = project.image.path
+        sidecar = fmt in ("rpb", "rpctxt")
+        # a sidecar being replaced (with OVERWRITE) is a file GDAL reads for the scan: not an input
+        inputs += [
+            ("scan", f) for f in paths.raster_files(scan) if not (sidecar and paths.same_file(f, target))
+        ]
+        inputs += [
+            ("DEM", dem.source() if dem is not None else None),
+            ("project DEM", project.settings.dem),
+        ]
+        for key in (self.CAMERA, self.FIDUCIALS, self.GCPS):
+            if not project_path:
+                inputs.append((key, self.parameterAsFile(parameters, key, context)))
+        outputs = [("OUTPUT", target), ("REPORT_HTML", html), ("REPORT_JSON", json_), ("residual SVG", svg)]
+        try:
+            paths.check_outputs(outputs, inputs, rasters=("DEM", "project DEM"))
+        except OrientationError as exc:
+            raise QgsProcessingException(str(exc)) from exc
+
     # ------------------------------------------------------------------ run
     def processAlgorithm(self, parameters, context, feedback):
         from ..core import report as rp
@@ -450,12 +535,13 @@ class GenerateRpcVrtAlgorithm(QgsProcessingAlgorithm):
         fmt = FORMATS[self.parameterAsEnum(parameters, self.FORMAT, context)]
         use_distortion = self.parameterAsBool(parameters, self.USE_DISTORTION, context)
         overwrite = self.parameterAsBool(parameters, self.OVERWRITE, context)
-        beside = parameters.get(self.OUTPUT) in (None, "", QgsProcessing.TEMPORARY_OUTPUT)
+        beside, load_into = _default_destination(parameters.get(self.OUTPUT))
         output = None if beside else self.parameterAsOutputLayer(parameters, self.OUTPUT, context)
+        registered = output
         try:
             steps.setCurrentStep(0)
             steps.pushInfo(tr("Solving interior and exterior orientation…"))
-            project, _path = self._load_project(parameters, context, feedback)
+            project, project_path = self._load_project(parameters, context, feedback)
             project.settings.use_distortion = use_distortion
             scan_path = project.image.path
             if output and fmt == "vrt" and not output.lower().endswith(".vrt"):
@@ -466,6 +552,17 @@ class GenerateRpcVrtAlgorithm(QgsProcessingAlgorithm):
                 raise QgsProcessingException(
                     tr("The output folder does not exist: ") + os.path.dirname(os.path.abspath(output))
                 )
+            output, target, base = _output_paths(fmt, output, scan_path, project_path)
+            html_path = (
+                self.parameterAsFileOutput(parameters, self.REPORT_HTML, context) or base + "_report.html"
+            )
+            json_path = (
+                self.parameterAsFileOutput(parameters, self.REPORT_JSON, context) or base + "_report.json"
+            )
+            svg_path = os.path.splitext(html_path)[0] + "_residuals.svg"
+            self._check_paths(
+                parameters, context, project, project_path, fmt, target, html_path, json_path, svg_path
+            )
             solution = solve_project(project)
             steps.pushInfo(format_orientation_report(solution))
             if feedback.isCanceled():
@@ -485,7 +582,7 @@ class GenerateRpcVrtAlgorithm(QgsProcessingAlgorithm):
                 return {}
             steps.setCurrentStep(2)
             steps.pushInfo(tr("Writing the RPC…"))
-            raster = self._write(fmt, fit.rpc, scan_path, output, overwrite, solution)
+            raster = self._write(fmt, fit.rpc, scan_path, output, overwrite, solution, project_path)
             steps.setCurrentStep(3)
             gdal_max, gdal_n = self._gdal_check(raster, solution, height_range)
             steps.pushInfo(
@@ -501,14 +598,11 @@ class GenerateRpcVrtAlgorithm(QgsProcessingAlgorithm):
             report["outputs"]["raster"] = raster
         except OrientationError as exc:
             raise QgsProcessingException(str(exc)) from exc
-        base = os.path.splitext(raster)[0]
-        html_path = self.parameterAsFileOutput(parameters, self.REPORT_HTML, context) or base + "_report.html"
-        json_path = self.parameterAsFileOutput(parameters, self.REPORT_JSON, context) or base + "_report.json"
-        svg_path = os.path.splitext(html_path)[0] + "_residuals.svg"
         try:
             rp.write_report(report, json_path, html_path, svg_path)
         except OSError as exc:
             raise QgsProcessingException(tr("Cannot write the report: ") + str(exc)) from exc
+        _load_written(context, registered, raster, load_into)
         steps.pushInfo(rp.format_accuracy_table(report))
         steps.setProgress(100)
         acc = report["accuracy"]
@@ -524,6 +618,23 @@ class GenerateRpcVrtAlgorithm(QgsProcessingAlgorithm):
             "GSD_M": (report.get("scale") or {}).get("gsd_m"),
             "HEIGHT_MODE": solution.heights,
         }
+
+
+def _output_paths(fmt: str, output: str | None, scan_path: str, project_path: str | None):
+    """(raster output or None, the file written, the reports' base path without extension).
+
+    Defaults: the scan's base name in the project file's folder (the raw scan's folder
+    without a project) — never another folder because the project's image.path points
+    there; a sidecar must lie beside the scan (GDAL looks for it there)."""
+    from ..core import rpc_io
+
+    folder = os.path.dirname(os.path.abspath(project_path or scan_path))
+    stem = os.path.join(folder, os.path.splitext(os.path.basename(scan_path))[0])
+    if fmt in ("vrt", "gtiff"):
+        output = output or stem + (".vrt" if fmt == "vrt" else "_rpc.tif")
+        return output, output, os.path.splitext(output)[0]
+    target = rpc_io.rpb_path(scan_path) if fmt == "rpb" else rpc_io.rpc_txt_path(scan_path)
+    return None, target, stem
 
 
 def _heights_from_dem(gcps, dem_path: str, gcp_crs: str) -> None:

@@ -36,6 +36,8 @@ default keeps it ≤ 0.05 px), GSD_M.
 
 from __future__ import annotations
 
+import os
+
 from qgis.core import (
     QgsProcessingAlgorithm,
     QgsProcessingException,
@@ -59,6 +61,45 @@ HEIGHT_MODE_CHOICES = ("auto", "consistent", "ellipsoidal")
 
 def tr(text: str) -> str:
     return QCoreApplication.translate("Orthorectify", text)
+
+
+def _check_paths(out: str, src_path: str, dem_path: str) -> None:
+    """core.paths.check_outputs before anything is written: OUTPUT against every file GDAL reads
+    for the input raster (the VRT and the scan it wraps) and the DEM, and against the project
+    file the input was made for (its RPCORTHO_PROJECT metadata) and that project's .bak."""
+    from ..core import paths
+
+    inputs = [("INPUT", src_path), ("DEM", dem_path)]
+    project = _project_of(src_path)
+    if project:
+        inputs += [("project", project), ("project backup", project + ".bak")]
+    try:
+        paths.check_outputs([("OUTPUT", out)], inputs, rasters=("INPUT", "DEM"))
+    except OrientationError as e:
+        raise QgsProcessingException(str(e)) from e
+
+
+def _project_of(raster_path: str) -> str | None:
+    """The project file named by the raster's core.paths.PROJECT_KEY metadata, or None."""
+    from osgeo import gdal
+
+    from ..core import paths
+
+    ds = None
+    gdal.PushErrorHandler("CPLQuietErrorHandler")
+    try:
+        ds = gdal.Open(raster_path)
+        value = ds.GetMetadataItem(paths.PROJECT_KEY) if ds is not None else None
+    except RuntimeError:
+        value = None
+    finally:
+        ds = None
+        gdal.PopErrorHandler()
+    if not value:
+        return None
+    return (
+        value if os.path.isabs(value) else os.path.join(os.path.dirname(os.path.abspath(raster_path)), value)
+    )
 
 
 class OrthorectifyAlgorithm(QgsProcessingAlgorithm):
@@ -260,6 +301,9 @@ class OrthorectifyAlgorithm(QgsProcessingAlgorithm):
             raise QgsProcessingException(tr("The target CRS is not valid: choose a CRS."))
         target = crs.authid() if crs.authid() else crs.toWkt()
         out = self.parameterAsOutputLayer(parameters, self.OUTPUT, context)
+        if not out:
+            raise QgsProcessingException(tr("Give the orthophoto's output path (OUTPUT)."))
+        _check_paths(out, src.source(), dem.source())
         missing = parameters.get(self.DEM_MISSING_HEIGHT)
         missing_h = (
             None

@@ -490,15 +490,28 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
         """The raster with RPCs made by "Generate RPC VRT" for this scan ('' if none yet)."""
         if self._rpc_raster and os.path.exists(self._rpc_raster):
             return self._rpc_raster
-        if self.session.scan_path:
-            guess = os.path.splitext(self.session.scan_path)[0] + ".vrt"
-            if os.path.exists(guess):
-                return guess
+        guess = self.default_rpc_vrt()
+        if guess and os.path.exists(guess):
+            return guess
         return ""
+
+    def default_rpc_vrt(self) -> str:
+        """Where Generate RPC VRT writes for this scan: the scan's base name beside the project
+        file (the project is beside the scan, so: beside the scan); '' without a scan."""
+        if not (self.session.scan_path and self.session.project_path):
+            return ""
+        folder = os.path.dirname(os.path.abspath(self.session.project_path))
+        return os.path.join(folder, os.path.splitext(os.path.basename(self.session.scan_path))[0] + ".vrt")
+
+    def default_ortho(self) -> str:
+        """Where Orthorectify writes for this scan: ``<scan>_ortho.tif`` beside it."""
+        return os.path.splitext(self.session.scan_path)[0] + "_ortho.tif" if self.session.scan_path else ""
 
     def algorithm_parameters(self, alg) -> dict:
         """The algorithm's parameters from the session: the autosaved project, the DEM,
-        the RPC raster (Orthorectify's input) and the GCP CRS as the ortho's CRS."""
+        the RPC raster (Orthorectify's input), the GCP CRS as the ortho's CRS and the dock's
+        own output paths (`default_rpc_vrt`, `default_ortho`); OVERWRITE is never set here
+        (see `_replace_own_output`)."""
         names = {p.name() for p in alg.parameterDefinitions()}
         params = {}
         dem = self.dem_layer()
@@ -510,11 +523,40 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
             params["INPUT"] = self.rpc_raster()
         if "TARGET_CRS" in names and self.session.crs:
             params["TARGET_CRS"] = QgsCoordinateReferenceSystem(self.session.crs)
+        if "OUTPUT" in names and "PROJECT" in names and self.default_rpc_vrt():
+            params["OUTPUT"] = self.default_rpc_vrt()
         if "OUTPUT" in names and "INPUT" in params and self.session.scan_path:
-            out = os.path.splitext(self.session.scan_path)[0] + "_ortho.tif"
-            if not os.path.exists(out):  # never overwrite unasked
-                params["OUTPUT"] = out
+            params["OUTPUT"] = self.default_ortho()
         return params
+
+    def _replace_own_output(self, alg, params: dict) -> bool:
+        """An existing output of the dock is replaced only when the dock made it for this very
+        project (core.paths.is_own_output: its RPCORTHO_PROJECT metadata names the project
+        file); the previous version is kept as ``<output>.bak`` first.  Any other existing file
+        is left untouched: a message, False."""
+        from ..core import OrientationError
+        from ..core import paths as cpaths
+
+        out = params.get("OUTPUT")
+        if not out or not os.path.exists(out):
+            return True
+        if not cpaths.is_own_output(out, self.session.project_path):
+            self._message(
+                tr(
+                    "{path} exists and was not written by RPC Ortho for this project: it was left "
+                    "untouched. Rename or move it, then press again."
+                ).format(path=out),
+                error=True,
+            )
+            return False
+        try:
+            cpaths.keep_backup(out)
+        except OrientationError as e:
+            self._message(str(e), error=True)
+            return False
+        if "OVERWRITE" in {p.name() for p in alg.parameterDefinitions()}:
+            params["OVERWRITE"] = True
+        return True
 
     def run_algorithm(self, algorithm_id: str) -> bool:
         """Run a Processing algorithm as a task (progress, cancel); add raster outputs."""
@@ -539,6 +581,8 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
             self._message(
                 tr("Generate the RPC VRT first: Orthorectify needs the raster with RPCs."), error=True
             )
+            return False
+        if not self._replace_own_output(alg, params):
             return False
         self._context = QgsProcessingContext()
         self._context.setProject(QgsProject.instance())
@@ -570,7 +614,7 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
         self.taskProgress.hide()
         if not ok:
             self._message(
-                tr("{id} failed or was cancelled; see the log.").format(id=algorithm_id), error=True
+                tr("{id} failed: {reason}").format(id=algorithm_id, reason=self._failure_reason()), error=True
             )
             return
         self.last_results = dict(results or {})
@@ -581,12 +625,27 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
             if low.endswith((".tif", ".tiff", ".vrt")) and "REPORT" not in key.upper():
                 if algorithm_id == ALG_RPC and key == "OUTPUT":
                     self._rpc_raster = value
-                layer = QgsRasterLayer(value, os.path.basename(value))
-                if layer.isValid():
+                loaded = [
+                    lyr
+                    for lyr in QgsProject.instance().mapLayers().values()
+                    if isinstance(lyr, QgsRasterLayer) and lyr.source() == value
+                ]
+                for lyr in loaded:  # a replaced output: the layer reads the new file
+                    lyr.reload()
+                    lyr.triggerRepaint()
+                layer = None if loaded else QgsRasterLayer(value, os.path.basename(value))
+                if layer is not None and layer.isValid():
                     QgsProject.instance().addMapLayer(layer)
             elif key.upper().startswith("REPORT") and low.endswith((".html", ".htm")) and self.open_reports:
                 QDesktopServices.openUrl(QUrl.fromLocalFile(value))
         self._message(tr("{id} finished.").format(id=algorithm_id))
+
+    def _failure_reason(self) -> str:
+        """The error the algorithm reported (the last line of the feedback's log), e.g. the
+        QgsProcessingException's message."""
+        log = self._feedback.textLog() if self._feedback is not None else ""
+        lines = [ln.strip() for ln in (log or "").splitlines() if ln.strip()]
+        return lines[-1] if lines else tr("cancelled or stopped without a message (see the log)")
 
     # --- display ------------------------------------------------------------------------------
     def _on_scan_changed(self) -> None:
