@@ -52,8 +52,10 @@ from __future__ import annotations
 import math
 import os
 import shlex
+import threading
 import time
 import uuid
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import Callable, Sequence
 
@@ -90,6 +92,73 @@ ProgressFn = Callable[[float, str], bool]
 
 class WarpCancelledError(OrientationError):
     """The user cancelled the orthorectification; nothing was written at the output path."""
+
+
+# --- progress and cancel while planning -----------------------------------------------------------
+# The planning phase (checks, DEM coverage, footprint, the method's nodes and its verification on
+# whole rows) takes seconds on a large scan. `plan_orthorectify(progress=…)` reports it and can be
+# cancelled there: its loops call `_planning_tick`, which maps the loop's own fraction into the
+# range of the current `_planning_stage` and raises WarpCancelledError when `progress` returns
+# False. The state is per thread (QGIS runs algorithms in worker threads at once); without a
+# `progress` the ticks do nothing.
+
+_PLANNING = threading.local()
+
+
+class _PlanningProgress:
+    def __init__(self, progress: ProgressFn):
+        self.progress = progress
+        self.lo, self.hi = 0.0, 1.0
+        self.last = 0.0
+
+
+@contextmanager
+def _planning_progress(progress: ProgressFn | None):
+    """Within the block, `_planning_tick` reports to `progress` (fraction 0…1 of the planning)."""
+    before = getattr(_PLANNING, "state", None)
+    _PLANNING.state = _PlanningProgress(progress) if progress is not None else None
+    try:
+        yield
+    finally:
+        _PLANNING.state = before
+
+
+def _planning_range(lo: float, hi: float) -> None:
+    """The ticks from now on fill [lo, hi] of the whole planning (top-level steps)."""
+    st = getattr(_PLANNING, "state", None)
+    if st is not None:
+        st.lo, st.hi = lo, hi
+
+
+@contextmanager
+def _planning_stage(lo: float, hi: float):
+    """The ticks inside the block fill [lo, hi] of the enclosing stage's range."""
+    st = getattr(_PLANNING, "state", None)
+    if st is None:
+        yield
+        return
+    outer = (st.lo, st.hi)
+    span = outer[1] - outer[0]
+    st.lo, st.hi = outer[0] + span * lo, outer[0] + span * hi
+    try:
+        yield
+    finally:
+        st.lo, st.hi = outer
+
+
+def _planning_tick(fraction: float = 0.0, message: str = "checking the inputs") -> None:
+    """Report `fraction` (0…1) of the current planning stage; WarpCancelledError on a cancel.
+    Reported values never go back (a stage run again, e.g. for the next candidate, does not
+    move the bar backwards)."""
+    st = getattr(_PLANNING, "state", None)
+    if st is None:
+        return
+    f = st.lo + (st.hi - st.lo) * min(max(float(fraction), 0.0), 1.0)
+    st.last = max(st.last, f)
+    if not st.progress(st.last, message):
+        raise WarpCancelledError(
+            "orthorectification cancelled while checking the inputs and planning: nothing was written"
+        )
 
 
 def _srs(wkt_or_user: str) -> osr.SpatialReference:
@@ -584,8 +653,13 @@ def _resolve_height_mode(src_ds: gdal.Dataset, height_mode: str | None) -> tuple
     return height_mode, "asked"
 
 
-def plan_orthorectify(*args, **kwargs) -> OrthoPlan:
+def plan_orthorectify(*args, progress: ProgressFn | None = None, **kwargs) -> OrthoPlan:
     """Check the inputs and build the warp plan (arguments: :func:`_plan_orthorectify`).
+
+    ``progress(fraction 0…1 of the planning, message) -> keep_going`` is called between the
+    checks and inside every planning loop (rows, node batches, candidates), so the caller's bar
+    moves and a cancel (False) stops the planning within one row or batch of exact transforms,
+    with WarpCancelledError (planning writes nothing on disk).
 
     Raises InputError / RpcError with a message naming the problem and the fix for: a
     raster without RPCs, a DEM that does not cover the footprint (unless
@@ -595,7 +669,11 @@ def plan_orthorectify(*args, **kwargs) -> OrthoPlan:
     closed at once (a dataset kept alive by a traceback until after QGIS's exit crashes)."""
     err = None
     try:
-        return _plan_orthorectify(*args, **kwargs)
+        with _planning_progress(progress):
+            _planning_tick(0.0)
+            plan = _plan_orthorectify(*args, **kwargs)
+            _planning_tick(1.0, "planned")
+            return plan
     except OrientationError as e:
         err = type(e)(str(e))
     raise err
@@ -653,7 +731,9 @@ def _plan_orthorectify(
     options = transformer_options(dem_path, dem_srs, mode, dem_missing_height_m)
     notes = [f"height mode: {mode} ({mode_source})"]
 
+    _planning_tick(0.01)
     coverage = dem_coverage(src_ds, dem_ds, target_srs, options)
+    _planning_tick(0.05, "footprint")
     if coverage.fraction < 0.999:
         if dem_missing_height_m is None:
             raise InputError(
@@ -672,6 +752,7 @@ def _plan_orthorectify(
         notes.append(f"resolution: {resolution_m:g} (GSD estimate {gsd:.4f} m at the scene centre)")
     if bounds is None:
         xmin, ymin, xmax, ymax = footprint_bounds(src_ds, target_srs, options)
+        _planning_tick(0.08, "footprint")
         r = resolution_m
         bounds = (
             math.floor(xmin / r) * r,
@@ -713,6 +794,8 @@ def _plan_orthorectify(
     w, h = plan.size
     if w * h > 2_000_000_000 or w < 1 or h < 1:
         raise InputError(f"the output would be {w} × {h} pixels: check the resolution and the extent")
+    _planning_range(0.1, 1.0)  # the method's nodes and its verification on whole rows
+    _planning_tick(0.0, "verifying the geometry")
     if error_threshold_px is None:
         if choose_dem_grid(plan, src_ds, dem_ds):
             g = plan.grid.layout
@@ -785,7 +868,8 @@ def _exact_rows(
     tr = _output_transformer(plan, src_ds)
     xs = np.arange(w) + 0.5
     out = []
-    for y in _sample_ys(h, rows):
+    for i, y in enumerate(_sample_ys(h, rows)):
+        _planning_tick(i / rows, "verifying the geometry")
         exact, ok = _transform(tr, 1, np.column_stack([xs, np.full(w, y)]))
         inside = ok & (exact[:, 0] >= 0) & (exact[:, 1] >= 0)
         inside &= (exact[:, 0] <= src_ds.RasterXSize) & (exact[:, 1] <= src_ds.RasterYSize)
@@ -805,7 +889,8 @@ def chunk_widths(width: int, min_width: int = 512, levels: int = 4) -> list[int]
 def _deviation(rows_data, width: int, error_threshold_px: float) -> dict:
     xs = np.arange(width) + 0.5
     parts = []
-    for exact, ok, inside in rows_data:
+    for i, (exact, ok, inside) in enumerate(rows_data):
+        _planning_tick(i / max(len(rows_data), 1), "verifying the geometry")
         for cw in chunk_widths(width):
             for start in range(0, width, cw):
                 seg = slice(start, min(start + cw, width))
@@ -853,7 +938,10 @@ def approximation_deviation(
     the source image are not counted: they are nodata in both)."""
     src_ds = src_ds or open_raster(plan.source_path)
     rows = rows or sample_rows(plan)
-    return _deviation(_exact_rows(plan, src_ds, rows), plan.size[0], plan.error_threshold_px)
+    with _planning_stage(0.0, 0.8):
+        rows_data = _exact_rows(plan, src_ds, rows)
+    with _planning_stage(0.8, 1.0):
+        return _deviation(rows_data, plan.size[0], plan.error_threshold_px)
 
 
 ERROR_THRESHOLD_LADDER_PX = (0.05, 0.035, 0.025, 0.018, 0.0125, 0.009, 0.00625, 0.0045, 0.003, 0.002)
@@ -881,9 +969,12 @@ def choose_error_threshold(
     exact transform on the sampled rows passes :func:`deviation_acceptable`; 0 (the exact
     transformer) if none does."""
     src_ds = src_ds or open_raster(plan.source_path)
-    rows_data = _exact_rows(plan, src_ds, rows or sample_rows(plan))
-    for et in ERROR_THRESHOLD_LADDER_PX:
-        dev = _deviation(rows_data, plan.size[0], et)
+    with _planning_stage(0.0, 0.6):
+        rows_data = _exact_rows(plan, src_ds, rows or sample_rows(plan))
+    n = len(ERROR_THRESHOLD_LADDER_PX)
+    for k, et in enumerate(ERROR_THRESHOLD_LADDER_PX):
+        with _planning_stage(0.6 + 0.4 * k / n, 0.6 + 0.4 * (k + 1) / n):
+            dev = _deviation(rows_data, plan.size[0], et)
         if deviation_acceptable(dev, max_deviation_px):
             plan.error_threshold_px = et
             return et, dev
@@ -950,6 +1041,7 @@ def compute_dem_grid(plan: OrthoPlan, src_ds: gdal.Dataset, layout: GridLayout) 
     rows = np.empty((layout.ny, layout.nx))
     batch = max(1, 200_000 // layout.nx)
     for j0 in range(0, layout.ny, batch):
+        _planning_tick(j0 / layout.ny, "computing the exact nodes")
         js = np.arange(j0, min(j0 + batch, layout.ny))
         gx, gy = np.meshgrid(xs, layout.y_offset_px + js * layout.y_step_px)
         out, ok = _transform(tr, 1, np.column_stack([gx.ravel(), gy.ravel()]))
@@ -1024,7 +1116,8 @@ def _grid_deviation(plan: OrthoPlan, rows_data) -> dict:
     parts = []
     with _GridWarpSetup(plan) as setup:
         tr = setup.transformer()
-        for y, (exact, _ok, inside) in zip(_sample_ys(h, len(rows_data)), rows_data):
+        for i, (y, (exact, _ok, inside)) in enumerate(zip(_sample_ys(h, len(rows_data)), rows_data)):
+            _planning_tick(i / max(len(rows_data), 1), "verifying the geometry")
             ours, ok2 = _transform(tr, 1, np.column_stack([xs, np.full(w, y)]))
             m = inside & ok2
             parts.append(np.hypot(*(ours[m] - exact[m]).T))
@@ -1052,10 +1145,13 @@ def choose_dem_grid(
         layout = dem_grid_layout(plan, dem_ds, step)
         if layout is None:
             break
-        plan.grid = compute_dem_grid(plan, src_ds, layout)
+        with _planning_stage(0.0, 0.3):
+            plan.grid = compute_dem_grid(plan, src_ds, layout)
         plan.error_threshold_px = 0.0
-        rows_data = rows_data or _exact_rows(plan, src_ds, rows or sample_rows(plan))
-        dev = _grid_deviation(plan, rows_data)
+        with _planning_stage(0.3, 0.8):
+            rows_data = rows_data or _exact_rows(plan, src_ds, rows or sample_rows(plan))
+        with _planning_stage(0.8, 1.0):
+            dev = _grid_deviation(plan, rows_data)
         if dev["max_px"] <= GRID_ACCEPT_FRACTION * max_deviation_px:
             plan.deviation = dev
             return True

@@ -57,6 +57,9 @@ from qgis.PyQt.QtCore import QCoreApplication
 from ..core import OrientationError, ortho
 
 HEIGHT_MODE_CHOICES = ("auto", "consistent", "ellipsoidal")
+PLAN_SHARE = 0.15
+"""Share of the progress bar given to the planning (checks, footprint, the exact nodes and the
+verification on whole rows); the warp and the overviews fill the rest."""
 
 
 def tr(text: str) -> str:
@@ -321,6 +324,12 @@ class OrthorectifyAlgorithm(QgsProcessingAlgorithm):
         resolution = self.parameterAsDouble(parameters, self.RESOLUTION, context)
 
         feedback.pushInfo(tr("Checking the inputs and verifying the geometry against the exact transform…"))
+
+        def plan_progress(fraction: float, _message: str) -> bool:
+            # the planning (checks, footprint, nodes, verification) fills the first PLAN_SHARE of the bar
+            feedback.setProgress(100.0 * PLAN_SHARE * fraction)
+            return not feedback.isCanceled()
+
         try:
             plan = ortho.plan_orthorectify(
                 src.source(),
@@ -341,7 +350,12 @@ class OrthorectifyAlgorithm(QgsProcessingAlgorithm):
                 error_threshold_px=None if et < 0 else et,
                 threads=self.parameterAsInt(parameters, self.THREADS, context) or None,
                 warp_memory_mb=self.parameterAsInt(parameters, self.WARP_MEMORY, context),
+                progress=plan_progress,
             )
+        except ortho.WarpCancelledError as e:
+            raise QgsProcessingException(
+                tr("Cancelled: no orthophoto was written (the output path is untouched).")
+            ) from e
         except OrientationError as e:
             raise QgsProcessingException(str(e)) from e
         for note in plan.notes:
@@ -380,7 +394,7 @@ class OrthorectifyAlgorithm(QgsProcessingAlgorithm):
         feedback.pushCommandInfo(plan.gdalwarp_command())
 
         def progress(fraction: float, _message: str) -> bool:
-            feedback.setProgress(100.0 * fraction)
+            feedback.setProgress(100.0 * (PLAN_SHARE + (1.0 - PLAN_SHARE) * fraction))
             return not feedback.isCanceled()
 
         try:

@@ -532,6 +532,58 @@ def test_cancel_keeps_an_existing_output(scene):
         assert f.read() == b"previous result"
 
 
+def _vsimem_files() -> list:
+    return [n for n in (gdal.ReadDirRecursive("/vsimem/") or []) if "rpcortho" in n]
+
+
+@pytest.mark.parametrize("case", ["dem-grid", "approx", "explicit-et"])
+def test_planning_reports_progress_and_cancels_at_any_moment(scene, case):
+    """Regression (issue 10 §5, issue 12): the planning (checks, footprint, exact nodes,
+    verification on whole rows) took seconds with no progress and ignored cancel. Now the
+    fraction moves through it, and a cancel at any call stops it at that call."""
+    kw = {}
+    dem = scene["dem"]
+    if case == "approx":
+        dem = _reprojected_dem(scene, 3857)  # not the target's grid: the verified -et ladder
+    if case == "explicit-et":
+        kw["error_threshold_px"] = 0.05  # verified on whole rows
+    out = os.path.join(scene["folder"], f"planned_{case}.tif")
+
+    def plan(progress):
+        return ortho.plan_orthorectify(scene["src"], dem, out, "EPSG:23700", progress=progress, **kw)
+
+    calls = []
+    p = plan(lambda f, m: calls.append(f) or True)
+    assert p.method == ("dem-grid" if case == "dem-grid" else "approx")
+    assert calls[0] == 0.0 and calls[-1] == 1.0
+    assert all(b >= a for a, b in zip(calls, calls[1:])), "progress never goes back"
+    # it moves during the work, not only at the ends: rows and node batches report
+    inner = sorted({round(f, 3) for f in calls if 0.1 < f < 0.99})
+    assert len(calls) >= 30 and len(inner) >= 10, (len(calls), inner[:5])
+    n = len(calls)
+    assert not _vsimem_files()
+    for stop_at in sorted({1, 2, n // 3, (2 * n) // 3, n}):
+        seen = []
+
+        def progress(f, m, seen=seen, stop_at=stop_at):
+            seen.append(f)
+            return len(seen) < stop_at
+
+        with pytest.raises(ortho.WarpCancelledError, match="cancelled"):
+            plan(progress)
+        assert len(seen) == stop_at, "stopped at the first call that said cancel"
+        assert not os.path.exists(out)
+        assert not [f for f in os.listdir(scene["folder"]) if ".part" in f]
+        assert not _vsimem_files(), "no in-memory files of the DEM grid left"
+
+
+def test_planning_without_progress_is_unchanged(scene):
+    """Without a progress callback the plan is the same (ticks are no-ops)."""
+    a = _plan(scene, out="same.tif")
+    b = _plan(scene, out="same.tif", progress=lambda f, m: True)
+    assert a.method == b.method and a.deviation == b.deviation and a.bounds == b.bounds
+
+
 # --- bad inputs ------------------------------------------------------------------------------
 
 

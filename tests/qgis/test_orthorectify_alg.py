@@ -199,3 +199,47 @@ def test_cancel_during_the_warp(provider_loaded, scene, tmp_path):
     with open(out, "rb") as f:
         assert f.read() == b"earlier result"
     assert not [n for n in os.listdir(tmp_path) if ".part" in n]
+
+
+@pytest.mark.parametrize("cancel_at", [0.5, 5.0, 12.0, 60.0, 95.0])
+def test_cancel_at_any_moment_including_the_planning(provider_loaded, scene, tmp_path, cancel_at):
+    """Regression (issue 10 §5): during "Checking the inputs…" (the planning: footprint, exact
+    nodes, verification) the bar sat at 0 % and cancel was ignored until the warp began. Now
+    the bar moves there (its first PLAN_SHARE) and a cancel at any moment stops the run at the
+    next check: an existing output untouched, no temporary file left."""
+    from qgis.core import QgsProcessingFeedback
+    from rpc_ortho.provider.orthorectify import PLAN_SHARE
+
+    out = str(tmp_path / "ortho.tif")
+    with open(out, "wb") as f:
+        f.write(b"earlier result")
+
+    class CancelAt(QgsProcessingFeedback):
+        def __init__(self):
+            super().__init__()
+            self.steps, self.after, self.commands = [], [], []
+            self.progressChanged.connect(self._check)
+
+        def _check(self, p):
+            (self.after if self.isCanceled() else self.steps).append(p)
+            if p >= cancel_at:
+                self.cancel()
+
+        def pushCommandInfo(self, info):
+            self.commands.append(info)
+            super().pushCommandInfo(info)
+
+    fb = CancelAt()
+    _expect_error(_params(scene, out), "Cancelled", feedback=fb)
+    fb.progressChanged.disconnect()
+    with open(out, "rb") as f:
+        assert f.read() == b"earlier result"
+    assert not [n for n in os.listdir(tmp_path) if n != "ortho.tif"], os.listdir(tmp_path)
+    assert len(fb.after) <= 1, "stopped at the first check after the cancel"
+    if cancel_at < 100 * PLAN_SHARE:
+        # cancelled while planning: the warp never started (its command is logged just before)
+        assert not fb.commands
+        assert fb.steps and max(fb.steps) < 100 * PLAN_SHARE
+        assert len({round(p, 2) for p in fb.steps}) >= (3 if cancel_at > 1 else 2)
+    else:
+        assert fb.commands and max(fb.steps) >= 100 * PLAN_SHARE
