@@ -565,10 +565,10 @@ class GenerateRpcVrtAlgorithm(QgsProcessingAlgorithm):
             )
             solution = solve_project(project)
             steps.pushInfo(format_orientation_report(solution))
-            if feedback.isCanceled():
-                return {}
+            _stop_if_cancelled(feedback)
             steps.setCurrentStep(1)
             height_range = self._height_range(parameters, context, solution, feedback)
+            _stop_if_cancelled(feedback)
             steps.pushInfo(tr("Fitting the RPC…"))
             lam = parameters.get(self.REGULARIZATION)
             lam = (
@@ -578,8 +578,7 @@ class GenerateRpcVrtAlgorithm(QgsProcessingAlgorithm):
             )
             fit = self._fit(method, order, solution, height_range, feedback, lam)
             steps.pushInfo(fit.summary())
-            if feedback.isCanceled():
-                return {}
+            _stop_if_cancelled(feedback)
             steps.setCurrentStep(2)
             steps.pushInfo(tr("Writing the RPC…"))
             raster = self._write(fmt, fit.rpc, scan_path, output, overwrite, solution, project_path)
@@ -635,6 +634,15 @@ def _output_paths(fmt: str, output: str | None, scan_path: str, project_path: st
         return output, output, os.path.splitext(output)[0]
     target = rpc_io.rpb_path(scan_path) if fmt == "rpb" else rpc_io.rpc_txt_path(scan_path)
     return None, target, stem
+
+
+def _stop_if_cancelled(feedback) -> None:
+    """A cancel before the RPC is written stops the run with nothing written (a message, not an
+    empty success: the dock and the Toolbox then say that it was cancelled)."""
+    if feedback.isCanceled():
+        raise QgsProcessingException(
+            tr("Cancelled: no RPC raster was written (the output path is untouched).")
+        )
 
 
 def _heights_from_dem(gcps, dem_path: str, gcp_crs: str) -> None:

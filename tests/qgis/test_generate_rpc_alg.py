@@ -326,3 +326,32 @@ def test_report_gives_the_regularization_the_fit_used(provider_loaded, scene_fil
         rpc7 = json.load(f)["rpc"]
     assert rpc7["regularization"] == pytest.approx(1e-7, rel=1e-12)
     assert rpc7["artefact_guard_triggered"] is False and rpc7["refined"] is False
+
+
+@pytest.mark.parametrize("cancel_at", [0.0, 20.0])
+def test_cancel_before_the_write_leaves_nothing_and_says_so(
+    provider_loaded, scene_files, tmp_path, cancel_at
+):
+    """Regression (issue 10 §5): a cancel returned an empty result as a success (the dock then
+    said "finished"); now it is a "Cancelled" error with nothing written: no raster, no report,
+    no temporary file, an existing output untouched."""
+    import processing
+    from qgis.core import QgsProcessingException, QgsProcessingFeedback
+
+    _scene, paths = scene_files
+    out = str(tmp_path / "scan_rpc.vrt")
+
+    class CancelAt(QgsProcessingFeedback):
+        def __init__(self):
+            super().__init__()
+            self.progressChanged.connect(self._check)
+
+        def _check(self, p):
+            if p >= cancel_at:
+                self.cancel()
+
+    fb = CancelAt()
+    with pytest.raises(QgsProcessingException, match="Cancelled: no RPC raster was written"):
+        processing.run("rpcortho:generaterpcvrt", {"PROJECT": paths["project"], "OUTPUT": out}, feedback=fb)
+    fb.progressChanged.disconnect()
+    assert os.listdir(tmp_path) == []
