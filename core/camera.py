@@ -27,6 +27,7 @@ import numpy as np
 from .errors import ConvergenceError, GeometryError, InputError
 from .exterior import ExteriorOrientation, ground_to_image, image_to_ground
 from .interior import InteriorOrientation
+from .refraction import AtmosphericRefraction
 
 _K_NAMES = {0: "k0", 1: "k1", 3: "k2", 5: "k3", 7: "k4"}
 
@@ -299,6 +300,9 @@ class FramePhoto:
     ground → pixel: collinearity (ideal ξ, η) → distort → interior image_to_pixel;
     pixel + Z → ground: interior pixel_to_image → undistort → intersect with the plane Z.
     ``use_distortion=False`` ignores the camera's distortion (or there is none).
+    ``refraction`` (core/refraction.py, None = none): the atmosphere bends the ray; the
+    collinearity is applied to the *apparent* direction (θ' = θ + K·tan θ from the frame's
+    vertical, +z up), in both directions.
     """
 
     camera: FrameCamera
@@ -307,6 +311,7 @@ class FramePhoto:
     width: int
     height: int
     use_distortion: bool = True
+    refraction: AtmosphericRefraction | None = None
 
     def _distorting(self) -> bool:
         return bool(self.use_distortion and self.camera.distortion is not None)
@@ -325,7 +330,16 @@ class FramePhoto:
         return xi, eta
 
     def ground_to_image(self, x, y, z) -> tuple[np.ndarray, np.ndarray]:
-        """Object frame (m) → ideal image coordinates (mm); NaN behind the camera."""
+        """Object frame (m) → ideal image coordinates (mm); NaN behind the camera.
+
+        With refraction the ground point is moved along the apparent ray (same distance), so
+        that the collinearity images the direction the camera sees."""
+        if self.refraction is not None and self.refraction.k_urad != 0.0:
+            eo = self.exterior
+            dx, dy, dz = self.refraction.apparent(
+                np.asarray(x, float) - eo.x0, np.asarray(y, float) - eo.y0, np.asarray(z, float) - eo.z0
+            )
+            x, y, z = eo.x0 + dx, eo.y0 + dy, eo.z0 + dz
         return ground_to_image(self.exterior, self.camera.focal_mm, self.camera.principal_point_mm, x, y, z)
 
     def ground_to_pixel(self, x, y, z) -> tuple[np.ndarray, np.ndarray]:
@@ -336,8 +350,41 @@ class FramePhoto:
     def pixel_to_ground(self, col, row, z) -> tuple[np.ndarray, np.ndarray]:
         """GDAL pixel (col, row) + height Z (m) → object frame (x, y) in m."""
         xi, eta = self.pixel_to_ideal(col, row)
-        return image_to_ground(
-            self.exterior, self.camera.focal_mm, self.camera.principal_point_mm, xi, eta, z
+        if self.refraction is None or self.refraction.k_urad == 0.0:
+            return image_to_ground(
+                self.exterior, self.camera.focal_mm, self.camera.principal_point_mm, xi, eta, z
+            )
+        return self.ray_to_ground(*self.ideal_to_ray(xi, eta), z)
+
+    def ideal_to_ray(self, xi, eta) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Ideal image coordinates (mm) → the true (refraction-corrected) ray direction from the
+        projection centre in the object frame (unnormalized, metres-like)."""
+        xi = np.asarray(xi, float)
+        eta = np.asarray(eta, float)
+        pp = self.camera.principal_point_mm
+        u = np.stack([xi - pp[0], eta - pp[1], np.full_like(xi, -self.camera.focal_mm)])
+        dx, dy, dz = np.tensordot(self.exterior.rotation, u, axes=1)
+        if self.refraction is not None and self.refraction.k_urad != 0.0:
+            dx, dy, dz = self.refraction.true(dx, dy, dz)
+        return dx, dy, dz
+
+    def ray_to_ground(self, dx, dy, dz, z) -> tuple[np.ndarray, np.ndarray]:
+        """Where the ray (direction from the projection centre) meets the plane Z (m); NaN if never."""
+        eo = self.exterior
+        with np.errstate(divide="ignore", invalid="ignore"):
+            lam = (np.asarray(z, float) - eo.z0) / dz
+            lam = np.where(lam > 0, lam, np.nan)
+        return eo.x0 + lam * dx, eo.y0 + lam * dy
+
+    def refraction_corrected_ideal(self, xi, eta) -> tuple[np.ndarray, np.ndarray]:
+        """Ideal image coordinates (mm) with the refraction removed: the image point of the
+        true (chord) direction, what vacuum collinearity with this exterior orientation needs."""
+        if self.refraction is None or self.refraction.k_urad == 0.0:
+            return np.asarray(xi, float) + 0.0, np.asarray(eta, float) + 0.0
+        dx, dy, dz = self.ideal_to_ray(xi, eta)
+        eo = self.exterior
+        return ground_to_image(
+            eo, self.camera.focal_mm, self.camera.principal_point_mm, eo.x0 + dx, eo.y0 + dy, eo.z0 + dz
         )
 
     def inside(self, col, row, margin_px: float = 0.0) -> np.ndarray:

@@ -66,6 +66,12 @@ class OrientationSolution:
     unused_fiducials: list[str] = field(default_factory=list)
     skipped_gcps: list[str] = field(default_factory=list)
     warnings: list[str] = field(default_factory=list)
+    frame_cost: dict | None = None  # projected frame only: `flat_frame_cost`
+
+    @property
+    def gsd_m(self) -> float:
+        """Approximate ground sampling distance (m): scan pixel size × image scale number."""
+        return float(self.interior.pixel_size_um * 1e-6 * self.resection.scale)
 
     @property
     def exterior(self) -> ExteriorOrientation:
@@ -241,6 +247,7 @@ def solve_project(project: Project) -> OrientationSolution:
         use_distortion=use_distortion,
         blunder_threshold=settings.blunder_threshold,
         max_iterations=settings.max_iterations,
+        refraction=bool(settings.refraction),
     )
     if interior.mirrored:
         warnings.append(
@@ -257,7 +264,7 @@ def solve_project(project: Project) -> OrientationSolution:
             f"The fiducial residuals are large (RMS {interior.rms_px:.2f} px): check that each mark "
             "has the right id (scan rotation) and is measured at its centre."
         )
-    return OrientationSolution(
+    solution = OrientationSolution(
         project=project,
         interior=interior,
         camera=camera,
@@ -273,6 +280,153 @@ def solve_project(project: Project) -> OrientationSolution:
         skipped_gcps=no_z,
         warnings=warnings,
     )
+    if isinstance(frame, ProjectedFrame):
+        solution.frame_cost = flat_frame_cost(solution)
+        cost = solution.frame_cost
+        if cost["max_gsd"] > FLAT_FRAME_WARN_GSD:
+            warnings.append(
+                f"The flat projected frame (the published method) misplaces this photo by up to "
+                f"{cost['max_m']:.2f} m = {cost['max_gsd']:.2f} GSD over its footprint (Earth curvature "
+                "and the map projection's scale, against the rigorous ENU frame with the same GCPs). "
+                'Choose the rigorous frame (settings.frame "enu") unless you need the published method.'
+            )
+    return solution
+
+
+FLAT_FRAME_WARN_GSD = 0.2
+
+
+def flat_frame_cost(solution: OrientationSolution, grid: int = 13) -> dict:
+    """The geometric cost of the flat projected frame for this photo (method.md §4).
+
+    The same GCPs are resected in the rigorous frame (local ENU at their centroid, same
+    distortion and refraction settings). On a `grid` × `grid` lattice of pixels over the
+    whole image (edges included) both models intersect each pixel's ray with a height;
+    the horizontal distance between the two ground points (geodesic, m) is the
+    displacement the flat frame causes in the orthophoto there. Heights: the terrain of
+    the project's DEM (settings.dem) where it covers the footprint ("dem"), else the
+    lowest, mean and highest terrain height ("height range": settings.height_range_m,
+    else the GCP heights, ± settings.height_margin_m). Returns max_m, max_gsd (÷ the
+    photo's GSD), rms_m, range_max_m (the height range's maximum, always computed), the
+    heights used and the number of points.
+    """
+    import pyproj
+
+    from .framesensor import FrameSensor
+
+    settings = solution.project.settings
+    z = np.array([g.z for g in solution.gcps], float)
+    lo, hi = (float(v) for v in (settings.height_range_m or (z.min(), z.max())))
+    lo, hi = lo - settings.height_margin_m, hi + settings.height_margin_m
+    enu = LocalEnuFrame.centred_on(
+        [g.x for g in solution.gcps], [g.y for g in solution.gcps], z, solution.object_crs
+    )
+    rigorous = resect_photo(
+        solution.camera,
+        solution.interior,
+        solution.gcps,
+        frame=enu,
+        crs=solution.object_crs,
+        width=solution.photo.width,
+        height=solution.photo.height,
+        use_distortion=solution.photo.use_distortion,
+        blunder_threshold=settings.blunder_threshold,
+        max_iterations=settings.max_iterations,
+        refraction=solution.photo.refraction is not None,
+    )
+    flat = FrameSensor(solution.photo, solution.frame)
+    rig = FrameSensor(rigorous.photo, enu)
+    geod = pyproj.Geod(ellps="WGS84")
+    t = np.linspace(0.0, 1.0, grid)
+    cols, rows = (a.ravel() for a in np.meshgrid(t * solution.photo.width, t * solution.photo.height))
+
+    def displacement(h):
+        lon_f, lat_f = flat.pixel_to_ground(cols, rows, h)
+        lon_r, lat_r = rig.pixel_to_ground(cols, rows, h)
+        return np.asarray(geod.inv(lon_f, lat_f, lon_r, lat_r)[2], float)
+
+    by_range = np.concatenate([displacement(np.full(cols.shape, v)) for v in (lo, 0.5 * (lo + hi), hi)])
+    if not np.any(np.isfinite(by_range)):
+        raise InputError("The photo's footprint cannot be intersected at the GCP heights; check the GCPs.")
+    dist, heights = by_range, "height range"
+    terrain = _terrain_heights(settings.dem, flat, cols, rows, 0.5 * (lo + hi))
+    if terrain is not None:
+        dist, heights = displacement(terrain), "dem"
+    ok = np.isfinite(dist)
+    gsd = solution.gsd_m
+    max_m = float(np.max(dist[ok]))
+    return {
+        "max_m": max_m,
+        "max_gsd": max_m / gsd,
+        "rms_m": float(np.sqrt(np.mean(dist[ok] ** 2))),
+        "range_max_m": float(np.nanmax(by_range)),
+        "gsd_m": gsd,
+        "heights": heights,
+        "height_min_m": lo,
+        "height_max_m": hi,
+        "points": int(np.sum(ok)),
+        "warn_above_gsd": FLAT_FRAME_WARN_GSD,
+    }
+
+
+def _terrain_heights(dem_path, sensor, cols, rows, start_m: float) -> np.ndarray | None:
+    """Heights (m) where the pixels' rays meet the DEM (bilinear between cell centres, 8 fixed-point
+    steps from `start_m`); None without a readable DEM covering every pixel's ground point."""
+    if not dem_path:
+        return None
+    import pyproj
+    from osgeo import gdal
+
+    ds = gdal.OpenEx(str(dem_path), gdal.OF_RASTER)
+    if ds is None or ds.GetSpatialRef() is None:
+        return None
+    gt = ds.GetGeoTransform()
+    if gt[2] != 0.0 or gt[4] != 0.0:
+        return None
+    band = ds.GetRasterBand(1)
+    nodata = band.GetNoDataValue()
+    to_dem = pyproj.Transformer.from_crs(
+        "EPSG:4326", pyproj.CRS.from_wkt(ds.GetSpatialRef().ExportToWkt()), always_xy=True
+    )
+    h = np.full(cols.shape, float(start_m))
+    window = None
+    for _ in range(8):
+        lon, lat = sensor.pixel_to_ground(cols, rows, h)
+        x, y = to_dem.transform(lon, lat, errcheck=False)
+        u = (np.asarray(x) - gt[0]) / gt[1] - 0.5
+        v = (np.asarray(y) - gt[3]) / gt[5] - 0.5
+        if not (np.all(np.isfinite(u)) and np.all(np.isfinite(v))):
+            return None
+        i0, j0 = int(np.floor(u.min())) - 2, int(np.floor(v.min())) - 2
+        i1, j1 = int(np.ceil(u.max())) + 3, int(np.ceil(v.max())) + 3
+        if i0 < 0 or j0 < 0 or i1 > ds.RasterXSize or j1 > ds.RasterYSize:
+            return None
+        if window is None or not (
+            window[0] <= i0 and window[1] <= j0 and i1 <= window[2] and j1 <= window[3]
+        ):
+            pad = 16
+            wi0, wj0 = max(0, i0 - pad), max(0, j0 - pad)
+            wi1, wj1 = min(ds.RasterXSize, i1 + pad), min(ds.RasterYSize, j1 + pad)
+            data = band.ReadAsArray(wi0, wj0, wi1 - wi0, wj1 - wj0)
+            if data is None:
+                return None
+            data = data.astype(float)
+            if nodata is not None:
+                data[data == nodata] = np.nan
+            window = (wi0, wj0, wi1, wj1)
+        iu, jv = np.floor(u).astype(int), np.floor(v).astype(int)
+        fu, fv = u - iu, v - jv
+        a, b = iu - window[0], jv - window[1]
+        new = (data[b, a] * (1 - fu) + data[b, a + 1] * fu) * (1 - fv) + (
+            data[b + 1, a] * (1 - fu) + data[b + 1, a + 1] * fu
+        ) * fv
+        if not np.all(np.isfinite(new)):
+            return None
+        done = np.max(np.abs(new - h)) < 0.01
+        h = new
+        if done:
+            break
+    return h
 
 
 # --------------------------------------------------------------------------- report
@@ -396,7 +550,14 @@ def orientation_report(solution: OrientationSolution) -> dict:
         "distortion": distortion,
     }
 
-    frame = {"kind": p.settings.frame, "object_crs": solution.object_crs.name}
+    frame = {
+        "kind": p.settings.frame,
+        "label": FRAME_LABELS.get(p.settings.frame, p.settings.frame),
+        "object_crs": solution.object_crs.name,
+        "flat_frame_cost": None
+        if solution.frame_cost is None
+        else {k: (_f(v) if isinstance(v, float) else v) for k, v in solution.frame_cost.items()},
+    }
     if isinstance(solution.frame, LocalEnuFrame):
         frame.update(
             origin_lon_deg=_f(solution.frame.lon0),
@@ -467,7 +628,47 @@ def orientation_report(solution: OrientationSolution) -> dict:
         "interior": interior,
         "camera": camera,
         "exterior": exterior,
+        "refraction": refraction_summary(solution),
         "warnings": list(solution.warnings),
+    }
+
+
+FRAME_LABELS = {
+    "enu": "rigorous: local east-north-up through ECEF",
+    "projected": "published method: flat projected frame",
+}
+
+
+def refraction_summary(solution: OrientationSolution) -> dict | None:
+    """The atmospheric refraction of this photo (applied or not): K, the heights it was computed
+    from and its size at the image edge (the corner farthest from the principal point, as the
+    radial displacement K·(r + r³/c²) of a vertical photo) in µm and scan pixels.
+    None if the camera is not above the GCPs."""
+    from .refraction import AtmosphericRefraction
+
+    refr = solution.photo.refraction
+    applied = refr is not None
+    if refr is None:
+        try:
+            refr = AtmosphericRefraction.standard(
+                float(solution.centre_crs[2]), float(np.mean([g.z for g in solution.gcps if not g.check]))
+            )
+        except InputError:
+            return None
+    w, h = solution.photo.width, solution.photo.height
+    xi, eta = solution.interior.pixel_to_image(np.array([0.0, w, 0.0, w]), np.array([0.0, 0.0, h, h]))
+    pp = solution.camera.principal_point_mm
+    r_mm = float(np.max(np.hypot(np.asarray(xi) - pp[0], np.asarray(eta) - pp[1])))
+    edge_um = float(refr.radial_um(r_mm, solution.camera.focal_mm))
+    return {
+        "applied": applied,
+        "model": "ICAO standard atmosphere (Bertram's K, ASPRS Manual of Photogrammetry)",
+        "k_urad": _f(refr.k_urad),
+        "flying_height_m": _f(refr.flying_height_m),
+        "terrain_height_m": _f(refr.terrain_height_m),
+        "edge_radius_mm": _f(r_mm),
+        "edge_um": _f(edge_um),
+        "edge_px": _f(edge_um / solution.interior.pixel_size_um),
     }
 
 

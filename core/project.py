@@ -125,7 +125,7 @@ class ControlPoint:
 class Settings:
     """Solution settings (see docs/project-format.md)."""
 
-    frame: str = "projected"  # "projected" | "enu" (local Cartesian, large footprints)
+    frame: str = "enu"  # "enu" (rigorous: local ENU through ECEF) | "projected" (published flat frame)
     height_mode: str = "consistent"  # "consistent" | "ellipsoidal" (method.md §6)
     geoid_grid: str | None = None  # PROJ grid, e.g. "egm96_15.gtx"; ellipsoidal mode only
     use_distortion: bool = True
@@ -135,6 +135,14 @@ class Settings:
     height_range_m: tuple[float, float] | None = None  # None: from the GCPs / DEM
     height_margin_m: float = 0.0
     dem: str | None = None  # absolute path in memory, relative to the project on disk
+    refraction: bool = True  # atmospheric refraction (standard atmosphere) in the camera model
+
+
+# What a *missing* settings key means in a file on disk: the behaviour of the plugin that
+# wrote it. Files older than the rigorous defaults solved in the flat projected frame
+# without refraction, so a file without these keys keeps doing so; new projects get the
+# dataclass defaults above (ENU frame, refraction on). Saved files always carry both keys.
+LEGACY_SETTINGS = {"frame": "projected", "refraction": False}
 
 
 @dataclass
@@ -371,6 +379,7 @@ def project_to_dict(project: Project, base_dir: str) -> dict:
             "height_range_m": None if s.height_range_m is None else list(s.height_range_m),
             "height_margin_m": s.height_margin_m,
             "dem": _to_disk_path(s.dem, base_dir),
+            "refraction": s.refraction,
         },
         "extensions": project.extensions,
     }
@@ -489,7 +498,7 @@ def project_from_dict(doc, base_dir: str) -> Project:
 
     object_crs = _text(doc["object_crs"], "object_crs")
 
-    settings = Settings()
+    settings = Settings(**LEGACY_SETTINGS)
     if doc.get("settings") is not None:
         settings = _settings_from_dict(_obj(doc["settings"], "settings"), base_dir)
 
@@ -572,7 +581,7 @@ def _settings_from_dict(s: dict, base_dir: str) -> Settings:
     grid = s.get("geoid_grid")
     dem = s.get("dem")
     return Settings(
-        frame=_choice(s.get("frame", d.frame), "settings.frame", FRAMES),
+        frame=_choice(s.get("frame", LEGACY_SETTINGS["frame"]), "settings.frame", FRAMES),
         height_mode=_choice(s.get("height_mode", d.height_mode), "settings.height_mode", HEIGHT_MODES),
         geoid_grid=None if grid is None else _grid_name(grid, "settings.geoid_grid"),
         use_distortion=_bool(s.get("use_distortion", d.use_distortion), "settings.use_distortion"),
@@ -586,6 +595,7 @@ def _settings_from_dict(s: dict, base_dir: str) -> Settings:
         height_range_m=hr,
         height_margin_m=_nonnegative(s.get("height_margin_m", d.height_margin_m), "settings.height_margin_m"),
         dem=None if dem is None else _from_disk_path(_text(dem, "settings.dem"), base_dir),
+        refraction=_bool(s.get("refraction", LEGACY_SETTINGS["refraction"]), "settings.refraction"),
     )
 
 

@@ -668,6 +668,7 @@ def resect_photo(
     initial: ExteriorOrientation | None = None,
     blunder_threshold: float = 3.0,
     max_iterations: int = 50,
+    refraction: bool = False,
 ) -> ResectionResult:
     """Space resection of a scanned photo from GCPs measured in pixels.
 
@@ -680,8 +681,15 @@ def resect_photo(
     Pixel residuals are rigorous: projected pixel (distortion and IO applied) − measured.
     `result.photo` is the oriented `FramePhoto` (exterior in the frame),
     `result.frame` the frame and `result.centre_crs` the projection centre in `crs`.
+
+    `refraction=True` models atmospheric refraction (core/refraction.py, standard
+    atmosphere, K from the camera's height and the mean GCP height, both as given in
+    `crs`): the ideal image coordinates are corrected for refraction before the
+    collinearity, with the rotation of the current solution, and the resection is repeated
+    until the corrections no longer change (< 1e-9 mm); `result.photo.refraction` holds it.
     """
     from .camera import FramePhoto
+    from .refraction import AtmosphericRefraction
 
     pts = [g for g in gcps if g.enabled]
     if len(pts) == 0:
@@ -732,7 +740,34 @@ def resect_photo(
         blunder_threshold=blunder_threshold,
         max_iterations=max_iterations,
     )
-    photo = FramePhoto(camera, interior, result.exterior, width, height, use_distortion)
+    refr = None
+    if refraction:
+        first = result
+        terrain_h = float(np.mean(xyz[~chk, 2]))
+        previous = np.column_stack([xi, eta])
+        for _ in range(10):
+            refr = AtmosphericRefraction.standard(_centre_height(result, frame, crs), terrain_h)
+            trial = FramePhoto(camera, interior, result.exterior, width, height, use_distortion, refr)
+            corrected = np.column_stack(trial.refraction_corrected_ideal(xi, eta))
+            result = resect(
+                corrected,
+                ground,
+                camera.focal_mm,
+                camera.principal_point_mm,
+                ids=ids,
+                check=chk,
+                pixel_size_um=getattr(interior, "pixel_size_um", None),
+                initial=result.exterior,
+                blunder_threshold=blunder_threshold,
+                max_iterations=max_iterations,
+            )
+            change = float(np.max(np.abs(corrected - previous)))
+            previous = corrected
+            if change < 1e-9:
+                break
+        refr = AtmosphericRefraction.standard(_centre_height(result, frame, crs), terrain_h)
+        result.initial, result.initial_method = first.initial, first.initial_method
+    photo = FramePhoto(camera, interior, result.exterior, width, height, use_distortion, refr)
     col, row = photo.ground_to_pixel(ground[:, 0], ground[:, 1], ground[:, 2])
     by_id = {pid: k for k, pid in enumerate(ids)}
     for r in result.residuals + result.checks:
@@ -749,3 +784,11 @@ def resect_photo(
     else:
         result.centre_crs = c
     return result
+
+
+def _centre_height(result: ResectionResult, frame, crs) -> float:
+    """The projection centre's height (m) in the heights of the GCPs (the frame's z when no frame)."""
+    c = result.exterior.centre
+    if frame is None:
+        return float(c[2])
+    return float(np.ravel(frame.to_crs([c[0]], [c[1]], [c[2]], crs)[2])[0])

@@ -36,7 +36,12 @@ def synthetic_project(
     flying_height_m=1500.0,
     image_path="/data/scan.tif",
 ):
-    """(truth FramePhoto, Project) — the project a user would build for the synthetic photo."""
+    """(truth FramePhoto, Project) — the project a user would build for the synthetic photo.
+
+    The truth photo (tests/synthetic.py) is a flat-frame camera in vacuum: collinearity in
+    the projected CRS, no atmosphere. So the project solves in that model (the flat
+    projected frame, refraction off); the rigorous defaults are tested against a physical
+    ECEF truth in tests/core/test_rigorous_truth.py."""
     photo = random_frame_photo(
         seed,
         focal_mm=focal_mm,
@@ -70,6 +75,7 @@ def synthetic_project(
             pj.ControlPoint(str(i), float(c), float(r), float(x), float(y), float(z), check=k >= n_gcps)
             for k, (i, c, r, x, y, z) in enumerate(zip(g["ids"], g["col"], g["row"], g["x"], g["y"], g["z"]))
         ],
+        settings=pj.Settings(frame="projected", refraction=False),
     )
     return photo, project
 
@@ -210,9 +216,9 @@ def test_gcps_without_height_are_left_out_with_a_warning():
 # ---------------------------------------------------------------- reports
 
 UNIT_SUFFIXES = ("_um", "_px", "_m", "_mm", "_deg", "_mm_per_px", "_per_px", "_mm2_per_px2")
-UNIT_SUFFIXES += ("_um_per_mm", "_um_per_mm3", "_um_per_mm5", "_um_per_mm7")
+UNIT_SUFFIXES += ("_um_per_mm", "_um_per_mm3", "_um_per_mm5", "_um_per_mm7", "_urad", "_gsd")
 UNITLESS = {"redundancy", "iterations", "fiducial_count", "gcp_count", "check_count", "version"}
-UNITLESS |= {"standardized", "image_scale_number", "rotation_matrix", "table_sign"}
+UNITLESS |= {"standardized", "image_scale_number", "rotation_matrix", "table_sign", "points"}
 
 
 def numeric_keys(node, key=None):
@@ -228,14 +234,17 @@ def numeric_keys(node, key=None):
 
 def test_report_is_json_with_a_unit_in_every_number_key():
     photo, project = synthetic_project(31, noise_px=0.3, n_checks=2)
-    project.settings.frame = "enu"
-    sol = solve_project(project)
-    rep = orientation_report(sol)
-    json.dumps(rep, allow_nan=False)
-    keys = set(numeric_keys(rep))
+    keys = set()
+    for frame in ("enu", "projected"):
+        project.settings.frame = frame
+        project.settings.refraction = frame == "enu"
+        rep = orientation_report(solve_project(project))
+        json.dumps(rep, allow_nan=False)
+        keys |= set(numeric_keys(rep))
     bad = sorted(k for k in keys if k not in UNITLESS and not k.endswith(UNIT_SUFFIXES))
     assert bad == []
     assert {"rms_um", "x0_m", "omega_deg", "sigma_x0_m", "k1_um_per_mm", "dcol_px"} <= keys
+    assert {"k_urad", "edge_um", "edge_px", "max_m", "max_gsd"} <= keys
 
 
 def test_report_numbers_are_the_solution_numbers():

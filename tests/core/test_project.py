@@ -424,8 +424,36 @@ def test_minimal_file_gets_the_defaults(tmp_path):
     )
     p = pj.load(str(path))
     assert p.image.path == str(tmp_path / "scan.tif")
-    assert p.interior_model == "affine" and p.settings == Settings() and p.gcps == [] and p.fiducials == []
+    # a file without the frame / refraction keys was written before the rigorous defaults:
+    # it keeps the flat projected frame without refraction; everything else is the default
+    assert p.settings == Settings(frame="projected", refraction=False)
+    assert p.interior_model == "affine" and p.gcps == [] and p.fiducials == []
     assert p.camera.principal_point_mm == (0.0, 0.0) and p.camera.distortion is None
+
+
+def test_new_projects_are_rigorous_and_saved_files_keep_their_frame(tmp_path):
+    assert Settings().frame == "enu" and Settings().refraction is True
+    base = {
+        "format": "rpc_ortho.project",
+        "version": 1,
+        "image": {"path": "scan.tif", "width_px": 100, "height_px": 80},
+        "camera": {"focal_mm": 152.0},
+        "object_crs": "EPSG:32633",
+    }
+    for stored, frame, refraction in (
+        ({"height_mode": "consistent"}, "projected", False),  # an old file: no frame, no refraction key
+        ({"frame": "enu"}, "enu", False),  # an old ENU file: solved without refraction
+        ({"frame": "projected", "refraction": True}, "projected", True),
+        ({"frame": "enu", "refraction": True}, "enu", True),
+    ):
+        path = tmp_path / "s.rpcortho.json"
+        path.write_text(json.dumps(dict(base, settings=stored)))
+        p = pj.load(str(path))
+        assert (p.settings.frame, p.settings.refraction) == (frame, refraction), stored
+        pj.save(p, str(path))
+        saved = json.loads(path.read_text())["settings"]
+        assert (saved["frame"], saved["refraction"]) == (frame, refraction)
+        assert pj.load(str(path)).settings == p.settings
 
 
 def test_example_project_loads():

@@ -196,10 +196,11 @@ def test_gcp_clicks_on_scan_and_main_canvas_dem_z_and_live_resection(docks, scen
             assert f"{ref.rms_px:.2f} px" in gcp.rmsLabel.text()
         else:
             assert session.resection is None
-    # the live projection centre agrees with the scene's truth within 4 reported σ
-    ext, std = session.resection.exterior, session.resection.std
+    # the live projection centre (in the object CRS: the default frame is local ENU) agrees
+    # with the scene's truth within 4 reported σ
+    centre, std = session.resection.centre_crs, session.resection.std
     for i, truth in enumerate((scene.exterior.x0, scene.exterior.y0, scene.exterior.z0)):
-        est = (ext.x0, ext.y0, ext.z0)[i]
+        est = centre[i]
         assert abs(est - truth) < 4 * std[i] + 0.01, (i, est, truth, std[i])
     # residual vectors are drawn on both canvases
     assert gcp.canvas._items.get("residuals")

@@ -80,10 +80,16 @@ def test_vrt_from_project_reproduces_the_true_camera(provider_loaded, scene_file
         rep = json.load(f)
     assert rep["accuracy"]["rigorous"]["count"] == len(scene.gcps)
     assert len(rep["check_points"]) == len(scene.check_points)
-    # the EO recovered within a few σ of the truth
+    # the projection centre (in the object CRS; the default frame is local ENU) recovered
+    # within a few σ of the truth
     eo = rep["exterior"]
-    for k, truth_v in (("x0_m", scene.exterior.x0), ("y0_m", scene.exterior.y0), ("z0_m", scene.exterior.z0)):
-        assert abs(eo[k] - truth_v) < 4 * eo["std"][k] + 0.05, (k, eo[k], truth_v, eo["std"][k])
+    centre = eo["centre_in_object_crs"]
+    for k, c, truth_v in (
+        ("x0_m", "x_m", scene.exterior.x0),
+        ("y0_m", "y_m", scene.exterior.y0),
+        ("z0_m", "z_m", scene.exterior.z0),
+    ):
+        assert abs(centre[c] - truth_v) < 4 * eo["std"][k] + 0.05, (k, centre[c], truth_v, eo["std"][k])
 
 
 def test_files_instead_of_project_and_rpb_sidecar(provider_loaded, scene_files, tmp_path):
@@ -284,10 +290,16 @@ def test_report_gives_the_regularization_the_fit_used(provider_loaded, scene_fil
     from core.rpc_fit import fit_rpc_terrain_independent
 
     _, paths = scene_files
+    # the situation under test (the unregularized fit near a pole) arises with the scene in the
+    # flat projected frame without refraction; the default ENU frame's fit stays far from a pole
+    flat = pj.load(paths["project"])
+    flat.settings.frame, flat.settings.refraction = "projected", False
+    project_path = str(tmp_path / "flat.rpcortho.json")
+    pj.save(flat, project_path)
     js = str(tmp_path / "o3.json")
     res = processing.run(
         "rpcortho:generaterpcvrt",
-        {"PROJECT": paths["project"], "OUTPUT": str(tmp_path / "o3.vrt"), "REPORT_JSON": js},
+        {"PROJECT": project_path, "OUTPUT": str(tmp_path / "o3.vrt"), "REPORT_JSON": js},
     )
     with open(js, encoding="utf-8") as f:
         rpc = json.load(f)["rpc"]
@@ -297,7 +309,7 @@ def test_report_gives_the_regularization_the_fit_used(provider_loaded, scene_fil
     assert any("Tikhonov" in w for w in rpc["warnings"])
     with open(str(tmp_path / "o3_report.html"), encoding="utf-8") as f:
         assert "λ = 1e-06" in f.read()
-    sol = solve_project(pj.load(paths["project"]))
+    sol = solve_project(pj.load(project_path))
     ref = fit_rpc_terrain_independent(
         sol.sensor(),
         (rpc["height_min_m"], rpc["height_max_m"]),
@@ -315,7 +327,7 @@ def test_report_gives_the_regularization_the_fit_used(provider_loaded, scene_fil
     processing.run(
         "rpcortho:generaterpcvrt",
         {
-            "PROJECT": paths["project"],
+            "PROJECT": project_path,
             "ORDER": 2,
             "REGULARIZATION": 1e-7,
             "OUTPUT": str(tmp_path / "o3_l7.vrt"),
