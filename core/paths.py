@@ -221,6 +221,10 @@ def keep_backup(path: str) -> str | None:
         except OSError:
             shutil.copy2(path, tmp)
         os.replace(tmp, bak)
+        if os.path.lexists(tmp):
+            # the .bak was already a hard link to this very file (nothing changed since the last
+            # backup, e.g. a cancelled run): rename() then does nothing and leaves tmp behind
+            os.unlink(tmp)
     except OSError as exc:
         if os.path.lexists(tmp):
             os.unlink(tmp)

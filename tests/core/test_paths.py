@@ -126,3 +126,9 @@ def test_own_output_marker_and_backup(data):
     os.replace(tmp, vrt)
     assert open(bak, "rb").read() == before
     assert paths.keep_backup(str(data["dir"] / "none.vrt")) is None
+    # twice in a row on an unchanged file (a cancelled run in between): the .bak is already a hard
+    # link to it, rename() of another link onto it does nothing — no temporary link may stay behind
+    listing = sorted(os.listdir(os.path.dirname(vrt)))
+    assert paths.keep_backup(vrt) == bak and paths.keep_backup(vrt) == bak
+    assert sorted(os.listdir(os.path.dirname(vrt))) == listing
+    assert open(bak, "rb").read() == open(vrt, "rb").read()
