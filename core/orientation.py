@@ -785,6 +785,23 @@ def format_orientation_report(solution: OrientationSolution) -> str:
     if eo["skipped_gcps_without_height"]:
         w(f"  left out (no height): {', '.join(eo['skipped_gcps_without_height'])}")
     w("  (w = standardized residual; residuals are computed − measured)")
+    fc = eo["frame"].get("flat_frame_cost")
+    if fc:
+        where = "on the DEM" if fc["heights"] == "dem" else "over the height range"
+        w(
+            f"  flat projected frame's cost for this photo (against the rigorous ENU frame, {where}): "
+            f"up to {_n(fc['max_m'], '.3f')} m = {_n(fc['max_gsd'], '.2f')} GSD, "
+            f"RMS {_n(fc['rms_m'], '.3f')} m"
+        )
+    rf = rep["refraction"]
+    if rf:
+        w("")
+        w(
+            f"Atmospheric refraction ({rf['model']}): K {_n(rf['k_urad'], '.1f')} µrad (camera "
+            f"{_n(rf['flying_height_m'], '.0f')} m, terrain {_n(rf['terrain_height_m'], '.0f')} m); at the "
+            f"image edge ({_n(rf['edge_radius_mm'], '.1f')} mm) {_n(rf['edge_um'], '.1f')} µm = "
+            f"{_n(rf['edge_px'], '.2f')} px — {'corrected' if rf['applied'] else 'NOT corrected'}"
+        )
     if rep["warnings"]:
         w("")
         w("Warnings:")

@@ -12,6 +12,10 @@ Report layout (all plain JSON types; units in the key names):
 * ``exterior``: crs, x0_m, y0_m, z0_m, omega_deg, phi_deg, kappa_deg, std {same keys},
   sigma0_um, iterations, redundancy, rotation_matrix
 * ``scale``: image_scale (the number S of 1:S), gsd_m
+* ``geometry``: frame ("enu" | "projected"), frame_label, flat_frame_cost (projected frame
+  only: max_m, max_gsd, rms_m, range_max_m, heights "dem" | "height range", height_min_m,
+  height_max_m, points, warn_above_gsd, warning) and refraction (applied, model, k_urad,
+  flying_height_m, terrain_height_m, edge_radius_mm, edge_um, edge_px)
 * ``gcps`` / ``check_points``: [{id, col, row, dcol_px, drow_px, dx_m, dy_m,
   rpc_dcol_px, rpc_drow_px, rpc_dx_m, rpc_dy_m, standardized, blunder}]
   — residuals are *computed minus measured* through the rigorous model and the RPC
@@ -63,6 +67,7 @@ def new_report(image_path: str = "", width_px: int = 0, height_px: int = 0) -> d
         "interior": None,
         "exterior": None,
         "scale": None,
+        "geometry": None,
         "gcps": [],
         "check_points": [],
         "rpc": None,
@@ -334,6 +339,48 @@ caption{text-align:left;font-weight:bold;padding:4px 0}
 """
 
 
+def _span(key: str, value, digits: int) -> str:
+    return f'<span data-key="{key}">{_fmt(value, digits)}</span>'
+
+
+def _geometry_html(report: dict) -> list[str]:
+    """The frame (and the flat frame's cost) and the atmospheric refraction, with units."""
+    esc = html.escape
+    geo = report.get("geometry") or {}
+    out = []
+    if geo.get("frame"):
+        out.append(f"<p id='frame'>Object frame: <b>{esc(str(geo.get('frame_label') or geo['frame']))}</b>.")
+        cost = geo.get("flat_frame_cost")
+        if cost:
+            where = "on the DEM" if cost.get("heights") == "dem" else "over the height range"
+            out.append(
+                f"{' <b>WARNING</b>:' if cost.get('warning') else ''} Its geometric cost for this photo "
+                "(against the rigorous ENU frame, same GCPs, over the footprint "
+                f"{where}): up to "
+                + _span("geometry.flat_frame_cost.max_m", cost.get("max_m"), 3)
+                + " m = "
+                + _span("geometry.flat_frame_cost.max_gsd", cost.get("max_gsd"), 2)
+                + " GSD (RMS "
+                + _span("geometry.flat_frame_cost.rms_m", cost.get("rms_m"), 3)
+                + " m)."
+            )
+        out.append("</p>")
+    refr = geo.get("refraction")
+    if refr:
+        out.append(
+            "<p id='refraction'>Atmospheric refraction ("
+            f"{esc(str(refr.get('model')))}): K = "
+            + _span("geometry.refraction.k_urad", refr.get("k_urad"), 1)
+            + " µrad, at the image edge "
+            + _span("geometry.refraction.edge_um", refr.get("edge_um"), 1)
+            + " µm = "
+            + _span("geometry.refraction.edge_px", refr.get("edge_px"), 2)
+            + " px; "
+            f"{'corrected' if refr.get('applied') else '<b>not corrected</b>'}.</p>"
+        )
+    return out
+
+
 def render_html(report: dict, svg: str | None = None) -> str:
     """The HTML report: accuracy table, residual picture, EO table, interior, per-point residuals."""
     esc = html.escape
@@ -352,6 +399,7 @@ def render_html(report: dict, svg: str | None = None) -> str:
         f'<span data-key="scale.image_scale">{_fmt(sc.get("image_scale"), 0)}</span>, '
         f'GSD <span data-key="scale.gsd_m">{_fmt(sc.get("gsd_m"))}</span> m.</p>'
     )
+    parts.extend(_geometry_html(report))
     parts.append(f'<table id="accuracy"><caption>{esc(ACCURACY_CAPTION)}</caption>')
     parts.append(
         "<tr><th></th><th>points</th><th>RMSE<sub>x</sub> (m)</th><th>RMSE<sub>y</sub> (m)</th>"
@@ -613,6 +661,15 @@ def report_from_orientation(orientation: dict, project=None) -> dict:
         rotation_matrix=eo.get("rotation_matrix"),
         centre_in_object_crs=eo.get("centre_in_object_crs"),
     )
+    cost = fr.get("flat_frame_cost")
+    if cost:
+        cost = dict(cost, warning=bool((cost.get("max_gsd") or 0.0) > (cost.get("warn_above_gsd") or 0.0)))
+    rep["geometry"] = {
+        "frame": fr.get("kind"),
+        "frame_label": fr.get("label"),
+        "flat_frame_cost": cost,
+        "refraction": orientation.get("refraction"),
+    }
     scale = eo.get("image_scale_number")
     px_um = io.get("pixel_size_um")
     rep["scale"] = {

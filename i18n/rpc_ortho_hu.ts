@@ -727,6 +727,10 @@
         <translation>ellenőrző pontok RMS {m:.3f} m</translation>
     </message>
     <message>
+        <source>WARNING: the flat frame misplaces this photo by up to {m:.2f} m = {gsd:.2f} GSD</source>
+        <translation>FIGYELEM: a sík vetületi rendszer ezt a képet legfeljebb {m:.2f} m = {gsd:.2f} GSD hibával helyezi el</translation>
+    </message>
+    <message>
         <source>col (px)</source>
         <translation>oszlop (px)</translation>
     </message>

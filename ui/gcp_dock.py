@@ -728,7 +728,15 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
                 text += " · " + tr("check points RMS {m:.3f} m").format(m=rr.check_rms_m)
             if rr.blunders:
                 text += " · " + tr("suspect: {ids}").format(ids=", ".join(rr.blunders))
+            cost = s.solution.frame_cost if s.solution is not None else None
+            tip = ""
+            if cost and cost["max_gsd"] > cost["warn_above_gsd"]:
+                text += " · " + tr(
+                    "WARNING: the flat frame misplaces this photo by up to {m:.2f} m = {gsd:.2f} GSD"
+                ).format(m=cost["max_m"], gsd=cost["max_gsd"])
+                tip = "\n".join(w for w in s.warnings if "flat projected frame" in w)
             self.rmsLabel.setText(text)
+            self.rmsLabel.setToolTip(tip)
         else:
             self.rmsLabel.setText(s.resection_error or s.interior_error)
         self._draw()

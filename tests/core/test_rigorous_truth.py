@@ -221,6 +221,44 @@ def test_refraction_corrected_by_default_and_its_error_without(scenes, name):
     assert rep is not None and rep.k_urad > 10.0
 
 
+def test_reports_state_the_flat_frame_cost_and_the_refraction(scenes):
+    """JSON, HTML and the text log carry the flat frame's cost (and its warning) and the
+    refraction's size at the image edge, equal to an independent evaluation."""
+    from core import report as rp
+    from core.orientation import format_orientation_report, orientation_report
+
+    s = scenes("c88_1:30000_eov", True)
+    flat = solve_project(s.project(frame="projected"))
+    rep = rp.report_from_orientation(orientation_report(flat), flat.project)
+    cost = rep["geometry"]["flat_frame_cost"]
+    assert cost["max_m"] == flat.frame_cost["max_m"] and cost["heights"] == "dem"
+    assert cost["warning"] is True and cost["max_gsd"] > 0.2
+    page = rp.render_html(rep)
+    assert f'data-key="geometry.flat_frame_cost.max_gsd">{cost["max_gsd"]:.2f}<' in page
+    assert "WARNING" in page and any("flat projected frame" in n for n in rep["notes"])
+    text = format_orientation_report(flat)
+    assert "flat projected frame's cost" in text and f"{cost['max_m']:.3f} m" in text
+
+    sol = solve_project(s.project())
+    rep = rp.report_from_orientation(orientation_report(sol), sol.project)
+    assert rep["geometry"]["frame"] == "enu" and rep["geometry"]["flat_frame_cost"] is None
+    refr = rep["geometry"]["refraction"]
+    # independently: Bertram's K (ASPRS Manual) from the camera's and the GCPs' mean height,
+    # at the corner of the scan (its half-width in mm · √2)
+    big_h = float(sol.centre_crs[2]) / 1000.0
+    small_h = float(np.mean(s.gcp_ground[2])) / 1000.0
+    k = 2410 * big_h / (big_h**2 - 6 * big_h + 250) - 2410 * small_h**2 / (
+        (small_h**2 - 4 * small_h + 250) * big_h
+    )
+    r = 0.5 * s.photo.width * s.photo.pixel_mm * np.sqrt(2.0)
+    edge_um = k * 1e-3 * (r + r**3 / s.photo.focal_mm**2)
+    assert refr["applied"] is True and refr["k_urad"] == pytest.approx(k, rel=1e-9)
+    assert refr["edge_um"] == pytest.approx(edge_um, rel=1e-6)
+    assert refr["edge_px"] == pytest.approx(edge_um / 70.0, rel=1e-6)
+    assert f'data-key="geometry.refraction.edge_um">{edge_um:.1f}<' in rp.render_html(rep)
+    assert "corrected" in format_orientation_report(sol)
+
+
 def _figures():
     import tempfile
 
