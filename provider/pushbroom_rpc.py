@@ -84,6 +84,26 @@ def _gdal_validation(raster_for_gdal: str, points) -> dict:
     return {"n": int(dc.size), "unit": "px", "line": difference_stats(dr), "sample": difference_stats(dc)}
 
 
+def _check_paths(output: str, json_path: str, html_path: str, metadata: str, raster: str | None) -> None:
+    """core.paths.check_outputs before anything is written: the RPC file and both reports against
+    the metadata, the scene and every file GDAL reads for it (an RPB beside the scene that this
+    run replaces, with OVERWRITE, excepted) and each other."""
+    from ..core import paths
+
+    inputs = [("METADATA", metadata)]
+    if raster:
+        inputs += [
+            ("RASTER", f)
+            for f in paths.raster_files(raster)
+            if not (output.lower().endswith(".rpb") and paths.same_file(f, output))
+        ]
+    outputs = [("OUTPUT", output), ("REPORT_JSON", json_path), ("REPORT_HTML", html_path)]
+    try:
+        paths.check_outputs(outputs, inputs)
+    except OrientationError as exc:
+        raise QgsProcessingException(str(exc)) from exc
+
+
 class PushbroomRpcAlgorithm(QgsProcessingAlgorithm):
     METADATA = "METADATA"
     RASTER = "RASTER"
@@ -232,10 +252,15 @@ class PushbroomRpcAlgorithm(QgsProcessingAlgorithm):
             )
         if not os.path.isdir(os.path.dirname(os.path.abspath(output))):
             raise QgsProcessingException(tr("The output folder does not exist: ") + output)
+        base = os.path.splitext(output)[0] + "_pushbroom_report"
+        json_path = self.parameterAsFileOutput(parameters, self.REPORT_JSON, context) or base + ".json"
+        html_path = self.parameterAsFileOutput(parameters, self.REPORT_HTML, context) or base + ".html"
+        metadata_path = self.parameterAsFile(parameters, self.METADATA, context)
+        _check_paths(output, json_path, html_path, metadata_path, raster)
 
         try:
             feedback.pushInfo(tr("Reading the push-broom metadata…"))
-            model = read_pushbroom(self.parameterAsFile(parameters, self.METADATA, context))
+            model = read_pushbroom(metadata_path)
             if layer is not None and (layer.width(), layer.height()) != (model.width, model.height):
                 raise QgsProcessingException(
                     tr("The raster's size does not match the metadata's image size: ")
@@ -276,9 +301,6 @@ class PushbroomRpcAlgorithm(QgsProcessingAlgorithm):
         report["outputs"] = {"rpc_file": output, "format": fmt, "raster": raster}
         report["reverse_rpc"] = result["reverse"].to_dict()
         report["forward_rpc"] = md
-        base = os.path.splitext(output)[0] + "_pushbroom_report"
-        json_path = self.parameterAsFileOutput(parameters, self.REPORT_JSON, context) or base + ".json"
-        html_path = self.parameterAsFileOutput(parameters, self.REPORT_HTML, context) or base + ".html"
         try:  # atomically, with the writer of the orientation project and the frame reports
             write_atomically(json_path, json.dumps(report, indent=1).encode("utf-8"))
             write_atomically(html_path, validation_html(report).encode("utf-8"))

@@ -27,6 +27,25 @@ def tr(text: str) -> str:
     return QCoreApplication.translate("SolveOrientation", text)
 
 
+def _check_paths(project, path: str, html_path: str, json_path: str, svg_path: str) -> None:
+    """core.paths.check_outputs before anything is written: the reports and the residual SVG
+    against the project file (and its .bak), the scan (every file GDAL reads for it), the
+    project's DEM and each other."""
+    from ..core import paths
+
+    inputs = [
+        ("PROJECT", path),
+        ("PROJECT backup", path + ".bak"),
+        ("scan", project.image.path),
+        ("project DEM", project.settings.dem),
+    ]
+    outputs = [("REPORT_HTML", html_path), ("REPORT_JSON", json_path), ("residual SVG", svg_path)]
+    try:
+        paths.check_outputs(outputs, inputs, rasters=("scan", "project DEM"))
+    except OrientationError as exc:
+        raise QgsProcessingException(str(exc)) from exc
+
+
 class SolveOrientationAlgorithm(QgsProcessingAlgorithm):
     PROJECT = "PROJECT"
     USE_DISTORTION = "USE_DISTORTION"
@@ -110,8 +129,10 @@ class SolveOrientationAlgorithm(QgsProcessingAlgorithm):
         json_path = (
             self.parameterAsFileOutput(parameters, self.REPORT_JSON, context) or base + "_orientation.json"
         )
+        svg_path = os.path.splitext(html_path)[0] + "_residuals.svg"
+        _check_paths(project, path, html_path, json_path, svg_path)
         try:
-            rp.write_report(report, json_path, html_path, os.path.splitext(html_path)[0] + "_residuals.svg")
+            rp.write_report(report, json_path, html_path, svg_path)
         except OSError as exc:
             raise QgsProcessingException(tr("Cannot write the report: ") + str(exc)) from exc
         feedback.pushInfo(rp.format_accuracy_table(report))
