@@ -32,8 +32,16 @@ Heights (method.md §6): GDAL treats RPC heights as ellipsoidal.
 
 * ``"consistent"``: DEM heights are used as they are (same vertical datum as the GCPs); if the
   DEM's CRS is compound, ``RPC_DEM_APPLY_VDATUM_SHIFT=FALSE`` keeps GDAL from converting them.
-* ``"ellipsoidal"``: the RPCs are ellipsoidal and the DEM is orthometric on EGM96;
-  ``RPC_DEM_SRS=EPSG:<horizontal>+5773`` makes GDAL add the geoid (GDAL ≥ 3.2).
+* ``"ellipsoidal"``: the RPCs are ellipsoidal.  What the DEM's heights are is read from its
+  CRS (compound: its vertical CRS) or declared (``dem_heights``, ``geoid``: a grid file or a
+  vertical CRS), see core/dem_heights.py.  Orthometric heights are made ellipsoidal **by us**:
+  a temporary raster of H + N on the DEM's own grid (PROJ evaluating N at every cell
+  centre) is handed to GDAL as ``RPC_DEM`` with ``RPC_DEM_APPLY_VDATUM_SHIFT=FALSE`` and no
+  vertical CRS — GDAL's own vertical shift is never used (GDAL 3.6.2's multi-threaded warper
+  applied it to only half of the rows), no EPSG code is needed, and the result is the same
+  with any number of threads.  With a DEM of unknown vertical datum the heights are used as
+  they are and the plan warns with the error that could cause (the geoid undulation over
+  the footprint, in m and px).
 
 ``RPC_DEMINTERPOLATION=bilinear`` always; ``RPC_DEM_MISSING_VALUE`` only when the caller asks
 for a constant height where the DEM has no data (``dem_missing_height_m``).
@@ -63,6 +71,7 @@ import numpy as np
 from osgeo import gdal, osr
 
 from . import OrientationError
+from . import dem_heights as dem_heights_mod
 from .errors import InputError, RpcError
 
 MAX_DEVIATION_PX = 0.05
@@ -272,7 +281,10 @@ def transformer_options(
     height_mode: str = "consistent",
     dem_missing_height_m: float | None = None,
 ) -> list[str]:
-    """The ``-to`` options of the RPC transformer for the height mode (method.md §6)."""
+    """The ``-to`` options of the RPC transformer for the height mode (method.md §6).
+
+    In ``"ellipsoidal"`` mode `dem_path` must hold ellipsoidal heights (the raster made by
+    core/dem_heights.py for an orthometric DEM): GDAL is told to apply no vertical shift."""
     if height_mode not in HEIGHT_MODES:
         raise InputError(f"unknown height mode {height_mode!r}: use one of {', '.join(HEIGHT_MODES)}")
     opts = [f"RPC_DEM={dem_path}", "RPC_DEMINTERPOLATION=bilinear"]
@@ -280,15 +292,8 @@ def transformer_options(
         if dem_srs.IsCompound():
             opts.append("RPC_DEM_APPLY_VDATUM_SHIFT=FALSE")
     else:
-        if not dem_srs.IsCompound():
-            horiz = dem_srs.Clone()
-            code = horiz.GetAuthorityCode("PROJCS" if horiz.IsProjected() else "GEOGCS")
-            if not code:
-                raise InputError(
-                    "ellipsoidal height mode needs the DEM's horizontal CRS as an EPSG code (to declare it "
-                    "EPSG:<code>+5773, EGM96 heights): assign an EPSG CRS to the DEM"
-                )
-            opts.append(f"RPC_DEM_SRS=EPSG:{code}+{EGM96_VERTICAL_EPSG}")
+        # the DEM holds ellipsoidal heights already (core/dem_heights.py made them): no shift by GDAL
+        opts.append("RPC_DEM_APPLY_VDATUM_SHIFT=FALSE")
     if dem_missing_height_m is not None:
         opts.append(f"RPC_DEM_MISSING_VALUE={float(dem_missing_height_m):.3f}")
     return opts
@@ -541,6 +546,10 @@ class OrthoPlan:
     deviation: dict | None = None
     notes: list[str] = field(default_factory=list)
     grid: DemGrid | None = None  # the DEM-grid method's nodes; None: GDAL's -et
+    dem_heights: dem_heights_mod.DemHeights | None = None  # what the DEM's heights are (ellipsoidal mode)
+    height_dem: dem_heights_mod.TempDem | None = field(default=None, repr=False)  # our H + N raster
+    warnings: list[str] = field(default_factory=list)
+    geoid_error: dict | None = None  # unknown vertical datum: what it could cost (dem_heights)
 
     @property
     def method(self) -> str:
@@ -653,6 +662,44 @@ def _resolve_height_mode(src_ds: gdal.Dataset, height_mode: str | None) -> tuple
     return height_mode, "asked"
 
 
+def _recorded_geoid_grid(src_ds: gdal.Dataset) -> str | None:
+    """The geoid grid the RPC raster records (a frame photo whose GCP heights were converted),
+    unless its heights are ellipsoidal by construction (native)."""
+    for domain in ("RPC_ORTHO", ""):
+        md = src_ds.GetMetadata(domain) or {}
+        if str(md.get("RPCORTHO_HEIGHTS_NATIVE", "")).strip().upper() in ("YES", "TRUE", "1"):
+            return None
+        grid = str(md.get("RPCORTHO_GEOID_GRID", "")).strip()
+        if grid:
+            return grid
+    return None
+
+
+def _warn_unknown_vertical_datum(plan: OrthoPlan, src_ds: gdal.Dataset) -> None:
+    """Ellipsoidal RPCs on a DEM of unknown vertical datum: warn with what it could cost."""
+    pts = plan.coverage.footprint if plan.coverage is not None else np.empty((0, 2))
+    est = None
+    if len(pts):
+        ct = osr.CoordinateTransformation(_srs(plan.target_wkt), _srs("EPSG:4326"))
+        ll = np.asarray(ct.TransformPoints([(float(x), float(y)) for x, y in pts]), float)
+        est = dem_heights_mod.geoid_error_estimate(src_ds, ll[:, 0], ll[:, 1])
+    plan.geoid_error = est
+    text = (
+        "the RPC heights are ellipsoidal but the DEM's vertical datum is unknown (its CRS has no "
+        "vertical part and none was declared): its heights are used as ellipsoidal heights."
+    )
+    if est is not None:
+        text += (
+            f" If they are orthometric, the geoid is missing from them: {est['geoid']} gives "
+            f"N = {est['n_min_m']:.1f}…{est['n_max_m']:.1f} m over the footprint, an error of up to "
+            f"{est['max_abs_n_m']:.1f} m in height that moves the orthophoto by up to "
+            f"{est['max_shift_px']:.1f} px of the scan (≈ {est['max_shift_px'] * plan.gsd_m:.1f} m)."
+        )
+    text += " Declare the DEM's heights: orthometric with its geoid (grid or vertical CRS), or ellipsoidal."
+    plan.warnings.append(text)
+    plan.notes.append("WARNING: " + text)
+
+
 def plan_orthorectify(*args, progress: ProgressFn | None = None, **kwargs) -> OrthoPlan:
     """Check the inputs and build the warp plan (arguments: :func:`_plan_orthorectify`).
 
@@ -698,8 +745,13 @@ def _plan_orthorectify(
     warp_memory_mb: int = DEFAULT_WARP_MEMORY_MB,
     compress: str = "DEFLATE",
     verify: bool = True,
+    dem_heights: str | None = "auto",
+    geoid: str | None = None,
 ) -> OrthoPlan:
-    """The warp plan.  ``error_threshold_px=None`` chooses and
+    """The warp plan.  ``dem_heights`` ("auto", "ellipsoidal", "orthometric") and ``geoid``
+    (a grid file name/path or a vertical CRS) say what the DEM's heights are when the RPCs
+    are ellipsoidal (core/dem_heights.py; "auto": the DEM's compound CRS, else the grid the
+    RPC raster records, else unknown).  ``error_threshold_px=None`` chooses and
     verifies the threshold (:func:`choose_error_threshold`); an explicit value is verified
     too when ``verify`` (the measured deviation is stored in ``plan.deviation``)."""
     src_ds = open_raster(source_path, "raster to orthorectify")
@@ -728,8 +780,30 @@ def _plan_orthorectify(
         raise InputError(f"the approximation error threshold must be 0…{MAX_ERROR_THRESHOLD_PX} px")
 
     mode, mode_source = _resolve_height_mode(src_ds, height_mode)
-    options = transformer_options(dem_path, dem_srs, mode, dem_missing_height_m)
     notes = [f"height mode: {mode} ({mode_source})"]
+    heights, height_dem, rpc_dem_path = None, None, str(dem_path)
+    if mode == "ellipsoidal":
+        heights = dem_heights_mod.resolve_dem_heights(
+            dem_srs, dem_heights, geoid, _recorded_geoid_grid(src_ds)
+        )
+        notes.append(heights.describe())
+        if heights.kind == "orthometric":
+            # freed with the plan, or with this frame if planning fails
+            height_dem = dem_heights_mod.TempDem(
+                dem_heights_mod.ellipsoidal_dem(
+                    dem_ds, heights, dem_heights_mod.footprint_in_dem_crs(src_ds, dem_srs)
+                )
+            )
+            rpc_dem_path = height_dem.path
+            dem_ds = open_raster(rpc_dem_path, "ellipsoidal-height DEM")
+            dem_srs = _dem_srs(dem_ds)
+            notes.append(
+                f"DEM made ellipsoidal by us: h = H + N ({dem_heights_mod.geoid_label(heights.geoid)}, "
+                f"PROJ at every DEM cell centre) on the DEM's own grid ({dem_ds.RasterXSize} × "
+                f"{dem_ds.RasterYSize} cells around the footprint), handed to GDAL as {rpc_dem_path} "
+                "needing no vertical shift"
+            )
+    options = transformer_options(rpc_dem_path, dem_srs, mode, dem_missing_height_m)
 
     _planning_tick(0.01)
     coverage = dem_coverage(src_ds, dem_ds, target_srs, options)
@@ -790,7 +864,11 @@ def _plan_orthorectify(
         gsd_m=gsd,
         coverage=coverage,
         notes=notes,
+        dem_heights=heights,
+        height_dem=height_dem,
     )
+    if heights is not None and heights.kind == "unknown":
+        _warn_unknown_vertical_datum(plan, src_ds)
     w, h = plan.size
     if w * h > 2_000_000_000 or w < 1 or h < 1:
         raise InputError(f"the output would be {w} × {h} pixels: check the resolution and the extent")

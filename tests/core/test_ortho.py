@@ -207,7 +207,10 @@ def test_transformer_options_for_each_height_mode():
         "RPC_DEM=d.tif",
         "RPC_DEMINTERPOLATION=bilinear",
     ]
-    assert "RPC_DEM_SRS=EPSG:23700+5773" in ortho.transformer_options("d.tif", srs, "ellipsoidal")
+    # ellipsoidal: the DEM given holds ellipsoidal heights (core/dem_heights.py made them), so
+    # GDAL is told to shift nothing — its own vertical shift is never used (GDAL 3.6.2 threads)
+    ell = ortho.transformer_options("d.tif", srs, "ellipsoidal")
+    assert "RPC_DEM_APPLY_VDATUM_SHIFT=FALSE" in ell and not any("RPC_DEM_SRS" in o for o in ell)
     compound = osr.SpatialReference()
     compound.SetFromUserInput("EPSG:23700+5773")
     assert "RPC_DEM_APPLY_VDATUM_SHIFT=FALSE" in ortho.transformer_options("d.tif", compound, "consistent")
@@ -217,8 +220,8 @@ def test_transformer_options_for_each_height_mode():
 
 
 def test_ellipsoidal_mode_moves_the_ground_by_the_geoid(scene):
-    """With RPC_DEM_SRS=EPSG:23700+5773 GDAL adds the EGM96 undulation (≈ +43.5 m near
-    Budapest) to the DEM heights: the image point of a ground point moves by N·r/D."""
+    """With the DEM declared orthometric on EGM96 the plan's DEM holds H + N (N ≈ +43.8 m
+    near Budapest): the image point of a ground point moves by N·r/D."""
     src = gdal.Open(scene["src"])
     srs = osr.SpatialReference()
     srs.ImportFromEPSG(23700)
@@ -226,15 +229,17 @@ def test_ellipsoidal_mode_moves_the_ground_by_the_geoid(scene):
     pts = [(x + 300.0, y + 200.0, 0.0)]
     res = {}
     for mode in ortho.HEIGHT_MODES:
-        opts = ortho.transformer_options(scene["dem"], srs, mode)
-        tr = gdal.Transformer(src, None, ["METHOD=RPC", f"DST_SRS={srs.ExportToWkt()}", *opts])
+        plan = _plan(scene, height_mode=mode, dem_heights="orthometric", geoid="egm96_15.gtx")
+        tr = gdal.Transformer(
+            src, None, ["METHOD=RPC", f"DST_SRS={srs.ExportToWkt()}", *plan.transformer_options]
+        )
         (p,), ok = tr.TransformPoints(1, pts)
         assert ok[0]
         res[mode] = np.array(p[:2])
     shift_px = np.hypot(*(res["ellipsoidal"] - res["consistent"]))
     d = 0.1524 * 30000.0
     r = math.hypot(300.0, 200.0)
-    assert shift_px == pytest.approx(43.5 * r / d, rel=0.1)  # ≈ 3.4 px
+    assert shift_px == pytest.approx(43.8 * r / d, rel=0.1)  # ≈ 3.4 px
 
 
 def test_gdalwarp_command_line_is_complete(scene):
@@ -636,7 +641,8 @@ def test_unknown_crs_and_out_of_range_parameters(scene):
 
 def test_height_mode_recorded_by_rpc_io_is_used(scene, tmp_path):
     """A raster whose metadata says its RPCs are ellipsoidal (core/rpc_io.HeightMode) is
-    orthorectified with the DEM declared EGM96, unless the caller says otherwise."""
+    orthorectified with the DEM taken as orthometric on the recorded geoid grid (made
+    ellipsoidal by core/dem_heights.py), unless the caller says otherwise."""
     from core.rpc_io import HeightMode
 
     vrt = str(tmp_path / "ellipsoidal.vrt")
@@ -649,7 +655,9 @@ def test_height_mode_recorded_by_rpc_io_is_used(scene, tmp_path):
         vrt, scene["dem"], str(tmp_path / "o.tif"), "EPSG:23700", error_threshold_px=0.05
     )
     assert plan.height_mode == "ellipsoidal"
-    assert "RPC_DEM_SRS=EPSG:23700+5773" in plan.transformer_options
+    assert plan.dem_heights.kind == "orthometric" and plan.dem_heights.geoid == "egm96_15.gtx"
+    assert f"RPC_DEM={plan.height_dem.path}" in plan.transformer_options
+    assert not any("RPC_DEM_SRS" in o for o in plan.transformer_options)
     assert any("recorded in the RPC raster's metadata" in n for n in plan.notes)
     plan = ortho.plan_orthorectify(
         vrt,
