@@ -67,6 +67,7 @@ class OrientationSolution:
     skipped_gcps: list[str] = field(default_factory=list)
     warnings: list[str] = field(default_factory=list)
     frame_cost: dict | None = None  # projected frame only: `flat_frame_cost`
+    frame_warning: str | None = None  # the flat frame's cost above FLAT_FRAME_WARN_GSD (also in warnings)
 
     @property
     def gsd_m(self) -> float:
@@ -284,12 +285,13 @@ def solve_project(project: Project) -> OrientationSolution:
         solution.frame_cost = flat_frame_cost(solution)
         cost = solution.frame_cost
         if cost["max_gsd"] > FLAT_FRAME_WARN_GSD:
-            warnings.append(
+            solution.frame_warning = (
                 f"The flat projected frame (the published method) misplaces this photo by up to "
                 f"{cost['max_m']:.2f} m = {cost['max_gsd']:.2f} GSD over its footprint (Earth curvature "
                 "and the map projection's scale, against the rigorous ENU frame with the same GCPs). "
                 'Choose the rigorous frame (settings.frame "enu") unless you need the published method.'
             )
+            warnings.append(solution.frame_warning)
     return solution
 
 

@@ -565,6 +565,8 @@ class GenerateRpcVrtAlgorithm(QgsProcessingAlgorithm):
             )
             solution = solve_project(project)
             steps.pushInfo(format_orientation_report(solution))
+            if solution.frame_warning:
+                steps.pushWarning(solution.frame_warning)
             _stop_if_cancelled(feedback)
             steps.setCurrentStep(1)
             height_range = self._height_range(parameters, context, solution, feedback)

@@ -116,6 +116,8 @@ class SolveOrientationAlgorithm(QgsProcessingAlgorithm):
             feedback.setProgress(10)
             solution = solve_project(project)
             feedback.pushInfo(format_orientation_report(solution))
+            if solution.frame_warning:
+                feedback.pushWarning(solution.frame_warning)
             report = rp.report_from_orientation(orientation_report(solution), project)
         except OrientationError as exc:
             raise QgsProcessingException(str(exc)) from exc
