@@ -376,10 +376,12 @@ def _terrain_heights(dem_path, sensor, cols, rows, start_m: float) -> np.ndarray
     steps from `start_m`); None without a readable DEM covering every pixel's ground point."""
     if not dem_path:
         return None
-    import pyproj
     from osgeo import gdal
 
-    ds = gdal.OpenEx(str(dem_path), gdal.OF_RASTER)
+    try:
+        ds = gdal.OpenEx(str(dem_path), gdal.OF_RASTER)
+    except RuntimeError:  # a missing or unreadable DEM (with GDAL exceptions on): no terrain
+        ds = None
     if ds is None or ds.GetSpatialRef() is None:
         return None
     gt = ds.GetGeoTransform()
@@ -387,9 +389,7 @@ def _terrain_heights(dem_path, sensor, cols, rows, start_m: float) -> np.ndarray
         return None
     band = ds.GetRasterBand(1)
     nodata = band.GetNoDataValue()
-    to_dem = pyproj.Transformer.from_crs(
-        "EPSG:4326", pyproj.CRS.from_wkt(ds.GetSpatialRef().ExportToWkt()), always_xy=True
-    )
+    to_dem = transformer("EPSG:4326", ds.GetSpatialRef().ExportToWkt())
     h = np.full(cols.shape, float(start_m))
     window = None
     for _ in range(8):

@@ -239,6 +239,12 @@ def test_reports_state_the_flat_frame_cost_and_the_refraction(scenes):
     text = format_orientation_report(flat)
     assert "flat projected frame's cost" in text and f"{cost['max_m']:.3f} m" in text
 
+    # without a readable DEM the cost is taken over the height range (the GCPs' heights)
+    nodem = solve_project(s.project(frame="projected", dem=os.path.join(s.tmp, "missing.tif")))
+    assert nodem.frame_cost["heights"] == "height range"
+    assert nodem.frame_cost["max_m"] == nodem.frame_cost["range_max_m"]
+    assert abs(nodem.frame_cost["max_m"] - cost["max_m"]) < 0.2 * cost["max_m"]
+
     sol = solve_project(s.project())
     rep = rp.report_from_orientation(orientation_report(sol), sol.project)
     assert rep["geometry"]["frame"] == "enu" and rep["geometry"]["flat_frame_cost"] is None
