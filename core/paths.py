@@ -203,15 +203,17 @@ def is_own_output(path: str, project_path: str | None) -> bool:
     return os.path.isfile(marked) and same_file(marked, project_path)
 
 
-def keep_backup(path: str) -> str | None:
+def keep_backup(path: str, inputs: Labelled = (), rasters: Iterable[str] = ()) -> str | None:
     """Keep the existing file at ``path`` as ``<path>.bak`` (replacing an older .bak); return
     the .bak path, or None when there is no file.  A hard link when the filesystem allows
     it (no copy of a large orthophoto), else a copy; ``path`` itself is untouched.  Only
     for outputs whose writer replaces the file by renaming a new one into place (a writer
-    that wrote into the file would change the linked .bak too).  Raises InputError."""
+    that wrote into the file would change the linked .bak too).  The .bak is an output
+    too: checked against ``inputs`` / ``rasters`` as in `check_outputs`.  Raises InputError."""
     if not os.path.isfile(path):
         return None
     bak = path + ".bak"
+    check_outputs([("backup", bak)], inputs, rasters)
     tmp = os.path.join(
         os.path.dirname(os.path.abspath(path)), f".{os.path.basename(bak)}.{uuid.uuid4().hex[:8]}"
     )

@@ -550,7 +550,14 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
             )
             return False
         try:
-            cpaths.keep_backup(out)
+            dem = self.dem_layer()
+            inputs = [
+                ("scan", self.session.scan_path),
+                ("project", self.session.project_path),
+                ("DEM", dem.source() if dem is not None else None),
+                ("INPUT", params.get("INPUT")),
+            ]
+            cpaths.keep_backup(out, inputs, rasters=("scan", "DEM", "INPUT"))
         except OrientationError as e:
             self._message(str(e), error=True)
             return False

@@ -132,3 +132,7 @@ def test_own_output_marker_and_backup(data):
     assert paths.keep_backup(vrt) == bak and paths.keep_backup(vrt) == bak
     assert sorted(os.listdir(os.path.dirname(vrt))) == listing
     assert open(bak, "rb").read() == open(vrt, "rb").read()
+    # the .bak is an output: never an input's file
+    os.rename(data["dem"], vrt + ".bak")
+    with pytest.raises(InputError, match="backup .*scan.vrt.bak is the same file as the DEM input"):
+        paths.keep_backup(vrt, [("DEM", vrt + ".bak")], rasters=["DEM"])
