@@ -75,7 +75,8 @@ def raster_size(path_or_ds) -> tuple[int, int]:
 
 def strip_georeference(xml: str, keep_rpc: bool = False) -> str:
     """A VRT's XML without GeoTransform, SRS, GCPList, GEOLOCATION (and RPC unless ``keep_rpc``)
-    metadata; everything else (bands, sources, other metadata) is kept as it is."""
+    metadata and the AREA_OR_POINT item; everything else (bands, sources, other metadata) is
+    kept as it is."""
     root = ET.fromstring(xml)
     if root.tag != "VRTDataset":
         raise InputError(f"not a GDAL VRT (root element {root.tag!r})")
@@ -83,6 +84,13 @@ def strip_georeference(xml: str, keep_rpc: bool = False) -> str:
     for child in list(root):
         if child.tag in _GEOREF_ELEMENTS or (child.tag == "Metadata" and child.get("domain") in domains):
             root.remove(child)
+        elif child.tag == "Metadata" and not child.get("domain"):
+            # AREA_OR_POINT says how to read the geotransform (GeoTIFF tags): none is left
+            for item in child.findall("MDI"):
+                if item.get("key") == "AREA_OR_POINT":
+                    child.remove(item)
+            if not len(child):
+                root.remove(child)
     return ET.tostring(root, encoding="unicode")
 
 

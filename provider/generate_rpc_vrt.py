@@ -368,8 +368,11 @@ class GenerateRpcVrtAlgorithm(QgsProcessingAlgorithm):
             _heights_from_dem(gcps, dem.source(), object_crs)
             feedback.pushInfo(tr("GCP heights taken from the DEM ") + dem.source())
         raw_path = raw.source()
+        # GDAL's size: QGIS warps a scan with GCPs, RPCs or a rotated world file on the fly
+        from ..core.raster import raster_size
+
         project = pj.Project(
-            image=pj.ImageInfo(raw_path, raw.width(), raw.height()),
+            image=pj.ImageInfo(raw_path, *raster_size(raw_path)),
             camera=camera,
             object_crs=object_crs,
             fiducials=pj.read_fiducial_csv(fid_path),
@@ -463,6 +466,22 @@ class GenerateRpcVrtAlgorithm(QgsProcessingAlgorithm):
         for m in dict.fromkeys(messages):
             feedback.pushWarning(m)
         return fit
+
+    def _warn_own_georeference(self, fmt, scan_path, feedback):
+        """A sidecar cannot hide the scan's own georeference (a world file, GeoTIFF tags): say so.
+        (The VRT and the GeoTIFF drop it, core/raster.py.)"""
+        from ..core.raster import georeference
+
+        own = [g for g in georeference(scan_path) if g != "RPCs"] if fmt in ("rpb", "rpctxt") else []
+        if own:
+            feedback.pushWarning(
+                tr("The scan carries its own georeference: ")
+                + ", ".join(own)
+                + tr(
+                    ". QGIS and gdalwarp without -rpc place the scan by it, not by the RPCs beside it "
+                    "(Orthorectify uses the RPCs): write the VRT (the default) or the GeoTIFF instead."
+                )
+            )
 
     def _write(self, fmt, rpc, scan_path, output, overwrite, solution, project_path=None):
         """Write the RPC (core.rpc_io); returns the raster path GDAL should open to see it.
@@ -583,6 +602,7 @@ class GenerateRpcVrtAlgorithm(QgsProcessingAlgorithm):
             _stop_if_cancelled(feedback)
             steps.setCurrentStep(2)
             steps.pushInfo(tr("Writing the RPC…"))
+            self._warn_own_georeference(fmt, scan_path, feedback)
             raster = self._write(fmt, fit.rpc, scan_path, output, overwrite, solution, project_path)
             steps.setCurrentStep(3)
             gdal_max, gdal_n = self._gdal_check(raster, solution, height_range)

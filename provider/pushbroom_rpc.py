@@ -220,6 +220,7 @@ class PushbroomRpcAlgorithm(QgsProcessingAlgorithm):
     def processAlgorithm(self, parameters, context, feedback):
         from ..core.project import write_atomically
         from ..core.pushbroom_io import read_pushbroom
+        from ..core.raster import raster_size
         from ..core.rpc_io import rpb_path
         from ..core.rpc_reverse import check_points, fit_and_validate, validation_html
 
@@ -261,10 +262,12 @@ class PushbroomRpcAlgorithm(QgsProcessingAlgorithm):
         try:
             feedback.pushInfo(tr("Reading the push-broom metadata…"))
             model = read_pushbroom(metadata_path)
-            if layer is not None and (layer.width(), layer.height()) != (model.width, model.height):
+            # GDAL's size: QGIS warps a raster with GCPs, RPCs or a rotated geotransform on the fly
+            size = raster_size(raster) if layer is not None else None
+            if size is not None and size != (model.width, model.height):
                 raise QgsProcessingException(
                     tr("The raster's size does not match the metadata's image size: ")
-                    + f"{layer.width()} × {layer.height()} px vs {model.width} × {model.height} px"
+                    + f"{size[0]} × {size[1]} px vs {model.width} × {model.height} px"
                 )
             feedback.setProgress(10)
             feedback.pushInfo(tr("Fitting forward and reverse RPCs to the line-of-sight model…"))

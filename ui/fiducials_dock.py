@@ -31,7 +31,7 @@ from .commands import PlaceFiducialCommand, SessionStateCommand
 from .dock_base import ScanDockMixin, disconnect_quietly, nearest_id
 from .dock_base import fmt_number as _fmt
 from .dock_base import parse_number as _number
-from .scan_canvas import map_to_pixel, xy_to_pixel
+from .scan_canvas import map_to_pixel, scan_layer, xy_to_pixel
 from .tasks import BuildOverviewsTask, has_overviews
 
 FORM_CLASS, _ = uic.loadUiType(os.path.join(os.path.dirname(__file__), "fiducials_dock.ui"))
@@ -437,7 +437,7 @@ class FiducialsDock(ScanDockMixin, QDockWidget, FORM_CLASS):
 
     def open_scan(self, path: str) -> bool:
         """Show the scan, start overviews if it has none, restore its project. False on failure."""
-        layer = QgsRasterLayer(path, os.path.basename(path), "gdal")
+        layer = scan_layer(path)  # in pixel space, whatever georeference the scan carries
         if not layer.isValid():
             self._message(tr("The file cannot be opened as a raster: {path}").format(path=path), error=True)
             return False

@@ -2,10 +2,15 @@
 
 QGIS draws a raster without georeference with `x = col`, `y = -row`; so a click at
 map (x, y) on this canvas means pixel `col = x`, `row = -y` (GDAL convention, origin
-at the top-left corner of the scan).
+at the top-left corner of the scan). A scan with its own georeference (a world file,
+GeoTIFF tags, an .aux.xml, GCPs or RPCs) is shown through a VRT without it
+(`scan_layer`), so the same convention holds for every scan.
 """
 
 from __future__ import annotations
+
+import hashlib
+import os
 
 from qgis.core import (
     QgsCoordinateReferenceSystem,
@@ -20,6 +25,38 @@ from qgis.PyQt.QtGui import QColor, QFont
 from qgis.PyQt.QtWidgets import QGraphicsSimpleTextItem
 
 PICK_TOLERANCE_PX = 8  # screen pixels within which a press grabs an existing mark
+SCAN_VIEW_DIR = "/vsimem/rpc_ortho_scan_views"  # the pixel-space VRTs of georeferenced scans
+
+
+def scan_layer(path: str) -> QgsRasterLayer:
+    """The raw scan as a layer that the scan canvas draws in pixel space (x = col, y = −row).
+
+    QGIS would draw a scan with its own georeference in world-file units, or warp it on
+    the fly by its GCPs, RPCs or a rotated geotransform (changing its width and height):
+    such a scan is opened through an in-memory VRT without georeference
+    (core.raster.pixel_space_vrt_xml; one small XML per scan, kept for the session).
+    Its pixels, size and overviews are the scan's. The layer's custom property
+    "rpc_ortho/scan" holds the scan's path.
+    """
+    from osgeo import gdal
+
+    from ..core import OrientationError
+    from ..core import raster as core_raster
+
+    path = os.path.abspath(path)
+    name = os.path.basename(path)
+    source = path
+    try:
+        georeferenced = bool(core_raster.georeference(path))
+    except OrientationError:
+        georeferenced = False  # not a raster GDAL opens: the layer is invalid, the dock says so
+    if georeferenced:
+        digest = hashlib.sha1(path.encode("utf-8")).hexdigest()[:16]
+        source = f"{SCAN_VIEW_DIR}/{digest}/{os.path.splitext(name)[0]}.vrt"
+        gdal.FileFromMemBuffer(source, core_raster.pixel_space_vrt_xml(path).encode("utf-8"))
+    layer = QgsRasterLayer(source, name, "gdal")
+    layer.setCustomProperty("rpc_ortho/scan", path)
+    return layer
 
 
 def pixel_to_map(col: float, row: float) -> QgsPointXY:

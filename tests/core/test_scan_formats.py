@@ -145,9 +145,7 @@ def test_the_vrt_carries_the_rpcs_and_no_georeference_of_the_scan(tmp_path, kind
     assert ds.GetGCPCount() == 0 and ds.GetProjection() == ""
     same_rpc(rpc_io.read_rpc(ds), rpc)
     assert ds.GetMetadata("RPC") == ref.GetMetadata("RPC")
-    md = ds.GetMetadata()
-    assert md.pop("AREA_OR_POINT", "Area") == "Area"  # GeoTIFF tags: the pixel-is-area convention
-    assert md == ref.GetMetadata()
+    assert ds.GetMetadata() == ref.GetMetadata()  # (no AREA_OR_POINT of GeoTIFF tags either)
     np.testing.assert_array_equal(ds.ReadAsArray(), ref.ReadAsArray())
     # GDAL's default transformer places the VRT by its RPCs, as the -rpc one does
     assert _default_vs_rpc_transformer(out) < 1e-9
