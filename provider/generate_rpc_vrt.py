@@ -272,7 +272,11 @@ class GenerateRpcVrtAlgorithm(QgsProcessingAlgorithm):
             QgsProcessingParameterBoolean(
                 self.OVERWRITE, tr("Overwrite existing RPC files"), defaultValue=False
             ),
-            tr("Replace an existing VRT/sidecar of the same name; if off, an existing file is an error."),
+            tr(
+                "Replace an existing VRT/sidecar of the same name; if off, an existing file is an error. "
+                "An input (the scan and the files GDAL reads for it, a DEM, the project) or a read-only "
+                "file is never replaced."
+            ),
         )
         add(
             RpcRasterDestination(self.OUTPUT, tr("Raster with RPCs"), optional=True, createByDefault=True),

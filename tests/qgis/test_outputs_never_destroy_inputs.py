@@ -223,3 +223,32 @@ def test_pushbroom_reports_never_replace_the_metadata_or_the_scene(provider_load
         "same file as the RASTER input",
         str(tmp_path),
     )
+
+
+def test_solve_orientation_reports_never_replace_the_project_or_scan(provider_loaded, rpc_scene):
+    _, paths = rpc_scene
+    folder = os.path.dirname(paths["scan"])
+    p = {"PROJECT": paths["project"]}
+    _refused(
+        "rpcortho:solveorientation", dict(p, REPORT_JSON=paths["project"]), "same file as the PROJECT", folder
+    )
+    _refused("rpcortho:solveorientation", dict(p, REPORT_HTML=paths["scan"]), "same file as the scan", folder)
+
+
+def test_generate_from_files_reports_never_replace_the_camera_or_gcps(provider_loaded, rpc_scene, tmp_path):
+    scene, paths = rpc_scene
+    folder = os.path.dirname(paths["scan"])
+    p = {
+        "RAW": paths["scan"],
+        "CAMERA": paths["camera"],
+        "FIDUCIALS": paths["fiducials_csv"],
+        "GCPS": paths["gcps_csv"],
+        "GCP_CRS": scene.crs,
+        "OUTPUT": str(tmp_path / "r.vrt"),
+    }
+    _refused(
+        "rpcortho:generaterpcvrt", dict(p, REPORT_JSON=paths["camera"]), "same file as the CAMERA", folder
+    )
+    _refused(
+        "rpcortho:generaterpcvrt", dict(p, REPORT_HTML=paths["gcps_csv"]), "same file as the GCPS", folder
+    )
