@@ -42,6 +42,7 @@ PROJECT_SUFFIX = ".rpcortho.json"
 
 INTERIOR_MODELS = ("affine", "similarity", "projective")
 FRAMES = ("projected", "enu")
+DEM_HEIGHTS = ("auto", "ellipsoidal", "orthometric")  # = core.dem_heights.DEM_HEIGHTS
 HEIGHT_MODES = ("consistent", "ellipsoidal")
 RPC_ORDERS = (1, 2, 3)
 Z_SOURCES_FIXED = ("manual", "gcp file")
@@ -136,6 +137,9 @@ class Settings:
     height_margin_m: float = 0.0
     dem: str | None = None  # absolute path in memory, relative to the project on disk
     refraction: bool = True  # atmospheric refraction (standard atmosphere) in the camera model
+    # what the DEM's heights are for Orthorectify with ellipsoidal RPCs (core/dem_heights.py):
+    dem_heights: str = "auto"  # "auto" (its compound CRS, else geoid_grid) | "ellipsoidal" | "orthometric"
+    dem_geoid: str | None = None  # the DEM's geoid: a grid file name/path or a vertical CRS (EPSG:3855)
 
 
 # What a *missing* settings key means in a file on disk: the behaviour of the plugin that
@@ -372,6 +376,8 @@ def project_to_dict(project: Project, base_dir: str) -> dict:
             "frame": s.frame,
             "height_mode": s.height_mode,
             "geoid_grid": s.geoid_grid,
+            "dem_heights": s.dem_heights,
+            "dem_geoid": s.dem_geoid,
             "use_distortion": s.use_distortion,
             "blunder_threshold": s.blunder_threshold,
             "max_iterations": s.max_iterations,
@@ -580,6 +586,16 @@ def _settings_from_dict(s: dict, base_dir: str) -> Settings:
             raise _fail("settings.height_range_m", f"must be [min, max] with min < max (found {list(hr)})")
     grid = s.get("geoid_grid")
     dem = s.get("dem")
+    dem_geoid = s.get("dem_geoid")
+    if dem_geoid is not None:
+        from .dem_heights import check_geoid
+
+        try:
+            dem_geoid = check_geoid(_text(dem_geoid, "settings.dem_geoid"))
+        except InputError as exc:
+            raise _fail(
+                "settings.dem_geoid", "must be a geoid grid file or a vertical CRS: " + str(exc)
+            ) from None
     return Settings(
         frame=_choice(s.get("frame", LEGACY_SETTINGS["frame"]), "settings.frame", FRAMES),
         height_mode=_choice(s.get("height_mode", d.height_mode), "settings.height_mode", HEIGHT_MODES),
@@ -596,6 +612,8 @@ def _settings_from_dict(s: dict, base_dir: str) -> Settings:
         height_margin_m=_nonnegative(s.get("height_margin_m", d.height_margin_m), "settings.height_margin_m"),
         dem=None if dem is None else _from_disk_path(_text(dem, "settings.dem"), base_dir),
         refraction=_bool(s.get("refraction", LEGACY_SETTINGS["refraction"]), "settings.refraction"),
+        dem_heights=_choice(s.get("dem_heights", d.dem_heights), "settings.dem_heights", DEM_HEIGHTS),
+        dem_geoid=dem_geoid,
     )
 
 

@@ -7,8 +7,17 @@ INPUT               raster with RPCs (the VRT from Generate RPC VRT, or any rast
                     .RPB / _RPC.TXT / GeoTIFF RPC tags)
 DEM                 DEM raster, any CRS (heights in metres)
 HEIGHT_MODE         enum: 0 = auto (the mode recorded in the RPC VRT, else consistent),
-                    1 = consistent datum (DEM heights as they are), 2 = ellipsoidal with
-                    geoid (DEM declared EPSG:<horizontal>+5773, EGM96)
+                    1 = consistent datum (DEM heights as they are), 2 = ellipsoidal (the
+                    RPC heights are ellipsoidal; the DEM's heights are made ellipsoidal by
+                    the plugin, core/dem_heights.py)
+DEM_HEIGHTS         enum, ellipsoidal mode: 0 = auto (the DEM's compound CRS, else the
+                    project's settings.dem_heights/dem_geoid, else the geoid grid the RPC
+                    raster records, else unknown: a warning), 1 = ellipsoidal,
+                    2 = orthometric on GEOID
+GEOID               optional text: the DEM's geoid, a grid file name or path
+                    (egm96_15.gtx, us_nga_egm08_25.tif) or a vertical CRS (EPSG:3855)
+REPORT_JSON         optional: the accuracy report to update with the orthophoto row
+                    (default: <raster>_report.json beside the RPC raster, if it exists)
 DEM_MISSING_HEIGHT  optional, m: constant height where the DEM has no data; unset = the DEM
                     must cover the whole footprint
 TARGET_CRS          CRS of the orthophoto (default EPSG:23700)
@@ -29,7 +38,9 @@ WARP_MEMORY         MB (16…4096, default 512)
 OUTPUT              GeoTIFF path
 =================== ======================================================================
 
-Outputs: OUTPUT, GDALWARP_COMMAND (the equivalent command line), ERROR_THRESHOLD_PX (0 with
+Outputs: ORTHO_RMS_M (the orthophoto row's RMSE_r at the project's check points, or NaN),
+ORTHO_CHECK_POINTS (how many), REPORT_JSON (the report updated, or ""), OUTPUT,
+GDALWARP_COMMAND (the equivalent command line), ERROR_THRESHOLD_PX (0 with
 the DEM grid), MAX_DEVIATION_PX (measured maximum on the sampled rows, source pixels; the
 default keeps it ≤ 0.05 px), GSD_M.
 """
@@ -48,15 +59,18 @@ from qgis.core import (
     QgsProcessingParameterDefinition,
     QgsProcessingParameterEnum,
     QgsProcessingParameterExtent,
+    QgsProcessingParameterFile,
     QgsProcessingParameterNumber,
     QgsProcessingParameterRasterDestination,
     QgsProcessingParameterRasterLayer,
+    QgsProcessingParameterString,
 )
 from qgis.PyQt.QtCore import QCoreApplication
 
 from ..core import OrientationError, ortho
 
 HEIGHT_MODE_CHOICES = ("auto", "consistent", "ellipsoidal")
+DEM_HEIGHTS_CHOICES = ("auto", "ellipsoidal", "orthometric")
 PLAN_SHARE = 0.15
 """Share of the progress bar given to the planning (checks, footprint, the exact nodes and the
 verification on whole rows); the warp and the overviews fill the rest."""
@@ -105,10 +119,60 @@ def _project_of(raster_path: str) -> str | None:
     )
 
 
+def _load_project(path: str | None, feedback):
+    """The project the RPC raster was made for (its RPCORTHO_PROJECT), or None (with a note)."""
+    if not path or not os.path.isfile(path):
+        return None
+    from ..core import project as pj
+
+    try:
+        return pj.load(path)
+    except OrientationError as e:
+        feedback.pushWarning(tr("The project of the RPC raster cannot be read: ") + str(e))
+        return None
+
+
+def _report_beside(raster_path: str) -> str | None:
+    """Generate RPC VRT's default report for this raster (<raster>_report.json), if it exists."""
+    path = os.path.splitext(raster_path)[0] + "_report.json"
+    return path if os.path.isfile(path) else None
+
+
+def _html_of(json_path: str) -> str:
+    base = (
+        json_path[: -len("_report.json")]
+        if json_path.endswith("_report.json")
+        else os.path.splitext(json_path)[0]
+    )
+    return base + "_report.html"
+
+
+def _check_report_paths(json_path, html_path, out, src_path, dem_path, project_path) -> None:
+    """The report files are outputs too: never an input, never the orthophoto."""
+    from ..core import paths
+
+    inputs = [("INPUT", src_path), ("DEM", dem_path)]
+    if project_path:
+        inputs.append(("project", project_path))
+    try:
+        paths.check_outputs(
+            [("OUTPUT", out), ("REPORT_JSON", json_path), ("REPORT_HTML", html_path)],
+            inputs,
+            rasters=("INPUT", "DEM"),
+        )
+    except OrientationError as e:
+        raise QgsProcessingException(str(e)) from e
+
+
 class OrthorectifyAlgorithm(QgsProcessingAlgorithm):
     INPUT = "INPUT"
     DEM = "DEM"
     HEIGHT_MODE = "HEIGHT_MODE"
+    DEM_HEIGHTS = "DEM_HEIGHTS"
+    GEOID = "GEOID"
+    REPORT_JSON = "REPORT_JSON"
+    ORTHO_RMS_M = "ORTHO_RMS_M"
+    ORTHO_CHECK_POINTS = "ORTHO_CHECK_POINTS"
     DEM_MISSING_HEIGHT = "DEM_MISSING_HEIGHT"
     TARGET_CRS = "TARGET_CRS"
     RESOLUTION = "RESOLUTION"
@@ -185,9 +249,48 @@ class OrthorectifyAlgorithm(QgsProcessingAlgorithm):
             ),
             tr(
                 "Consistent datum: DEM heights are used as they are (GCP heights and DEM in the same "
-                "vertical datum). Ellipsoidal: the DEM is orthometric on EGM96 and GDAL adds the geoid "
-                "to match ellipsoidal RPC heights."
+                "vertical datum). Ellipsoidal: the RPC heights are ellipsoidal; an orthometric DEM is "
+                "made ellipsoidal by the plugin (h = H + N on the DEM's own grid, N by PROJ)."
             ),
+        )
+        self._add(
+            QgsProcessingParameterEnum(
+                self.DEM_HEIGHTS,
+                tr("DEM heights (ellipsoidal mode)"),
+                options=[
+                    tr("Auto (the DEM's CRS, else the project)"),
+                    tr("Ellipsoidal"),
+                    tr("Orthometric on the geoid"),
+                ],
+                defaultValue=0,
+            ),
+            tr(
+                "What the DEM's heights are when the RPC heights are ellipsoidal. Auto: the vertical "
+                "CRS of a compound DEM CRS, else the project's setting, else the geoid grid the RPC "
+                "raster records; if none, the heights are used as they are and a warning gives the "
+                "error this could cause."
+            ),
+        )
+        self._add(
+            QgsProcessingParameterString(self.GEOID, tr("Geoid of the DEM"), optional=True),
+            tr(
+                "A geoid grid file name or path (egm96_15.gtx, us_nga_egm08_25.tif, a national geoid) "
+                "or a vertical CRS (EPSG:3855). Empty: EGM96 or the grid the RPC raster records."
+            ),
+            advanced=True,
+        )
+        self._add(
+            QgsProcessingParameterFile(
+                self.REPORT_JSON,
+                tr("Accuracy report to update (JSON)"),
+                extension="json",
+                optional=True,
+            ),
+            tr(
+                "The report of Generate RPC VRT; its orthophoto row is filled from the project's check "
+                "points. Empty: the report beside the RPC raster, if any."
+            ),
+            advanced=True,
         )
         self._add(
             QgsProcessingParameterNumber(
@@ -291,6 +394,66 @@ class OrthorectifyAlgorithm(QgsProcessingAlgorithm):
         )
         self.addOutput(QgsProcessingOutputNumber(self.MAX_DEVIATION_PX, tr("Measured max deviation (px)")))
         self.addOutput(QgsProcessingOutputNumber(self.GSD_M, tr("GSD estimate (m)")))
+        self.addOutput(
+            QgsProcessingOutputNumber(self.ORTHO_RMS_M, tr("Orthophoto RMSE at the check points (m)"))
+        )
+        self.addOutput(
+            QgsProcessingOutputNumber(self.ORTHO_CHECK_POINTS, tr("Check points on the orthophoto"))
+        )
+        self.addOutput(QgsProcessingOutputString(self.REPORT_JSON, tr("Updated accuracy report")))
+
+    def _ortho_row(self, plan, project, report_json, report_html, feedback):
+        """The accuracy table's orthophoto row from the project's check points (their scan
+        pixel through the RPC and the DEM as the orthophoto places them, minus the surveyed
+        position), logged and written into the report when there is one.
+        Returns (RMSE_r m or NaN, number of check points, the updated report or "")."""
+        import json
+
+        from ..core import report as rp
+        from ..core.ortho_accuracy import ortho_check_points, ortho_row_source
+
+        if project is None:
+            feedback.pushInfo(
+                tr(
+                    "No project recorded in the RPC raster: the orthophoto row of the accuracy table "
+                    "is not computed."
+                )
+            )
+            return float("nan"), 0, ""
+        try:
+            meas = ortho_check_points(plan, project)
+        except OrientationError as e:
+            feedback.pushWarning(tr("The orthophoto row cannot be computed: ") + str(e))
+            return float("nan"), 0, ""
+        if not meas or not meas["count"]:
+            feedback.pushInfo(tr("The project has no check points: the orthophoto row is not computed."))
+            return float("nan"), 0, ""
+        source = ortho_row_source(meas, plan.output_path)
+        row = rp.accuracy_row(
+            [], [], [p["dx_m"] for p in meas["points"]], [p["dy_m"] for p in meas["points"]], None
+        )
+        feedback.pushInfo(
+            tr("Orthophoto at {n} check points: RMSE_x {x:.3f} m, RMSE_y {y:.3f} m, RMSE_r {r:.3f} m").format(
+                n=meas["count"], x=row["rmse_x_m"], y=row["rmse_y_m"], r=row["rmse_r_m"]
+            )
+        )
+        if not report_json:
+            return row["rmse_r_m"], meas["count"], ""
+        try:
+            with open(report_json, encoding="utf-8") as f:
+                report = json.load(f)
+            if not isinstance(report, dict) or report.get("format") != rp.REPORT_FORMAT:
+                raise ValueError("not an RPC Ortho accuracy report")
+            report.setdefault("accuracy", {})
+            report.setdefault("check_points", [])
+            rp.set_ortho_accuracy(report, meas, source)
+            report.setdefault("outputs", {})["orthophoto"] = plan.output_path
+            rp.write_report(report, report_json, report_html)
+        except (OSError, ValueError, KeyError, TypeError) as e:
+            feedback.pushWarning(tr("The accuracy report was not updated: ") + str(e))
+            return row["rmse_r_m"], meas["count"], ""
+        feedback.pushInfo(tr("Accuracy report updated with the orthophoto row: ") + report_json)
+        return row["rmse_r_m"], meas["count"], report_json
 
     def processAlgorithm(self, parameters, context, feedback):
         src = self.parameterAsRasterLayer(parameters, self.INPUT, context)
@@ -322,6 +485,18 @@ class OrthorectifyAlgorithm(QgsProcessingAlgorithm):
                 bounds = (rect.xMinimum(), rect.yMinimum(), rect.xMaximum(), rect.yMaximum())
         et = self.parameterAsDouble(parameters, self.ERROR_THRESHOLD, context)
         resolution = self.parameterAsDouble(parameters, self.RESOLUTION, context)
+        project_path = _project_of(src.source())
+        project = _load_project(project_path, feedback)
+        dem_heights = DEM_HEIGHTS_CHOICES[self.parameterAsEnum(parameters, self.DEM_HEIGHTS, context)]
+        geoid = (self.parameterAsString(parameters, self.GEOID, context) or "").strip() or None
+        if project is not None and dem_heights == "auto" and geoid is None:
+            dem_heights, geoid = project.settings.dem_heights, project.settings.dem_geoid
+        report_json = self.parameterAsFile(parameters, self.REPORT_JSON, context) or _report_beside(
+            src.source()
+        )
+        report_html = _html_of(report_json) if report_json else None
+        if report_json:
+            _check_report_paths(report_json, report_html, out, src.source(), dem.source(), project_path)
 
         feedback.pushInfo(tr("Checking the inputs and verifying the geometry against the exact transform…"))
 
@@ -351,6 +526,8 @@ class OrthorectifyAlgorithm(QgsProcessingAlgorithm):
                 threads=self.parameterAsInt(parameters, self.THREADS, context) or None,
                 warp_memory_mb=self.parameterAsInt(parameters, self.WARP_MEMORY, context),
                 progress=plan_progress,
+                dem_heights=dem_heights,
+                geoid=geoid,
             )
         except ortho.WarpCancelledError as e:
             raise QgsProcessingException(
@@ -359,7 +536,10 @@ class OrthorectifyAlgorithm(QgsProcessingAlgorithm):
         except OrientationError as e:
             raise QgsProcessingException(str(e)) from e
         for note in plan.notes:
-            feedback.pushInfo(note)
+            if not note.startswith("WARNING: "):
+                feedback.pushInfo(note)
+        for warning in plan.warnings:
+            feedback.pushWarning(warning)
         dev = plan.deviation or {}
         w, h = plan.size
         feedback.pushInfo(
@@ -408,7 +588,11 @@ class OrthorectifyAlgorithm(QgsProcessingAlgorithm):
         feedback.pushInfo(
             tr("Orthophoto written in {s:.1f} s: {p}").format(s=result.seconds, p=result.output_path)
         )
+        ortho_rms, n_checks, updated = self._ortho_row(plan, project, report_json, report_html, feedback)
         return {
+            self.ORTHO_RMS_M: ortho_rms,
+            self.ORTHO_CHECK_POINTS: n_checks,
+            self.REPORT_JSON: updated,
             self.OUTPUT: result.output_path,
             self.GDALWARP_COMMAND: result.command,
             self.ERROR_THRESHOLD_PX: plan.error_threshold_px,

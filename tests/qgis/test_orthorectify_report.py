@@ -1,0 +1,81 @@
+"""Orthorectify fills the accuracy report's orthophoto row (processing.run on the synthetic
+scene of core/scene.py): Generate RPC VRT writes the VRT and its report, Orthorectify finds
+the project through the VRT's RPCORTHO_PROJECT, places each check point's measured scan pixel
+through the RPC and the DEM, and updates the JSON and the HTML.  The truth is independent of
+GDAL's RPC_DEM transformer: the RPC's own inverse iterated on the DEM (bilinear on the cell
+centres, as GDAL interpolates it)."""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import re
+
+import numpy as np
+import pyproj
+import pytest
+
+from core import project as pj
+from core import rpc_io
+from tests.core.test_dem_heights import _bilinear
+
+
+@pytest.fixture(scope="module")
+def files(write_scene_project, tmp_path_factory):
+    return write_scene_project(str(tmp_path_factory.mktemp("ortho_report")), pixel_size_um=200.0)
+
+
+def independent(vrt, dem, project):
+    rpc = rpc_io.read_rpc(vrt)
+    checks = [g for g in project.gcps if g.check and g.enabled]
+    col = np.array([g.col for g in checks])
+    row = np.array([g.row for g in checks])
+    h = np.full(len(checks), rpc.height_off)
+    for _ in range(100):
+        lon, lat = rpc.pixel_to_ground(col, row, h)
+        h_new = _bilinear(dem, lon, lat)
+        if np.max(np.abs(h_new - h)) < 1e-7:
+            break
+        h = h_new
+    x, y = pyproj.Transformer.from_crs("EPSG:4326", project.object_crs, always_xy=True).transform(lon, lat)
+    return checks, np.asarray(x) - [g.x for g in checks], np.asarray(y) - [g.y for g in checks]
+
+
+def test_orthorectify_updates_the_report_with_the_orthophoto_row(provider_loaded, files):
+    import processing
+
+    scene, paths = files
+    gen = processing.run("rpcortho:generaterpcvrt", {"PROJECT": paths["project"], "OUTPUT": ""})
+    vrt, report_json = gen["OUTPUT"], gen["REPORT_JSON"]
+    with open(report_json, encoding="utf-8") as f:
+        before = json.load(f)
+    assert before["accuracy"]["ortho"] is None
+    out = os.path.join(os.path.dirname(vrt), "ortho_row.tif")
+    res = processing.run(
+        "rpcortho:orthorectify",
+        {"INPUT": vrt, "DEM": paths["dem"], "TARGET_CRS": scene.crs, "OUTPUT": out, "OVERVIEWS": False},
+    )
+    assert res["REPORT_JSON"] == report_json
+    project = pj.load(paths["project"])
+    checks, dx, dy = independent(vrt, paths["dem"], project)
+    assert res["ORTHO_CHECK_POINTS"] == len(checks) > 0
+    rx, ry = math.sqrt(np.mean(dx**2)), math.sqrt(np.mean(dy**2))
+    assert res["ORTHO_RMS_M"] == pytest.approx(math.hypot(rx, ry), abs=0.002)
+    with open(report_json, encoding="utf-8") as f:
+        after = json.load(f)
+    row = after["accuracy"]["ortho"]
+    assert row["count"] == len(checks)
+    assert row["rmse_x_m"] == pytest.approx(rx, abs=0.002)
+    assert row["rmse_y_m"] == pytest.approx(ry, abs=0.002)
+    assert row["accuracy_r95_m"] == pytest.approx(1.7308 * math.hypot(rx, ry), abs=0.004)
+    by_id = {c["id"]: c for c in after["check_points"]}
+    for g, a, b in zip(checks, dx, dy):
+        assert by_id[g.id]["ortho_dx_m"] == pytest.approx(-a, abs=0.002)  # surveyed − ortho
+        assert by_id[g.id]["ortho_dy_m"] == pytest.approx(-b, abs=0.002)
+    # the rest of the report is kept
+    assert after["accuracy"]["rigorous"] == before["accuracy"]["rigorous"]
+    html = os.path.splitext(report_json)[0][: -len("_report")] + "_report.html"
+    with open(html, encoding="utf-8") as f:
+        cells = dict(re.findall(r'data-key="([^"]+)">([^<]*)<', f.read()))
+    assert float(cells["accuracy.ortho.rmse_r_m"]) == pytest.approx(row["rmse_r_m"], abs=6e-4)
