@@ -79,3 +79,39 @@ def test_orthorectify_updates_the_report_with_the_orthophoto_row(provider_loaded
     with open(html, encoding="utf-8") as f:
         cells = dict(re.findall(r'data-key="([^"]+)">([^<]*)<', f.read()))
     assert float(cells["accuracy.ortho.rmse_r_m"]) == pytest.approx(row["rmse_r_m"], abs=6e-4)
+
+
+@pytest.mark.parametrize("frame", ["enu", "projected"])
+def test_generate_report_rpc_rows_equal_gdal_on_the_written_vrt(
+    provider_loaded, write_scene_project, tmp_path, frame
+):
+    """`RPC model at GCPs` (and RPC_RMS_M, the check points' RPC residuals) equal GDAL's RPC
+    transformer evaluating the written VRT at the GCPs (object CRS → lon/lat by PROJ, h = z),
+    within 0.01 px — with the ENU frame too (it read 1e5–1e6 px there)."""
+    import processing
+    from osgeo import gdal
+
+    scene, paths = write_scene_project(str(tmp_path), pixel_size_um=200.0)
+    project = pj.load(paths["project"])
+    project.settings.frame = frame
+    pj.save(project, paths["project"])
+    res = processing.run("rpcortho:generaterpcvrt", {"PROJECT": paths["project"], "OUTPUT": ""})
+    with open(res["REPORT_JSON"], encoding="utf-8") as f:
+        report = json.load(f)
+    to_ll = pyproj.Transformer.from_crs(project.object_crs, "EPSG:4326", always_xy=True)
+    tr = gdal.Transformer(gdal.Open(res["OUTPUT"]), None, ["METHOD=RPC"])
+    for key, pts in (
+        ("rpc", [g for g in project.gcps if g.enabled and not g.check]),
+        ("rpc_checks", [g for g in project.gcps if g.enabled and g.check]),
+    ):
+        lon, lat = to_ll.transform([g.x for g in pts], [g.y for g in pts])
+        out, ok = tr.TransformPoints(1, [(a, b, g.z) for a, b, g in zip(lon, lat, pts)])
+        assert all(ok)
+        d = np.asarray(out)[:, :2] - [[g.col, g.row] for g in pts]
+        gdal_rms = float(np.sqrt(np.mean(np.sum(d**2, axis=1))))
+        row = report["accuracy"][key]
+        assert row["count"] == len(pts)
+        assert abs(row["rms_px"] - gdal_rms) <= 0.01, (key, row["rms_px"], gdal_rms)
+        assert row["rms_m"] < 5.0
+    assert res["RPC_RMS_M"] == pytest.approx(report["accuracy"]["rpc"]["rms_m"])
+    assert report["exterior"]["frame"] == frame
