@@ -39,7 +39,7 @@ OUTPUT              GeoTIFF path
 =================== ======================================================================
 
 Outputs: ORTHO_RMS_M (the orthophoto row's RMSE_r at the project's check points, or NaN),
-ORTHO_CHECK_POINTS (how many), REPORT_JSON (the report updated, or ""), OUTPUT,
+ORTHO_CHECK_POINTS (how many), REPORT_JSON, REPORT_HTML (the report updated, or ""), OUTPUT,
 GDALWARP_COMMAND (the equivalent command line), ERROR_THRESHOLD_PX (0 with
 the DEM grid), MAX_DEVIATION_PX (measured maximum on the sampled rows, source pixels; the
 default keeps it ≤ 0.05 px), GSD_M.
@@ -171,6 +171,7 @@ class OrthorectifyAlgorithm(QgsProcessingAlgorithm):
     DEM_HEIGHTS = "DEM_HEIGHTS"
     GEOID = "GEOID"
     REPORT_JSON = "REPORT_JSON"
+    REPORT_HTML = "REPORT_HTML"
     ORTHO_RMS_M = "ORTHO_RMS_M"
     ORTHO_CHECK_POINTS = "ORTHO_CHECK_POINTS"
     DEM_MISSING_HEIGHT = "DEM_MISSING_HEIGHT"
@@ -401,6 +402,7 @@ class OrthorectifyAlgorithm(QgsProcessingAlgorithm):
             QgsProcessingOutputNumber(self.ORTHO_CHECK_POINTS, tr("Check points on the orthophoto"))
         )
         self.addOutput(QgsProcessingOutputString(self.REPORT_JSON, tr("Updated accuracy report")))
+        self.addOutput(QgsProcessingOutputString(self.REPORT_HTML, tr("Updated accuracy report (HTML)")))
 
     def _ortho_row(self, plan, project, report_json, report_html, feedback):
         """The accuracy table's orthophoto row from the project's check points (their scan
@@ -593,6 +595,8 @@ class OrthorectifyAlgorithm(QgsProcessingAlgorithm):
             self.ORTHO_RMS_M: ortho_rms,
             self.ORTHO_CHECK_POINTS: n_checks,
             self.REPORT_JSON: updated,
+            # the dock opens an updated HTML report (as after Generate RPC VRT)
+            self.REPORT_HTML: report_html if updated else "",
             self.OUTPUT: result.output_path,
             self.GDALWARP_COMMAND: result.command,
             self.ERROR_THRESHOLD_PX: plan.error_threshold_px,

@@ -57,6 +57,7 @@ def test_orthorectify_updates_the_report_with_the_orthophoto_row(provider_loaded
         {"INPUT": vrt, "DEM": paths["dem"], "TARGET_CRS": scene.crs, "OUTPUT": out, "OVERVIEWS": False},
     )
     assert res["REPORT_JSON"] == report_json
+    assert res["REPORT_HTML"] == gen["REPORT_HTML"]
     project = pj.load(paths["project"])
     checks, dx, dy = independent(vrt, paths["dem"], project)
     assert res["ORTHO_CHECK_POINTS"] == len(checks) > 0
@@ -115,3 +116,55 @@ def test_generate_report_rpc_rows_equal_gdal_on_the_written_vrt(
         assert row["rms_m"] < 5.0
     assert res["RPC_RMS_M"] == pytest.approx(report["accuracy"]["rpc"]["rms_m"])
     assert report["exterior"]["frame"] == frame
+
+
+def test_the_dock_orthorectify_updates_the_report(
+    qgis_app, qgis_iface, qgis_new_project, provider_loaded, tmp_path
+):
+    """The Ground control dock: GCPs and check points, Generate RPC VRT, Orthorectify — the
+    report beside the VRT gets its orthophoto row from the dock's own run."""
+    from qgis.core import QgsCoordinateReferenceSystem, QgsProject, QgsRasterLayer
+    from rpc_ortho.ui import create_docks
+    from rpc_ortho.ui.gcp_dock import ALG_ORTHO, ALG_RPC
+
+    from tests.qgis.test_docks_actions import _wait
+    from tests.qgis.test_docks_support import camera_state, close_docks, write_scene_files
+
+    scene, scan, dem_path = write_scene_files(str(tmp_path))
+    session, stack, fid, gcp = create_docks(qgis_iface)
+    gcp.open_reports = False
+    try:
+        fid.open_scan(scan)
+        fid._camera_edit("camera", lambda s: s.__setitem__("camera", camera_state(scene)))
+        fid._camera_edit(
+            "marks", lambda s: s.__setitem__("fiducials", {k: list(v) for k, v in scene.fiducials_px.items()})
+        )
+        dem = QgsRasterLayer(dem_path, "dem")
+        QgsProject.instance().addMapLayer(dem)
+        gcp.demCombo.setLayer(dem)
+        gcp.crsWidget.setCrs(QgsCoordinateReferenceSystem(scene.crs))
+        csv = os.path.join(str(tmp_path), "gcps.csv")
+        with open(csv, "w") as f:
+            f.write("id,col,row,x,y,z,check\n")
+            for p, k in [(p, 0) for p in scene.gcps] + [(p, 1) for p in scene.check_points]:
+                f.write(f"{p.id},{p.col},{p.row},{p.x},{p.y},{p.z},{k}\n")
+        n_checks = len(scene.check_points)
+        assert n_checks > 0
+        assert gcp.import_points(csv) == len(scene.gcps) + n_checks
+        assert gcp.run_algorithm(ALG_RPC)
+        _wait(qgis_app, gcp)
+        vrt = gcp.last_results.get("OUTPUT")
+        report_json = gcp.last_results.get("REPORT_JSON")
+        assert vrt and report_json and os.path.exists(report_json), gcp.saveLabel.text()
+        assert gcp.run_algorithm(ALG_ORTHO)
+        _wait(qgis_app, gcp)
+        assert gcp.last_results.get("ORTHO_CHECK_POINTS") == n_checks, gcp.saveLabel.text()
+        assert gcp.last_results.get("REPORT_JSON") == report_json
+        with open(report_json, encoding="utf-8") as f:
+            row = json.load(f)["accuracy"]["ortho"]
+        assert row["count"] == n_checks
+        assert row["rmse_r_m"] == pytest.approx(gcp.last_results["ORTHO_RMS_M"])
+        assert row["rmse_r_m"] < 5.0
+    finally:
+        close_docks(fid, gcp)
+        QgsProject.instance().removeAllMapLayers()
