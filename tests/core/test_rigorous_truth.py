@@ -30,11 +30,13 @@ from tests.physical_truth import PhysicalPhoto, Terrain, horizontal_distance_m
 gdal.UseExceptions()
 
 # (id, focal mm, photo scale number, scan pixel µm, object CRS, camera lon°, lat°, tilts °)
+# "…_coarse": the same photo scanned at 280 µm, small enough to render and orthorectify
 SCENES = {
     "c88_1:30000_eov": (88.0, 30000.0, 70.0, "EPSG:23700", 19.05, 47.45, (1.6, -1.1, 32.0)),
     "c152_1:40000_utm": (152.0, 40000.0, 50.0, "EPSG:32634", 21.6, 47.9, (-0.9, 1.4, -118.0)),
     "c88_1:20000_utm": (88.0, 20000.0, 70.0, "EPSG:32634", 20.4, 46.6, (0.7, 1.9, 71.0)),
 }
+COARSE = {"c88_1:30000_eov_coarse": (88.0, 30000.0, 280.0, "EPSG:23700", 19.05, 47.45, (1.6, -1.1, 32.0))}
 FIDUCIALS_MM = {
     "1": (-110.0, 110.0),
     "2": (110.0, 110.0),
@@ -51,7 +53,7 @@ class Scene:
     """A physical photo, its exact measurements, the project a user would build and the check points."""
 
     def __init__(self, name: str, atmosphere: bool, tmp_dir: str):
-        focal, scale, pixel_um, crs, lon, lat, tilt = SCENES[name]
+        focal, scale, pixel_um, crs, lon, lat, tilt = {**SCENES, **COARSE}[name]
         self.name, self.crs, self.tmp = name, crs, tmp_dir
         self.terrain = Terrain(lon, lat)
         mean_h = self.terrain.base_m + 0.5 * self.terrain.relief_m
@@ -162,6 +164,86 @@ class Scene:
             "solution": solution,
         }
 
+    def render_coordinate_scan(self, grid: int = 61) -> tuple[str, float]:
+        """A 2-band Float32 scan whose pixels hold the easting and northing (object CRS, m,
+        relative to the first GCP) of the ground each pixel truly sees — traced on a
+        `grid` × `grid` lattice and interpolated bicubically. After orthorectification
+        (bilinear) each orthophoto pixel then holds the ground it shows, so its value minus
+        its own position is the orthophoto's displacement there. Returns the path and the
+        interpolation's own max error (m) at 200 traced random pixels."""
+        from scipy.interpolate import RectBivariateSpline
+
+        w, h = self.photo.width, self.photo.height
+        t = np.linspace(0.0, 1.0, grid)
+        gc, gr = t * w, t * h
+        cc, rr = np.meshgrid(gc, gr)
+        lon, lat, _ = self.photo.pixel_to_ground(cc, rr)
+        x, y = self._to_crs.transform(lon, lat)
+        self.origin = (float(x[0, 0]), float(y[0, 0]))
+        fx = RectBivariateSpline(gr, gc, x - self.origin[0], kx=3, ky=3)
+        fy = RectBivariateSpline(gr, gc, y - self.origin[1], kx=3, ky=3)
+        rng = np.random.default_rng(5)
+        pc, pr = rng.uniform(0, w, 200), rng.uniform(0, h, 200)
+        tl, tb, _ = self.photo.pixel_to_ground(pc, pr)
+        tx, ty = self._to_crs.transform(tl, tb)
+        err = np.hypot(
+            fx(pr, pc, grid=False) + self.origin[0] - tx, fy(pr, pc, grid=False) + self.origin[1] - ty
+        )
+        path = os.path.join(self.tmp, f"{self.name.replace(':', '_')}_coords.tif")
+        ds = gdal.GetDriverByName("GTiff").Create(path, w, h, 2, gdal.GDT_Float32)
+        centres_c, centres_r = np.arange(w) + 0.5, np.arange(h) + 0.5
+        ds.GetRasterBand(1).WriteArray(fx(centres_r, centres_c).astype(np.float32))
+        ds.GetRasterBand(2).WriteArray(fy(centres_r, centres_c).astype(np.float32))
+        ds.FlushCache()
+        del ds
+        return path, float(err.max())
+
+    def orthophoto_displacements(self, **settings) -> dict:
+        """The real orthophoto (core/ortho.py, bilinear) of the coordinate scan with the RPCs of
+        `settings`: max/RMS displacement over every orthophoto pixel away from the scan edge."""
+        from core import ortho
+
+        scan, interp_m = self.render_coordinate_scan()
+        solution = solve_project(self.project(**settings))
+        fit = rpc_fit.fit_rpc_terrain_independent(
+            solution.sensor(), self.height_range, orientation=solution.resection
+        )
+        tag = "_".join(f"{k}-{v}" for k, v in sorted(settings.items()))
+        vrt = rpc_io.write_vrt(
+            scan, fit.rpc, out_path=os.path.join(self.tmp, f"coords_{tag}.vrt"), overwrite=True
+        )
+        out = os.path.join(self.tmp, f"coords_{tag}_ortho.tif")
+        # at half the GSD: where an output pixel is larger than the scan's ground pixel, GDAL
+        # widens the bilinear kernel and its taps' centroid moves by up to ~0.15 px (a
+        # resampling effect on this measurement, not geometry: 1.2 m at the full GSD here)
+        plan = ortho.plan_orthorectify(
+            vrt, self.dem, out, self.crs, resolution_m=self.gsd_m / 2, resampling="bilinear", nodata=-1e6
+        )
+        ortho.run_orthorectify(plan)
+        ds = gdal.Open(out)
+        gt = ds.GetGeoTransform()
+        vx = ds.GetRasterBand(1).ReadAsArray().astype(float)
+        vy = ds.GetRasterBand(2).ReadAsArray().astype(float)
+        ds = None
+        xs = gt[0] + gt[1] * (np.arange(vx.shape[1]) + 0.5) - self.origin[0]
+        ys = gt[3] + gt[5] * (np.arange(vx.shape[0]) + 0.5) - self.origin[1]
+        gx, gy = np.meshgrid(xs, ys)
+        valid = (np.abs(vx) < 1e5) & (np.abs(vy) < 1e5)
+        # away from the scan's edge (bilinear needs both neighbours): 2 output pixels in
+        inner = valid.copy()
+        for axis in (0, 1):
+            for shift in (-2, -1, 1, 2):
+                inner &= np.roll(valid, shift, axis=axis)
+        d = np.hypot(vx - gx, vy - gy)[inner]
+        return {
+            "max_m": float(d.max()),
+            "rms_m": float(np.sqrt(np.mean(d**2))),
+            "max_gsd": float(d.max() / self.gsd_m),
+            "pixels": int(d.size),
+            "interpolation_max_m": interp_m,
+            "solution": solution,
+        }
+
 
 @pytest.fixture(scope="module")
 def scenes(tmp_path_factory):
@@ -265,6 +347,20 @@ def test_reports_state_the_flat_frame_cost_and_the_refraction(scenes):
     assert "corrected" in format_orientation_report(sol)
 
 
+def test_the_orthophoto_itself_is_within_a_tenth_of_a_gsd(tmp_path):
+    """core/ortho.py's real orthophoto (bilinear) of a scan whose pixels hold their true ground
+    coordinates: at every orthophoto pixel the default is within 0.1 GSD, with the atmosphere
+    traced; the flat frame is off by its reported cost."""
+    s = Scene("c88_1:30000_eov_coarse", True, str(tmp_path))
+    e = s.orthophoto_displacements()
+    assert e["interpolation_max_m"] < 0.01 * s.gsd_m  # the rendering itself is exact enough
+    assert e["pixels"] > 2_000_000
+    assert e["max_gsd"] < 0.1, e
+    flat = s.orthophoto_displacements(frame="projected")
+    cost = flat["solution"].frame_cost
+    assert abs(cost["max_m"] - flat["max_m"]) < 0.2 * flat["max_m"], (cost, flat)
+
+
 def _figures():
     import tempfile
 
@@ -293,3 +389,16 @@ def _figures():
 
 if __name__ == "__main__":
     _figures()
+    import tempfile
+
+    s = Scene("c88_1:30000_eov_coarse", True, tempfile.mkdtemp(prefix="rpc_truth_"))
+    for kw in ({}, {"refraction": False}, {"frame": "projected"}):
+        e = s.orthophoto_displacements(**kw)
+        extra = ""
+        if e["solution"].frame_cost:
+            extra = f"; reported cost {e['solution'].frame_cost['max_m']:.3f} m"
+        print(
+            f"orthophoto of the 280 µm scan (GSD {s.gsd_m:.1f} m), {kw or 'defaults'}: max "
+            f"{e['max_gsd']:.4f} GSD ({e['max_m']:.3f} m), RMS {e['rms_m']:.3f} m over "
+            f"{e['pixels']} px{extra}"
+        )
