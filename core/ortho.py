@@ -1068,6 +1068,10 @@ GRID_ACCEPT_FRACTION = 0.6
 """A node spacing is accepted when the sampled maximum deviation is ≤ this × MAX_DEVIATION_PX
 (a margin for the pixels between the sampled rows)."""
 GRID_MAX_NODES = 20_000_000
+NODE_BATCH_POINTS = 20_000
+"""Exact node transforms per GDAL call in :func:`compute_dem_grid`: about 1 s on a loaded
+2-core machine (≈ 50 µs per RPC + DEM transform), so progress moves and a cancel is seen
+within that (200 000 per call took 1.6 s for a 3000 px output, ~13 s at full size)."""
 
 
 def _same_horizontal_crs(a: osr.SpatialReference, b: osr.SpatialReference) -> bool:
@@ -1117,7 +1121,7 @@ def compute_dem_grid(plan: OrthoPlan, src_ds: gdal.Dataset, layout: GridLayout) 
     xs = layout.x_offset_px + np.arange(layout.nx) * layout.x_step_px
     cols = np.empty((layout.ny, layout.nx))
     rows = np.empty((layout.ny, layout.nx))
-    batch = max(1, 200_000 // layout.nx)
+    batch = max(1, NODE_BATCH_POINTS // layout.nx)  # one batch ≈ 1 s at most: cancel and progress between
     for j0 in range(0, layout.ny, batch):
         _planning_tick(j0 / layout.ny, "computing the exact nodes")
         js = np.arange(j0, min(j0 + batch, layout.ny))
