@@ -90,7 +90,6 @@ DEFAULT_WARP_MEMORY_MB = 128
 WARP_MEMORY_RANGE_MB = (16, 4096)
 RESAMPLING_METHODS = ("near", "bilinear", "cubic", "cubicspline", "lanczos", "average", "mode")
 HEIGHT_MODES = ("consistent", "ellipsoidal")
-EGM96_VERTICAL_EPSG = 5773
 HEIGHT_MODE_METADATA_KEYS = ("HEIGHT_MODE", "RPCORTHO_HEIGHT_MODE")
 """Metadata items (default domain or the ``RPC_ORTHO`` domain) where the RPC VRT records
 the height mode its RPCs were fitted in: ``consistent`` or ``ellipsoidal``."""

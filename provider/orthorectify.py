@@ -215,7 +215,8 @@ class OrthorectifyAlgorithm(QgsProcessingAlgorithm):
             "surface has its kinks) and gdalwarp interpolates between them; otherwise GDAL's "
             "approximation threshold is chosen. Either way the deviation from the exact transform "
             "is measured and kept within 0.05 source pixels. The DEM may be in any CRS; heights are used "
-            "as they are (consistent datum) or declared EGM96 to be converted to ellipsoidal. "
+            "as they are (consistent datum) or, for ellipsoidal RPCs, made ellipsoidal by the plugin "
+            "from the DEM's geoid (its compound CRS, or the declared grid or vertical CRS). "
             "No occlusion handling: a DSM gives 'ghosts' beside buildings."
         )
 

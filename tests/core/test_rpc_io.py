@@ -146,8 +146,9 @@ def test_height_mode_validation():
 
 def test_native_ellipsoidal_heights_recorded_and_seen_by_orthorectify(scan, rpc):
     """Push-broom LOS heights are ellipsoidal by construction (no geoid grid): recorded as
-    such, read back, and the Orthorectify step (core.ortho) treats them as ellipsoidal, i.e.
-    declares an orthometric DEM on EGM96 so that GDAL adds the geoid."""
+    such, read back, and the Orthorectify step (core.ortho) treats them as ellipsoidal: GDAL
+    reads the DEM heights (made ellipsoidal by core/dem_heights.py) with no vertical shift, and
+    no geoid grid is assumed for a DEM of unknown datum (native heights record none)."""
     from osgeo import osr
 
     from core import ortho
@@ -162,7 +163,8 @@ def test_native_ellipsoidal_heights_recorded_and_seen_by_orthorectify(scan, rpc)
     srs = osr.SpatialReference()
     srs.ImportFromEPSG(32634)
     opts = ortho.transformer_options("dem.tif", srs, ortho.height_mode_from_metadata(gdal.Open(out)))
-    assert "RPC_DEM_SRS=EPSG:32634+5773" in opts
+    assert "RPC_DEM_APPLY_VDATUM_SHIFT=FALSE" in opts and not any("RPC_DEM_SRS" in o for o in opts)
+    assert ortho._recorded_geoid_grid(gdal.Open(out)) is None
     # a converted (non-native) ellipsoidal record is not native
     out2 = rpc_io.write_vrt(
         scan, rpc, out_path=scan[:-4] + "_c.vrt", height_mode=HeightMode("ellipsoidal", "egm96_15.gtx")
