@@ -274,3 +274,45 @@ def test_bad_geoid_and_grid_outside_the_area(scene, tmp_path):
     ds = None
     with pytest.raises(InputError, match="does not cover"):
         _plan(scene, scene["dem"], dem_heights="orthometric", geoid=small)
+
+
+def test_egm2008_vertical_crs_through_a_proj_data_grid(scene, tmp_path):
+    """A DEM whose CRS is "EOV + EGM2008 height" (EPSG:23700+3855): PROJ converts it with the
+    grid us_nga_egm08_25.tif — here the synthetic one, found through PROJ_DATA (a child
+    process, so that this process's PROJ search paths stay as they are) — and the orthophoto
+    matches the reference at every row with 1, 2 and 8 threads.  Without the grid the plan
+    refuses (PROJ's ballpark would silently use N = 0)."""
+    import subprocess
+    import sys
+
+    from core.geodesy import proj_search_paths
+    from tests.conftest import ROOT
+
+    dem = str(tmp_path / "dem_egm2008.tif")
+    gdal.Translate(dem, scene["dem"], outputSRS="EPSG:23700+3855")
+    with pytest.raises(InputError, match="us_nga_egm08_25.tif"):
+        _plan(scene, dem)
+    grids = tmp_path / "proj"
+    grids.mkdir()
+    write_geoid_grid(str(grids / "us_nga_egm08_25.tif"))
+    script = f"""
+import numpy as np
+from tests.core import test_dem_heights as t
+scene = {{"src": {scene["src"]!r}, "folder": {str(tmp_path)!r}}}
+plan = t._plan(scene, {dem!r})
+assert plan.dem_heights.kind == "orthometric", plan.dem_heights
+assert "EGM2008" in t.dem_heights.geoid_label(plan.dem_heights.geoid)
+c_ref, r_ref = t.reference(plan, {scene["dem"]!r}, t.synthetic_n)
+worst = 0.0
+for threads in (1, 2, 8):
+    c, r = t.warp(plan, threads, f"o_egm2008_{{threads}}.tif")
+    err = t.row_errors(c, r, c_ref, r_ref)
+    assert np.isfinite(err).sum() > 0.8 * len(err)
+    worst = max(worst, float(np.nanmax(err)))
+print("MAX", worst)
+"""
+    env = dict(os.environ, PROJ_DATA=os.pathsep.join([str(grids), *proj_search_paths()]))
+    res = subprocess.run([sys.executable, "-c", script], cwd=ROOT, env=env, capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr[-2000:]
+    worst = float(res.stdout.split("MAX")[-1])
+    assert worst <= 0.05
