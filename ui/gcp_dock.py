@@ -454,8 +454,18 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
             )
         if not path:
             return ""
+        from ..core import paths as cpaths
+
         gcps = self.session.to_project().gcps
+        dem = self.dem_layer()
+        inputs = [
+            ("scan", self.session.scan_path),
+            ("project", self.session.project_path),
+            ("project backup", self.session.project_path and self.session.project_path + ".bak"),
+            ("DEM", dem.source() if dem is not None else None),
+        ]
         try:
+            cpaths.check_outputs([("GCP export", path)], inputs, rasters=("scan", "DEM"))
             if path.lower().endswith(".csv"):
                 cp.write_gcp_csv(path, gcps)  # each GCP with its own CRS (crs column)
             else:

@@ -125,3 +125,17 @@ def test_files_not_made_by_the_dock_are_never_replaced(qgis_app, dock_scene, tmp
     msg = gcp.saveLabel.text()
     assert "failed" in msg and "exists and is read-only" in msg, msg
     assert _read(ortho) == before
+
+
+def test_gcp_export_never_replaces_the_scan_project_or_dem(qgis_app, dock_scene, tmp_path):
+    scene, scan, session, gcp = dock_scene
+    assert gcp.import_points(_csv(str(tmp_path / "g.csv"), scene.gcps)) == len(scene.gcps)
+    session.autosave()
+    dem = gcp.dem_layer().source()
+    for victim in (scan, session.project_path, dem, os.path.join(os.path.dirname(scan), ".", "scan.tif")):
+        before = _read(victim)
+        assert gcp.export_points(victim) == ""
+        assert "is the same file as the" in gcp.saveLabel.text(), gcp.saveLabel.text()
+        assert _read(victim) == before
+    out = str(tmp_path / "gcps.points")
+    assert gcp.export_points(out) == out and os.path.exists(out)
