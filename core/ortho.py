@@ -777,6 +777,12 @@ def _plan_orthorectify(
     threads = ncpu if not threads else max(1, min(int(threads), ncpu))
     if error_threshold_px is not None and not 0.0 <= error_threshold_px <= MAX_ERROR_THRESHOLD_PX:
         raise InputError(f"the approximation error threshold must be 0…{MAX_ERROR_THRESHOLD_PX} px")
+    for name, value in (
+        ("resolution", resolution_m),
+        ("the constant height for the missing DEM part", dem_missing_height_m),
+    ):
+        if value is not None and not math.isfinite(value):
+            raise InputError(f"{name} must be a finite number (found {value!r})")
 
     mode, mode_source = _resolve_height_mode(src_ds, height_mode)
     notes = [f"height mode: {mode} ({mode_source})"]
@@ -835,8 +841,17 @@ def _plan_orthorectify(
         )
     else:
         bounds = tuple(float(v) for v in bounds)
+        if not all(math.isfinite(v) for v in bounds):
+            raise InputError(f"the extent must be four finite numbers (found {bounds!r})")
         if not (bounds[2] > bounds[0] and bounds[3] > bounds[1]):
             raise InputError("the extent is empty (xmax ≤ xmin or ymax ≤ ymin)")
+        fx0, fy0, fx1, fy1 = footprint_bounds(src_ds, target_srs, options)
+        if bounds[0] >= fx1 or bounds[2] <= fx0 or bounds[1] >= fy1 or bounds[3] <= fy0:
+            raise InputError(
+                f"the extent {bounds[0]:.2f}, {bounds[1]:.2f} – {bounds[2]:.2f}, {bounds[3]:.2f} does not "
+                f"overlap the image's footprint on the DEM ({fx0:.2f}, {fy0:.2f} – {fx1:.2f}, {fy1:.2f} "
+                "in the target CRS): choose an extent over the image or leave it empty (the whole footprint)"
+            )
     if nodata is None and not alpha:
         nodata = 0.0
 
@@ -1179,7 +1194,10 @@ class _GridWarpSetup:
         dst.SetProjection(self.plan.target_wkt)
         dst.SetMetadata(self.metadata, "GEOLOCATION")
         self._dst = dst
-        return gdal.Transformer(gdal.Open(self.source_path), dst, list(self.TRANSFORMER_OPTIONS))
+        tr = gdal.Transformer(gdal.Open(self.source_path), dst, list(self.TRANSFORMER_OPTIONS))
+        if tr is None:
+            raise RpcError(f"GDAL cannot build the DEM-grid transformer: {gdal.GetLastErrorMsg()}")
+        return tr
 
 
 def grid_deviation(plan: OrthoPlan, src_ds: gdal.Dataset | None = None, rows: int | None = None) -> dict:

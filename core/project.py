@@ -34,6 +34,7 @@ import tempfile
 from dataclasses import dataclass, field
 from typing import Any
 
+from . import fileio
 from .errors import InputError, ProjectFileError
 
 FORMAT_NAME = "rpc_ortho.project"
@@ -240,15 +241,24 @@ def _positive(value, where: str) -> float:
     return v
 
 
-def _int(value, where: str, minimum: int | None = None) -> int:
+def _int(value, where: str, minimum: int | None = None, maximum: int | None = None) -> int:
+    if isinstance(value, float) and not math.isfinite(value):
+        raise _fail(where, "must be a finite number")
     if isinstance(value, bool) or not (
-        isinstance(value, int) or (isinstance(value, float) and math.isfinite(value) and value == int(value))
+        isinstance(value, int) or (isinstance(value, float) and value == int(value))
     ):
         raise _fail(where, f"is not a whole number (found {_kind(value)})")
     v = int(value)
     if minimum is not None and v < minimum:
         raise _fail(where, f"must be at least {minimum} (found {v})")
+    if maximum is not None and v > maximum:
+        raise _fail(where, f"must be at most {maximum} (found {v})")
     return v
+
+
+MAX_IMAGE_PX = 2**31 - 1
+"""Largest scan width / height (GDAL's raster size limit)."""
+MAX_ITERATIONS = 10_000
 
 
 def _bool(value, where: str) -> bool:
@@ -312,6 +322,13 @@ def _to_disk_path(path: str | None, base_dir: str) -> str | None:
     except ValueError:  # other drive on Windows: keep absolute
         rel = absolute
     return rel.replace(os.sep, "/")
+
+
+def _path_text(value, where: str) -> str:
+    value = _text(value, where)
+    if "\x00" in value:
+        raise _fail(where, "is not a valid path: it holds a NUL character")
+    return value
 
 
 def _from_disk_path(path: str | None, base_dir: str) -> str | None:
@@ -431,9 +448,9 @@ def project_from_dict(doc, base_dir: str) -> Project:
     img = _obj(doc["image"], "image")
     _keys(img, "image", ("path", "width_px", "height_px"), ())
     image = ImageInfo(
-        path=_from_disk_path(_text(img["path"], "image.path"), base_dir),
-        width_px=_int(img["width_px"], "image.width_px", 1),
-        height_px=_int(img["height_px"], "image.height_px", 1),
+        path=_from_disk_path(_path_text(img["path"], "image.path"), base_dir),
+        width_px=_int(img["width_px"], "image.width_px", 1, MAX_IMAGE_PX),
+        height_px=_int(img["height_px"], "image.height_px", 1, MAX_IMAGE_PX),
     )
 
     camera = _camera_from_dict(_obj(doc["camera"], "camera"))
@@ -512,6 +529,9 @@ def project_from_dict(doc, base_dir: str) -> Project:
     if extensions is None:
         extensions = {}
     _obj(extensions, "extensions")
+    bad = fileio.find_non_finite(extensions, "extensions")
+    if bad:
+        raise _fail(bad, "must be a finite number")
 
     return Project(
         image=image,
@@ -576,6 +596,78 @@ def _camera_from_dict(c: dict) -> CameraCalibration:
     )
 
 
+CAMERA_JSON_FIELDS = (
+    "name",
+    "focal_mm",
+    "principal_point_mm",
+    "symmetry_point_mm",
+    "fiducials_mm",
+    "distortion",
+    "distortion_table",
+    "distortion_sign",
+)
+
+
+def _table_sign(value, where: str) -> int:
+    """±1 from a number or the convention's name ("measured_minus_ideal…" = 1,
+    "ideal_minus_measured…" = −1)."""
+    if isinstance(value, str):
+        if value.startswith("measured_minus_ideal"):
+            return 1
+        if value.startswith("ideal_minus_measured"):
+            return -1
+    elif not isinstance(value, bool) and value in (1, -1):
+        return int(value)
+    raise _fail(
+        where,
+        "must be 1, -1, 'measured_minus_ideal_positive_outward' or 'ideal_minus_measured' "
+        f"(found {_kind(value)})",
+    )
+
+
+def camera_from_json_dict(doc) -> CameraCalibration:
+    """Validate a camera calibration JSON document (docs/project-format.md, "Camera files") and
+    build the `CameraCalibration`. The distortion is the project's `distortion` object, or
+    `distortion_table` as {"r_mm": [...], "delta_r_um": [...], "sign": ...} or as a list of
+    [r_mm, delta_r_um] rows with `distortion_sign` (the Fiducials dock's camera library).
+    Raises ProjectFileError naming the field (`camera.focal_mm`, …)."""
+    doc = _obj(doc, "the camera file")
+    _keys(doc, "camera", ("focal_mm",), CAMERA_JSON_FIELDS[:1] + CAMERA_JSON_FIELDS[2:])
+    c = {k: doc[k] for k in CAMERA_JSON_FIELDS[:6] if k in doc}
+    table = doc.get("distortion_table")
+    if "distortion_sign" in doc and not isinstance(table, list):
+        raise _fail(
+            "camera.distortion_sign",
+            "goes with a distortion_table given as a list of [r_mm, delta_r_um] rows",
+        )
+    if table is not None and table != [] and table != {}:
+        if c.get("distortion") is not None:
+            raise _fail("camera.distortion_table", "and camera.distortion are both given; keep one")
+        if isinstance(table, list):
+            rows = [_pair(r, f"camera.distortion_table[{i}]") for i, r in enumerate(table)]
+            sign = _table_sign(doc.get("distortion_sign", 1), "camera.distortion_sign")
+            c["distortion"] = {"r_mm": [r for r, _ in rows], "delta_r_um": [d for _, d in rows], "sign": sign}
+        else:
+            t = _obj(table, "camera.distortion_table")
+            _keys(t, "camera.distortion_table", ("r_mm", "delta_r_um"), ("sign",))
+            c["distortion"] = {
+                "r_mm": t["r_mm"],
+                "delta_r_um": t["delta_r_um"],
+                "sign": _table_sign(t.get("sign", 1), "camera.distortion_table.sign"),
+            }
+    return _camera_from_dict(c)
+
+
+def read_camera_json(path: str) -> CameraCalibration:
+    """Read and validate a camera calibration JSON file (`camera_from_json_dict`); ProjectFileError
+    naming the file and the field."""
+    doc = fileio.load_json(path, "camera file", ProjectFileError)
+    try:
+        return camera_from_json_dict(doc)
+    except ProjectFileError as exc:
+        raise ProjectFileError(f"Camera file {path}: {exc}") from None
+
+
 def _settings_from_dict(s: dict, base_dir: str) -> Settings:
     d = Settings()
     _keys(s, "settings", (), tuple(Settings.__dataclass_fields__))
@@ -604,13 +696,15 @@ def _settings_from_dict(s: dict, base_dir: str) -> Settings:
         blunder_threshold=_positive(
             s.get("blunder_threshold", d.blunder_threshold), "settings.blunder_threshold"
         ),
-        max_iterations=_int(s.get("max_iterations", d.max_iterations), "settings.max_iterations", 1),
+        max_iterations=_int(
+            s.get("max_iterations", d.max_iterations), "settings.max_iterations", 1, MAX_ITERATIONS
+        ),
         rpc_order=_choice(
             _int(s.get("rpc_order", d.rpc_order), "settings.rpc_order"), "settings.rpc_order", RPC_ORDERS
         ),
         height_range_m=hr,
         height_margin_m=_nonnegative(s.get("height_margin_m", d.height_margin_m), "settings.height_margin_m"),
-        dem=None if dem is None else _from_disk_path(_text(dem, "settings.dem"), base_dir),
+        dem=None if dem is None else _from_disk_path(_path_text(dem, "settings.dem"), base_dir),
         refraction=_bool(s.get("refraction", LEGACY_SETTINGS["refraction"]), "settings.refraction"),
         dem_heights=_choice(s.get("dem_heights", d.dem_heights), "settings.dem_heights", DEM_HEIGHTS),
         dem_geoid=dem_geoid,
@@ -627,41 +721,16 @@ def _nonnegative(value, where: str) -> float:
 # --------------------------------------------------------------------------- load / save
 
 
-def _reject_constant(name: str):
-    raise ValueError(f"{name} is not a number JSON allows")
-
-
 def load(path: str) -> Project:
     """Read and validate a project file. Raises ProjectFileError; never modifies the file."""
     path = os.path.abspath(path)
-    try:
-        with open(path, "rb") as f:
-            data = f.read()
-    except FileNotFoundError:
-        raise ProjectFileError(
-            f"Project file {path} does not exist; choose an existing .rpcortho.json"
-        ) from None
-    except OSError as exc:
-        raise ProjectFileError(f"Cannot read project file {path}: {exc.strerror or exc}") from None
     hint = ""
     if os.path.exists(path + ".bak"):
         hint = f" The previously saved version is kept in {os.path.basename(path)}.bak."
     try:
-        text = data.decode("utf-8-sig")
-    except UnicodeDecodeError as exc:
-        raise ProjectFileError(
-            f"Project file {path} is corrupt: byte {exc.start} is not UTF-8 text; it is not a project file "
-            f"or it was damaged.{hint}"
-        ) from None
-    try:
-        doc = json.loads(text, parse_constant=_reject_constant)
-    except json.JSONDecodeError as exc:
-        raise ProjectFileError(
-            f"Project file {path} is corrupt: invalid JSON at line {exc.lineno}, column {exc.colno} "
-            f"({exc.msg}).{hint}"
-        ) from None
-    except ValueError as exc:
-        raise ProjectFileError(f"Project file {path} is corrupt: {exc}.{hint}") from None
+        doc = fileio.load_json(path, "project file", ProjectFileError)
+    except ProjectFileError as exc:
+        raise ProjectFileError(f"{exc}.{hint}") from None
     try:
         return project_from_dict(doc, os.path.dirname(path))
     except ProjectFileError as exc:
@@ -694,6 +763,12 @@ def dumps(project: Project, base_dir: str) -> str:
             "character that is not valid Unicode; retype it"
         ) from None
     return text
+
+
+def check(project: Project, base_dir: str) -> None:
+    """Raise ProjectFileError naming the field unless `project` passes the checks of `load`
+    (for a project built from separate files; paths relative to `base_dir`)."""
+    dumps(project, base_dir)
 
 
 def _scalar(v) -> bool:
@@ -729,7 +804,7 @@ def save(project: Project, path: str, keep_backup: bool = True) -> None:
     leaves the old file (and the old `.bak`) as they were.
     """
     path = os.path.abspath(path)
-    folder = os.path.dirname(path)
+    folder = os.path.dirname(path)  # relative paths are relative to the path the user chose
     try:
         text = dumps(project, folder)
     except ProjectFileError as exc:
@@ -759,9 +834,11 @@ def write_atomically(path: str, data: bytes, keep_backup: bool = False) -> None:
 
     Order: new temp file (fsync) → copy of the old file to a second temp file (fsync) →
     rename the new file into place → rename the copy to `.bak`. A failure before the
-    first rename leaves both `path` and the old `.bak` untouched. A new file gets the
+    first rename leaves both `path` and the old `.bak` untouched. A symlink is followed:
+    its target is replaced (the link stays a link) and `.bak` goes beside the target. A new file gets the
     umask's permissions, a replaced one keeps its own. Raises OSError.
     """
+    path = os.path.realpath(path)  # through a symlink: update its target, keep .bak beside it
     folder = os.path.dirname(path)
     name = os.path.basename(path)
     tmp_paths = []
@@ -841,29 +918,30 @@ def _parse_bool(text: str, where: str) -> bool:
         return True
     if t in _FALSE:
         return False
-    raise ProjectFileError(f"{where}: {text!r} is not a yes/no value (use 1/0 or true/false)")
+    raise ProjectFileError(f"{where}: {_cell(text)} is not a yes/no value (use 1/0 or true/false)")
 
 
 def _parse_num(text: str, where: str) -> float:
     try:
         v = float(text.strip())
     except ValueError:
-        raise ProjectFileError(f"{where}: {text!r} is not a number (use '.' as the decimal mark)") from None
+        raise ProjectFileError(
+            f"{where}: {_cell(text)} is not a number (use '.' as the decimal mark)"
+        ) from None
     if not math.isfinite(v):
-        raise ProjectFileError(f"{where}: {text!r} is not a finite number")
+        raise ProjectFileError(f"{where}: {_cell(text)} is not a finite number")
     return v
 
 
+def _cell(text: str) -> str:
+    """A cell as shown in a message: its repr, shortened when long."""
+    r = repr(text)
+    return r if len(r) <= 60 else f"{r[:40]}… ({len(text)} characters)"
+
+
 def _read_text(path: str, what: str) -> str:
-    try:
-        with open(path, "rb") as f:
-            data = f.read()
-    except OSError as exc:
-        raise ProjectFileError(f"Cannot read {what} {path}: {exc.strerror or exc}") from None
-    try:
-        return data.decode("utf-8-sig")
-    except UnicodeDecodeError:
-        return data.decode("latin-1")
+    """UTF-8 text of a point or table file (BOM accepted); ProjectFileError otherwise."""
+    return fileio.read_text(path, what, ProjectFileError)
 
 
 def _write_text(path: str, text: str, what: str) -> None:
@@ -1013,8 +1091,8 @@ def _read_csv_rows(path: str, what: str, required: tuple, optional: tuple):
         raise ProjectFileError(f"{name} is empty; expected a header line {','.join(required)}")
     header_line = lines[first]
     delimiter = max((",", ";", "\t"), key=header_line.count)
-    reader = csv.reader(io.StringIO("\n".join(lines[first:])), delimiter=delimiter)
-    header = [h.strip().lower() for h in next(reader)]
+    rows = fileio.csv_rows("\n".join(lines[first:]), delimiter, name, first + 1, ProjectFileError)
+    header = [h.strip().lower() for h in next(rows)[1]]
     missing = [c for c in required if c not in header]
     if missing:
         raise ProjectFileError(
@@ -1022,8 +1100,7 @@ def _read_csv_rows(path: str, what: str, required: tuple, optional: tuple):
             f"expected {','.join(required + optional)}"
         )
     index = {c: header.index(c) for c in required + optional if c in header}
-    for cells in reader:
-        lineno = first + reader.line_num
+    for lineno, cells in rows:
         if not any(c.strip() for c in cells) or cells[0].lstrip().startswith("#"):
             continue
         where = f"{name} line {lineno}"

@@ -13,6 +13,7 @@ from typing import Any
 
 import numpy as np
 
+from . import fileio
 from .errors import SensorModelError
 from .pushbroom import Attitude, Ephemeris, LinearArray, PushbroomModel, parse_utc
 
@@ -30,15 +31,31 @@ def _get(d: Any, key: str, where: str, kind=None, required: bool = True, default
     v = d[key]
     if kind is float:
         if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-            raise SensorModelError(f"'{where}.{key}' must be a finite number, got {v!r}")
+            raise SensorModelError(f"'{where}.{key}' must be a finite number, got {_short(v)}")
         return float(v)
     if kind is int:
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or v != int(v):
-            raise SensorModelError(f"'{where}.{key}' must be an integer, got {v!r}")
+        if (
+            isinstance(v, bool)
+            or not isinstance(v, (int, float))
+            or (isinstance(v, float) and not math.isfinite(v))
+            or v != int(v)
+        ):
+            raise SensorModelError(f"'{where}.{key}' must be an integer, got {_short(v)}")
+        if abs(v) > MAX_INT:
+            raise SensorModelError(f"'{where}.{key}' is too large ({_short(v)}; at most {MAX_INT})")
         return int(v)
     if kind is not None and not isinstance(v, kind):
         raise SensorModelError(f"'{where}.{key}' has the wrong type ({type(v).__name__})")
     return v
+
+
+MAX_INT = 2**31 - 1
+"""Largest integer field (line / sample / detector counts, interpolation points)."""
+
+
+def _short(v) -> str:
+    text = repr(v)
+    return text if len(text) <= 40 else text[:30] + "…"
 
 
 def _vec3(v, where: str) -> list:
@@ -47,7 +64,7 @@ def _vec3(v, where: str) -> list:
         or len(v) != 3
         or not all(isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) for x in v)
     ):
-        raise SensorModelError(f"'{where}' must be a list of 3 finite numbers [x, y, z], got {v!r}")
+        raise SensorModelError(f"'{where}' must be a list of 3 finite numbers [x, y, z], got {_short(v)}")
     return [float(x) for x in v]
 
 
@@ -168,14 +185,11 @@ def read_pushbroom(path: str) -> PushbroomModel:
     """Read and validate a push-broom metadata JSON file."""
     if not os.path.isfile(path):
         raise SensorModelError(f"push-broom metadata file not found: {path}")
+    doc = fileio.load_json(path, "push-broom metadata file", SensorModelError)
     try:
-        with open(path, encoding="utf-8") as f:
-            doc = json.load(f)
-    except json.JSONDecodeError as exc:
-        raise SensorModelError(
-            f"{path} is not valid JSON ({exc.msg} at line {exc.lineno}); fix the file"
-        ) from exc
-    return pushbroom_from_dict(doc)
+        return pushbroom_from_dict(doc)
+    except SensorModelError as exc:
+        raise SensorModelError(f"{path}: {exc}") from None
 
 
 def write_pushbroom(doc: dict, path: str, overwrite: bool = False) -> None:

@@ -10,6 +10,7 @@ HTML and JSON accuracy reports (core.report).
 
 from __future__ import annotations
 
+import math
 import os
 import warnings
 
@@ -37,6 +38,10 @@ from qgis.PyQt.QtCore import QCoreApplication
 from ..core import OrientationError
 
 METHODS = ("terrain", "closed", "gcp")
+MAX_REGULARIZED_FIT_PX = 1.0
+"""Largest check-grid error (px) accepted from a terrain-independent fit with a λ the user
+gave: beyond it the regularization, not the camera, shapes the RPC (λ = 1e300 gives
+≈ 13 000 px on the example project), and nothing is written."""
 FORMATS = ("vrt", "rpb", "rpctxt", "gtiff")
 
 
@@ -333,26 +338,7 @@ class GenerateRpcVrtAlgorithm(QgsProcessingAlgorithm):
                     "JSON, the fiducial CSV and the GCP file."
                 )
             )
-        import json
-
-        with open(cam_path, encoding="utf-8") as f:
-            cam = json.load(f)
-        table = cam.get("distortion_table")
-        distortion = None
-        if table:
-            distortion = pj.DistortionTable(
-                r_mm=list(table["r_mm"]),
-                delta_r_um=list(table["delta_r_um"]),
-                sign=-1 if str(table.get("sign", "")).startswith("ideal") else 1,
-            )
-        camera = pj.CameraCalibration(
-            focal_mm=float(cam["focal_mm"]),
-            principal_point_mm=tuple(cam.get("principal_point_mm", (0.0, 0.0))),
-            symmetry_point_mm=tuple(cam["symmetry_point_mm"]) if cam.get("symmetry_point_mm") else None,
-            fiducials_mm={k: tuple(v) for k, v in cam.get("fiducials_mm", {}).items()},
-            distortion=distortion,
-            name=str(cam.get("name", "")),
-        )
+        camera = pj.read_camera_json(cam_path)
         crs = self.parameterAsCrs(parameters, self.GCP_CRS, context)
         object_crs = crs.authid() or crs.toWkt() if crs.isValid() else None
         if gcp_path.lower().endswith(".points"):
@@ -561,6 +547,7 @@ class GenerateRpcVrtAlgorithm(QgsProcessingAlgorithm):
         beside, load_into = _default_destination(parameters.get(self.OUTPUT))
         output = None if beside else self.parameterAsOutputLayer(parameters, self.OUTPUT, context)
         registered = output
+        written = None
         try:
             steps.setCurrentStep(0)
             steps.pushInfo(tr("Solving interior and exterior orientation…"))
@@ -601,13 +588,25 @@ class GenerateRpcVrtAlgorithm(QgsProcessingAlgorithm):
                 if lam in (None, "")
                 else self.parameterAsDouble(parameters, self.REGULARIZATION, context)
             )
+            if lam is not None and not (math.isfinite(lam) and lam >= 0.0):
+                raise QgsProcessingException(tr("The regularization λ must be a finite number ≥ 0."))
             fit = self._fit(method, order, solution, height_range, feedback, lam)
             steps.pushInfo(fit.summary())
+            if method == "terrain" and not fit.max_px <= (MAX_REGULARIZED_FIT_PX if lam else math.inf):
+                raise QgsProcessingException(
+                    tr(
+                        "With the regularization λ = {lam} the RPC misses the rigorous model by {mx} px on "
+                        "the check grid (more than {limit} px), so nothing was written: lower λ, or leave "
+                        "REGULARIZATION empty for the automatic choice."
+                    ).format(lam=f"{lam:g}", mx=f"{fit.max_px:.3g}", limit=f"{MAX_REGULARIZED_FIT_PX:g}")
+                )
             _stop_if_cancelled(feedback)
             steps.setCurrentStep(2)
             steps.pushInfo(tr("Writing the RPC…"))
             self._warn_own_georeference(fmt, scan_path, feedback)
+            new_output = fmt in ("vrt", "gtiff") and not os.path.lexists(target)
             raster = self._write(fmt, fit.rpc, scan_path, output, overwrite, solution, project_path)
+            written = raster if new_output else None
             steps.setCurrentStep(3)
             gdal_max, gdal_n = self._gdal_check(raster, solution, height_range)
             steps.pushInfo(
@@ -621,7 +620,11 @@ class GenerateRpcVrtAlgorithm(QgsProcessingAlgorithm):
             report["rpc"]["height_mode"] = solution.heights
             rp.add_rpc_residuals(report, fit.rpc, solution.frame, solution.gcps, crs=solution.object_crs)
             report["outputs"]["raster"] = raster
-        except OrientationError as exc:
+        except (OrientationError, QgsProcessingException) as exc:
+            if written is not None:  # a new output of this run that failed its check: no half result
+                _remove_quietly(written)
+            if isinstance(exc, QgsProcessingException):
+                raise
             raise QgsProcessingException(str(exc)) from exc
         try:
             rp.write_report(report, json_path, html_path, svg_path)
@@ -671,6 +674,13 @@ def _stop_if_cancelled(feedback) -> None:
         )
 
 
+def _remove_quietly(path: str) -> None:
+    try:
+        os.remove(path)
+    except OSError:
+        pass
+
+
 def _heights_from_dem(gcps, dem_path: str, gcp_crs: str) -> None:
     """Fill missing GCP heights (in place) by bilinear interpolation in the DEM (any CRS)."""
     from osgeo import gdal, osr
@@ -679,20 +689,41 @@ def _heights_from_dem(gcps, dem_path: str, gcp_crs: str) -> None:
     if ds is None:
         raise QgsProcessingException(tr("Cannot open the DEM ") + dem_path)
     src = osr.SpatialReference()
-    src.SetFromUserInput(gcp_crs)
+    if src.SetFromUserInput(gcp_crs) != 0:
+        raise QgsProcessingException(tr("The GCP CRS is not a CRS GDAL knows: ") + str(gcp_crs)[:200])
     src.SetAxisMappingStrategy(osr.OAMS_TRADITIONAL_GIS_ORDER)
     dst = ds.GetSpatialRef()
+    if dst is None:
+        raise QgsProcessingException(
+            tr("The DEM has no CRS, so the GCP heights cannot be taken from it: ")
+            + dem_path
+            + tr(" (assign its CRS, e.g. with gdal_edit.py -a_srs, or give the GCP heights)")
+        )
     dst.SetAxisMappingStrategy(osr.OAMS_TRADITIONAL_GIS_ORDER)
-    ct = osr.CoordinateTransformation(src, dst)
+    try:
+        ct = osr.CoordinateTransformation(src, dst)
+    except Exception:  # noqa: BLE001 - GDAL raises its own error type, or RuntimeError
+        ct = None
+    if ct is None:
+        raise QgsProcessingException(tr("No coordinate transformation from the GCP CRS to the DEM's CRS."))
     gt = ds.GetGeoTransform()
     band = ds.GetRasterBand(1)
     nodata = band.GetNoDataValue()
     for g in gcps:
         if g.z is not None:
             continue
-        x, y, _ = ct.TransformPoint(g.x, g.y)
+        try:
+            x, y, _ = ct.TransformPoint(g.x, g.y)
+        except Exception:  # noqa: BLE001 - GDAL raises its own error type, or RuntimeError
+            x = y = float("nan")
         u = (x - gt[0]) / gt[1] - 0.5
         v = (y - gt[3]) / gt[5] - 0.5
+        if not (np.isfinite(u) and np.isfinite(v)):
+            raise QgsProcessingException(
+                tr("GCP ")
+                + str(g.id)
+                + tr(" cannot be placed on the DEM: check the GCP CRS and coordinates.")
+            )
         i, j = int(np.floor(u)), int(np.floor(v))
         if i < 0 or j < 0 or i + 1 >= ds.RasterXSize or j + 1 >= ds.RasterYSize:
             raise QgsProcessingException(

@@ -32,7 +32,10 @@ OVERVIEWS           bool (default true): internal overviews
 ERROR_THRESHOLD     px of the source image; −1 (default) = choose and verify: the DEM grid
                     (exact nodes on the DEM cell lines) when the DEM is a north-up grid in
                     the target CRS, else the largest gdalwarp -et whose measured deviation
-                    from the exact transform ≤ 0.05 px; ≥ 0 = that -et
+                    from the exact transform ≤ 0.05 px; ≥ 0 = that -et, verified: a measured
+                    deviation above 0.05 px is an error (nothing written) unless ACCEPT_DEVIATION
+ACCEPT_DEVIATION    bool (default false): write the orthophoto although the explicit
+                    ERROR_THRESHOLD's measured deviation exceeds 0.05 px (reported as an error)
 THREADS             0 = all CPUs
 WARP_MEMORY         MB (16…4096, default 512)
 OUTPUT              GeoTIFF path
@@ -184,6 +187,7 @@ class OrthorectifyAlgorithm(QgsProcessingAlgorithm):
     COG = "COG"
     OVERVIEWS = "OVERVIEWS"
     ERROR_THRESHOLD = "ERROR_THRESHOLD"
+    ACCEPT_DEVIATION = "ACCEPT_DEVIATION"
     THREADS = "THREADS"
     WARP_MEMORY = "WARP_MEMORY"
     OUTPUT = "OUTPUT"
@@ -365,6 +369,16 @@ class OrthorectifyAlgorithm(QgsProcessingAlgorithm):
                 "gdalwarp -et of 0.05, 0.035, 0.025, … whose measured deviation from the exact transform "
                 "is within 0.05 px on the sampled rows. ≥ 0: gdalwarp -et in pixels of the input image "
                 "(0 = exact, slow)."
+            ),
+            advanced=True,
+        )
+        self._add(
+            QgsProcessingParameterBoolean(
+                self.ACCEPT_DEVIATION, tr("Accept a measured deviation above 0.05 px"), defaultValue=False
+            ),
+            tr(
+                "With an explicit approximation error threshold the deviation from the exact transform is "
+                "measured; above 0.05 px the run fails and nothing is written, unless this is checked."
             ),
             advanced=True,
         )
@@ -568,12 +582,17 @@ class OrthorectifyAlgorithm(QgsProcessingAlgorithm):
             )
         )
         if dev and not ortho.deviation_acceptable(dev):
-            feedback.reportError(
-                tr(
-                    "With this threshold the geometry deviates from the exact transform by more than 0.05 px "
-                    "(max {mx:.3f} px on the sampled rows): lower ERROR_THRESHOLD or use −1."
-                ).format(mx=dev["max_px"])
-            )
+            message = tr(
+                "With this threshold the geometry deviates from the exact transform by more than 0.05 px "
+                "(max {mx:.3f} px on the sampled rows): lower ERROR_THRESHOLD or use −1."
+            ).format(mx=dev["max_px"])
+            if not self.parameterAsBool(parameters, self.ACCEPT_DEVIATION, context):
+                raise QgsProcessingException(
+                    message
+                    + " "
+                    + tr("Nothing was written (check ACCEPT_DEVIATION to write it all the same).")
+                )
+            feedback.reportError(message + " " + tr("Written all the same (ACCEPT_DEVIATION)."))
         feedback.pushCommandInfo(plan.gdalwarp_command())
 
         def progress(fraction: float, _message: str) -> bool:

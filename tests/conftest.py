@@ -37,3 +37,10 @@ _link_plugin()
 for p in (ROOT, PLUGINS_DIR):
     if p not in sys.path:
         sys.path.insert(0, p)
+
+
+def pytest_terminal_summary(terminalreporter):
+    """The fuzz suite's case counts (tests/fuzz.py), when it ran."""
+    fuzz = sys.modules.get("tests.fuzz")
+    if fuzz is not None and fuzz.total_cases():
+        terminalreporter.write_line(fuzz.summary())

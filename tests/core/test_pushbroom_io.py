@@ -139,7 +139,7 @@ def test_unreadable_files(tmp_path):
         read_pushbroom(str(tmp_path / "missing.json"))
     bad = tmp_path / "bad.json"
     bad.write_text("{ not json")
-    with pytest.raises(SensorModelError, match="not valid JSON"):
+    with pytest.raises(SensorModelError, match="invalid JSON at line 1"):
         read_pushbroom(str(bad))
     bad.write_text(json.dumps([1, 2]))
     with pytest.raises(SensorModelError, match="JSON object"):
