@@ -39,6 +39,7 @@ import os
 import uuid
 import weakref
 from dataclasses import dataclass
+from typing import Callable
 
 import numpy as np
 import pyproj
@@ -298,12 +299,18 @@ def footprint_in_dem_crs(
     return np.column_stack([np.asarray(x, float), np.asarray(y, float)])
 
 
-def ellipsoidal_dem(dem_ds: gdal.Dataset, heights: DemHeights, footprint_xy: np.ndarray | None = None) -> str:
+def ellipsoidal_dem(
+    dem_ds: gdal.Dataset,
+    heights: DemHeights,
+    footprint_xy: np.ndarray | None = None,
+    progress: Callable[[float], None] | None = None,
+) -> str:
     """A temporary GeoTIFF (``/vsimem/``) of h = H + N on the DEM's own grid (the window
     covering `footprint_xy`, DEM horizontal CRS), in the DEM's horizontal CRS only.
 
     InputError when the geoid cannot be evaluated somewhere on the DEM's valid cells.
-    Release it with :func:`release` (or let the plan's finalizer do it)."""
+    Release it with :func:`release` (or let the plan's finalizer do it).  ``progress(fraction)``
+    is called after every strip of rows; an exception from it (a cancel) removes the raster."""
     if heights.kind != "orthometric" or not heights.geoid:
         raise ValueError("ellipsoidal_dem needs orthometric DEM heights with a geoid")
     srs = _srs_from(dem_ds)
@@ -353,6 +360,8 @@ def ellipsoidal_dem(dem_ds: gdal.Dataset, heights: DemHeights, footprint_xy: np.
                 h[valid] = hv
             if ob.WriteArray(h, 0, j0) != 0:
                 raise InputError(f"cannot write the ellipsoidal-height DEM: {gdal.GetLastErrorMsg()}")
+            if progress is not None:
+                progress((j0 + rows) / nr)
         if missing:
             raise InputError(
                 f"the geoid {geoid_label(heights.geoid)} does not cover {missing} DEM cells around the "

@@ -796,7 +796,10 @@ def _plan_orthorectify(
             # freed with the plan, or with this frame if planning fails
             height_dem = dem_heights_mod.TempDem(
                 dem_heights_mod.ellipsoidal_dem(
-                    dem_ds, heights, dem_heights_mod.footprint_in_dem_crs(src_ds, dem_srs)
+                    dem_ds,
+                    heights,
+                    dem_heights_mod.footprint_in_dem_crs(src_ds, dem_srs),
+                    progress=lambda f: _planning_tick(0.01 * f, "the DEM's ellipsoidal heights"),
                 )
             )
             rpc_dem_path = height_dem.path

@@ -316,3 +316,23 @@ print("MAX", worst)
     assert res.returncode == 0, res.stderr[-2000:]
     worst = float(res.stdout.split("MAX")[-1])
     assert worst <= 0.05
+
+
+def test_cancel_while_making_the_heights_leaves_no_temporary_dem(scene):
+    def ours():
+        return sorted(n for n in (gdal.ReadDir("/vsimem/") or []) if n.startswith("rpcortho_dem_h_"))
+
+    before = ours()
+    seen = []
+
+    def progress(fraction, message):
+        seen.append(message)
+        return "ellipsoidal heights" not in message
+
+    with pytest.raises(ortho.WarpCancelledError):
+        _plan(scene, scene["dem"], dem_heights="orthometric", geoid="egm96_15.gtx", progress=progress)
+    assert any("ellipsoidal heights" in m for m in seen)
+    import gc
+
+    gc.collect()
+    assert ours() == before
