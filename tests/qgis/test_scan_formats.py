@@ -104,7 +104,7 @@ def test_docks_show_a_georeferenced_scan_in_pixel_space(make_docks, tmp_path, ki
 
 
 # ---------------------------------------------------------------------------- algorithms
-KINDS = ("none", "tfw", "geotiff")
+KINDS = ("none", "tfw", "geotiff", "rpb")
 
 
 @pytest.fixture(scope="module")
@@ -161,6 +161,13 @@ def _vrt(path):
         return f.read()
 
 
+def _vrt_elements(path) -> list[bytes]:
+    """The VRT's top-level elements, in a fixed order (an old RPB's domain is replaced in place)."""
+    import xml.etree.ElementTree as ET
+
+    return sorted(ET.tostring(child) for child in ET.fromstring(_vrt(path)))
+
+
 @pytest.mark.parametrize("kind", KINDS[1:])
 def test_generate_rpc_vrt_writes_the_same_rpcs_and_no_georeference(runs, kind):
     """Regression: the VRT copied the scan's world file / GeoTIFF geotransform and SRS, so QGIS
@@ -175,7 +182,7 @@ def test_generate_rpc_vrt_writes_the_same_rpcs_and_no_georeference(runs, kind):
         xml = _vrt(got[route]["OUTPUT"])
         assert "<GeoTransform" not in xml and "<SRS" not in xml
         # the whole VRT is the plain scan's VRT (the source is "scan.tif" beside it in both)
-        assert xml == _vrt(ref[route]["OUTPUT"])
+        assert _vrt_elements(got[route]["OUTPUT"]) == _vrt_elements(ref[route]["OUTPUT"])
         # GDAL's default transformer (gdalwarp without -rpc, QGIS) uses the RPCs
         t_default = gdal.Transformer(b, None, [])
         t_rpc = gdal.Transformer(b, None, ["METHOD=RPC"])
@@ -223,6 +230,41 @@ def test_a_sidecar_beside_a_scan_with_a_world_file_is_written_with_a_warning(run
     )
     assert os.path.exists(folder / "scan.RPB")
     assert any("scan.tfw" in w and "gdalwarp without -rpc" in w for w in fb.warnings), fb.warnings
+
+
+def test_pushbroom_rpc_on_a_scene_with_a_world_file_and_its_own_earlier_rpb(provider_loaded, tmp_path):
+    """Regression: after an RPB run, QGIS warped the raster by those RPCs, so the next run
+    refused it ("size does not match": the warped layer's size); the VRT copied the .tfw."""
+    import processing
+
+    from core.pushbroom_io import write_pushbroom
+    from core.pushbroom_synth import synthetic_liss3_document
+
+    doc = synthetic_liss3_document(lines=1200, samples=2000)
+    vrts = {}
+    for kind in ("none", "tfw"):
+        folder = tmp_path / kind
+        folder.mkdir()
+        meta, raster = str(folder / "scene.json"), str(folder / "scene.tif")
+        write_pushbroom(doc, meta)
+        ds = gdal.GetDriverByName("GTiff").Create(raster, 2000, 1200, 1, gdal.GDT_Byte, ["SPARSE_OK=TRUE"])
+        del ds
+        add_georeference(raster, kind)
+        rpb = processing.run("rpcortho:pushbroomrpc", {"METADATA": meta, "RASTER": raster, "FORMAT": 1})
+        assert rpb["OUTPUT"] == str(folder / "scene.RPB")
+        res = processing.run("rpcortho:pushbroomrpc", {"METADATA": meta, "RASTER": raster, "FORMAT": 0})
+        vrts[kind] = gdal.Open(res["OUTPUT"])
+        assert vrts[kind].GetGeoTransform(can_return_null=True) is None
+        assert (vrts[kind].RasterXSize, vrts[kind].RasterYSize) == (2000, 1200)
+        assert res["GDAL_MAX_PX"] <= 0.05
+    # the same RPCs (two fits of the same model agree to ~1e-10 relative, not bit for bit)
+    from core import rpc_io
+
+    a, b = rpc_io.read_rpc(vrts["none"]), rpc_io.read_rpc(vrts["tfw"])
+    for attr in ("line_num", "line_den", "samp_num", "samp_den"):
+        np.testing.assert_allclose(getattr(b, attr), getattr(a, attr), rtol=1e-7, atol=1e-12)
+    for attr in ("line_off", "samp_off", "lat_off", "long_off", "line_scale", "samp_scale"):
+        assert getattr(b, attr) == getattr(a, attr), attr
 
 
 # ------------------------------------------------------------------ formats and paths
