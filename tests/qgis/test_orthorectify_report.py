@@ -168,3 +168,54 @@ def test_the_dock_orthorectify_updates_the_report(
     finally:
         close_docks(fid, gcp)
         QgsProject.instance().removeAllMapLayers()
+
+
+def test_satellite_rpc_on_a_dem_of_unknown_datum_warns_and_declared_orthometric_does_not(
+    provider_loaded, tmp_path
+):
+    """Processing: a native-ellipsoidal (satellite-style) RPC raster on a DEM without a
+    vertical CRS logs the warning with N and the displacement; DEM_HEIGHTS = orthometric
+    (GEOID egm96_15.gtx) gives the geoid-corrected plan, without the warning."""
+    import processing
+    from osgeo import gdal
+    from qgis.core import QgsProcessingContext, QgsProcessingFeedback
+
+    from core.rpc_io import HeightMode
+    from tests.core.test_ortho import make_scene
+
+    sc = make_scene(str(tmp_path), width=300, height=280)
+    vrt = str(tmp_path / "satellite.vrt")
+    ds = gdal.Translate(vrt, sc["src"], format="VRT")
+    ds.SetMetadata(gdal.Open(sc["src"]).GetMetadata("RPC"), "RPC")
+    for k, v in HeightMode("ellipsoidal", native=True).to_metadata().items():
+        ds.SetMetadataItem(k, v)
+    ds = None
+
+    class Recorder(QgsProcessingFeedback):
+        def __init__(self):
+            super().__init__()
+            self.warnings, self.infos = [], []
+
+        def pushWarning(self, text):
+            self.warnings.append(text)
+
+        def pushInfo(self, text):
+            self.infos.append(text)
+
+    def run(**kw):
+        fb = Recorder()
+        params = {"INPUT": vrt, "DEM": sc["dem"], "TARGET_CRS": "EPSG:23700", "OVERVIEWS": False}
+        params.update(kw)
+        processing.run("rpcortho:orthorectify", params, context=QgsProcessingContext(), feedback=fb)
+        return fb
+
+    fb = run(OUTPUT=str(tmp_path / "o1.tif"))
+    warn = [w for w in fb.warnings if "vertical datum is unknown" in w]
+    assert len(warn) == 1 and "px of the scan" in warn[0] and "N = 4" in warn[0], fb.warnings
+    fb = run(OUTPUT=str(tmp_path / "o2.tif"), DEM_HEIGHTS=2, GEOID="egm96_15.gtx")
+    assert not [w for w in fb.warnings if "vertical datum" in w]
+    assert any("DEM made ellipsoidal by us" in i for i in fb.infos)
+    # the footprint moves with the geoid's relief displacement (the 44 m of N): other extents
+    a, b = gdal.Open(str(tmp_path / "o1.tif")), gdal.Open(str(tmp_path / "o2.tif"))
+    ext = [(d.GetGeoTransform()[0], d.GetGeoTransform()[3], d.RasterXSize, d.RasterYSize) for d in (a, b)]
+    assert ext[0] != ext[1]
