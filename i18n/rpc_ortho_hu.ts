@@ -794,8 +794,8 @@
         <translation>RPC Ortho</translation>
     </message>
     <message>
-        <source>The click at col {col:.1f}, row {row:.1f} px is outside the scan (0…{w} × 0…{h} px): nothing was placed.</source>
-        <translation>A kattintás (oszlop {col:.1f}, sor {row:.1f} px) a szkennelt képen kívül esik (0…{w} × 0…{h} px): semmi sem került elhelyezésre.</translation>
+        <source>The position col {col:.1f}, row {row:.1f} px is outside the scan (0…{w} × 0…{h} px): nothing was placed.</source>
+        <translation>Az oszlop {col:.1f}, sor {row:.1f} px pozíció a szkennelt képen kívül esik (0…{w} × 0…{h} px): semmi sem került elhelyezésre.</translation>
     </message>
 </context>
 <context>

@@ -98,14 +98,15 @@ class ScanDockMixin:
             self._shortcuts.append(sc)
 
     def _inside_scan(self, col: float, row: float) -> bool:
-        """True when pixel (col, row) lies on the open scan (0 ≤ col ≤ width, 0 ≤ row ≤ height,
-        GDAL corner convention); else False, with a message in the dock: nothing is placed."""
+        """True when pixel (col, row) — clicked, dragged or typed — lies on the open scan
+        (0 ≤ col ≤ width, 0 ≤ row ≤ height, GDAL corner convention); else False, with a message
+        in the dock: nothing is placed."""
         w, h = self.session.width, self.session.height
         if 0.0 <= col <= w and 0.0 <= row <= h:
             return True
         self._message(
             tr(
-                "The click at col {col:.1f}, row {row:.1f} px is outside the scan "
+                "The position col {col:.1f}, row {row:.1f} px is outside the scan "
                 "(0…{w} × 0…{h} px): nothing was placed."
             ).format(col=col, row=row, w=w, h=h),
             error=True,

@@ -374,6 +374,12 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
             self.refresh()
             return
         fields = {key: value}
+        if key in ("col", "row") and value is not None:
+            col = value if key == "col" else g.get("col")
+            row = value if key == "row" else g.get("row")
+            if not self._inside_scan(0.0 if col is None else col, 0.0 if row is None else row):
+                self.refresh()
+                return
         if key == "z":
             fields["z_source"] = "manual"
         if key in ("x", "y"):

@@ -398,3 +398,6 @@ def test_pick_on_map_takes_one_click_and_clicks_outside_the_scan_are_refused(doc
         click_map_point(canvas, p.x + dx, p.y, map_units_per_px=0.01)
     assert len(session.gcps) == 1
     assert session.gcps[0]["x"] == g["x"]
+    # a typed col off the scan is refused too
+    gcp.gcpTable.item(0, 1).setText("-1639")
+    assert session.gcps[0]["col"] == g["col"] and "outside the scan" in gcp.saveLabel.text()
