@@ -93,7 +93,12 @@ def geoid_label(geoid: str | None) -> str:
 
 def _is_grid_name(text: str) -> bool:
     t = text.strip()
-    return t.lower().endswith(GRID_SUFFIXES) or os.sep in t or "/" in t or os.path.isfile(t)
+    if t.lower().endswith(GRID_SUFFIXES) or os.sep in t or "/" in t:
+        return True
+    try:
+        return os.path.isfile(t)
+    except (ValueError, OSError):  # e.g. an embedded NUL: not a file (check_grid_name refuses it)
+        return False
 
 
 def _vertical_crs(text: str) -> pyproj.CRS | None:

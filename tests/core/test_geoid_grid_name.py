@@ -79,3 +79,20 @@ def test_solving_with_an_injected_grid_fails_instead_of_shifting_100_m(egm96):
     with pytest.raises(InputError):
         sol = solve_project(project)
         assert abs(sol.exterior.z0 - ref.exterior.z0) < 1e-6  # old code: 100 m higher
+
+
+@pytest.mark.parametrize(
+    "text", ["\x00", "a\x00b.gtx", "EPSG:99999999", "{", "PROJCS[", "+proj=longlat", " ", INJECTED]
+)
+def test_the_dem_geoid_refuses_anything_but_a_grid_or_a_vertical_crs(text):
+    from core.dem_heights import check_geoid
+
+    with pytest.raises(InputError):
+        check_geoid(text)
+
+
+def test_the_dem_geoid_accepts_grids_and_vertical_crs():
+    from core.dem_heights import check_geoid
+
+    for text in ("egm96_15.gtx", "/data/geoids/my geoid.tif", "EPSG:3855", "EPSG:5773"):
+        assert check_geoid(text) == text
