@@ -47,13 +47,13 @@ def scan_layer(path: str) -> QgsRasterLayer:
     name = os.path.basename(path)
     source = path
     try:
-        georeferenced = bool(core_raster.georeference(path))
+        if core_raster.georeference(path):
+            xml = core_raster.pixel_space_vrt_xml(path)
+            digest = hashlib.sha1(path.encode("utf-8")).hexdigest()[:16]
+            source = f"{SCAN_VIEW_DIR}/{digest}/{os.path.splitext(name)[0]}.vrt"
+            gdal.FileFromMemBuffer(source, xml.encode("utf-8"))
     except OrientationError:
-        georeferenced = False  # not a raster GDAL opens: the layer is invalid, the dock says so
-    if georeferenced:
-        digest = hashlib.sha1(path.encode("utf-8")).hexdigest()[:16]
-        source = f"{SCAN_VIEW_DIR}/{digest}/{os.path.splitext(name)[0]}.vrt"
-        gdal.FileFromMemBuffer(source, core_raster.pixel_space_vrt_xml(path).encode("utf-8"))
+        pass  # not a raster GDAL opens: the layer is invalid, the dock says so
     layer = QgsRasterLayer(source, name, "gdal")
     layer.setCustomProperty("rpc_ortho/scan", path)
     return layer

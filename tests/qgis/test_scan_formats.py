@@ -232,6 +232,42 @@ def test_a_sidecar_beside_a_scan_with_a_world_file_is_written_with_a_warning(run
     assert any("scan.tfw" in w and "gdalwarp without -rpc" in w for w in fb.warnings), fb.warnings
 
 
+def test_orthorectify_from_an_rpb_beside_a_scan_with_a_world_file(runs, tmp_path):
+    """The RPB route: the scan (with its .tfw) is Orthorectify's input; the RPCs win there
+    (gdalwarp -rpc), so the orthophoto is the one of the scan without a world file."""
+    import processing
+
+    _scene, out = runs
+    orthos = {}
+    for kind in ("none", "tfw"):
+        folder = tmp_path / kind
+        shutil.copytree(out[kind]["folder"], folder)
+        processing.run(
+            "rpcortho:generaterpcvrt",
+            {
+                "PROJECT": str(folder / "scan.rpcortho.json"),
+                "FORMAT": 1,
+                "REPORT_JSON": str(folder / "r.json"),
+            },
+        )
+        res = processing.run(
+            "rpcortho:orthorectify",
+            {
+                "INPUT": str(folder / "scan.tif"),
+                "DEM": str(folder / "dem.tif"),
+                "TARGET_CRS": EOV,
+                "OUTPUT": str(folder / "ortho_rpb.tif"),
+            },
+        )
+        orthos[kind] = gdal.Open(res["OUTPUT"])
+    assert orthos["tfw"].GetGeoTransform() == orthos["none"].GetGeoTransform()
+    np.testing.assert_array_equal(orthos["tfw"].ReadAsArray(), orthos["none"].ReadAsArray())
+    # and it is the VRT route's orthophoto
+    np.testing.assert_array_equal(
+        orthos["tfw"].ReadAsArray(), gdal.Open(out["none"]["ortho"]["OUTPUT"]).ReadAsArray()
+    )
+
+
 def test_pushbroom_rpc_on_a_scene_with_a_world_file_and_its_own_earlier_rpb(provider_loaded, tmp_path):
     """Regression: after an RPB run, QGIS warped the raster by those RPCs, so the next run
     refused it ("size does not match": the warped layer's size); the VRT copied the .tfw."""
