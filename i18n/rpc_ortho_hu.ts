@@ -336,6 +336,10 @@
         <translation>A(z) {file} kamerafájl nem lett betöltve: {error}</translation>
     </message>
     <message>
+        <source>The camera was not saved: {error}</source>
+        <translation>A kamera nem lett mentve: {error}</translation>
+    </message>
+    <message>
         <source>The clipboard holds no rows of mark, ξ (mm), η (mm).</source>
         <translation>A vágólapon nincsenek „keretjel, ξ (mm), η (mm)” sorok.</translation>
     </message>

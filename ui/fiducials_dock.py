@@ -13,6 +13,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import shutil
 
 from qgis.core import QgsApplication, QgsProject, QgsRasterLayer
 from qgis.PyQt import uic
@@ -858,9 +859,23 @@ class FiducialsDock(ScanDockMixin, QDockWidget, FORM_CLASS):
         os.makedirs(camera_library_dir(), exist_ok=True)
         safe = "".join(c if c.isalnum() or c in "-_. " else "_" for c in name).strip()
         path = os.path.join(camera_library_dir(), safe + ".json")
-        data = dict(cam, name=name)
-        with open(path, "w", encoding="utf-8") as f:
-            json.dump(data, f, indent=1, ensure_ascii=False)
+        text = json.dumps(dict(cam, name=name), indent=1, ensure_ascii=False)
+        tmp = os.path.join(camera_library_dir(), f".{safe}.json.{os.getpid()}.tmp")
+        try:
+            with open(tmp, "w", encoding="utf-8") as f:
+                f.write(text)
+                f.flush()
+                os.fsync(f.fileno())
+            if os.path.exists(path):
+                with open(path, encoding="utf-8", errors="replace") as f:
+                    if f.read() != text:  # another camera of that name: kept as .bak, never lost
+                        shutil.copy2(path, path + ".bak")
+            os.replace(tmp, path)  # atomic: a full disk leaves the previous file whole
+        except OSError as e:
+            if os.path.exists(tmp):
+                os.remove(tmp)
+            self._message(tr("The camera was not saved: {error}").format(error=e), error=True)
+            return ""
         self.refresh_library()
         self.libraryCombo.setCurrentIndex(self.libraryCombo.findText(safe))
         self._message(tr("Camera saved: {path}").format(path=path))

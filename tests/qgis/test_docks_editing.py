@@ -57,6 +57,14 @@ def test_camera_library_save_and_load(docks):
     assert session.camera["focal_mm"] == pytest.approx(88.123)
     assert set(session.camera["fiducials_mm"]) == {"A", "B", "C"}
     assert fid.focalSpin.value() == pytest.approx(88.123)
+    # saving another camera under the same name keeps the previous file as .bak (never lost)
+    before = open(path, encoding="utf-8").read()
+    fid.focalSpin.setValue(88.5)
+    fid._on_camera_field()
+    assert fid.save_camera() == path
+    assert open(path + ".bak", encoding="utf-8").read() == before
+    assert '"focal_mm": 88.5' in open(path, encoding="utf-8").read()
+    assert sorted(os.listdir(os.path.dirname(path))) == ["Wild RC-8 88 mm.json", "Wild RC-8 88 mm.json.bak"]
 
 
 def test_gcp_drag_delete_key_and_undo(docks):
