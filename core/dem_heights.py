@@ -292,8 +292,11 @@ def footprint_in_dem_crs(
     )
     pts = []
     for height in (h0 - hs, h0, h0 + hs):
-        tr = gdal.Transformer(src_ds, None, ["METHOD=RPC", f"RPC_HEIGHT={height}"])
-        if tr is None:
+        try:
+            tr = gdal.Transformer(src_ds, None, ["METHOD=RPC", f"RPC_HEIGHT={height}"])
+        except RuntimeError:
+            tr = None
+        if tr is None:  # no window then: the whole DEM
             return np.empty((0, 2))
         out, ok = tr.TransformPoints(0, [(float(c), float(r), 0.0) for c, r in edge])
         out = np.asarray(out, float)[np.asarray(ok, bool)]
@@ -327,7 +330,10 @@ def ellipsoidal_dem(
     dtype = gdal.GDT_Float64 if band.DataType == gdal.GDT_Float64 else gdal.GDT_Float32
     out_nodata = nodata if nodata is not None and np.isfinite(nodata) else -32768.0
     path = f"/vsimem/rpcortho_dem_h_{uuid.uuid4().hex}.tif"
-    out = gdal.GetDriverByName("GTiff").Create(path, nc, nr, 1, dtype, ["TILED=YES"])
+    try:
+        out = gdal.GetDriverByName("GTiff").Create(path, nc, nr, 1, dtype, ["TILED=YES"])
+    except RuntimeError:  # GDAL with exceptions enabled
+        out = None
     if out is None:
         raise InputError(f"cannot create the ellipsoidal-height DEM in memory: {gdal.GetLastErrorMsg()}")
     ogt = (
@@ -373,6 +379,10 @@ def ellipsoidal_dem(
                 "footprint: choose a geoid grid that covers the area"
             )
         out.FlushCache()
+    except RuntimeError as exc:  # GDAL with exceptions enabled: a read or write error
+        out = ob = None
+        gdal.Unlink(path)
+        raise InputError(f"cannot make the DEM's ellipsoidal heights: {exc}") from None
     except BaseException:
         out = ob = None
         gdal.Unlink(path)
@@ -415,7 +425,10 @@ def geoid_error_estimate(src_ds: gdal.Dataset, lon, lat, geoid: str = DEFAULT_GE
         return None
     lon, lat, n = lon[ok], lat[ok], n[ok]
     h0 = float((src_ds.GetMetadata("RPC") or {})["HEIGHT_OFF"])
-    tr = gdal.Transformer(src_ds, None, ["METHOD=RPC"])
+    try:
+        tr = gdal.Transformer(src_ds, None, ["METHOD=RPC"])
+    except RuntimeError:
+        tr = None
     if tr is None:
         return None
     a, oka = tr.TransformPoints(1, [(float(x), float(y), h0) for x, y in zip(lon, lat)])

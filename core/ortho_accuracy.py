@@ -46,14 +46,20 @@ def ortho_check_points(plan, project) -> dict | None:
     target = pyproj.CRS.from_wkt(plan.target_wkt)
     projected = target.is_projected
     dst_wkt = plan.target_wkt if projected else pyproj.CRS("EPSG:4326").to_wkt()
-    src = gdal.Open(plan.source_path)
+    try:
+        src = gdal.Open(plan.source_path)
+    except RuntimeError:  # GDAL with exceptions enabled
+        src = None
     if src is None:
         raise InputError(f"cannot open {plan.source_path!r} to place the check points")
     # the orthophoto maps ground → pixel exactly (forward RPC); invert that to 1e-4 px, not to
     # GDAL's default 0.1 px (≈ 1 cm on the ground at 1:15 000)
     opts = ["METHOD=RPC", f"DST_SRS={dst_wkt}", *plan.transformer_options]
     opts += ["RPC_PIXEL_ERROR_THRESHOLD=0.0001", "RPC_MAX_ITERATIONS=100"]
-    tr = gdal.Transformer(src, None, opts)
+    try:
+        tr = gdal.Transformer(src, None, opts)
+    except RuntimeError:
+        tr = None
     if tr is None:
         raise InputError(f"GDAL cannot build the RPC transformer: {gdal.GetLastErrorMsg()}")
     placed, ok = tr.TransformPoints(0, [(float(g.col), float(g.row), 0.0) for g in pts])
