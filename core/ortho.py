@@ -86,6 +86,9 @@ DEFAULT_ERROR_THRESHOLD_PX = 0.05
 until verified."""
 
 MAX_ERROR_THRESHOLD_PX = 0.5
+HEIGHT_RANGE_M = (-12_000.0, 10_000.0)
+"""Heights a terrain can have (m): a constant height for a DEM's missing part outside it is a
+mistake (−1e9 m sends GDAL's RPC inverse into minutes of iterations)."""
 DEFAULT_WARP_MEMORY_MB = 128
 WARP_MEMORY_RANGE_MB = (16, 4096)
 RESAMPLING_METHODS = ("near", "bilinear", "cubic", "cubicspline", "lanczos", "average", "mode")
@@ -783,6 +786,14 @@ def _plan_orthorectify(
     ):
         if value is not None and not math.isfinite(value):
             raise InputError(f"{name} must be a finite number (found {value!r})")
+    if (
+        dem_missing_height_m is not None
+        and not HEIGHT_RANGE_M[0] <= dem_missing_height_m <= HEIGHT_RANGE_M[1]
+    ):
+        raise InputError(
+            "the constant height for the missing DEM part must be "
+            f"{HEIGHT_RANGE_M[0]:g}…{HEIGHT_RANGE_M[1]:g} m (found {dem_missing_height_m:g} m)"
+        )
 
     mode, mode_source = _resolve_height_mode(src_ds, height_mode)
     notes = [f"height mode: {mode} ({mode_source})"]

@@ -773,6 +773,8 @@ def fit_rpc_from_gcps(
         if not np.all(np.isfinite(a)):
             raise RpcError(f"Some GCP {nm} are NaN or infinite: fix or disable those GCPs.")
     lon, lat, h, col, row = arrs
+    if not (np.isfinite(regularization) and regularization >= 0):
+        raise RpcError(f"Regularization {regularization!r} must be a finite number ≥ 0.")
     check = np.zeros(lon.size, bool) if check_mask is None else np.asarray(check_mask, bool).ravel()
     if check.size != lon.size:
         raise RpcError("check_mask must have one entry per GCP.")

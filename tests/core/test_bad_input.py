@@ -7,6 +7,7 @@ from __future__ import annotations
 import json
 import os
 
+import numpy as np
 import pytest
 
 from core import project as pj
@@ -196,3 +197,74 @@ def test_save_through_a_symlink_updates_the_target(tmp_path):
     assert pj.load(str(target)).gcps[0].x == project.gcps[0].x
     assert (real_dir / "p.rpcortho.json.bak").read_bytes() == old
     assert not os.path.exists(str(link) + ".bak")
+
+
+# ------------------------------------------------------------------ algorithm parameters
+
+
+def test_gcp_fit_with_infinite_regularization():
+    """2030606: SystemError (numpy's LinAlgError 'returned a result with an exception set')."""
+    import numpy as np
+
+    from core import rpc_fit
+    from core.errors import RpcError
+    from core.orientation import solve_project
+
+    s = solve_project(pj.load(EXAMPLE))
+    g = s.gcps
+    lon, lat, h = s.frame.to_geodetic(
+        np.array([q.x for q in g]), np.array([q.y for q in g]), np.array([q.z for q in g])
+    )
+    with pytest.raises(RpcError, match="Regularization inf must be a finite number"):
+        rpc_fit.fit_rpc_from_gcps(
+            lon,
+            lat,
+            h,
+            np.array([q.col for q in g]),
+            np.array([q.row for q in g]),
+            regularization=float("inf"),
+        )
+
+
+@pytest.fixture(scope="module")
+def ortho_scene(tmp_path_factory):
+    from tests.core.test_ortho import make_scene
+
+    return make_scene(str(tmp_path_factory.mktemp("bad_plan")), width=240, height=220)
+
+
+def test_extent_that_misses_the_footprint_is_an_input_error(ortho_scene):
+    """2030606: AttributeError: 'NoneType' object has no attribute 'TransformPoints'."""
+    from core import ortho
+    from core.errors import InputError
+
+    x, y = ortho_scene["centre"]
+    out = os.path.join(ortho_scene["folder"], "o.tif")
+    with pytest.raises(InputError, match="does not overlap the image's footprint"):
+        ortho.plan_orthorectify(
+            ortho_scene["src"],
+            ortho_scene["dem"],
+            out,
+            "EPSG:23700",
+            bounds=(x + 5e4, y + 5e4, x + 5e4 + 300, y + 5e4 + 200),
+        )
+    with pytest.raises(InputError, match="the extent must be four finite numbers"):
+        ortho.plan_orthorectify(
+            ortho_scene["src"],
+            ortho_scene["dem"],
+            out,
+            "EPSG:23700",
+            bounds=(-np.inf, -np.inf, np.inf, np.inf),
+        )
+
+
+def test_absurd_constant_height_is_refused_before_gdal_iterates(ortho_scene):
+    """2030606: DEM_MISSING_HEIGHT = −1e9 m kept GDAL's RPC inverse iterating for minutes."""
+    from core import ortho
+    from core.errors import InputError
+
+    out = os.path.join(ortho_scene["folder"], "o.tif")
+    with pytest.raises(InputError, match=r"constant height for the missing DEM part must be -12000…10000 m"):
+        ortho.plan_orthorectify(
+            ortho_scene["src"], ortho_scene["dem"], out, "EPSG:23700", dem_missing_height_m=-1e9
+        )
