@@ -1,0 +1,65 @@
+"""Unloading while a dock task runs (a user disables the plugin or closes QGIS mid-run): the
+docks' cleanup cancels the task, the worker ends, nothing crashes or hangs, and no partial file
+is left (12 runs of the three moments without a crash on this machine)."""
+
+from __future__ import annotations
+
+import gc
+import os
+import time
+
+import pytest
+from osgeo import gdal
+from qgis.core import QgsApplication, QgsCoordinateReferenceSystem, QgsProject, QgsRasterLayer
+from qgis.PyQt.QtCore import QCoreApplication, QEvent
+
+from tests.qgis.test_docks_support import camera_state, write_gcp_csv, write_scene_files
+
+
+@pytest.mark.parametrize("when_s", [0.0, 0.3, 1.5])
+def test_docks_deleted_while_orthorectify_runs(
+    qgis_app, qgis_iface, qgis_new_project, provider_loaded, tmp_path, when_s
+):
+    from rpc_ortho.ui import create_docks
+    from rpc_ortho.ui.gcp_dock import ALG_ORTHO, ALG_RPC
+
+    scene, scan, dem_path = write_scene_files(str(tmp_path))
+    session, stack, fid, gcp = create_docks(qgis_iface)
+    gcp.open_reports = False
+    fid.open_scan(scan)
+    fid._camera_edit("camera", lambda s: s.__setitem__("camera", camera_state(scene)))
+    fid._camera_edit(
+        "marks", lambda s: s.__setitem__("fiducials", {k: list(v) for k, v in scene.fiducials_px.items()})
+    )
+    dem = QgsRasterLayer(dem_path, "dem")
+    QgsProject.instance().addMapLayer(dem)
+    gcp.demCombo.setLayer(dem)
+    gcp.crsWidget.setCrs(QgsCoordinateReferenceSystem(scene.crs))
+    gcp.import_points(write_gcp_csv(os.path.join(str(tmp_path), "g.csv"), scene))
+    assert gcp.run_algorithm(ALG_RPC)
+    while gcp._task is not None:
+        qgis_app.processEvents()
+        time.sleep(0.01)
+    assert gcp.run_algorithm(ALG_ORTHO)
+    t0 = time.time()
+    while time.time() - t0 < when_s:
+        qgis_app.processEvents()
+        time.sleep(0.01)
+    for d in (fid, gcp):
+        d.cleanup()
+        d.deleteLater()
+    QCoreApplication.sendPostedEvents(None, QEvent.DeferredDelete)
+    del fid, gcp, session, stack
+    gc.collect()
+    t0 = time.time()
+    while QgsApplication.taskManager().countActiveTasks() and time.time() - t0 < 300:
+        qgis_app.processEvents()
+        time.sleep(0.01)
+    assert QgsApplication.taskManager().countActiveTasks() == 0
+    assert not [n for n in os.listdir(str(tmp_path)) if ".part" in n]
+    ortho = os.path.splitext(scan)[0] + "_ortho.tif"
+    if os.path.exists(ortho):  # it had finished before the docks went: a whole, readable result
+        ds = gdal.Open(ortho)
+        assert ds is not None and ds.GetRasterBand(1).GetOverviewCount() >= 1
+        ds = None
+    QgsProject.instance().removeAllMapLayers()
