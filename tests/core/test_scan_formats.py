@@ -149,6 +149,13 @@ def test_the_vrt_carries_the_rpcs_and_no_georeference_of_the_scan(tmp_path, kind
     np.testing.assert_array_equal(ds.ReadAsArray(), ref.ReadAsArray())
     # GDAL's default transformer places the VRT by its RPCs, as the -rpc one does
     assert _default_vs_rpc_transformer(out) < 1e-9
+    # gdalwarp without -rpc (gdal.Warp is the same code) puts it where gdalwarp -rpc does
+    plain_warp = gdal.Warp("/vsimem/plain_warp.tif", out, dstSRS="EPSG:4326", width=64, height=48)
+    rpc_warp = gdal.Warp("/vsimem/rpc_warp.tif", out, dstSRS="EPSG:4326", width=64, height=48, rpc=True)
+    assert plain_warp.GetGeoTransform() == pytest.approx(rpc_warp.GetGeoTransform(), abs=1e-12)
+    plain_warp = rpc_warp = None
+    gdal.Unlink("/vsimem/plain_warp.tif")
+    gdal.Unlink("/vsimem/rpc_warp.tif")
 
 
 @pytest.mark.parametrize("kind", GEOREFERENCED)

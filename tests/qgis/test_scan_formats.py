@@ -184,6 +184,13 @@ def test_generate_rpc_vrt_writes_the_same_rpcs_and_no_georeference(runs, kind):
         # the whole VRT is the plain scan's VRT (the source is "scan.tif" beside it in both)
         assert _vrt_elements(got[route]["OUTPUT"]) == _vrt_elements(ref[route]["OUTPUT"])
         # GDAL's default transformer (gdalwarp without -rpc, QGIS) uses the RPCs
+        # QGIS places the written VRT by its RPCs too (it warps it to WGS 84 on the fly)
+        from qgis.core import QgsPointXY, QgsRasterLayer
+
+        layer = QgsRasterLayer(got[route]["OUTPUT"], "rpc", "gdal")
+        assert layer.isValid() and layer.crs().authid() == "EPSG:4326"
+        lon, lat = float(b.GetMetadata("RPC")["LONG_OFF"]), float(b.GetMetadata("RPC")["LAT_OFF"])
+        assert layer.extent().contains(QgsPointXY(lon, lat))
         t_default = gdal.Transformer(b, None, [])
         t_rpc = gdal.Transformer(b, None, ["METHOD=RPC"])
         pts = [[10.5, 20.5, 0.0], [scene.width - 3.5, scene.height / 2, 0.0]]
