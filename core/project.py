@@ -532,6 +532,8 @@ def project_from_dict(doc, base_dir: str) -> Project:
     bad = fileio.find_non_finite(extensions, "extensions")
     if bad:
         raise _fail(bad, "must be a finite number")
+    if extensions.get(UI_EXTENSION) is not None:
+        _check_ui_extension(extensions[UI_EXTENSION], f"extensions.{UI_EXTENSION}")
 
     return Project(
         image=image,
@@ -543,6 +545,53 @@ def project_from_dict(doc, base_dir: str) -> Project:
         settings=settings,
         extensions=extensions,
     )
+
+
+UI_EXTENSION = "rpc_ortho_ui"
+"""The docks' own extension (ui/session.py): GCPs not yet complete, marks the camera does not
+list, the DEM layer. Its shape is checked at load so that the docks can rely on it."""
+
+
+def _optional_num(value, where: str) -> None:
+    if value is not None:
+        _num(value, where)
+
+
+def _check_ui_extension(ui, where: str) -> None:
+    ui = _obj(ui, where)
+    pending = ui.get("pending_gcps", [])
+    if not isinstance(pending, list):
+        raise _fail(f"{where}.pending_gcps", f"must be a list (found {_kind(pending)})")
+    for i, g in enumerate(pending):
+        w = f"{where}.pending_gcps[{i}]"
+        g = _obj(g, w)
+        if not isinstance(g.get("id", ""), (str, int)) or isinstance(g.get("id"), bool):
+            raise _fail(f"{w}.id", f"must be text (found {_kind(g.get('id'))})")
+        for k in ("col", "row", "x", "y", "z"):
+            _optional_num(g.get(k), f"{w}.{k}")
+        if "index" in g:
+            _int(g["index"], f"{w}.index", 0, 10**9)
+        for k in ("enabled", "check"):
+            if k in g:
+                _bool(g[k], f"{w}.{k}")
+        for k in ("z_source", "crs"):
+            if g.get(k) is not None:
+                _text(g[k], f"{w}.{k}", allow_empty=True)
+    orphans = ui.get("orphan_fiducials", [])
+    if not isinstance(orphans, list):
+        raise _fail(f"{where}.orphan_fiducials", f"must be a list (found {_kind(orphans)})")
+    for i, f in enumerate(orphans):
+        w = f"{where}.orphan_fiducials[{i}]"
+        f = _obj(f, w)
+        _keys(f, w, ("id", "col", "row"), ())
+        _text(
+            str(f["id"]) if isinstance(f["id"], int) and not isinstance(f["id"], bool) else f["id"], f"{w}.id"
+        )
+        _num(f["col"], f"{w}.col")
+        _num(f["row"], f"{w}.row")
+    layer = ui.get("dem_layer")
+    if layer is not None:
+        _text(layer, f"{where}.dem_layer", allow_empty=True)
 
 
 def _camera_from_dict(c: dict) -> CameraCalibration:

@@ -268,3 +268,55 @@ def test_absurd_constant_height_is_refused_before_gdal_iterates(ortho_scene):
         ortho.plan_orthorectify(
             ortho_scene["src"], ortho_scene["dem"], out, "EPSG:23700", dem_missing_height_m=-1e9
         )
+
+
+@pytest.mark.parametrize(
+    "ui, pattern",
+    [
+        ({"orphan_fiducials": [1]}, r"extensions\.rpc_ortho_ui\.orphan_fiducials\[0\] must be a JSON object"),
+        (
+            {"orphan_fiducials": [{"id": "9", "col": "1", "row": 2}]},
+            r"orphan_fiducials\[0\]\.col is not a number",
+        ),
+        (
+            {"pending_gcps": [{"id": "G", "col": 1.0, "index": 1e9 + 0.5}]},
+            r"pending_gcps\[0\]\.index is not a whole",
+        ),
+        ({"pending_gcps": {"id": "G"}}, r"pending_gcps must be a list"),
+        ({"dem_layer": 5}, r"rpc_ortho_ui\.dem_layer must be text"),
+    ],
+)
+def test_the_docks_extension_is_checked_at_load(example, ui, pattern):
+    """2030606: loaded, then the docks' OrientationSession.from_project raised TypeError /
+    ValueError on it when the scan was opened."""
+    text, path = example
+    doc = json.loads(text)
+    doc["extensions"] = {"rpc_ortho_ui": ui}
+    path.write_text(json.dumps(doc))
+    with pytest.raises(ProjectFileError, match=pattern):
+        pj.load(str(path))
+
+
+def test_the_docks_extension_as_the_docks_write_it_loads(example):
+    text, path = example
+    doc = json.loads(text)
+    ui = {
+        "pending_gcps": [
+            {
+                "id": "G9",
+                "col": 10.5,
+                "row": None,
+                "x": None,
+                "y": None,
+                "z": None,
+                "z_source": "manual",
+                "crs": None,
+            }
+            | {"enabled": True, "check": False, "index": 3}
+        ],
+        "orphan_fiducials": [{"id": "9", "col": 1.0, "row": 2.0}],
+        "dem_layer": "",
+    }
+    doc["extensions"] = {"rpc_ortho_ui": ui}
+    path.write_text(json.dumps(doc))
+    assert pj.load(str(path)).extensions["rpc_ortho_ui"] == ui
