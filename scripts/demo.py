@@ -186,6 +186,19 @@ def main(argv=None) -> int:
     print()
     print("Accuracy (the published table):")
     print(rp.format_accuracy_table(report))
+    geo = report.get("geometry") or {}
+    if geo:
+        print(f"object frame: {geo.get('frame_label') or geo.get('frame')}")
+        cost = geo.get("flat_frame_cost")
+        if cost:
+            print(f"  flat frame's cost: up to {cost['max_m']:.3f} m = {cost['max_gsd']:.2f} GSD")
+        refr = geo.get("refraction")
+        if refr:
+            print(
+                f"atmospheric refraction: K {refr['k_urad']:.1f} µrad, {refr['edge_um']:.1f} µm = "
+                f"{refr['edge_px']:.3f} px at the image corner, "
+                + ("corrected" if refr["applied"] else "not corrected")
+            )
     print()
     print(
         f"orthophoto   {ortho}  ({how}; {info['size'][0]} × {info['size'][1]} px, "
