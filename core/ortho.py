@@ -73,6 +73,8 @@ from osgeo import gdal, osr
 from . import OrientationError
 from . import dem_heights as dem_heights_mod
 from .errors import InputError, RpcError
+from .gdal_errors import GdalErrors, check_tiff_blocks
+from .tempfiles import fsync_path, remove_stale, temp_path
 
 MAX_DEVIATION_PX = 0.05
 """Bound on the geometric deviation from the exact transform (source pixels, Euclidean), as
@@ -1290,16 +1292,66 @@ def _remove_quietly(path: str) -> None:
             pass
 
 
+def check_source_readable(source_path: str) -> None:
+    """InputError unless GDAL can read the raster to orthorectify and every file it refers to
+    (a VRT's source scan) exists: a VRT whose scan was moved or deleted opens, and a warp of it
+    gives an all-nodata orthophoto without a word."""
+    for f in _vrt_sources(str(source_path)):
+        if not f.startswith("/vsi") and not os.path.exists(f):
+            raise InputError(
+                f"the file {f!r} that {os.path.basename(source_path)!r} refers to is missing: move the scan "
+                "back, or generate the RPC VRT again for its new place"
+            )
+    with GdalErrors("Reading the raster to orthorectify", source_path, InputError) as g:
+        ds = g.check(gdal.Open(str(source_path)))
+        for b in range(1, ds.RasterCount + 1):  # reads one pixel: opens every source
+            band = ds.GetRasterBand(b)
+            g.check(band.ReadRaster(0, 0, 1, 1, buf_type=gdal.GDT_Byte))
+            g.check(band.ReadRaster(ds.RasterXSize - 1, ds.RasterYSize - 1, 1, 1, buf_type=gdal.GDT_Byte))
+        ds = None
+        g.raise_if_failed()
+
+
+def _vrt_sources(path: str) -> list[str]:
+    """The source files a VRT names (relative ones resolved against the VRT's folder); [] for
+    anything that is not a readable VRT file."""
+    import xml.etree.ElementTree as ET
+
+    if not path.lower().endswith(".vrt") or not os.path.isfile(path):
+        return []
+    try:
+        root = ET.parse(path).getroot()
+    except (ET.ParseError, OSError):
+        return []
+    out = []
+    for el in root.iter("SourceFilename"):
+        name = (el.text or "").strip()
+        if name and el.get("relativeToVRT") == "1":
+            name = os.path.join(os.path.dirname(os.path.abspath(path)), name)
+        if name:
+            out.append(name)
+    return out
+
+
 def run_orthorectify(
     plan: OrthoPlan, progress: ProgressFn | None = None, log: Callable[[str], None] | None = None
 ) -> OrthoResult:
     """Run the warp in-process (gdal.Warp) as planned; WarpCancelledError when ``progress``
-    returns False, RpcError when GDAL fails.  Nothing is left at ``plan.output_path``
-    unless the whole result (with overviews) was written."""
+    returns False, InputError when the source (or a file it refers to) cannot be read, RpcError
+    when GDAL fails (e.g. "Writing the orthophoto failed: … No space left on device").
+
+    The result is written to ``.<name>.<pid>-<random>.part.tif`` in the output folder, checked
+    (it opens, every block is in the file, it is not empty) and renamed onto
+    ``plan.output_path`` only then: a failure, a cancel or a kill never leaves a partial file
+    there, and an existing file there is only replaced by a complete result.  Temporary files
+    of earlier killed runs for the same output are removed first (core.tempfiles).  Works the
+    same whatever ``gdal.GetUseExceptions()`` (core.gdal_errors)."""
     log = log or (lambda _m: None)
     log("equivalent command: " + plan.gdalwarp_command())
-    out_dir = os.path.dirname(os.path.abspath(plan.output_path))
-    tmp = os.path.join(out_dir, f".{os.path.basename(plan.output_path)}.{uuid.uuid4().hex[:8]}.part.tif")
+    for p in remove_stale(plan.output_path):
+        log("removed the temporary file of an interrupted run: " + p)
+    check_source_readable(plan.source_path)
+    tmp = temp_path(plan.output_path, ".part.tif")
     tmp_cog = tmp[:-9] + ".cog.part.tif"
     cancelled = []
     warp_share = 0.85 if (plan.overviews or plan.cog) else 1.0
@@ -1311,26 +1363,26 @@ def run_orthorectify(
         return 1
 
     t0 = time.perf_counter()
-    err = ""
     cache_before = gdal.GetCacheMax()
     gdal.SetCacheMax(min(cache_before, GDAL_CACHE_MAX_BYTES))
+    err = None
     try:
-        _quiet()
         try:
-            ok = _warp_to(tmp, tmp_cog, plan, callback, warp_share, cancelled)
-        except RuntimeError as e:  # gdal.UseExceptions() is on in this process
-            ok, err = False, str(e)
-        finally:
-            err = err or gdal.GetLastErrorMsg()
-            gdal.PopErrorHandler()
+            _warp_to(tmp, tmp_cog, plan, callback, warp_share, cancelled)
+        except RpcError as e:  # raised afresh below, without the frames holding datasets
+            err = RpcError(f"{e} Command: {plan.gdalwarp_command()}")
         if cancelled:
             msg = "orthorectification cancelled: nothing was written to " + plan.output_path
             raise WarpCancelledError(msg)
-        if not ok:
+        if err is not None:
+            raise err
+        fsync_path(tmp)
+        try:
+            os.replace(tmp, plan.output_path)
+        except OSError as e:
             raise RpcError(
-                f"gdalwarp failed: {err or 'unknown GDAL error'}; command: {plan.gdalwarp_command()}"
-            )
-        os.replace(tmp, plan.output_path)
+                f"Writing the orthophoto failed: {e.strerror or e} ({plan.output_path})."
+            ) from None
     finally:
         gdal.SetCacheMax(cache_before)
         _remove_quietly(tmp)
@@ -1343,41 +1395,86 @@ def run_orthorectify(
     )
 
 
-def _warp_to(tmp: str, tmp_cog: str, plan: OrthoPlan, callback, warp_share: float, cancelled: list) -> bool:
-    """gdal.Warp into ``tmp``, then overviews or the COG copy; False when GDAL fails."""
-    if plan.method == "dem-grid":
-        ds = _create_output(tmp, plan)
-        ds = _grid_warp_into(ds, plan, callback)
-    else:
-        ds = gdal.Warp(
-            tmp, plan.source_path, options=gdal.WarpOptions(**plan.warp_options_kwargs(), callback=callback)
-        )
-    if ds is None or cancelled:
-        return False
-    if plan.overviews and not plan.cog:
-        levels = _overview_levels(*plan.size)
-        if levels:
+def _warp_to(tmp: str, tmp_cog: str, plan: OrthoPlan, callback, warp_share: float, cancelled: list) -> None:
+    """gdal.Warp into ``tmp``, then overviews or the COG copy (renamed to ``tmp``), then the
+    checks of :func:`_check_written`; returns early when cancelled, raises RpcError when GDAL
+    fails (every result and every CPLError failure of this thread is checked)."""
+    with GdalErrors("Writing the orthophoto", plan.output_path) as g:
+        if plan.method == "dem-grid":
+            ds = _create_output(tmp, plan)
+            ds = _grid_warp_into(ds, plan, callback)
+        else:
+            ds = gdal.Warp(
+                tmp,
+                plan.source_path,
+                options=gdal.WarpOptions(**plan.warp_options_kwargs(), callback=callback),
+            )
+        if cancelled:
+            return
+        g.check(ds)  # never BuildOverviews on a failed dataset (a segfault in GDAL 3.6)
+        if plan.overviews and not plan.cog:
+            levels = _overview_levels(*plan.size)
+            if levels:
 
-            def ov_cb(complete, message, data):
-                return callback(1.0 + float(complete) * (1 - warp_share) / warp_share, message, data)
+                def ov_cb(complete, message, data):
+                    return callback(1.0 + float(complete) * (1 - warp_share) / warp_share, message, data)
 
-            if ds.BuildOverviews("AVERAGE", levels, callback=ov_cb) != 0:
-                return False
-    ds = None
+                code = ds.BuildOverviews("AVERAGE", levels, callback=ov_cb)
+                if cancelled:
+                    return
+                g.check_code(code)
+        ds.FlushCache()
+        ds = None  # closes the file: the last blocks and the TIFF directory are written here
+        g.raise_if_failed()
+    _check_written(
+        tmp, plan, overviews=bool(plan.overviews and _overview_levels(*plan.size)) and not plan.cog
+    )
     if plan.cog and not cancelled:
-        cog = gdal.Translate(
-            tmp_cog,
-            tmp,
-            format="COG",
-            creationOptions=[f"COMPRESS={plan.compress}", "OVERVIEWS=AUTO", f"NUM_THREADS={plan.threads}"],
-            callback=lambda c, m, d: callback(1.0 + float(c) * (1 - warp_share) / warp_share, m, d),
-        )
-        if cog is None or cancelled:
-            return False
-        cog = None
+        with GdalErrors("Writing the orthophoto (COG)", plan.output_path) as g:
+            src = g.check(gdal.Open(tmp))
+            cog = gdal.Translate(
+                tmp_cog,
+                src,
+                format="COG",
+                creationOptions=[
+                    f"COMPRESS={plan.compress}",
+                    "OVERVIEWS=AUTO",
+                    f"NUM_THREADS={plan.threads}",
+                ],
+                callback=lambda c, m, d: callback(1.0 + float(c) * (1 - warp_share) / warp_share, m, d),
+            )
+            if cancelled:
+                return
+            g.check(cog)
+            cog = None
+            src = None
+            g.raise_if_failed()
+        _check_written(tmp_cog, plan, overviews=False)
         _remove_quietly(tmp)
         os.replace(tmp_cog, tmp)
-    return not cancelled
+
+
+def _check_written(path: str, plan: OrthoPlan, overviews: bool) -> None:
+    """RpcError unless ``path`` is a complete GeoTIFF of the plan's size (every block in the file,
+    the overviews when asked) with at least one valid pixel."""
+    check_tiff_blocks(path, plan.size, plan.output_path, what="Writing the orthophoto")
+    with GdalErrors("Checking the orthophoto", plan.output_path) as g:
+        ds = g.check(gdal.Open(path))
+        band = ds.GetRasterBand(1)
+        n_ov = band.GetOverviewCount()
+        if overviews and n_ov == 0:
+            raise RpcError(f"Writing the orthophoto failed: the overviews are missing ({plan.output_path}).")
+        level = band.GetOverview(n_ov - 1) if n_ov else band
+        mask = level.GetMaskBand()
+        bw, bh = min(level.XSize, 512), min(level.YSize, 512)
+        valid = g.check(mask.ReadAsArray(0, 0, level.XSize, level.YSize, bw, bh))
+        ds = None
+        g.raise_if_failed()
+    if not valid.any():
+        raise RpcError(
+            "Writing the orthophoto failed: every pixel of the result is nodata — GDAL could not read the "
+            f"source raster ({plan.source_path}) or the extent misses the image."
+        )
 
 
 def _output_bands(plan: OrthoPlan, src: gdal.Dataset) -> tuple[int, bool, bool]:
@@ -1438,7 +1535,8 @@ def _grid_warp_into(ds: gdal.Dataset, plan: OrthoPlan, callback=None, resampling
             res = gdal.Warp(ds, setup.source_path, options=gdal.WarpOptions(**kw))
         finally:
             ds.SetMetadata(None, "GEOLOCATION")
-    return ds if res is not None else None
+    # with a destination dataset gdal.Warp returns 1 on success, 0 (or None) on failure
+    return ds if res not in (None, 0) else None
 
 
 def _overview_levels(w: int, h: int, min_size: int = 256) -> list[int]:

@@ -36,6 +36,7 @@ from typing import Any
 
 from . import fileio
 from .errors import InputError, ProjectFileError
+from .tempfiles import remove_stale
 
 FORMAT_NAME = "rpc_ortho.project"
 FORMAT_VERSION = 1
@@ -892,8 +893,9 @@ def write_atomically(path: str, data: bytes, keep_backup: bool = False) -> None:
     name = os.path.basename(path)
     tmp_paths = []
     tmp_b = None
+    remove_stale(path)  # temporary files of an earlier run that was killed
     try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{name}.", suffix=".tmp", dir=folder)
+        fd, tmp = tempfile.mkstemp(prefix=f".{name}.{os.getpid()}-", suffix=".tmp", dir=folder)
         tmp_paths.append(tmp)
         with os.fdopen(fd, "wb") as f:
             f.write(data)
@@ -902,7 +904,9 @@ def write_atomically(path: str, data: bytes, keep_backup: bool = False) -> None:
         if os.path.exists(path):
             shutil.copymode(path, tmp)
             if keep_backup:
-                fd_b, tmp_b = tempfile.mkstemp(prefix=f".{name}.bak.", suffix=".tmp", dir=folder)
+                fd_b, tmp_b = tempfile.mkstemp(
+                    prefix=f".{name}.{os.getpid()}-", suffix=".bak.tmp", dir=folder
+                )
                 tmp_paths.append(tmp_b)
                 with os.fdopen(fd_b, "wb") as fb, open(path, "rb") as fo:
                     shutil.copyfileobj(fo, fb)

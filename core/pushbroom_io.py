@@ -197,7 +197,11 @@ def write_pushbroom(doc: dict, path: str, overwrite: bool = False) -> None:
     pushbroom_from_dict(doc)
     if os.path.exists(path) and not overwrite:
         raise SensorModelError(f"{path} exists; choose another name or allow overwriting")
-    tmp = path + ".tmp"
-    with open(tmp, "w", encoding="utf-8") as f:
-        json.dump(doc, f, indent=1)
-    os.replace(tmp, path)
+    from .project import write_atomically  # atomic, fsynced; no partial file at `path`
+
+    try:
+        write_atomically(os.path.abspath(path), json.dumps(doc, indent=1).encode("utf-8"))
+    except OSError as exc:
+        raise SensorModelError(
+            f"Cannot write {path}: {exc.strerror or exc}; nothing was written there."
+        ) from None

@@ -1,7 +1,11 @@
 """Write and read RPCs the ways GDAL reads them (method.md §6–7), through the GDAL API.
 
-Writers (every one writes to a temporary file in the target folder and renames it;
-none overwrites an existing file unless ``overwrite=True``):
+Writers (every one writes to a temporary file in the target folder —
+``.<name>.<pid>-<random>…``, core.tempfiles — checks it by reopening it with GDAL and renames
+it only then, so a failure (a full disk) or a kill never leaves a partial file at the final
+path and an existing file there is only ever replaced by a complete one; temporary files of an
+earlier killed run are removed first; none overwrites an existing file unless
+``overwrite=True``; GDAL failures raise RpcError whatever ``gdal.GetUseExceptions()``):
 
 * `write_vrt` — a VRT beside the raw scan, same base name (``photo.tif`` →
   ``photo.vrt``), source path relative to the VRT, the RPCs in
@@ -10,6 +14,8 @@ none overwrites an existing file unless ``overwrite=True``):
   `HEIGHTS_NATIVE_KEY`);
 * `write_rpb` — ``photo.RPB`` beside the scan (GDAL's own RPB writer);
 * `write_rpc_txt` — ``photo_RPC.TXT`` beside the scan (GDAL's own writer);
+* `write_rpb_file` — an ``.RPB`` at any path, without a scan (e.g. push-broom RPCs for a
+  raster to be given later);
 * `write_geotiff` — a GeoTIFF copy of the scan with the RPCs in its TIFF RPC tag
   (``photo_rpc.tif`` by default) and the height mode in its GDAL metadata.
 
@@ -34,9 +40,7 @@ push-broom line-of-sight model); the DEM must then be declared with its vertical
 from __future__ import annotations
 
 import os
-import secrets
 import shutil
-import tempfile
 from dataclasses import dataclass
 from typing import Union
 
@@ -44,8 +48,10 @@ import numpy as np
 from osgeo import gdal
 
 from .errors import RpcError
+from .gdal_errors import GdalErrors, check_tiff_blocks, disk_hint
 from .raster import pixel_space_vrt_xml, strip_georeference
 from .rpc import RpcModel
+from .tempfiles import fsync_path, remove_stale, temp_path
 
 __all__ = [
     "GEOID_GRID_KEY",
@@ -63,6 +69,7 @@ __all__ = [
     "writable_alternative",
     "write_geotiff",
     "write_rpb",
+    "write_rpb_file",
     "write_rpc",
     "write_rpc_txt",
     "write_vrt",
@@ -196,9 +203,14 @@ def _prepare_target(target: str, overwrite: bool, scan_path: str, what: str, pro
     return target
 
 
-def _tempdir(directory: str, scan_path: str, what: str, project_path=None) -> str:
+def _tempdir(target: str, scan_path: str, what: str, project_path=None) -> str:
+    """A temporary folder beside ``target`` (core.tempfiles name), for GDAL writers that put
+    side files next to what they write."""
+    directory = os.path.dirname(target)
+    path = temp_path(target, ".d")
     try:
-        return tempfile.mkdtemp(prefix=".rpcortho-", dir=directory)
+        os.mkdir(path)
+        return path
     except OSError as exc:
         alt = writable_alternative(scan_path, project_path)
         raise RpcError(
@@ -212,9 +224,10 @@ def _gdal(fn, *args, what: str, **kw):
     try:
         out = fn(*args, **kw)
     except RuntimeError as exc:
-        raise RpcError(f"{what}: {exc}.") from exc
+        raise RpcError(f"{what}: {exc}{disk_hint(str(exc))}.") from exc
     if out is None:
-        raise RpcError(f"{what}: {gdal.GetLastErrorMsg() or 'unknown GDAL error'}.")
+        msg = gdal.GetLastErrorMsg() or "unknown GDAL error"
+        raise RpcError(f"{what}: {msg}{disk_hint(msg)}.")
     return out
 
 
@@ -222,6 +235,72 @@ def _open(path_or_ds) -> gdal.Dataset:
     if isinstance(path_or_ds, gdal.Dataset):
         return path_or_ds
     return _gdal(gdal.Open, os.fspath(path_or_ds), what=f"GDAL cannot open {os.fspath(path_or_ds)!r}")
+
+
+def _same_rpc(seen: RpcModel | None, rpc: RpcModel) -> bool:
+    return seen is not None and all(
+        np.allclose(getattr(seen, a), getattr(rpc, a), rtol=1e-12, atol=0.0)
+        for a in (
+            "line_off",
+            "samp_off",
+            "lat_off",
+            "long_off",
+            "line_num",
+            "samp_num",
+            "line_den",
+            "samp_den",
+        )
+    )
+
+
+def _check_written(path: str, rpc: RpcModel, target: str, what: str, size: tuple[int, int] | None) -> None:
+    """Reopen a written temporary file with GDAL before it is renamed onto ``target``: it must
+    open, have ``size`` (pixels; a read of its last pixel must work) and carry exactly these
+    RPCs; RpcError otherwise."""
+    incomplete = _INCOMPLETE
+    with GdalErrors(f"Writing the {what}", target, hint=incomplete) as g:
+        ds = g.check(gdal.Open(path))
+        md = ds.GetMetadata("RPC") or {}
+        if size is not None:
+            if (ds.RasterXSize, ds.RasterYSize) != tuple(size):
+                raise RpcError(
+                    f"Writing the {what} failed: GDAL reads {ds.RasterXSize} × {ds.RasterYSize} px "
+                    f"instead of {size[0]} × {size[1]} px ({target})."
+                )
+            band = ds.GetRasterBand(1)
+            g.check(band.ReadRaster(ds.RasterXSize - 1, ds.RasterYSize - 1, 1, 1, buf_type=gdal.GDT_Byte))
+        ds = None
+        g.raise_if_failed()
+    try:
+        seen = RpcModel.from_gdal_metadata(md) if md else None
+    except RpcError:
+        seen = None
+    if not _same_rpc(seen, rpc):
+        raise RpcError(
+            f"Writing the {what} failed: GDAL does not read the RPCs back from it; {incomplete} ({target})."
+        )
+
+
+_INCOMPLETE = (
+    "the written file is incomplete or unreadable; the disk may be full: free some space or "
+    "choose another folder"
+)
+
+
+def _scan_size(scan_path: str) -> tuple[int, int]:
+    ds = _open(scan_path)
+    size = (ds.RasterXSize, ds.RasterYSize)
+    ds = None
+    return size
+
+
+def _replace(tmp: str, target: str, what: str) -> None:
+    """fsync the complete temporary file and rename it onto ``target``."""
+    fsync_path(tmp)
+    try:
+        os.replace(tmp, target)
+    except OSError as exc:
+        raise RpcError(f"Writing the {what} failed: {exc.strerror or exc} ({target}).") from None
 
 
 # ----------------------------------------------------------------------------------------
@@ -242,7 +321,7 @@ def _translate_to_vrt(scan_path, tmp, rpc, height_mode, extra_metadata) -> None:
     src = _open(scan_path)
     ds = None
     try:
-        ds = _gdal(gdal.Translate, tmp, src, format="VRT", what=f"GDAL could not write a VRT for {scan_path}")
+        ds = _gdal(gdal.Translate, tmp, src, format="VRT", what=f"Writing the VRT failed ({scan_path})")
         _set_rpc_metadata(ds, rpc, height_mode, extra_metadata)
         ds.FlushCache()
     finally:
@@ -269,23 +348,29 @@ def write_vrt(
     target = _prepare_target(out_path or vrt_path(scan_path), overwrite, scan_path, "VRT", project_path)
     if os.path.normcase(target) == os.path.normcase(scan_path):
         raise RpcError(f"The VRT would replace the scan itself ({target}); choose another name.")
-    directory = os.path.dirname(target)
-    # a unique hidden name in the same folder (GDAL creates it with the user's umask)
-    tmp = os.path.join(directory, f".{os.path.basename(target)}.{os.getpid()}-{secrets.token_hex(4)}.vrt")
+    remove_stale(target)
+    # a unique hidden name in the same folder (GDAL creates it with the user's umask); it
+    # differs from the final one only in the file name, so the relative source path stays
+    # valid after the rename
+    tmp = temp_path(target, ".vrt")
     try:
-        _translate_to_vrt(scan_path, tmp, rpc, height_mode, extra_metadata)
-        with open(tmp, encoding="utf-8") as fh:
-            xml = fh.read()
+        with GdalErrors("Writing the VRT", target) as g:
+            _translate_to_vrt(scan_path, tmp, rpc, height_mode, extra_metadata)
+            g.raise_if_failed()  # the XML is written when the VRT is closed
         # the scan's own georeference (world file, GeoTIFF tags, .aux.xml, GCPs) must not
         # reach the VRT: GDAL, gdalwarp without -rpc and QGIS would place it by that
-        xml = strip_georeference(xml, keep_rpc=True)
-        with open(tmp, "w", encoding="utf-8") as fh:
-            fh.write(xml)
-        # the temporary name differs from the final one only in the file name, so the
-        # relative source path stays valid after the rename
+        try:
+            with open(tmp, encoding="utf-8") as fh:
+                xml = strip_georeference(fh.read(), keep_rpc=True)
+            with open(tmp, "w", encoding="utf-8") as fh:
+                fh.write(xml)
+        except OSError as exc:
+            msg = exc.strerror or str(exc)
+            raise RpcError(f"Writing the VRT failed: {msg} ({target}){disk_hint(msg)}.") from None
         if 'domain="RPC"' not in xml:
             raise RpcError(f"GDAL did not store the RPC metadata in {target}.")
-        os.replace(tmp, target)
+        _check_written(tmp, rpc, target, "VRT", _scan_size(scan_path))
+        _replace(tmp, target, "VRT")
     except BaseException:
         if os.path.exists(tmp):
             os.unlink(tmp)
@@ -298,17 +383,29 @@ def _write_sidecar(scan_path: str, rpc: RpcModel, kind: str, overwrite: bool, pr
     what = "RPB" if kind == "rpb" else "_RPC.TXT"
     target = rpb_path(scan_path) if kind == "rpb" else rpc_txt_path(scan_path)
     target = _prepare_target(target, overwrite, scan_path, what, project_path)
-    directory = os.path.dirname(target)
-    tmpdir = _tempdir(directory, scan_path, what, project_path)
+    _write_sidecar_file(rpc, target, kind, scan_path, project_path)
+    _check_sidecar_seen(scan_path, rpc, target, what)
+    return target
+
+
+def _write_sidecar_file(
+    rpc: RpcModel, target: str, kind: str, scan_path: str | None, project_path=None
+) -> None:
+    """GDAL's own RPB / _RPC.TXT writer into a temporary folder beside ``target`` (a 1 × 1
+    baseline GeoTIFF with RPB=YES / RPCTXT=YES); the sidecar is read back there through that
+    GeoTIFF, then renamed onto ``target``."""
+    what = "RPB" if kind == "rpb" else "_RPC.TXT"
+    remove_stale(target)
+    tmpdir = _tempdir(target, scan_path or target, what, project_path)
     try:
-        stem = os.path.join(tmpdir, os.path.basename(_base(scan_path)))
+        stem = os.path.join(tmpdir, "rpc")
         opts = ["PROFILE=BASELINE", "RPB=YES"] if kind == "rpb" else ["PROFILE=BASELINE", "RPCTXT=YES"]
-        drv = gdal.GetDriverByName("GTiff")
-        ds = _gdal(
-            drv.Create, stem + ".tif", 1, 1, 1, gdal.GDT_Byte, opts, what=f"GDAL could not write the {what}"
-        )
-        ds.SetMetadata(rpc.to_gdal_metadata(), "RPC")
-        ds = None
+        with GdalErrors(f"Writing the {what}", target, hint=_INCOMPLETE) as g:
+            drv = gdal.GetDriverByName("GTiff")
+            ds = g.check(drv.Create(stem + ".tif", 1, 1, 1, gdal.GDT_Byte, opts))
+            g.check_code(ds.SetMetadata(rpc.to_gdal_metadata(), "RPC"))
+            ds = None  # the sidecar is written when the GeoTIFF is closed
+            g.raise_if_failed()
         produced = [
             os.path.join(tmpdir, f)
             for f in os.listdir(tmpdir)
@@ -316,10 +413,27 @@ def _write_sidecar(scan_path: str, rpc: RpcModel, kind: str, overwrite: bool, pr
         ]
         if len(produced) != 1:
             raise RpcError(f"GDAL did not produce the {what} file ({gdal.GetLastErrorMsg()}).")
-        os.replace(produced[0], target)
+        _check_written(stem + ".tif", rpc, target, what, None)
+        _replace(produced[0], target, what)
     finally:
         shutil.rmtree(tmpdir, ignore_errors=True)
-    _check_sidecar_seen(scan_path, rpc, target, what)
+
+
+def write_rpb_file(rpc: RpcModel, path: str, overwrite: bool = False) -> str:
+    """Write the RPCs as an ``.RPB`` file at ``path`` (GDAL's RPB writer), without a scan: for a
+    raster to be given later.  GDAL reads it beside a raster of the same base name.  Atomic,
+    checked, never overwrites unless ``overwrite``; returns the absolute path."""
+    target = os.path.abspath(os.fspath(path))
+    if os.path.exists(target) and not overwrite:
+        raise RpcError(
+            f"{target} already exists; it was left untouched. Delete it, choose another name, "
+            "or ask to overwrite it."
+        )
+    if not os.path.isdir(os.path.dirname(target)):
+        raise RpcError(
+            f"The folder {os.path.dirname(target)} does not exist; create it or choose another output."
+        )
+    _write_sidecar_file(rpc, target, "rpb", None)
     return target
 
 
@@ -335,20 +449,7 @@ def _check_sidecar_seen(scan_path: str, rpc: RpcModel, target: str, what: str) -
             seen = RpcModel.from_gdal_metadata(md)
         except RpcError:
             seen = None
-    same = seen is not None and all(
-        np.allclose(getattr(seen, a), getattr(rpc, a), rtol=1e-12, atol=0.0)
-        for a in (
-            "line_off",
-            "samp_off",
-            "lat_off",
-            "long_off",
-            "line_num",
-            "samp_num",
-            "line_den",
-            "samp_den",
-        )
-    )
-    if not same:
+    if not _same_rpc(seen, rpc):
         os.unlink(target)
         reason = (
             f"GDAL's {driver} driver does not read {what} sidecars"
@@ -385,7 +486,7 @@ def _copy_with_rpc(scan_path, tmp, rpc, height_mode, creation_options, target) -
         _set_rpc_metadata(vrt, rpc, height_mode)
         opts = ["PROFILE=GDALGeoTIFF"] + list(creation_options or ["TILED=YES", "COMPRESS=DEFLATE"])
         drv = gdal.GetDriverByName("GTiff")
-        out = _gdal(drv.CreateCopy, tmp, vrt, 0, opts, what=f"GDAL could not write {target}")
+        out = _gdal(drv.CreateCopy, tmp, vrt, 0, opts, what=f"Writing the GeoTIFF failed ({target})")
         out.FlushCache()
     finally:
         out = None
@@ -413,15 +514,21 @@ def write_geotiff(
     )
     if os.path.normcase(target) == os.path.normcase(scan_path):
         raise RpcError(f"The GeoTIFF would replace the scan itself ({target}); choose another name.")
-    directory = os.path.dirname(target)
-    tmpdir = _tempdir(directory, scan_path, "GeoTIFF", project_path)
+    remove_stale(target)
+    tmpdir = _tempdir(target, scan_path, "GeoTIFF", project_path)
     try:
         tmp = os.path.join(tmpdir, os.path.basename(target))
-        _copy_with_rpc(scan_path, tmp, rpc, height_mode, creation_options, target)
+        with GdalErrors("Writing the GeoTIFF", target) as g:
+            _copy_with_rpc(scan_path, tmp, rpc, height_mode, creation_options, target)
+            g.raise_if_failed()  # the last blocks and the TIFF directory are written at closing
         leftovers = [f for f in os.listdir(tmpdir) if f != os.path.basename(target)]
         if leftovers:
             raise RpcError(f"GDAL wrote side files {leftovers} instead of TIFF RPC tags.")
-        os.replace(tmp, target)
+        size = _scan_size(scan_path)
+        sparse = any(str(o).upper().replace(" ", "") == "SPARSE_OK=TRUE" for o in creation_options or [])
+        check_tiff_blocks(tmp, size, target, sparse_ok=sparse, what="Writing the GeoTIFF")
+        _check_written(tmp, rpc, target, "GeoTIFF", size)
+        _replace(tmp, target, "GeoTIFF")
     finally:
         shutil.rmtree(tmpdir, ignore_errors=True)
     return target

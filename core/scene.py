@@ -68,29 +68,46 @@ def dem_geotransform(cell_m: float = DEM_CELL_M) -> tuple[float, ...]:
 
 
 def write_geotiff(path: str, array: np.ndarray, geotransform=None, crs: str | None = None, nodata=None):
-    """Write a single-band (or (bands, rows, cols)) GeoTIFF, tiled and DEFLATE-compressed."""
+    """Write a single-band (or (bands, rows, cols)) GeoTIFF, tiled and DEFLATE-compressed:
+    to a temporary file beside ``path``, checked, then renamed (RpcError when GDAL fails)."""
     from osgeo import gdal, osr
+
+    from .gdal_errors import GdalErrors, check_tiff_blocks
+    from .tempfiles import fsync_path, remove_stale, temp_path
 
     arr = np.asarray(array)
     bands = arr[None] if arr.ndim == 2 else arr
     dtype = {np.dtype("uint8"): gdal.GDT_Byte, np.dtype("float32"): gdal.GDT_Float32}[bands.dtype]
     opts = ["TILED=YES", "COMPRESS=DEFLATE", "PREDICTOR=" + ("3" if dtype == gdal.GDT_Float32 else "2")]
-    ds = gdal.GetDriverByName("GTiff").Create(
-        path, bands.shape[2], bands.shape[1], bands.shape[0], dtype, opts
-    )
-    if geotransform is not None:
-        ds.SetGeoTransform(geotransform)
-    if crs is not None:
-        srs = osr.SpatialReference()
-        srs.SetFromUserInput(crs)
-        ds.SetProjection(srs.ExportToWkt())
-    for i, b in enumerate(bands):
-        band = ds.GetRasterBand(i + 1)
-        if nodata is not None:
-            band.SetNoDataValue(nodata)
-        band.WriteArray(b)
-    ds.FlushCache()
-    ds = None
+    remove_stale(path)
+    tmp = temp_path(path, ".part.tif")
+    try:
+        with GdalErrors("Writing the raster", path) as g:
+            ds = g.check(
+                gdal.GetDriverByName("GTiff").Create(
+                    tmp, bands.shape[2], bands.shape[1], bands.shape[0], dtype, opts
+                )
+            )
+            if geotransform is not None:
+                ds.SetGeoTransform(geotransform)
+            if crs is not None:
+                srs = osr.SpatialReference()
+                srs.SetFromUserInput(crs)
+                ds.SetProjection(srs.ExportToWkt())
+            for i, b in enumerate(bands):
+                band = ds.GetRasterBand(i + 1)
+                if nodata is not None:
+                    band.SetNoDataValue(nodata)
+                g.check_code(band.WriteArray(b))
+            ds.FlushCache()
+            ds = None
+            g.raise_if_failed()
+        check_tiff_blocks(tmp, (bands.shape[2], bands.shape[1]), path, what="Writing the raster")
+        fsync_path(tmp)
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
 
 
 def load_dem() -> tuple[np.ndarray, tuple[float, ...], str]:
@@ -99,6 +116,8 @@ def load_dem() -> tuple[np.ndarray, tuple[float, ...], str]:
         from osgeo import gdal
 
         ds = gdal.Open(SHIPPED_DEM)
+        if ds is None:
+            raise InputError(f"Cannot open the shipped DEM {SHIPPED_DEM}: {gdal.GetLastErrorMsg()}")
         return ds.ReadAsArray().astype(np.float32), ds.GetGeoTransform(), DEM_CRS
     return jacksboro_dem(), dem_geotransform(), DEM_CRS
 

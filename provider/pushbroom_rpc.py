@@ -45,22 +45,6 @@ def _write_vrt(rpc, raster_path: str, vrt_path: str, overwrite: bool) -> str:
     return rpc_io.write_vrt(raster_path, rpc, out_path=vrt_path, height_mode=mode, overwrite=overwrite)
 
 
-def _write_rpb(md: dict, rpb_path: str) -> str:
-    """GDAL's own RPB writer: a 1 × 1 GeoTIFF with RPB=YES in a temporary folder, its .RPB copied out."""
-    from osgeo import gdal
-
-    with tempfile.TemporaryDirectory() as tmp:
-        tif = os.path.join(tmp, "rpc.tif")
-        ds = gdal.GetDriverByName("GTiff").Create(tif, 1, 1, 1, gdal.GDT_Byte, ["RPB=YES"])
-        ds.SetMetadata(md, "RPC")
-        ds = None
-        written = os.path.join(tmp, "rpc.RPB")
-        if not os.path.exists(written):
-            raise QgsProcessingException(tr("GDAL did not write an RPB file."))
-        shutil.copyfile(written, rpb_path)
-    return rpb_path
-
-
 def _gdal_validation(raster_for_gdal: str, points) -> dict:
     """Line/sample differences of GDAL's RPC transformer on the written file against the LOS (px)."""
     from osgeo import gdal
@@ -287,7 +271,9 @@ class PushbroomRpcAlgorithm(QgsProcessingAlgorithm):
                 output = rpc_io.write_rpb(raster, rpc, overwrite=overwrite)
                 gdal_target = raster
             else:  # an RPB for a raster to be given later (or under another name)
-                _write_rpb(md, output)
+                from ..core import rpc_io
+
+                output = rpc_io.write_rpb_file(rpc, output, overwrite=overwrite)
                 gdal_target = None
             feedback.setProgress(75)
             feedback.pushInfo(tr("Checking the written RPC with GDAL's RPC transformer…"))

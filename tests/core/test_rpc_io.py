@@ -113,9 +113,9 @@ def test_failed_write_leaves_nothing_behind(scan, rpc, tmp_path, monkeypatch):
         raise OSError("disk full")
 
     monkeypatch.setattr(rpc_io.os, "replace", boom)
-    with pytest.raises(OSError):
+    with pytest.raises(RpcError, match="Writing the VRT failed: disk full"):
         rpc_io.write_vrt(scan, rpc)
-    with pytest.raises(OSError):
+    with pytest.raises(RpcError, match="Writing the RPB failed: disk full"):
         rpc_io.write_rpb(scan, rpc)
     assert sorted(os.listdir(tmp_path)) == ["photo_017.tif"]
 
