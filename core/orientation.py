@@ -31,6 +31,7 @@ from typing import Any
 
 import numpy as np
 
+from . import OrientationError
 from .camera import FrameCamera, FramePhoto, RadialDistortion
 from .errors import InputError
 from .exterior import ExteriorOrientation
@@ -282,9 +283,12 @@ def solve_project(project: Project) -> OrientationSolution:
         warnings=warnings,
     )
     if isinstance(frame, ProjectedFrame):
-        solution.frame_cost = flat_frame_cost(solution)
-        cost = solution.frame_cost
-        if cost["max_gsd"] > FLAT_FRAME_WARN_GSD:
+        try:
+            cost = solution.frame_cost = flat_frame_cost(solution)
+        except OrientationError as exc:  # the rigorous comparison failed; the flat solution stands
+            cost = None
+            warnings.append(f"The flat projected frame's cost for this photo could not be computed: {exc}")
+        if cost is not None and cost["max_gsd"] > FLAT_FRAME_WARN_GSD:
             solution.frame_warning = (
                 f"The flat projected frame (the published method) misplaces this photo by up to "
                 f"{cost['max_m']:.2f} m = {cost['max_gsd']:.2f} GSD over its footprint (Earth curvature "

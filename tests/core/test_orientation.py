@@ -411,3 +411,23 @@ if __name__ == "__main__":
     pj.save(proj, EXAMPLE, keep_backup=False)
     print("wrote", EXAMPLE)
     print(format_orientation_report(solve_project(proj)))
+
+
+def test_flat_frame_cost_failure_leaves_the_flat_solution_with_a_warning(monkeypatch):
+    from core import orientation
+    from core.errors import ConvergenceError
+
+    photo, project = synthetic_project(41, noise_px=0.2)
+    ref = solve_project(project)
+    assert ref.frame_cost is not None and ref.frame_cost["max_m"] >= 0.0
+
+    def fail(_solution):
+        raise ConvergenceError("the ENU resection did not converge")
+
+    monkeypatch.setattr(orientation, "flat_frame_cost", fail)
+    sol = solve_project(project)
+    assert sol.frame_cost is None and sol.frame_warning is None
+    assert np.array_equal(sol.exterior.as_array(), ref.exterior.as_array())
+    assert any("could not be computed: the ENU resection did not converge" in w for w in sol.warnings)
+    rep = orientation_report(sol)
+    assert rep["exterior"]["frame"]["flat_frame_cost"] is None
