@@ -751,6 +751,10 @@
         <translation>gyanús: {ids}</translation>
     </message>
     <message>
+        <source>{id} cancelled: {reason}</source>
+        <translation>{id} megszakítva: {reason}</translation>
+    </message>
+    <message>
         <source>{id} failed: {reason}</source>
         <translation>{id} sikertelen: {reason}</translation>
     </message>

@@ -260,7 +260,8 @@ def _session(out_dir: str, log: dict, save) -> None:
         pump(0.05)
     with open(ortho, "rb") as f:
         unchanged = f.read() == ortho1
-    check("Cancelled" in gcp.saveLabel.text() and unchanged, "cancelled at once: " + gcp.saveLabel.text())
+    text = gcp.saveLabel.text()
+    check("cancelled: Cancelled" in text and "failed" not in text and unchanged, "cancelled at once: " + text)
     check(press(gcp.orthoButton, "Orthorectify again") == ortho, "the same orthophoto path")
     with open(ortho, "rb") as f:
         check(f.read() != ortho1 and os.path.exists(ortho + ".bak"), "orthophoto replaced, previous .bak")

@@ -636,6 +636,12 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
         self.cancelButton.setEnabled(False)
         self.taskProgress.hide()
         if not ok:
+            if self._feedback is not None and self._feedback.isCanceled():
+                # the user pressed Cancel: not an error; the algorithm says what was (not) written
+                self._message(
+                    tr("{id} cancelled: {reason}").format(id=algorithm_id, reason=self._failure_reason())
+                )
+                return
             self._message(
                 tr("{id} failed: {reason}").format(id=algorithm_id, reason=self._failure_reason()), error=True
             )

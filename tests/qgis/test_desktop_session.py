@@ -161,8 +161,8 @@ def test_a_user_session_fiducials_gcps_generate_orthorectify_add_a_gcp_and_again
     assert gcp.cancelButton.isEnabled()
     gcp.cancelButton.click()
     _wait(qgis_app, gcp)
-    assert "Cancelled" in gcp.saveLabel.text(), gcp.saveLabel.text()
-    errors.clear()  # the cancel is reported as a failure on purpose
+    text = gcp.saveLabel.text()
+    assert "cancelled: Cancelled: no orthophoto was written" in text and "failed" not in text, text
     assert _read(ortho) == ortho1
     # --- Orthorectify again: replaced, made from the new RPCs (previous one kept as .bak)
     gcp.orthoButton.click()
