@@ -36,6 +36,7 @@ from qgis.core import (
 from qgis.PyQt.QtCore import QCoreApplication
 
 from ..core import OrientationError
+from .rasters import MainThreadRasters
 
 METHODS = ("terrain", "closed", "gcp")
 MAX_REGULARIZED_FIT_PX = 1.0
@@ -102,7 +103,7 @@ def _load_written(context, registered: str | None, written: str, project) -> Non
         )
 
 
-class GenerateRpcVrtAlgorithm(QgsProcessingAlgorithm):
+class GenerateRpcVrtAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
     PROJECT = "PROJECT"
     RAW = "RAW"
     CAMERA = "CAMERA"
@@ -121,6 +122,7 @@ class GenerateRpcVrtAlgorithm(QgsProcessingAlgorithm):
     OUTPUT = "OUTPUT"
     REPORT_HTML = "REPORT_HTML"
     REPORT_JSON = "REPORT_JSON"
+    RASTER_PARAMETERS = (RAW, DEM)  # resolved in the main thread (provider/rasters.py)
 
     def name(self) -> str:
         return "generaterpcvrt"
@@ -327,7 +329,7 @@ class GenerateRpcVrtAlgorithm(QgsProcessingAlgorithm):
             if not os.path.exists(path):
                 raise QgsProcessingException(tr("The orientation project file does not exist: ") + path)
             return pj.load(path), path
-        raw = self.parameterAsRasterLayer(parameters, self.RAW, context)
+        raw = self.raster_parameter(parameters, self.RAW, context)
         cam_path = self.parameterAsFile(parameters, self.CAMERA, context)
         fid_path = self.parameterAsFile(parameters, self.FIDUCIALS, context)
         gcp_path = self.parameterAsFile(parameters, self.GCPS, context)
@@ -350,7 +352,7 @@ class GenerateRpcVrtAlgorithm(QgsProcessingAlgorithm):
         if not object_crs:
             raise QgsProcessingException(tr("Say which CRS the GCP coordinates are in (GCP CRS)."))
         if any(g.z is None for g in gcps):
-            dem = self.parameterAsRasterLayer(parameters, self.DEM, context)
+            dem = self.raster_parameter(parameters, self.DEM, context)
             if dem is None:
                 raise QgsProcessingException(
                     tr("The GCP file has no heights (a .points file): give a DEM to take them from.")
@@ -376,7 +378,7 @@ class GenerateRpcVrtAlgorithm(QgsProcessingAlgorithm):
         hi = parameters.get(self.HEIGHT_MAX)
         lo = None if lo in (None, "") else self.parameterAsDouble(parameters, self.HEIGHT_MIN, context)
         hi = None if hi in (None, "") else self.parameterAsDouble(parameters, self.HEIGHT_MAX, context)
-        dem = self.parameterAsRasterLayer(parameters, self.DEM, context)
+        dem = self.raster_parameter(parameters, self.DEM, context)
         source = "GCP heights ± 50 m"
         dem_path = dem.source() if dem is not None else solution.project.settings.dem
         if (lo is None or hi is None) and dem_path and os.path.exists(dem_path):
@@ -512,7 +514,7 @@ class GenerateRpcVrtAlgorithm(QgsProcessingAlgorithm):
         for it, the DEMs, the camera, fiducial and GCP files) and each other."""
         from ..core import paths
 
-        dem = self.parameterAsRasterLayer(parameters, self.DEM, context)
+        dem = self.raster_parameter(parameters, self.DEM, context)
         inputs = [("PROJECT", project_path), ("PROJECT backup", project_path and project_path + ".bak")]
         scan = project.image.path
         sidecar = fmt in ("rpb", "rpctxt")

@@ -71,6 +71,7 @@ from qgis.core import (
 from qgis.PyQt.QtCore import QCoreApplication
 
 from ..core import OrientationError, ortho
+from .rasters import MainThreadRasters
 
 HEIGHT_MODE_CHOICES = ("auto", "consistent", "ellipsoidal")
 DEM_HEIGHTS_CHOICES = ("auto", "ellipsoidal", "orthometric")
@@ -167,7 +168,7 @@ def _check_report_paths(json_path, html_path, out, src_path, dem_path, project_p
         raise QgsProcessingException(str(e)) from e
 
 
-class OrthorectifyAlgorithm(QgsProcessingAlgorithm):
+class OrthorectifyAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
     INPUT = "INPUT"
     DEM = "DEM"
     HEIGHT_MODE = "HEIGHT_MODE"
@@ -195,6 +196,7 @@ class OrthorectifyAlgorithm(QgsProcessingAlgorithm):
     ERROR_THRESHOLD_PX = "ERROR_THRESHOLD_PX"
     MAX_DEVIATION_PX = "MAX_DEVIATION_PX"
     GSD_M = "GSD_M"
+    RASTER_PARAMETERS = (INPUT, DEM)  # resolved in the main thread (provider/rasters.py)
 
     def name(self) -> str:
         return "orthorectify"
@@ -473,8 +475,8 @@ class OrthorectifyAlgorithm(QgsProcessingAlgorithm):
         return row["rmse_r_m"], meas["count"], report_json
 
     def processAlgorithm(self, parameters, context, feedback):
-        src = self.parameterAsRasterLayer(parameters, self.INPUT, context)
-        dem = self.parameterAsRasterLayer(parameters, self.DEM, context)
+        src = self.raster_parameter(parameters, self.INPUT, context)
+        dem = self.raster_parameter(parameters, self.DEM, context)
         if src is None or not src.isValid():
             raise QgsProcessingException(tr("The input raster cannot be opened."))
         if dem is None or not dem.isValid():

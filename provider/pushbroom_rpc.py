@@ -29,6 +29,7 @@ from qgis.core import (
 from qgis.PyQt.QtCore import QCoreApplication
 
 from ..core import OrientationError
+from .rasters import MainThreadRasters
 
 FORMATS = ("vrt", "rpb")
 
@@ -88,7 +89,7 @@ def _check_paths(output: str, json_path: str, html_path: str, metadata: str, ras
         raise QgsProcessingException(str(exc)) from exc
 
 
-class PushbroomRpcAlgorithm(QgsProcessingAlgorithm):
+class PushbroomRpcAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
     METADATA = "METADATA"
     RASTER = "RASTER"
     FORMAT = "FORMAT"
@@ -99,6 +100,7 @@ class PushbroomRpcAlgorithm(QgsProcessingAlgorithm):
     OVERWRITE = "OVERWRITE"
     REPORT_JSON = "REPORT_JSON"
     REPORT_HTML = "REPORT_HTML"
+    RASTER_PARAMETERS = (RASTER,)  # resolved in the main thread (provider/rasters.py)
 
     def name(self) -> str:
         return "pushbroomrpc"
@@ -213,7 +215,7 @@ class PushbroomRpcAlgorithm(QgsProcessingAlgorithm):
         h_lo = self.parameterAsDouble(parameters, self.HEIGHT_MIN, context)
         h_hi = self.parameterAsDouble(parameters, self.HEIGHT_MAX, context)
         overwrite = self.parameterAsBool(parameters, self.OVERWRITE, context)
-        layer = self.parameterAsRasterLayer(parameters, self.RASTER, context)
+        layer = self.raster_parameter(parameters, self.RASTER, context)
         raster = layer.source() if layer is not None else None
         output = self.parameterAsFileOutput(parameters, self.OUTPUT, context)
         if not h_hi > h_lo:

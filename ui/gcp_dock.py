@@ -607,11 +607,18 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
             return False
         if not self._replace_own_output(alg, params):
             return False
-        self._context = QgsProcessingContext()
-        self._context.setProject(QgsProject.instance())
-        self._feedback = QgsProcessingFeedback()
-        self._feedback.progressChanged.connect(self._on_task_progress)
-        task = QgsProcessingAlgRunnerTask(alg, params, self._context, self._feedback)
+        # The task runs the algorithm in a worker thread (prepareAlgorithm in this thread) and uses
+        # the context and the feedback until the task manager deletes it; they are kept alive by the
+        # task, not by the dock, so that closing the dock or unloading the plugin while a task runs
+        # never frees them under the worker. Progress reaches the widgets through a queued
+        # connection, i.e. in this (the main) thread.
+        context = QgsProcessingContext()
+        context.setProject(QgsProject.instance())
+        feedback = QgsProcessingFeedback()
+        feedback.progressChanged.connect(self._on_task_progress, type=Qt.QueuedConnection)
+        task = QgsProcessingAlgRunnerTask(alg, params, context, feedback)
+        task.rpcortho_keep_alive = (context, feedback)
+        self._context, self._feedback = context, feedback
         self._running_id = algorithm_id
         task.executed.connect(self._on_task_executed)
         self._task = task
