@@ -227,3 +227,89 @@ def test_extent_that_misses_the_image(provider_loaded, ortho_scene, tmp_path):
     ds = gdal.Open(out)
     gt = ds.GetGeoTransform()
     assert abs(gt[0] - (x - 100)) < 1.0 and ds.RasterXSize * gt[1] == pytest.approx(200, abs=1.0)
+
+
+def _provider_case(kind: str, alg: str, params: dict) -> None:
+    """One processing.run case: success, or a QgsProcessingException without a traceback."""
+    import processing
+    from qgis.core import QgsProcessingException
+
+    def run():
+        try:
+            processing.run(alg, params)
+        except QgsProcessingException as exc:
+            # processing.run turns any exception into one, with the traceback in its text
+            assert "Traceback" not in str(exc), str(exc)
+            raise fuzz.ProcessingError(str(exc)) from None
+
+    fuzz.run_case(kind, run)
+
+
+def _any(rnd, valid, bad):
+    return rnd.choice(valid) if rnd.random() < 0.85 else rnd.choice(bad)
+
+
+ORTHO_RUN_CASES = 30
+GENERATE_RUN_CASES = 30
+
+
+def test_orthorectify_parameter_fuzz(provider_loaded, ortho_scene, tmp_path):
+    """processing.run with random parameter values (valid, out of range, of the wrong kind)."""
+    x, y = ortho_scene["centre"]
+    nan, inf = float("nan"), float("inf")
+    rnd = random.Random(20)
+    kind = "orthorectify parameters (processing.run)"
+    for i in range(ORTHO_RUN_CASES):
+        p = {
+            "INPUT": ortho_scene["src"],
+            "DEM": _any(rnd, [ortho_scene["dem"]], [ortho_scene["src"], str(tmp_path / "none.tif"), ""]),
+            "TARGET_CRS": _any(rnd, ["EPSG:23700"], ["EPSG:4326", "EPSG:99999", "", "nonsense"]),
+            "RESOLUTION": _any(rnd, [0, 2.0, 4.0], [-1, 1e-6, 1e9, nan, inf, "abc"]),
+            "RESAMPLING": _any(rnd, [0, 1, 2], [-1, 7, 99, "cubic"]),
+            "HEIGHT_MODE": _any(rnd, [0, 1], [2, 3, -1]),
+            "EXTENT": _any(
+                rnd,
+                [None, f"{x - 150},{x + 150},{y - 100},{y + 100} [EPSG:23700]"],
+                [
+                    f"{x + 9e4},{x + 9e4 + 10},{y},{y + 10} [EPSG:23700]",
+                    "1,2,3",
+                    "a,b,c,d",
+                    f"{x},{x},{y},{y}",
+                ],
+            ),
+            "NODATA": _any(rnd, [None, 0, 255], [nan, -1e300]),
+            "DEM_MISSING_HEIGHT": _any(rnd, [None, 150.0], [nan, inf, -1e9]),
+            "ERROR_THRESHOLD": _any(rnd, [-1, 0.01], [0.5, 5, -2, nan]),
+            "ACCEPT_DEVIATION": rnd.random() < 0.3,
+            "THREADS": _any(rnd, [0, 1], [-3, 10**6]),
+            "WARP_MEMORY": _any(rnd, [64], [0, 10**7]),
+            "ALPHA": rnd.random() < 0.3,
+            "COG": rnd.random() < 0.2,
+            "OUTPUT": str(tmp_path / f"o{i}.tif"),
+        }
+        _provider_case(kind, "rpcortho:orthorectify", {k: v for k, v in p.items() if v is not None})
+    assert sum(fuzz.COUNTS[kind].values()) == ORTHO_RUN_CASES
+
+
+def test_generate_rpc_parameter_fuzz(provider_loaded, scene_files, tmp_path):
+    scene, paths = scene_files
+    nan, inf = float("nan"), float("inf")
+    rnd = random.Random(21)
+    kind = "generaterpcvrt parameters (processing.run)"
+    for i in range(GENERATE_RUN_CASES):
+        p = {
+            "PROJECT": paths["project"],
+            "METHOD": _any(rnd, [0, 1, 2], [3, -1]),
+            "ORDER": _any(rnd, [0, 1, 2], [3, -1, 2.5]),
+            "FORMAT": _any(rnd, [0, 3], [4, -1]),
+            "HEIGHT_MIN": _any(rnd, [None, 100.0], [nan, inf, 1e9, 400.0]),
+            "HEIGHT_MAX": _any(rnd, [None, 350.0], [nan, -inf, -1e9, 90.0]),
+            "REGULARIZATION": _any(rnd, [None, 1e-6], [1e300, -1, nan, inf]),
+            "USE_DISTORTION": rnd.random() < 0.7,
+            "DEM": _any(rnd, [None, paths["dem"]], [paths["scan"], str(tmp_path / "none.tif")]),
+            "OUTPUT": str(tmp_path / f"g{i}.vrt"),
+            "REPORT_JSON": str(tmp_path / f"g{i}.json"),
+            "REPORT_HTML": str(tmp_path / f"g{i}.html"),
+        }
+        _provider_case(kind, "rpcortho:generaterpcvrt", {k: v for k, v in p.items() if v is not None})
+    assert sum(fuzz.COUNTS[kind].values()) == GENERATE_RUN_CASES
