@@ -468,3 +468,30 @@ def test_solve_orientation_reports_killed_at_random_moments(tmp_path):
                     assert text.rstrip().endswith("</html>" if k == "html" else "</svg>")
 
     kill_loop(r, args, check, "solveorientation")
+
+
+def test_stale_temporary_files_of_dead_processes_only_are_removed(tmp_path):
+    from core.tempfiles import remove_stale, temp_path
+
+    final = str(tmp_path / "photo.vrt")
+    dead = subprocess.run(
+        [sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True, text=True
+    )
+    dead_pid = int(dead.stdout)  # that process has exited
+    names = {
+        f".photo.vrt.{dead_pid}-0a1b2c3d.vrt": "stale",  # rpc_io's VRT temp
+        f".photo.vrt.{dead_pid}-abc_12xy.tmp": "stale",  # write_atomically's
+        f".photo.vrt.{os.getppid()}-0a1b2c3d.vrt": "live",  # a live process (pytest's parent)
+        ".photo.vrt.notapid-0a1b2c3d.vrt": "other",
+        f".other.vrt.{dead_pid}-0a1b2c3d.vrt": "other",  # another output's
+        "photo.vrt": "other",
+    }
+    for n in names:
+        (tmp_path / n).write_text("x")
+    os.mkdir(tmp_path / f".photo.vrt.{dead_pid}-00ff00ff.d")  # rpc_io's sidecar folder
+    (tmp_path / f".photo.vrt.{dead_pid}-00ff00ff.d" / "rpc.tif").write_text("x")
+    assert temp_path(final, ".vrt").startswith(str(tmp_path / f".photo.vrt.{os.getpid()}-"))
+    removed = sorted(os.path.basename(p) for p in remove_stale(final))
+    stale = sorted([n for n, k in names.items() if k == "stale"] + [f".photo.vrt.{dead_pid}-00ff00ff.d"])
+    assert removed == stale
+    assert sorted(os.listdir(tmp_path)) == sorted(n for n, k in names.items() if k != "stale")
