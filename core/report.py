@@ -419,7 +419,8 @@ def render_html(report: dict, svg: str | None = None) -> str:
             f'<td class="num" data-key="accuracy.{key}.count">{row.get("count")}</td>'
             + "".join(
                 _cell(report, f"accuracy.{key}.{k}")
-                for k in ("rmse_x_m", "rmse_y_m", "rmse_r_m", "accuracy_r95_m", "rms_px", "rms_gsd")
+                # RMSE_r is rms_m (= rmse_r_m), the key the table has always carried
+                for k in ("rmse_x_m", "rmse_y_m", "rms_m", "accuracy_r95_m", "rms_px", "rms_gsd")
             )
             + "</tr>"
         )

@@ -122,6 +122,6 @@ def test_report_json_and_html_carry_the_ortho_row(setup):
     with open(html_path, encoding="utf-8") as f:
         page = f.read()
     cells = dict(re.findall(r'data-key="([^"]+)">([^<]*)<', page))
-    for k in ("rmse_x_m", "rmse_y_m", "rmse_r_m", "accuracy_r95_m"):
+    for k in ("rmse_x_m", "rmse_y_m", "rms_m", "accuracy_r95_m"):
         assert float(cells[f"accuracy.ortho.{k}"]) == pytest.approx(row[k], abs=6e-4)
     assert "RPC_DEM" in page  # the row says how it was measured

@@ -97,7 +97,7 @@ def test_per_axis_rmse_and_95_percent_accuracy_in_json_and_html(tmp_path):
         assert row["rmse_y_m"] == pytest.approx(ry, rel=1e-12)
         assert row["rmse_r_m"] == pytest.approx(math.hypot(rx, ry), rel=1e-12)
         assert row["accuracy_r95_m"] == pytest.approx(1.7308 * math.hypot(rx, ry), rel=1e-12)
-        for k in ("rmse_x_m", "rmse_y_m", "rmse_r_m", "accuracy_r95_m"):
+        for k in ("rmse_x_m", "rmse_y_m", "rms_m", "accuracy_r95_m"):
             assert float(page[f"accuracy.{key}.{k}"]) == pytest.approx(row[k], abs=6e-4)
     # the RPC at the check points: GDAL's transformer on the VRT, measured pixel → ground
     assert saved["accuracy"]["rpc_checks"]["count"] == 4

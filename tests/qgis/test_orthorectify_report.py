@@ -79,7 +79,7 @@ def test_orthorectify_updates_the_report_with_the_orthophoto_row(provider_loaded
     html = os.path.splitext(report_json)[0][: -len("_report")] + "_report.html"
     with open(html, encoding="utf-8") as f:
         cells = dict(re.findall(r'data-key="([^"]+)">([^<]*)<', f.read()))
-    assert float(cells["accuracy.ortho.rmse_r_m"]) == pytest.approx(row["rmse_r_m"], abs=6e-4)
+    assert float(cells["accuracy.ortho.rms_m"]) == pytest.approx(row["rmse_r_m"], abs=6e-4)
 
 
 @pytest.mark.parametrize("frame", ["enu", "projected"])
