@@ -184,7 +184,7 @@ def main(argv=None) -> int:
     info = gdalinfo_summary(ortho)
 
     print()
-    print("Accuracy (the published table):")
+    print("Positional accuracy:")
     print(rp.format_accuracy_table(report))
     geo = report.get("geometry") or {}
     if geo:
