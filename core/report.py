@@ -21,9 +21,14 @@ Report layout (all plain JSON types; units in the key names):
   — residuals are *computed minus measured* through the rigorous model and the RPC
 * ``rpc``: method, order, use_distortion, height_min_m, height_max_m, check_grid
   {rms_px, max_px, points}, err_bias_m, err_rand_m
-* ``accuracy``: the published table's three rows — rigorous, rpc, ortho — each
-  {count, rms_px, rms_m, rms_gsd}; ortho is null until check points are measured on
-  the orthophoto.
+* ``accuracy``: the rows rigorous and rpc (at the GCPs), rigorous_checks and rpc_checks
+  (at the check points) and ortho (check points placed as the orthophoto places them,
+  core/ortho_accuracy.py) — each {count, rms_px, rms_m, rms_gsd, rmse_col_px, rmse_row_px,
+  rmse_x_m, rmse_y_m, rmse_r_m, accuracy_r95_m, accuracy_r95_applicable} (`accuracy_row`:
+  ASPRS per-axis RMSE and Accuracy_r = 1.7308 × RMSE_r); null when there are no such points
+  (ortho: until Orthorectify has run); ``accuracy_formula`` states the 95 % formula.
+* ``exterior`` also: object_crs, frame, frame_origin {lon_deg, lat_deg, h_m} (ENU),
+  centre_in_object_crs, centre_geographic {lon_deg, lat_deg, h_m}, angles_frame.
 """
 
 from __future__ import annotations
