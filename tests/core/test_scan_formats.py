@@ -224,3 +224,21 @@ def test_scan_formats_and_paths_through_every_writer(tmp_path, fmt):
         out = writer(scan, rpc)
         same_rpc(rpc_io.read_rpc(scan), rpc)
         os.unlink(out)
+
+
+def test_a_jpeg_file_with_its_world_file(tmp_path):
+    """A scan delivered as .jpg + .jgw: the VRT (the format for rasters whose driver reads no
+    RPC sidecar) and the GeoTIFF drop the world file's geotransform."""
+    src = gdal.GetDriverByName("MEM").Create("", W, H, 1, gdal.GDT_Byte)
+    src.GetRasterBand(1).WriteArray(_pixels())
+    scan = str(tmp_path / "scan.jpg")
+    gdal.GetDriverByName("JPEG").CreateCopy(scan, src)
+    with open(tmp_path / "scan.jgw", "w") as f:
+        f.write(WORLD_FILE)
+    assert raster.georeference(scan) == ["a geotransform (from scan.jgw)"]
+    rpc = random_rpc(5)
+    for writer in (rpc_io.write_vrt, rpc_io.write_geotiff):
+        ds = gdal.Open(writer(scan, rpc))
+        assert ds.GetGeoTransform(can_return_null=True) is None and ds.GetProjection() == ""
+        same_rpc(rpc_io.read_rpc(ds), rpc)
+        np.testing.assert_array_equal(ds.ReadAsArray(), gdal.Open(scan).ReadAsArray())

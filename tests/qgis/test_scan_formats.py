@@ -29,7 +29,8 @@ GEOTRANSFORM = (650000.0, 4.6, 0.0, 242000.0, 0.0, -4.6)
 
 def add_georeference(scan: str, kind: str) -> None:
     """Give `scan` its own georeference: "tfw" (a rotated world file), "geotiff" (tags + EOV
-    SRS), "rpb" (RPCs of an earlier run in an .RPB), or nothing ("none")."""
+    SRS), "aux" (a PAM .aux.xml), "gcps" (GeoTIFF tie points, rotated), "rpb" (RPCs of an
+    earlier run in an .RPB), or nothing ("none")."""
     if kind == "tfw":
         with open(os.path.splitext(scan)[0] + ".tfw", "w") as f:
             f.write(WORLD_FILE)
@@ -39,6 +40,19 @@ def add_georeference(scan: str, kind: str) -> None:
         srs = osr.SpatialReference()
         srs.ImportFromEPSG(23700)
         ds.SetProjection(srs.ExportToWkt())
+        ds = None
+    elif kind == "aux":
+        gt = ", ".join(repr(v) for v in GEOTRANSFORM)
+        with open(scan + ".aux.xml", "w") as f:
+            f.write(f"<PAMDataset><SRS>EPSG:23700</SRS><GeoTransform>{gt}</GeoTransform></PAMDataset>")
+    elif kind == "gcps":
+        ds = gdal.Open(scan, gdal.GA_Update)
+        w, h = ds.RasterXSize, ds.RasterYSize
+        corners = ((0, 0), (w, 0), (0, h), (w, h))
+        srs = osr.SpatialReference()
+        srs.ImportFromEPSG(23700)
+        gcps = [gdal.GCP(650000.0 + 4.6 * r, 242000.0 - 4.6 * c, 0.0, c, r) for c, r in corners]
+        ds.SetGCPs(gcps, srs.ExportToWkt())
         ds = None
     elif kind == "rpb":
         from core import rpc_io
@@ -76,7 +90,7 @@ def _dock_session(make_docks, folder, kind):
     return scene, session, fid, gcp, clicks, text
 
 
-@pytest.mark.parametrize("kind", ["tfw", "geotiff", "rpb"])
+@pytest.mark.parametrize("kind", ["tfw", "geotiff", "aux", "gcps", "rpb"])
 def test_docks_show_a_georeferenced_scan_in_pixel_space(make_docks, tmp_path, kind):
     """Regression: QGIS drew a scan with a world file in world units (a click at col 100 came
     out as col ≈ 652 000) and warped a rotated one or one with RPCs (other width/height)."""
