@@ -1183,8 +1183,10 @@ class _GridWarpSetup:
         g = self.plan.grid
         ny, nx = g.cols.shape
         geo = gdal.GetDriverByName("GTiff").Create(self.geoloc_path, nx, ny, 2, gdal.GDT_Float64)
-        geo.GetRasterBand(1).WriteArray(g.cols)
-        geo.GetRasterBand(2).WriteArray(g.rows)
+        if geo is None:
+            raise RpcError(f"GDAL cannot hold the DEM-grid nodes in memory: {gdal.GetLastErrorMsg()}")
+        if geo.GetRasterBand(1).WriteArray(g.cols) != 0 or geo.GetRasterBand(2).WriteArray(g.rows) != 0:
+            raise RpcError(f"GDAL cannot hold the DEM-grid nodes in memory: {gdal.GetLastErrorMsg()}")
         geo = None
         src = gdal.Translate(self.source_path, self.plan.source_path, format="VRT")
         if src is None:
