@@ -25,8 +25,13 @@ bounded:
     halves the row.  Tested only at middle points, the mapping's curvature and a DEM kink
     can cancel there, so :func:`approximation_deviation` replays GDAL's algorithm on whole
     output rows (for every chunk width the warper may use) against the exact transformer
-    and :func:`choose_error_threshold` lowers the threshold until the maximum is ≤ 0.05 px
-    (``-et 0`` if none does).
+    and :func:`choose_error_threshold` lowers the threshold until the maximum is ≤ 0.05 px,
+    jumping by the measured trend and giving up after a few replays (``-et 0``, the exact
+    transform, at once if none passes: the planning must not cost more than it saves).
+
+  One acceptance rule for both (:func:`deviation_acceptable`): the measured maximum ≤
+  ``MAX_DEVIATION_PX``.  The plan's notes and ``plan.method_reason`` give the true reason of
+  the choice (the DEM's CRS or rotation, or the deviation measured for the rejected candidates).
 
 Heights (method.md §6): GDAL treats RPC heights as ellipsoidal.
 
@@ -550,6 +555,8 @@ class OrthoPlan:
     deviation: dict | None = None
     notes: list[str] = field(default_factory=list)
     grid: DemGrid | None = None  # the DEM-grid method's nodes; None: GDAL's -et
+    method_reason: str = ""  # why this method was chosen (the true cause, logged in the notes)
+    verifications: int = 0  # candidate methods measured on the sample rows while planning
     dem_heights: dem_heights_mod.DemHeights | None = None  # what the DEM's heights are (ellipsoidal mode)
     height_dem: dem_heights_mod.TempDem | None = field(default=None, repr=False)  # our H + N raster
     warnings: list[str] = field(default_factory=list)
@@ -905,24 +912,31 @@ def _plan_orthorectify(
     _planning_range(0.1, 1.0)  # the method's nodes and its verification on whole rows
     _planning_tick(0.0, "verifying the geometry")
     if error_threshold_px is None:
-        if choose_dem_grid(plan, src_ds, dem_ds):
-            g = plan.grid.layout
+        cache: dict = {}
+        if choose_dem_grid(plan, src_ds, dem_ds, cache=cache):
             notes.append(
-                f"geometry: the exact RPC + DEM transform at {plan.grid.nodes} nodes on the DEM cell lines "
-                f"(every {g.x_step_px:.2f} × {g.y_step_px:.2f} output px), bilinear in between; measured "
-                f"deviation from the exact transform max {plan.deviation['max_px']:.4f} px"
+                f"geometry: the exact RPC + DEM transform at {plan.grid.nodes} nodes on the DEM cell lines, "
+                f"bilinear in between ({plan.method_reason})"
             )
         else:
-            plan.error_threshold_px, plan.deviation = choose_error_threshold(plan, src_ds)
-            notes.append(
-                "geometry: GDAL's approximate transformer at -et "
-                f"{plan.error_threshold_px:g} px (the DEM is not a north-up grid in the target CRS, so "
-                "the exact nodes cannot follow its cell lines)"
+            grid_reason = plan.method_reason
+            plan.error_threshold_px, plan.deviation = choose_error_threshold(
+                plan, src_ds, rows_data=cache.get("rows")
             )
+            how = (
+                f"GDAL's approximate transformer at -et {plan.error_threshold_px:g} px"
+                if plan.error_threshold_px > 0
+                else "the exact transform at every output pixel (-et 0, as the plain command)"
+            )
+            notes.append(f"geometry: {how}: not the DEM grid because {grid_reason}; {plan.method_reason}")
     else:
         plan.error_threshold_px = float(error_threshold_px)
+        plan.method_reason = f"the error threshold -et {plan.error_threshold_px:g} px was asked"
         if verify:
             plan.deviation = approximation_deviation(plan, src_ds)
+            plan.verifications = 1
+            plan.method_reason += f", measured max {plan.deviation['max_px']:.4f} px"
+        notes.append(f"geometry: GDAL's approximate transformer: {plan.method_reason}")
     return plan
 
 
@@ -1067,26 +1081,75 @@ def deviation_acceptable(dev: dict, max_deviation_px: float = MAX_DEVIATION_PX) 
     return dev["max_px"] <= max_deviation_px
 
 
+ET_MAX_VERIFICATIONS = 3
+"""At most this many thresholds of the ladder are replayed (each replay costs about half the
+exact sample rows' transforms): the planning never costs more than a few times the sample rows,
+≤ 0.4 % of the plain command's exact transforms at 6000 × 5700 px."""
+ET_TREND_MARGIN = 1.5
+"""After a threshold ``et`` fails with maximum ``d``, the next threshold tried is the largest rung
+≤ ``et · max_deviation / d ·`` this margin: the deviation shrinks about in proportion to the
+threshold (bench scene: 0.073 px at 0.05, 0.039 at 0.035, 0.028 at 0.018, 0.012 at 0.009), so
+the rungs in between would fail too; the margin keeps a rung that could still pass."""
+
+
 def choose_error_threshold(
     plan: OrthoPlan,
     src_ds: gdal.Dataset | None = None,
     max_deviation_px: float = MAX_DEVIATION_PX,
     rows: int | None = None,
+    rows_data: list | None = None,
 ) -> tuple[float, dict]:
     """The largest ``-et`` of ``ERROR_THRESHOLD_LADDER_PX`` whose measured deviation from the
     exact transform on the sampled rows passes :func:`deviation_acceptable`; 0 (the exact
-    transformer) if none does."""
+    transformer) if none does.  The search is bounded (issue 12: the planning must not cost
+    more than it saves): after a failure it jumps to the largest rung the measured trend lets
+    pass (``ET_TREND_MARGIN``), stops when no rung can (the next would be below the ladder, or
+    the deviation did not shrink with the threshold) and after ``ET_MAX_VERIFICATIONS``
+    replays; then the exact transform is used at once.  ``plan.method_reason`` says why,
+    ``plan.verifications`` counts the replays.  ``rows_data``: the exact sample rows already
+    computed (:func:`_exact_rows`)."""
     src_ds = src_ds or open_raster(plan.source_path)
-    with _planning_stage(0.0, 0.6):
-        rows_data = _exact_rows(plan, src_ds, rows or sample_rows(plan))
-    n = len(ERROR_THRESHOLD_LADDER_PX)
-    for k, et in enumerate(ERROR_THRESHOLD_LADDER_PX):
-        with _planning_stage(0.6 + 0.4 * k / n, 0.6 + 0.4 * (k + 1) / n):
+    if rows_data is None:
+        with _planning_stage(0.0, 0.6):
+            rows_data = _exact_rows(plan, src_ds, rows or sample_rows(plan))
+    ladder = ERROR_THRESHOLD_LADDER_PX
+    tried: list[str] = []
+    k, prev = 0, None
+    why = ""
+    plan.verifications = 0
+    while True:
+        et = ladder[k]
+        n = ET_MAX_VERIFICATIONS
+        with _planning_stage(0.6 + 0.4 * plan.verifications / n, 0.6 + 0.4 * (plan.verifications + 1) / n):
             dev = _deviation(rows_data, plan.size[0], et)
+        plan.verifications += 1
         if deviation_acceptable(dev, max_deviation_px):
             plan.error_threshold_px = et
+            plan.method_reason = (
+                f"-et {et:g} px verified at max {dev['max_px']:.4f} px ≤ {max_deviation_px:g} px"
+            )
+            if tried:
+                plan.method_reason += f" (larger thresholds: {'; '.join(tried)})"
             return et, dev
+        d = dev["max_px"]
+        tried.append(f"-et {et:g}: max {d:.4f} px")
+        if prev is not None and d > 0.9 * prev[1] and et < 0.75 * prev[0]:
+            why = "the deviation does not shrink with the threshold"
+            break
+        prev = (et, d)
+        limit = et * max_deviation_px / d * ET_TREND_MARGIN
+        nxt = [j for j in range(k + 1, len(ladder)) if ladder[j] <= limit]
+        if not nxt:
+            why = "by the measured trend no smaller threshold of the ladder can pass"
+            break
+        if plan.verifications >= ET_MAX_VERIFICATIONS:
+            why = f"{ET_MAX_VERIFICATIONS} thresholds measured (the planning's bound)"
+            break
+        k = nxt[0]
     plan.error_threshold_px = 0.0
+    plan.method_reason = (
+        f"no -et verified ≤ {max_deviation_px:g} px ({'; '.join(tried)}); {why}: the exact transform at once"
+    )
     return 0.0, _deviation_stats([], 0, 0.0)
 
 
@@ -1094,9 +1157,6 @@ def choose_error_threshold(
 
 GRID_STEP_LADDER_PX = (20.0, 10.0, 5.0)
 """Largest node spacing (output px) tried first; the DEM cell is split into equal parts."""
-GRID_ACCEPT_FRACTION = 0.6
-"""A node spacing is accepted when the sampled maximum deviation is ≤ this × MAX_DEVIATION_PX
-(a margin for the pixels between the sampled rows)."""
 GRID_MAX_NODES = 20_000_000
 NODE_BATCH_POINTS = 20_000
 """Exact node transforms per GDAL call in :func:`compute_dem_grid`: about 1 s on a loaded
@@ -1116,13 +1176,26 @@ def dem_grid_layout(plan: OrthoPlan, dem_ds: gdal.Dataset, step_px: float) -> Gr
     """Node lines on the DEM cell-centre lines of a north-up DEM in the target CRS, each
     DEM cell split into equal parts of at most ``step_px`` output pixels; None when the DEM
     lines are not straight lines of the output grid (another CRS, a rotated DEM) or the
-    nodes would be too many (a DEM much finer than the output)."""
+    nodes would be too many (a DEM much finer than the output): :func:`dem_grid_candidates`
+    says why."""
+    return _dem_grid_layout(plan, dem_ds, step_px)[0]
+
+
+def _dem_grid_layout(plan: OrthoPlan, dem_ds: gdal.Dataset, step_px: float) -> tuple[GridLayout | None, str]:
+    """:func:`dem_grid_layout` and, when it is None, the true reason (for the log)."""
     dgt = dem_ds.GetGeoTransform(can_return_null=True)
     if not dgt or dgt[2] != 0.0 or dgt[4] != 0.0:
-        return None
+        return None, (
+            "the DEM's geotransform is rotated (not north-up), so its cell lines are not lines of "
+            "the output grid"
+        )
     target = _srs(plan.target_wkt)
-    if not _same_horizontal_crs(_dem_srs(dem_ds), target):
-        return None
+    dem_srs = _dem_srs(dem_ds)
+    if not _same_horizontal_crs(dem_srs, target):
+        return None, (
+            f"the DEM is in another CRS ({_crs_name(dem_srs)}) than the target ({_crs_name(target)}), "
+            "so its cell lines are not lines of the output grid"
+        )
     gt = plan.geotransform
     res = plan.resolution_m
     w, h = plan.size
@@ -1136,12 +1209,37 @@ def dem_grid_layout(plan: OrthoPlan, dem_ds: gdal.Dataset, step_px: float) -> Gr
     xoff, xstep = axis(gt[0], dgt[0], dgt[1], 1.0)
     yoff, ystep = axis(gt[3], dgt[3], dgt[5], -1.0)
     if min(xstep, ystep) < 2.0:
-        return None
+        return None, (
+            f"the DEM's cells are {abs(dgt[1]) / res:.2f} × {abs(dgt[5]) / res:.2f} output px, under "
+            "2 px: nodes on its cell lines would not save exact transforms"
+        )
     nx = math.ceil((w - xoff) / xstep) + 1
     ny = math.ceil((h - yoff) / ystep) + 1
     if nx * ny > GRID_MAX_NODES:
-        return None
-    return GridLayout(xoff, yoff, xstep, ystep, nx, ny)
+        return None, f"nodes on the DEM's cell lines would be {nx * ny} (more than {GRID_MAX_NODES})"
+    return GridLayout(xoff, yoff, xstep, ystep, nx, ny), ""
+
+
+def _crs_name(srs: osr.SpatialReference) -> str:
+    """EPSG:n when the CRS has a code, else its name."""
+    auth, code = srs.GetAuthorityName(None), srs.GetAuthorityCode(None)
+    if auth and code:
+        return f"{auth}:{code}"
+    return srs.GetName() or "unnamed CRS"
+
+
+def dem_grid_candidates(plan: OrthoPlan, dem_ds: gdal.Dataset) -> tuple[list[GridLayout], str]:
+    """The distinct layouts of GRID_STEP_LADDER_PX, coarsest first (spacings that split the
+    DEM cell into the same parts give the same layout, computed once), and why there are
+    none ("" when there are)."""
+    layouts: list[GridLayout] = []
+    for step in GRID_STEP_LADDER_PX:
+        layout, why = _dem_grid_layout(plan, dem_ds, step)
+        if layout is None:
+            return layouts, ("" if layouts else why)
+        if layout not in layouts:
+            layouts.append(layout)
+    return layouts, ""
 
 
 def compute_dem_grid(plan: OrthoPlan, src_ds: gdal.Dataset, layout: GridLayout) -> DemGrid:
@@ -1253,26 +1351,45 @@ def choose_dem_grid(
     dem_ds: gdal.Dataset,
     max_deviation_px: float = MAX_DEVIATION_PX,
     rows: int | None = None,
+    cache: dict | None = None,
 ) -> bool:
-    """Try the DEM-grid method with the node spacings of ``GRID_STEP_LADDER_PX``; on success
-    the plan holds the grid and its measured deviation (maximum ≤ GRID_ACCEPT_FRACTION ×
-    ``max_deviation_px`` on the sampled rows) and True is returned."""
-    rows_data = None
-    for step in GRID_STEP_LADDER_PX:
-        layout = dem_grid_layout(plan, dem_ds, step)
-        if layout is None:
-            break
-        with _planning_stage(0.0, 0.3):
+    """Try the DEM-grid method with the distinct layouts of ``GRID_STEP_LADDER_PX``
+    (:func:`dem_grid_candidates`); the first whose measured deviation passes
+    :func:`deviation_acceptable` (maximum ≤ ``max_deviation_px`` on the sampled rows, the one
+    threshold) is kept in the plan with its deviation and True is returned.  Either way
+    ``plan.method_reason`` says why.  The exact sample rows go to ``cache["rows"]`` so the
+    fallback (:func:`choose_error_threshold`) does not compute them again."""
+    cache = {} if cache is None else cache
+    layouts, why = dem_grid_candidates(plan, dem_ds)
+    if not layouts:
+        plan.grid = None
+        plan.method_reason = why
+        return False
+    tried = []
+    for k, layout in enumerate(layouts):
+        lo, hi = k / len(layouts), (k + 1) / len(layouts)
+        with _planning_stage(lo, lo + 0.3 * (hi - lo)):
             plan.grid = compute_dem_grid(plan, src_ds, layout)
         plan.error_threshold_px = 0.0
-        with _planning_stage(0.3, 0.8):
-            rows_data = rows_data or _exact_rows(plan, src_ds, rows or sample_rows(plan))
-        with _planning_stage(0.8, 1.0):
-            dev = _grid_deviation(plan, rows_data)
-        if dev["max_px"] <= GRID_ACCEPT_FRACTION * max_deviation_px:
+        with _planning_stage(lo + 0.3 * (hi - lo), lo + 0.8 * (hi - lo)):
+            if cache.get("rows") is None:
+                cache["rows"] = _exact_rows(plan, src_ds, rows or sample_rows(plan))
+        with _planning_stage(lo + 0.8 * (hi - lo), hi):
+            dev = _grid_deviation(plan, cache["rows"])
+        if deviation_acceptable(dev, max_deviation_px):
             plan.deviation = dev
+            plan.method_reason = (
+                f"the DEM is a north-up grid in the target CRS and the nodes on its cell lines "
+                f"(every {layout.x_step_px:.2f} × {layout.y_step_px:.2f} output px) verified at max "
+                f"{dev['max_px']:.4f} px ≤ {max_deviation_px:g} px"
+            )
             return True
+        tried.append(f"{dev['max_px']:.4f} px every {layout.x_step_px:.2f} px")
     plan.grid = None
+    plan.method_reason = (
+        "the DEM is a north-up grid in the target CRS but the nodes on its cell lines verified above "
+        f"{max_deviation_px:g} px ({'; '.join(tried)})"
+    )
     return False
 
 

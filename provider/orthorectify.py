@@ -37,7 +37,7 @@ ERROR_THRESHOLD     px of the source image; −1 (default) = choose and verify: 
 ACCEPT_DEVIATION    bool (default false): write the orthophoto although the explicit
                     ERROR_THRESHOLD's measured deviation exceeds 0.05 px (reported as an error)
 THREADS             0 = all CPUs
-WARP_MEMORY         MB (16…4096, default 512)
+WARP_MEMORY         MB (16…4096, default 128)
 OUTPUT              GeoTIFF path
 =================== ======================================================================
 

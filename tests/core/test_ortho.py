@@ -287,7 +287,7 @@ def test_default_uses_the_dem_grid_on_the_dem_cell_lines(scene):
         assert np.abs(k - np.round(k)).max() < 1e-6
     dev = plan.deviation
     assert dev["method"] == "dem-grid" and dev["points"] > 10000
-    assert dev["max_px"] <= ortho.GRID_ACCEPT_FRACTION * ortho.MAX_DEVIATION_PX
+    assert ortho.deviation_acceptable(dev) and dev["max_px"] <= ortho.MAX_DEVIATION_PX
     assert dev["rms_px"] < dev["max_px"]
 
 
