@@ -1,20 +1,39 @@
-"""Benchmark: our Orthorectify (core/ortho.py) against the plain published command.
+"""Benchmark: our Orthorectify (core/ortho.py) against the plain command and an expert's pipeline.
 
-    gdalwarp -rpc -to RPC_DEM=dem.tif -t_srs EPSG:23700 in.vrt out.tif
+In one run, for each DEM case, three products on the same output grid (our plan's extent and
+resolution, EOV target), each in a subprocess, one after the other:
 
-on a 17 698 × 16 880 8-bit scan of a synthetic 1:6 000 vertical frame photo (12.5 µm pixels,
-c = 152.4 mm, GSD ≈ 0.075 m) over a 10 m DEM with 60 m of relief, EOV target.  Both run in
-subprocesses in the same run, one after the other; the script prints the wall-time ratio,
-each one's peak RSS (getrusage of the child) and the geometric deviation between them,
-measured through the transformers: at every pixel of sample rows of our output grid, the
-source position the plain command uses (exact GenImgProjTransformer, -et 0) against the one
-GDAL's approximate transformer gives at our threshold (its algorithm replayed on the row,
-for every chunk width the warper may use).
+* **plain** — the published command, exact transform at every pixel (GDAL's default -et 0
+  with RPC_DEM), single-threaded, GDAL's default creation options::
 
-Targets (issue 4): ≥ 15× faster at ≤ 0.05 px deviation, peak RSS ≤ 1 GB.
+      gdalwarp -rpc -to RPC_DEM=dem.tif -t_srs EPSG:23700 -te … -tr 0.075 0.075 in.vrt plain.tif
 
-    .venv/bin/python bench/ortho.py                 # full size (the plain run takes minutes)
-    .venv/bin/python bench/ortho.py --size 4000x3800  # quick run
+* **expert** — what a GDAL expert types for speed: ``-multi -wo NUM_THREADS=ALL_CPUS -et 0.05``
+  (GDAL's approximate transformer, error not bounded by anything but the midpoint test), the
+  same creation options as ours (TILED, 512 px blocks, DEFLATE, PREDICTOR=2, …), then
+  ``gdaladdo -r average`` for the same overview levels;
+* **ours** — plan (checks, footprint, the method's choice and its verification on whole rows)
+  and warp + overviews, as Orthorectify runs it.
+
+DEM cases (``--dems``): ``aligned`` (north-up grid in the target CRS, EOV 10 m), ``4326``
+(the same DEM warped to EPSG:4326) and ``utm`` (warped to UTM 34N, EPSG:32634: another
+projected CRS, its cell lines oblique to the output's).  The scan is a synthetic 1:6 000
+vertical frame photo (12.5 µm pixels, c = 152.4 mm, GSD ≈ 0.075 m) over 60 m of relief.
+
+Printed per case: wall and CPU time (user + system of the child) of each, the ratios plain/ours
+and expert/ours, peak RSS (getrusage of the child), and the geometric deviation of each from the
+exact transform the plain command uses, measured through the transformers on ``--rows`` whole
+rows of the output grid (every pixel centre): GDAL's approximate transformer replayed on the row
+for every chunk width the warper may use (expert: -et 0.05; ours when it chose an -et), or the
+DEM-grid transformer itself (ours when it chose the DEM grid).  The machine's load moves the
+times (shared machine: several runs disagree by 10–30 %); CPU ratios are the steadier figure.
+
+Targets (issue 12): ours ≥ 10× faster (wall) than plain and never slower than expert, at max
+deviation ≤ 0.05 px, peak RSS ≤ 1 GB, for each DEM case, at 6000 × 5700 and at full size.
+
+    .venv/bin/python bench/ortho.py --size 3000x2850          # quick (minutes)
+    .venv/bin/python bench/ortho.py --size 6000x5700
+    .venv/bin/python bench/ortho.py                            # full size 17698x16880 (hours)
 
 Data are generated under bench/output/ (git-ignored) and reused when present.
 """
@@ -24,7 +43,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import resource
 import subprocess
 import sys
 import time
@@ -38,14 +56,15 @@ from osgeo import gdal  # noqa: E402
 from core import ortho  # noqa: E402
 from tests.core.test_ortho import eov, frame_rpc, write_dem  # noqa: E402  (the same synthetic camera)
 
-CPU_SECONDS: dict = {}  # user + system CPU seconds of each child, by its argument list
 GSD_M = 0.075
 SCALE = 6000.0
 TARGET = "EPSG:23700"
+DEM_CASES = {"aligned": None, "4326": "EPSG:4326", "utm": "EPSG:32634"}
+EXPERT_ET_PX = 0.05
 
 
-def make_data(folder: str, width: int, height: int) -> dict:
-    """The scan (tiled 8-bit GTiff, synthetic texture), in.vrt with the RPCs, dem.tif."""
+def make_data(folder: str, width: int, height: int, cases: list[str]) -> dict:
+    """The scan (tiled 8-bit GTiff, synthetic texture), in.vrt with the RPCs, and a DEM per case."""
     os.makedirs(folder, exist_ok=True)
     scan = os.path.join(folder, f"scan_{width}x{height}.tif")
     ds = gdal.Open(scan) if os.path.exists(scan) else None
@@ -67,48 +86,69 @@ def make_data(folder: str, width: int, height: int) -> dict:
         ds = None
         print(f"generated {scan} in {time.perf_counter() - t0:.1f} s")
     ds = None
-    vrt = os.path.join(folder, "in.vrt")
+    vrt = os.path.join(folder, f"in_{width}x{height}.vrt")
     v = gdal.Translate(vrt, scan, format="VRT")
     v.SetMetadata(frame_rpc(width, height, GSD_M, SCALE), "RPC")
     v = None
     centre = eov(19.05, 47.50)
     half = 0.75 * max(width, height) * GSD_M + 100.0
-    dem = write_dem(os.path.join(folder, "dem.tif"), centre, half, cell_m=10.0, relief_m=60.0)
-    return {"vrt": vrt, "dem": dem, "folder": folder}
-
-
-def run_ours(vrt: str, dem: str, out: str, et: str = "auto") -> None:
-    """Child process: plan (checks, GSD, footprint, -et choice and verification) and warp."""
-    t0 = time.perf_counter()
-    plan = ortho.plan_orthorectify(
-        vrt, dem, out, TARGET, error_threshold_px=None if et == "auto" else float(et)
+    aligned = write_dem(
+        os.path.join(folder, f"dem_{width}x{height}.tif"), centre, half, cell_m=10.0, relief_m=60.0
     )
+    dems = {}
+    for case in cases:
+        crs = DEM_CASES[case]
+        if crs is None:
+            dems[case] = aligned
+            continue
+        path = os.path.join(folder, f"dem_{width}x{height}_{case}.tif")
+        ds = gdal.Warp(
+            path,
+            aligned,
+            dstSRS=crs,
+            resampleAlg="bilinear",
+            creationOptions=["TILED=YES", "COMPRESS=DEFLATE"],
+        )
+        if ds is None:
+            raise SystemExit(f"cannot warp the DEM to {crs}: {gdal.GetLastErrorMsg()}")
+        ds = None
+        dems[case] = path
+    return {"vrt": vrt, "dems": dems, "folder": folder}
+
+
+def run_ours(vrt: str, dem: str, out: str) -> None:
+    """Child process: plan (checks, GSD, footprint, the method's choice and verification) and warp."""
+    t0 = time.perf_counter()
+    plan = ortho.plan_orthorectify(vrt, dem, out, TARGET)
     t1 = time.perf_counter()
     res = ortho.run_orthorectify(plan)
     t2 = time.perf_counter()
-    rss_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
     print(
         "RESULT "
         + json.dumps(
             {
                 "plan_s": t1 - t0,
                 "warp_s": t2 - t1,
-                "rss_mb": rss_mb,
                 "et": plan.error_threshold_px,
                 "method": plan.method,
+                "reason": plan.method_reason,
+                "verifications": plan.verifications,
                 "deviation": plan.deviation,
                 "size": list(res.size),
+                "bounds": list(plan.bounds),
                 "resolution_m": plan.resolution_m,
                 "threads": plan.threads,
+                "creation_options": plan.creation_options(),
+                "overview_levels": ortho._overview_levels(*plan.size) if plan.overviews else [],
                 "command": plan.gdalwarp_command(),
             }
         )
     )
 
 
-def timed_child(args: list[str], cwd: str) -> tuple[float, float, str]:
-    """Run a child; wall time (s), its peak RSS (MB, from a wrapper's RUSAGE_CHILDREN) and stdout;
-    its CPU time goes to CPU_SECONDS (on a shared machine the CPU ratio is the steadier figure)."""
+def timed_child(args: list[str], cwd: str) -> tuple[float, float, float, str]:
+    """Run a child: wall time (s), CPU time (user + system, s), peak RSS (MB) and stdout (the
+    CPU time and RSS from a wrapper's RUSAGE_CHILDREN)."""
     wrapper = (
         "import resource, subprocess, sys; p = subprocess.run(sys.argv[1:], capture_output=True, text=True);"
         "sys.stdout.write(p.stdout); sys.stderr.write(p.stderr[-2000:]);"
@@ -122,102 +162,155 @@ def timed_child(args: list[str], cwd: str) -> tuple[float, float, str]:
         raise SystemExit(f"failed: {' '.join(args)}\n{p.stdout}\n{p.stderr}")
     rss_kb = [float(line.split()[1]) for line in p.stdout.splitlines() if line.startswith("RSS_KB")][-1]
     cpu = [float(line.split()[1]) for line in p.stdout.splitlines() if line.startswith("CPU_S")][-1]
-    CPU_SECONDS[tuple(args)] = cpu
-    return wall, rss_kb / 1024.0, p.stdout
+    return wall, cpu, rss_kb / 1024.0, p.stdout
+
+
+def _grid_args(r: dict) -> list[str]:
+    xmin, ymin, xmax, ymax = r["bounds"]
+    res = f"{r['resolution_m']:.10g}"
+    return ["-t_srs", TARGET, "-te", *(f"{v:.6f}" for v in (xmin, ymin, xmax, ymax)), "-tr", res, res]
+
+
+def _deviations(data: dict, dem: str, r: dict, rows: int) -> tuple[dict, dict]:
+    """(expert's, ours) deviation from the exact transform on ``rows`` whole output rows."""
+    folder = data["folder"]
+    plan = ortho.plan_orthorectify(
+        data["vrt"],
+        dem,
+        os.path.join(folder, "dev.tif"),
+        TARGET,
+        error_threshold_px=EXPERT_ET_PX,
+        verify=False,
+    )
+    assert plan.size == tuple(r["size"]), (plan.size, r["size"])
+    src_ds = gdal.Open(data["vrt"])
+    rows_data = ortho._exact_rows(plan, src_ds, rows)
+    w = plan.size[0]
+    expert = ortho._deviation(rows_data, w, EXPERT_ET_PX)
+    if r["method"] == "dem-grid":
+        grid_plan = ortho.plan_orthorectify(data["vrt"], dem, os.path.join(folder, "dev.tif"), TARGET)
+        assert grid_plan.method == "dem-grid" and grid_plan.size == plan.size
+        ours = ortho._grid_deviation(grid_plan, rows_data)
+    else:
+        ours = ortho._deviation(rows_data, w, r["et"])
+    return expert, ours
+
+
+def bench_case(data: dict, case: str, rows: int) -> dict:
+    folder = data["folder"]
+    dem = data["dems"][case]
+    for name in ("plain.tif", "expert.tif", "ours.tif"):
+        p = os.path.join(folder, name)
+        if os.path.exists(p):
+            os.remove(p)
+    out = {}
+    wall, cpu, rss, text = timed_child(
+        [
+            sys.executable,
+            os.path.abspath(__file__),
+            "--worker",
+            data["vrt"],
+            dem,
+            os.path.join(folder, "ours.tif"),
+        ],
+        folder,
+    )
+    r = json.loads([line for line in text.splitlines() if line.startswith("RESULT ")][-1][7:])
+    out["ours"] = {"wall": wall, "cpu": cpu, "rss": rss, **r}
+    grid = _grid_args(r)
+    plain = ["gdalwarp", "-q", "-rpc", "-to", f"RPC_DEM={dem}", *grid, data["vrt"], "plain.tif"]
+    wall, cpu, rss, _ = timed_child(plain, folder)
+    out["plain"] = {"wall": wall, "cpu": cpu, "rss": rss, "command": " ".join(plain)}
+    expert = [
+        "gdalwarp",
+        "-q",
+        "-rpc",
+        "-to",
+        f"RPC_DEM={dem}",
+        *grid,
+        "-multi",
+        "-wo",
+        "NUM_THREADS=ALL_CPUS",
+    ]
+    expert += ["-et", f"{EXPERT_ET_PX:g}"]
+    for co in r["creation_options"]:
+        expert += ["-co", co]
+    expert += [data["vrt"], "expert.tif"]
+    w1, c1, rss1, _ = timed_child(expert, folder)
+    addo = ["gdaladdo", "-q", "-r", "average", "expert.tif", *(str(v) for v in r["overview_levels"])]
+    w2, c2, rss2, _ = timed_child(addo, folder) if r["overview_levels"] else (0.0, 0.0, 0.0, "")
+    out["expert"] = {
+        "wall": w1 + w2,
+        "cpu": c1 + c2,
+        "rss": max(rss1, rss2),
+        "command": " ".join(expert) + " && " + " ".join(addo),
+    }
+    dev_expert, dev_ours = _deviations(data, dem, r, rows)
+    out["expert"]["deviation"] = dev_expert
+    out["ours"]["measured"] = dev_ours
+    return out
+
+
+def report(case: str, o: dict) -> None:
+    ours, plain, expert = o["ours"], o["plain"], o["expert"]
+    yes = {True: "yes", False: "NO"}
+    w, h = ours["size"]
+    print(f"\n== DEM {case}: output {w} × {h} px at {ours['resolution_m']} m, {ours['threads']} threads")
+    print(
+        f"   ours: {ours['method']} (-et {ours['et']:g}), {ours['verifications']} -et replays; "
+        f"{ours['reason']}"
+    )
+    print(f"   ours: {ours['command']}")
+    print(f"   plain: {plain['command']}")
+    print(f"   expert: {expert['command']}")
+    print(f"   {'':8}{'wall s':>9}{'CPU s':>9}{'RSS MB':>9}  max dev px (rows × all columns)")
+    dev_o, dev_e = ours["measured"], expert["deviation"]
+    print(
+        f"   {'plain':8}{plain['wall']:9.1f}{plain['cpu']:9.1f}{plain['rss']:9.0f}  0 (the exact transform)"
+    )
+    print(
+        f"   {'expert':8}{expert['wall']:9.1f}{expert['cpu']:9.1f}{expert['rss']:9.0f}  "
+        f"{dev_e['max_px']:.4f} (≤ 0.05: {yes[dev_e['max_px'] <= 0.05]}; {dev_e['rows']} rows)"
+    )
+    print(
+        f"   {'ours':8}{ours['wall']:9.1f}{ours['cpu']:9.1f}{ours['rss']:9.0f}  "
+        f"{dev_o['max_px']:.4f} (≤ 0.05: {yes[dev_o['max_px'] <= 0.05]}; {dev_o['rows']} rows); "
+        f"plan {ours['plan_s']:.1f} s + warp and overviews {ours['warp_s']:.1f} s"
+    )
+    rp, re_ = plain["wall"] / ours["wall"], expert["wall"] / ours["wall"]
+    print(
+        f"   RATIO plain/ours {rp:.1f}× wall (≥ 10×: {yes[rp >= 10]}), "
+        f"{plain['cpu'] / ours['cpu']:.1f}× CPU; "
+        f"expert/ours {re_:.2f}× wall (≥ 1: {yes[re_ >= 1]}), {expert['cpu'] / ours['cpu']:.2f}× CPU; "
+        f"ours peak RSS ≤ 1024 MB: {yes[ours['rss'] <= 1024]}"
+    )
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--size", default="17698x16880", help="scan size WIDTHxHEIGHT (default 17698x16880)")
-    ap.add_argument("--rows", type=int, default=64, help="sample rows for the deviation (default 64)")
+    ap.add_argument("--rows", type=int, default=64, help="whole output rows for the deviations (default 64)")
+    ap.add_argument("--dems", default=",".join(DEM_CASES), help=f"DEM cases, of {', '.join(DEM_CASES)}")
     ap.add_argument("--data-dir", default=os.path.join(ROOT, "bench", "output"), help="where the data go")
-    ap.add_argument("--published-et", type=float, default=0.0, help="also run ours at this -et (0 = skip)")
-    ap.add_argument("--worker", nargs=4, metavar=("VRT", "DEM", "OUT", "ET"), help=argparse.SUPPRESS)
+    ap.add_argument("--worker", nargs=3, metavar=("VRT", "DEM", "OUT"), help=argparse.SUPPRESS)
     a = ap.parse_args()
     if a.worker:
         run_ours(*a.worker)
         return
     width, height = (int(v) for v in a.size.lower().split("x"))
-    folder = a.data_dir
-    data = make_data(folder, width, height)
-    for name in ("out.tif", "ours.tif"):
-        if os.path.exists(os.path.join(folder, name)):
-            os.remove(os.path.join(folder, name))
+    cases = [c.strip() for c in a.dems.split(",") if c.strip()]
+    unknown = [c for c in cases if c not in DEM_CASES]
+    if unknown:
+        raise SystemExit(f"unknown DEM case(s) {unknown}: use {', '.join(DEM_CASES)}")
+    data = make_data(a.data_dir, width, height, cases)
     print(
-        f"scan {width} × {height} px, GSD {GSD_M} m, 1:{SCALE:.0f}, DEM 10 m, target {TARGET}; "
-        f"{os.cpu_count()} CPUs"
+        f"scan {width} × {height} px, GSD {GSD_M} m, 1:{SCALE:.0f}, DEM 10 m (60 m relief), target {TARGET}; "
+        f"{os.cpu_count()} CPUs, load average {os.getloadavg()[0]:.1f} (shared machine: times are noisy)",
+        flush=True,
     )
-
-    runs = [("ours (default)", "auto")]
-    if a.published_et > 0:
-        runs.append((f"ours -et {a.published_et:g}", str(a.published_et)))
-    results = []
-    for label, et in runs:
-        out_path = os.path.join(folder, "ours.tif")
-        wall, rss, out = timed_child(
-            [sys.executable, os.path.abspath(__file__), "--worker", data["vrt"], data["dem"], out_path, et],
-            folder,
-        )
-        r = json.loads([line for line in out.splitlines() if line.startswith("RESULT ")][-1][7:])
-        r["cpu_s"] = list(CPU_SECONDS.values())[-1]
-        results.append((label, wall, rss, r))
-        print(
-            f"{label}: {wall:7.1f} s wall (plan {r['plan_s']:.1f} s, warp + overviews {r['warp_s']:.1f} s), "
-            f"CPU {r['cpu_s']:.1f} s, peak RSS {rss:5.0f} MB, -et {r['et']:g} px, "
-            f"{r['size'][0]} × {r['size'][1]} px at "
-            f"{r['resolution_m']} m, {r['threads']} threads",
-            flush=True,
-        )
-    print("       " + results[0][3]["command"])
-
-    plain = ["gdalwarp", "-rpc", "-to", "RPC_DEM=dem.tif", "-t_srs", TARGET, "in.vrt", "out.tif"]
-    print("plain: " + " ".join(plain) + "  (running…)", flush=True)
-    t_plain, rss_plain, _ = timed_child(plain, folder)
-    cpu_plain = CPU_SECONDS[tuple(plain)]
-    pds = gdal.Open(os.path.join(folder, "out.tif"))
-    print(
-        f"plain: {t_plain:7.1f} s wall, CPU {cpu_plain:.1f} s, peak RSS {rss_plain:5.0f} MB, "
-        f"{pds.RasterXSize} × {pds.RasterYSize} px at {pds.GetGeoTransform()[1]:.4f} m"
-    )
-    pds = None
-
-    # deviation through the transformers, on many whole rows of our output grid: the plain
-    # command uses the exact transformer at every pixel; ours, the DEM-grid transformer (exact
-    # nodes on the DEM cell lines, bilinear between them) or GDAL's approximation at -et
-    plan = ortho.plan_orthorectify(
-        data["vrt"],
-        data["dem"],
-        os.path.join(folder, "dev.tif"),
-        TARGET,
-        error_threshold_px=0.05,
-        verify=False,
-    )
-    src_ds = gdal.Open(data["vrt"])
-    rows_data = ortho._exact_rows(plan, src_ds, a.rows)
-    grid_plan = None
-    for label, wall, rss, r in results:
-        if r["method"] == "dem-grid":
-            if grid_plan is None:
-                grid_plan = ortho.plan_orthorectify(
-                    data["vrt"], data["dem"], os.path.join(folder, "dev.tif"), TARGET
-                )
-                assert grid_plan.method == "dem-grid" and grid_plan.size == plan.size
-            dev = ortho._grid_deviation(grid_plan, rows_data)
-            how = f"DEM grid, {dev['nodes']} nodes every {dev['grid_step_px'][0]:.2f} px"
-        else:
-            dev = ortho._deviation(rows_data, plan.size[0], r["et"])
-            how = f"-et {r['et']:g}, all chunk widths"
-        ratio = t_plain / wall
-        yes = {True: "yes", False: "NO"}
-        print(
-            f"{label}: RATIO plain/ours = {ratio:.1f}× wall (≥ 15×: {yes[ratio >= 15]}), "
-            f"{cpu_plain / r['cpu_s']:.1f}× CPU; deviation from the plain "
-            f"(exact) transform at {dev['points']} pixels ({dev['rows']} rows × all columns; {how}): "
-            f"max {dev['max_px']:.4f} px (≤ 0.05: {yes[dev['max_px'] <= 0.05]}), "
-            f"p99.9 {dev['p999_px']:.4f} px (≤ 0.05: {yes[dev['p999_px'] <= 0.05]}), "
-            f"RMS {dev['rms_px']:.4f} px "
-            f"(source px); peak RSS {rss:.0f} MB vs plain {rss_plain:.0f} MB (≤ 1024: {yes[rss <= 1024]})"
-        )
+    for case in cases:
+        report(case, bench_case(data, case, a.rows))
+        sys.stdout.flush()
 
 
 if __name__ == "__main__":
