@@ -88,10 +88,6 @@
         <translation>Törlés</translation>
     </message>
     <message>
-        <source>Each row of the distortion table must be [r (mm), Δr (µm)], not {value!r}.</source>
-        <translation>Az elrajzolási táblázat minden sora [r (mm), Δr (µm)] kell legyen, nem {value!r}.</translation>
-    </message>
-    <message>
         <source>Edit calibrated coordinates</source>
         <translation>Kalibrált koordináták szerkesztése</translation>
     </message>
@@ -348,18 +344,6 @@
         <translation>A vágólapon nincsenek „r (mm), Δr (µm)” sorok.</translation>
     </message>
     <message>
-        <source>The distortion table has a negative radial distance r (mm).</source>
-        <translation>Az elrajzolási táblázatban negatív radiális távolság (r, mm) van.</translation>
-    </message>
-    <message>
-        <source>The distortion table must be a list of [r (mm), Δr (µm)] rows.</source>
-        <translation>Az elrajzolási táblázatnak [r (mm), Δr (µm)] sorok listájának kell lennie.</translation>
-    </message>
-    <message>
-        <source>The distortion table needs lists r_mm and delta_r_um of the same length.</source>
-        <translation>Az elrajzolási táblázathoz azonos hosszúságú r_mm és delta_r_um listák kellenek.</translation>
-    </message>
-    <message>
         <source>The fiducial layout is not symmetric: set the ids by hand.</source>
         <translation>A keretjelek elrendezése nem szimmetrikus: adja meg kézzel az azonosítókat.</translation>
     </message>
@@ -388,10 +372,6 @@
         <translation>A kép tükrözött: az η tengelytől balra és jobbra lévő keretjelek azonosítóinak cseréje</translation>
     </message>
     <message>
-        <source>This is not a camera file: it has no focal_mm.</source>
-        <translation>Ez nem kamerafájl: nincs benne focal_mm.</translation>
-    </message>
-    <message>
         <source>To paste measured positions, start the text with a header row such as id,col,row.</source>
         <translation>Mért pozíciók beillesztéséhez kezdje a szöveget egy fejléccel, például id,col,row.</translation>
     </message>
@@ -416,10 +396,6 @@
         <translation>Visszavonás (Ctrl+Z)</translation>
     </message>
     <message>
-        <source>Unknown distortion sign {value!r}: use 1 or &quot;measured_minus_ideal_positive_outward&quot;, −1 or &quot;ideal_minus_measured&quot;.</source>
-        <translation>Ismeretlen elrajzolási előjel: {value!r}; használja az 1 vagy &quot;measured_minus_ideal_positive_outward&quot;, illetve a −1 vagy &quot;ideal_minus_measured&quot; értéket.</translation>
-    </message>
-    <message>
         <source>Zoom to the predicted position of the next unplaced mark</source>
         <translation>Nagyítás a következő, még el nem helyezett keretjel várható helyére</translation>
     </message>
@@ -428,20 +404,12 @@
         <translation>oszlop (px)</translation>
     </message>
     <message>
-        <source>fiducials_mm must map mark ids to [ξ, η] in mm.</source>
-        <translation>A fiducials_mm a keretjelek azonosítóihoz [ξ, η] mm-párokat kell rendeljen.</translation>
-    </message>
-    <message>
         <source>fit RMS {rms:.2f} µm</source>
         <translation>illesztés RMS {rms:.2f} µm</translation>
     </message>
     <message>
         <source>fit residual (µm)</source>
         <translation>illesztési eltérés (µm)</translation>
-    </message>
-    <message>
-        <source>focal_mm must be positive, not {value:g}.</source>
-        <translation>A focal_mm értékének pozitívnak kell lennie, nem {value:g}.</translation>
     </message>
     <message>
         <source>r (mm)</source>
@@ -466,14 +434,6 @@
     <message>
         <source>{what} must be a finite number, not {value!r}.</source>
         <translation>{what}: véges számnak kell lennie, nem {value!r}.</translation>
-    </message>
-    <message>
-        <source>{what} must be a number, not {value!r}.</source>
-        <translation>{what}: számnak kell lennie, nem {value!r}.</translation>
-    </message>
-    <message>
-        <source>{what} must be a pair [ξ, η] in mm, not {value!r}.</source>
-        <translation>{what}: [ξ, η] számpárnak kell lennie mm-ben, nem {value!r}.</translation>
     </message>
     <message>
         <source>{what}: ξ = {xi:g} mm, η = {eta:g} mm lies outside the film (|ξ|, |η| ≤ {limit:g} mm). Pixel positions (col, row) are not calibrated coordinates.</source>

@@ -67,28 +67,6 @@ class CameraFileError(ValueError):
     """A camera file or pasted table the dock cannot use; the message says why (translated)."""
 
 
-def _finite(v, what: str) -> float:
-    if isinstance(v, bool):
-        raise CameraFileError(tr("{what} must be a number, not {value!r}.").format(what=what, value=v))
-    try:
-        f = float(v)
-    except (TypeError, ValueError, OverflowError):
-        raise CameraFileError(
-            tr("{what} must be a number, not {value!r}.").format(what=what, value=v)
-        ) from None
-    if not math.isfinite(f):
-        raise CameraFileError(tr("{what} must be a finite number, not {value!r}.").format(what=what, value=v))
-    return f
-
-
-def _pair_mm(v, what: str) -> list[float]:
-    if not isinstance(v, (list, tuple)) or len(v) != 2:
-        raise CameraFileError(
-            tr("{what} must be a pair [ξ, η] in mm, not {value!r}.").format(what=what, value=v)
-        )
-    return [_finite(v[0], what), _finite(v[1], what)]
-
-
 def check_film_mm(xi: float, eta: float, what: str) -> None:
     """CameraFileError when (ξ, η) lies outside ±FILM_LIMIT_MM: not a film position in mm."""
     if abs(xi) > FILM_LIMIT_MM or abs(eta) > FILM_LIMIT_MM:
@@ -100,90 +78,42 @@ def check_film_mm(xi: float, eta: float, what: str) -> None:
         )
 
 
-def _distortion_sign(v) -> int:
-    """±1 from the dock's 1/−1 or camera.json's "measured_minus_ideal…" / "ideal_minus_measured…"."""
-    if isinstance(v, str):
-        low = v.strip().lower()
-        if low.startswith("measured"):
-            return 1
-        if low.startswith("ideal"):
-            return -1
-    elif not isinstance(v, bool) and v in (1, -1):
-        return int(v)
-    raise CameraFileError(
-        tr(
-            'Unknown distortion sign {value!r}: use 1 or "measured_minus_ideal_positive_outward", '
-            '−1 or "ideal_minus_measured".'
-        ).format(value=v)
-    )
-
-
 def camera_state_from_json(doc) -> dict:
-    """The dock's camera state from a camera file in any of the formats the plugin writes or reads:
-
-    * the dock's camera library: ``distortion_table`` [[r_mm, Δr_µm], …], ``distortion_sign`` ±1;
-    * the camera JSON of Generate RPC VRT (CAMERA): ``distortion_table`` {``r_mm``: […],
-      ``delta_r_um``: […], ``sign``: "measured_minus_ideal_positive_outward" (+1) or "ideal…" (−1)};
-    * an orientation project (``*.rpcortho.json``): its ``camera`` with ``distortion``
-      {``r_mm``, ``delta_r_um``, ``sign`` ±1}.
+    """The dock's camera state from a parsed camera file, read by the same rules as the CAMERA
+    file of Generate RPC VRT (``core.project.camera_from_json_dict``): the dock's camera library
+    (``distortion_table`` [[r_mm, Δr_µm], …], ``distortion_sign`` ±1), the algorithm's camera
+    JSON (``distortion_table`` {``r_mm``, ``delta_r_um``, ``sign``: "measured_minus_ideal…" = +1
+    or "ideal_minus_measured…" = −1}), or an orientation project (``*.rpcortho.json``: its
+    ``camera`` with ``distortion`` {``r_mm``, ``delta_r_um``, ``sign``}).
 
     Lengths in mm, Δr in µm; fiducials must lie within ±FILM_LIMIT_MM. Raises CameraFileError
     with a message naming the field for anything else."""
-    if isinstance(doc, dict) and isinstance(doc.get("camera"), dict) and "focal_mm" not in doc:
+    from ..core import OrientationError
+    from ..core import project as cp
+
+    if (
+        isinstance(doc, dict)
+        and doc.get("format") == "rpc_ortho.project"
+        and isinstance(doc.get("camera"), dict)
+    ):
         doc = doc["camera"]  # an orientation project: its camera
-    if not isinstance(doc, dict) or "focal_mm" not in doc:
-        raise CameraFileError(tr("This is not a camera file: it has no focal_mm."))
-    focal = _finite(doc["focal_mm"], "focal_mm")
-    if focal <= 0:
-        raise CameraFileError(tr("focal_mm must be positive, not {value:g}.").format(value=focal))
-    pp = _pair_mm(doc.get("principal_point_mm") or [0.0, 0.0], "principal_point_mm")
-    ps = _pair_mm(doc.get("symmetry_point_mm") or pp, "symmetry_point_mm")
-    fids = doc.get("fiducials_mm") or {}
-    if not isinstance(fids, dict):
-        raise CameraFileError(tr("fiducials_mm must map mark ids to [ξ, η] in mm."))
-    marks = {}
-    for k, v in fids.items():
-        xy = _pair_mm(v, "fiducials_mm." + str(k))
-        check_film_mm(xy[0], xy[1], tr("Mark {id}").format(id=k))
-        marks[str(k)] = xy
-    table, sign = doc.get("distortion_table"), doc.get("distortion_sign", 1)
-    if table is None and isinstance(doc.get("distortion"), dict):
-        table = doc["distortion"]  # the project's camera.distortion
-    if isinstance(table, dict):
-        r = table.get("r_mm")
-        d = table.get("delta_r_um")
-        if not isinstance(r, list) or not isinstance(d, list) or len(r) != len(d):
-            raise CameraFileError(
-                tr("The distortion table needs lists r_mm and delta_r_um of the same length.")
-            )
-        pairs = list(zip(r, d))
-        sign = table.get("sign", 1)
-    elif isinstance(table, list):
-        pairs = []
-        for row in table:
-            if not isinstance(row, (list, tuple)) or len(row) != 2:
-                raise CameraFileError(
-                    tr("Each row of the distortion table must be [r (mm), Δr (µm)], not {value!r}.").format(
-                        value=row
-                    )
-                )
-            pairs.append(tuple(row))
-    elif table in (None, ""):
-        pairs = []
-    else:
-        raise CameraFileError(tr("The distortion table must be a list of [r (mm), Δr (µm)] rows."))
-    rows = [[_finite(r, "r_mm"), _finite(d, "delta_r_um")] for r, d in pairs]
-    if any(r < 0 for r, _ in rows):
-        raise CameraFileError(tr("The distortion table has a negative radial distance r (mm)."))
-    name = doc.get("name") or ""
+    try:
+        cam = cp.camera_from_json_dict(doc)
+    except OrientationError as e:
+        raise CameraFileError(str(e)) from None
+    for k, (xi, eta) in cam.fiducials_mm.items():
+        check_film_mm(xi, eta, tr("Mark {id}").format(id=k))
+    dist = cam.distortion
     return {
-        "name": str(name),
-        "focal_mm": focal,
-        "principal_point_mm": pp,
-        "symmetry_point_mm": ps,
-        "fiducials_mm": marks,
-        "distortion_table": rows,
-        "distortion_sign": _distortion_sign(sign),
+        "name": cam.name,
+        "focal_mm": float(cam.focal_mm),
+        "principal_point_mm": [float(v) for v in cam.principal_point_mm],
+        "symmetry_point_mm": [float(v) for v in (cam.symmetry_point_mm or cam.principal_point_mm)],
+        "fiducials_mm": {k: [float(v[0]), float(v[1])] for k, v in cam.fiducials_mm.items()},
+        "distortion_table": []
+        if dist is None
+        else [[float(r), float(d)] for r, d in zip(dist.r_mm, dist.delta_r_um)],
+        "distortion_sign": 1 if dist is None else int(dist.sign),
     }
 
 
