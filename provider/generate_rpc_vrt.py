@@ -103,6 +103,30 @@ def _load_written(context, registered: str | None, written: str, project) -> Non
         )
 
 
+def _check_scan_size(project, scan_path: str) -> None:
+    """The project's image size must be the scan's as GDAL reads it, else the RPCs would be fitted
+    to another image (a project saved on a view QGIS warped by the scan's own GCPs or RPCs)."""
+    from ..core.raster import raster_size
+
+    if not os.path.isfile(scan_path):
+        return  # the writers name the missing scan
+    width, height = raster_size(scan_path)
+    if (width, height) != (project.image.width_px, project.image.height_px):
+        raise QgsProcessingException(
+            tr("The project gives the scan's size as ")
+            + f"{project.image.width_px} × {project.image.height_px} px"
+            + tr(", but GDAL reads ")
+            + f"{width} × {height} px"
+            + tr(" from ")
+            + scan_path
+            + tr(
+                ": the project belongs to another file, or was saved on a warped view of the scan (its marks "
+                "may be off too). Open the scan in the Fiducials dock (it takes the size from the file) and "
+                "check the marks."
+            )
+        )
+
+
 class GenerateRpcVrtAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
     PROJECT = "PROJECT"
     RAW = "RAW"
@@ -556,6 +580,7 @@ class GenerateRpcVrtAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
             project, project_path = self._load_project(parameters, context, feedback)
             project.settings.use_distortion = use_distortion
             scan_path = project.image.path
+            _check_scan_size(project, scan_path)
             if output and fmt == "vrt" and not output.lower().endswith(".vrt"):
                 output = os.path.splitext(output)[0] + ".vrt"
             if output and fmt == "gtiff" and not output.lower().endswith((".tif", ".tiff")):

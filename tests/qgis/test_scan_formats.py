@@ -324,6 +324,30 @@ def test_pushbroom_rpc_on_a_scene_with_a_world_file_and_its_own_earlier_rpb(prov
         assert getattr(b, attr) == getattr(a, attr), attr
 
 
+def test_a_project_with_another_size_than_the_scan_is_refused(runs, tmp_path):
+    """Regression: a project saved on a warped view (2030606's docks gave 1402 × 930 px for the
+    1150 × 1150 px scan with an old RPB) was fitted over the wrong image without a word."""
+    import processing
+    from qgis.core import QgsProcessingException
+
+    from core import project as pj
+
+    _scene, out = runs
+    folder = tmp_path / "warped"
+    shutil.copytree(out["none"]["folder"], folder)
+    ppath = str(folder / "scan.rpcortho.json")
+    project = pj.load(ppath)
+    project.image.width_px, project.image.height_px = 1402, 930
+    pj.save(project, ppath)
+    before = sorted(os.listdir(folder))
+    with pytest.raises(QgsProcessingException, match="1402 × 930 px, but GDAL reads 1150 × 1150 px"):
+        processing.run(
+            "rpcortho:generaterpcvrt",
+            {"PROJECT": ppath, "OUTPUT": str(folder / "new.vrt"), "REPORT_JSON": str(folder / "new.json")},
+        )
+    assert sorted(os.listdir(folder)) == before  # nothing written
+
+
 # ------------------------------------------------------------------ formats and paths
 FORMATS = {
     "uint16": dict(dtype=gdal.GDT_UInt16, scale=257),
