@@ -1385,6 +1385,16 @@ def choose_dem_grid(
             )
             return True
         tried.append(f"{dev['max_px']:.4f} px every {layout.x_step_px:.2f} px")
+        if k + 1 < len(layouts):
+            # bilinear interpolation's error goes with the node spacing squared
+            nxt = layouts[k + 1]
+            shrink = (max(nxt.x_step_px, nxt.y_step_px) / max(layout.x_step_px, layout.y_step_px)) ** 2
+            if dev["max_px"] * shrink > max_deviation_px * ET_TREND_MARGIN:
+                tried.append(
+                    f"finer nodes not tried: the deviation shrinks with the spacing squared, to about "
+                    f"{dev['max_px'] * shrink:.4f} px every {nxt.x_step_px:.2f} px"
+                )
+                break
     plan.grid = None
     plan.method_reason = (
         "the DEM is a north-up grid in the target CRS but the nodes on its cell lines verified above "

@@ -143,6 +143,8 @@ def test_no_fast_method_verifies_falls_back_to_the_exact_warp_at_once(scene, mon
     et_calls: list = []
     _forced_approx_deviation(monkeypatch, lambda et: 1.0, et_calls)
     plan = _plan(scene)
+    # 1 px at the coarsest spacing: half as far apart would still miss by ~0.25 px: not computed
+    assert len(grid_calls) == 1
     assert plan.method == "approx" and plan.error_threshold_px == 0.0
     assert plan.gdalwarp_command().count("-et 0 ") == 1
     assert 1 <= len(et_calls) <= 2 and plan.verifications == len(et_calls)
@@ -151,6 +153,7 @@ def test_no_fast_method_verifies_falls_back_to_the_exact_warp_at_once(scene, mon
     assert "the exact transform at every output pixel" in note
     assert "no -et verified ≤ 0.05 px" in note and "-et 0.05: max 1.0000 px" in note
     assert "nodes on its cell lines verified above 0.05 px (1.0000 px" in note
+    assert "finer nodes not tried" in note
 
 
 @pytest.mark.parametrize("slope", [4.0, 1.45, 0.9])
