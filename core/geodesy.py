@@ -23,6 +23,7 @@ Angles are degrees in every public function here; heights and coordinates metres
 from __future__ import annotations
 
 import functools
+import os
 import re
 from typing import Protocol, runtime_checkable
 
@@ -337,12 +338,14 @@ def projected_derivatives(crs, lon, lat, step_deg: float = 1e-5, geodetic_crs="E
 
 
 def proj_search_paths() -> list[str]:
-    """The folders PROJ searches for grids, for messages; never raises.
+    """The existing folders PROJ searches for grids (for messages and PROJ_DATA); never raises.
 
     pyproj's `get_data_dir()` raises `DataDirError` inside a virtual environment when the
     `proj` program (Debian package proj-bin, not a dependency) is not on PATH and
     PROJ_DATA/PROJ_LIB are unset, although PROJ itself still finds Debian's proj-data
-    through its built-in path; GDAL reports that path (the same PROJ library).
+    through its built-in path; GDAL reports that path (the same PROJ library). Folders that do
+    not exist (e.g. an absent ~/.local/share/proj) are left out: in PROJ_DATA such an entry made
+    PROJ miss the grids of the folders after it.
     """
     try:
         return [pyproj.datadir.get_data_dir()]
@@ -351,7 +354,7 @@ def proj_search_paths() -> list[str]:
     try:
         from osgeo import osr
 
-        return [p for p in (osr.GetPROJSearchPaths() or []) if p]
+        return [p for p in (osr.GetPROJSearchPaths() or []) if p and os.path.isdir(p)]
     except Exception:
         return []
 
