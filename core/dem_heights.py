@@ -35,6 +35,7 @@ at ``i + 0.5``).
 
 from __future__ import annotations
 
+import math
 import os
 import uuid
 import weakref
@@ -58,6 +59,12 @@ DEFAULT_GEOID = "egm96_15.gtx"
 the error of an unknown vertical datum (Debian's proj-data ships it)."""
 
 STRIP_ROWS = 256
+LATTICE_M = 30.0
+"""N (h − H) is evaluated by PROJ on a lattice of DEM cell centres about this far apart
+(ground metres; every cell when the cells are larger) and interpolated bilinearly between
+them; the interpolation is checked against PROJ at ~4000 cells and dropped (every cell by
+PROJ) if it is off by more than `LATTICE_TOLERANCE_M`."""
+LATTICE_TOLERANCE_M = 0.001
 GRID_SUFFIXES = (".gtx", ".tif", ".tiff", ".byn", ".gsb", ".gvb", ".asc", ".grd", ".nc")
 
 
@@ -307,18 +314,53 @@ def footprint_in_dem_crs(
     return np.column_stack([np.asarray(x, float), np.asarray(y, float)])
 
 
+def _cell_size_m(srs: osr.SpatialReference, gt) -> float:
+    size = min(math.hypot(gt[1], gt[4]), math.hypot(gt[2], gt[5]))
+    if srs.IsGeographic():
+        return size * 111320.0 * 0.5  # the shorter of the degrees (≤ 60° latitude)
+    return size * (srs.GetLinearUnits() or 1.0)
+
+
+def _offset_lattice(und: _Undulation, ogt, nc: int, nr: int, k: int):
+    """(lattice rows, offsets interpolated along every column) or None (no lattice)."""
+    if k <= 1 or nc < 2 * k or nr < 2 * k:
+        return None
+    ci = np.unique(np.r_[np.arange(0, nc, k), nc - 1]).astype(float)
+    rj = np.unique(np.r_[np.arange(0, nr, k), nr - 1]).astype(float)
+    ii, jj = np.meshgrid(ci + 0.5, rj + 0.5)
+    x = ogt[0] + ii * ogt[1] + jj * ogt[2]
+    y = ogt[3] + ii * ogt[4] + jj * ogt[5]
+    off = und.heights(x.ravel(), y.ravel(), np.zeros(x.size)).reshape(x.shape)
+    if not np.all(np.isfinite(off)):
+        return None  # the geoid ends inside the window: every cell by PROJ (and its message)
+    cols = np.arange(nc, dtype=float)
+    return rj, np.vstack([np.interp(cols, ci, row) for row in off])
+
+
+def _lattice_rows(lattice, rows: np.ndarray) -> np.ndarray:
+    rj, acols = lattice
+    j = np.clip(np.searchsorted(rj, rows, side="right") - 1, 0, len(rj) - 2)
+    t = ((rows - rj[j]) / (rj[j + 1] - rj[j]))[:, None]
+    return acols[j] * (1.0 - t) + acols[j + 1] * t
+
+
 def ellipsoidal_dem(
     dem_ds: gdal.Dataset,
     heights: DemHeights,
     footprint_xy: np.ndarray | None = None,
     progress: Callable[[float], None] | None = None,
+    info: dict | None = None,
+    lattice_m: float = LATTICE_M,
 ) -> str:
     """A temporary GeoTIFF (``/vsimem/``) of h = H + N on the DEM's own grid (the window
     covering `footprint_xy`, DEM horizontal CRS), in the DEM's horizontal CRS only.
 
     InputError when the geoid cannot be evaluated somewhere on the DEM's valid cells.
     Release it with :func:`release` (or let the plan's finalizer do it).  ``progress(fraction)``
-    is called after every strip of rows; an exception from it (a cancel) removes the raster."""
+    is called after every strip of rows; an exception from it (a cancel) removes the raster.
+    N comes from PROJ on a lattice (`LATTICE_M`) with bilinear interpolation, verified at
+    ~4000 cells against PROJ (≤ `LATTICE_TOLERANCE_M`, else every cell by PROJ); `info`
+    receives {cells, lattice_step_cells, max_interpolation_error_m}."""
     if heights.kind != "orthometric" or not heights.geoid:
         raise ValueError("ellipsoidal_dem needs orthometric DEM heights with a geoid")
     srs = _srs_from(dem_ds)
@@ -349,7 +391,11 @@ def ellipsoidal_dem(
     ob = out.GetRasterBand(1)
     ob.SetNoDataValue(out_nodata)
     missing = 0
+    k = max(1, int(lattice_m / max(_cell_size_m(srs, gt), 1e-9))) if lattice_m > 0 else 1
+    every = max(1, (nc * nr) // 4000)
+    worst = 0.0
     try:
+        lattice = _offset_lattice(und, ogt, nc, nr, k)
         for j0 in range(0, nr, STRIP_ROWS):
             rows = min(STRIP_ROWS, nr - j0)
             a = band.ReadAsArray(c0, r0 + j0, nc, rows)
@@ -363,7 +409,18 @@ def ellipsoidal_dem(
             x = ogt[0] + ii * ogt[1] + jj * ogt[2]
             y = ogt[3] + ii * ogt[4] + jj * ogt[5]
             h = np.full(a.shape, out_nodata, float)
-            if valid.any():
+            if valid.any() and lattice is not None:
+                lat_h = a + _lattice_rows(lattice, np.arange(j0, j0 + rows, dtype=float))
+                hv = lat_h[valid]
+                sel = np.flatnonzero(valid.ravel())[::every]  # the check against PROJ itself
+                exact = und.heights(x.ravel()[sel], y.ravel()[sel], a.ravel()[sel])
+                dev = np.abs(exact - lat_h.ravel()[sel])
+                worst = max(worst, float(np.max(dev)) if np.all(np.isfinite(dev)) else math.inf)
+                bad = ~np.isfinite(hv)
+                missing += int(bad.sum())
+                hv[bad] = out_nodata
+                h[valid] = hv
+            elif valid.any():
                 hv = und.heights(x[valid], y[valid], a[valid])
                 bad = ~np.isfinite(hv)
                 missing += int(bad.sum())
@@ -379,6 +436,10 @@ def ellipsoidal_dem(
                 "footprint: choose a geoid grid that covers the area"
             )
         out.FlushCache()
+        if lattice is not None and worst > LATTICE_TOLERANCE_M:
+            out = ob = None
+            gdal.Unlink(path)
+            return ellipsoidal_dem(dem_ds, heights, footprint_xy, progress, info, lattice_m=0.0)
     except RuntimeError as exc:  # GDAL with exceptions enabled: a read or write error
         out = ob = None
         gdal.Unlink(path)
@@ -388,6 +449,12 @@ def ellipsoidal_dem(
         gdal.Unlink(path)
         raise
     out = ob = None
+    if info is not None:
+        info.update(
+            cells=nc * nr,
+            lattice_step_cells=k if lattice is not None else 1,
+            max_interpolation_error_m=worst if lattice is not None else 0.0,
+        )
     return path
 
 

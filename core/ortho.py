@@ -813,6 +813,7 @@ def _plan_orthorectify(
         )
         notes.append(heights.describe())
         if heights.kind == "orthometric":
+            hinfo: dict = {}
             # freed with the plan, or with this frame if planning fails
             height_dem = dem_heights_mod.TempDem(
                 dem_heights_mod.ellipsoidal_dem(
@@ -820,14 +821,21 @@ def _plan_orthorectify(
                     heights,
                     dem_heights_mod.footprint_in_dem_crs(src_ds, dem_srs),
                     progress=lambda f: _planning_tick(0.01 * f, "the DEM's ellipsoidal heights"),
+                    info=hinfo,
                 )
             )
             rpc_dem_path = height_dem.path
             dem_ds = open_raster(rpc_dem_path, "ellipsoidal-height DEM")
             dem_srs = _dem_srs(dem_ds)
             notes.append(
-                f"DEM made ellipsoidal by us: h = H + N ({dem_heights_mod.geoid_label(heights.geoid)}, "
-                f"PROJ at every DEM cell centre) on the DEM's own grid ({dem_ds.RasterXSize} × "
+                f"DEM made ellipsoidal by us: h = H + N ({dem_heights_mod.geoid_label(heights.geoid)}; "
+                + (
+                    f"N by PROJ every {hinfo['lattice_step_cells']} DEM cells, bilinear between, "
+                    f"max {1000 * hinfo['max_interpolation_error_m']:.3f} mm from PROJ at sampled cells"
+                    if hinfo.get("lattice_step_cells", 1) > 1
+                    else "N by PROJ at every DEM cell centre"
+                )
+                + f") on the DEM's own grid ({dem_ds.RasterXSize} × "
                 f"{dem_ds.RasterYSize} cells around the footprint), handed to GDAL as {rpc_dem_path} "
                 "needing no vertical shift"
             )

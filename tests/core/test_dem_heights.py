@@ -311,7 +311,12 @@ for threads in (1, 2, 8):
     worst = max(worst, float(np.nanmax(err)))
 print("MAX", worst)
 """
-    env = dict(os.environ, PROJ_DATA=os.pathsep.join([str(grids), *proj_search_paths()]))
+    # PROJ's own data (proj.db) after the synthetic grid's folder
+    data = [
+        d for d in (*proj_search_paths(), "/usr/share/proj") if os.path.isfile(os.path.join(d, "proj.db"))
+    ]
+    assert data, proj_search_paths()
+    env = dict(os.environ, PROJ_DATA=os.pathsep.join([str(grids), data[0]]))
     res = subprocess.run([sys.executable, "-c", script], cwd=ROOT, env=env, capture_output=True, text=True)
     assert res.returncode == 0, res.stderr[-2000:]
     worst = float(res.stdout.split("MAX")[-1])
@@ -336,3 +341,23 @@ def test_cancel_while_making_the_heights_leaves_no_temporary_dem(scene):
 
     gc.collect()
     assert ours() == before
+
+
+def test_the_lattice_of_n_is_checked_against_proj_and_dropped_when_off(scene, monkeypatch):
+    """N by PROJ on a lattice of cell centres (bilinear between) equals PROJ at every cell
+    within LATTICE_TOLERANCE_M; with a tolerance nothing meets, every cell is done by PROJ."""
+    ds = gdal.Open(scene["dem_utm"])
+    heights = dem_heights.DemHeights("orthometric", "egm96_15.gtx", "test")
+    info = {}
+    path = dem_heights.ellipsoidal_dem(ds, heights, info=info, lattice_m=60.0)
+    lat = gdal.Open(path).ReadAsArray().astype(float)
+    assert info["lattice_step_cells"] == 6 and info["max_interpolation_error_m"] <= 1e-3
+    monkeypatch.setattr(dem_heights, "LATTICE_TOLERANCE_M", -1.0)
+    info2 = {}
+    path2 = dem_heights.ellipsoidal_dem(ds, heights, info=info2, lattice_m=60.0)
+    assert info2["lattice_step_cells"] == 1
+    full = gdal.Open(path2).ReadAsArray().astype(float)
+    valid = full > -1000
+    assert np.abs(lat - full)[valid].max() < 1e-3  # float32 storage: ~1e-5 m
+    dem_heights.release(path)
+    dem_heights.release(path2)
