@@ -242,3 +242,19 @@ def test_a_jpeg_file_with_its_world_file(tmp_path):
         assert ds.GetGeoTransform(can_return_null=True) is None and ds.GetProjection() == ""
         same_rpc(rpc_io.read_rpc(ds), rpc)
         np.testing.assert_array_equal(ds.ReadAsArray(), gdal.Open(scan).ReadAsArray())
+
+
+def test_the_pixel_space_view_uses_the_scans_overviews(tmp_path):
+    """The docks draw a large georeferenced scan through the view: it must use the scan's
+    external .ovr (built by the dock's overview task), not read full resolution."""
+    scan = make_variant(str(tmp_path / "tfw"), "tfw")
+    ds = gdal.Open(scan)  # read-only: an external .ovr, as ui/tasks.py builds them
+    ds.BuildOverviews("AVERAGE", [2, 4])
+    ds = None
+    view = gdal.Open(raster.pixel_space_vrt_xml(scan))
+    band = view.GetRasterBand(1)
+    assert band.GetOverviewCount() >= 1  # (GDAL's VRT leaves out the smallest levels)
+    assert (band.GetOverview(0).XSize, band.GetOverview(0).YSize) == (W // 2, H // 2)
+    ovr_ds = gdal.Open(scan + ".ovr")  # kept alive while its band is read
+    ovr = ovr_ds.GetRasterBand(1).ReadAsArray()
+    np.testing.assert_array_equal(band.GetOverview(0).ReadAsArray(), ovr)

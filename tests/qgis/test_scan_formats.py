@@ -415,8 +415,9 @@ def test_scan_formats_and_paths_through_the_docks_and_both_algorithms(runs, make
     )
     a, b = gdal.Open(ref["ortho"]["OUTPUT"]), gdal.Open(res["OUTPUT"])
     assert b.GetGeoTransform() == a.GetGeoTransform()
-    assert b.RasterCount == gdal.Open(scan).RasterCount
-    assert b.GetRasterBand(1).DataType == gdal.Open(scan).GetRasterBand(1).DataType
+    scan_ds = gdal.Open(scan)  # kept alive while its band is used
+    assert b.RasterCount == scan_ds.RasterCount
+    assert b.GetRasterBand(1).DataType == scan_ds.GetRasterBand(1).DataType
     plain = a.ReadAsArray().astype(np.int64)
     got = b.ReadAsArray().astype(np.int64).reshape(b.RasterCount, *plain.shape)
     valid = b.GetRasterBand(1).GetMaskBand().ReadAsArray() > 0
