@@ -759,6 +759,15 @@ def format_orientation_report(solution: OrientationSolution) -> str:
             parts.append(f"{k.split('_')[0]} {_n(v, '.3f' if metres else '.8f')} {'m' if metres else '°'}")
         vals = ",  ".join(parts)
         w(f"  projection centre in {fr['object_crs']}: {vals}")
+    cg = eo.get("centre_geographic") or {}
+    if cg:
+        w(
+            f"  projection centre geographic: lon {_n(cg.get('lon_deg'), '.8f')}°, "
+            f"lat {_n(cg.get('lat_deg'), '.8f')}°, h {_n(cg.get('h_m'), '.3f')} m"
+            + (" (ellipsoidal)" if fr["kind"] == "enu" else "")
+        )
+    if eo.get("angles_frame"):
+        w(f"  X0, Y0, Z0 and ω, φ, κ in the {eo['angles_frame']}")
     w("  rotation matrix R = Rω·Rφ·Rκ (unitless):")
     for row in eo["rotation_matrix"]:
         w("    " + "  ".join(_n(v, "+.9f") for v in row))
