@@ -239,7 +239,8 @@ def test_cancel_at_any_moment_including_the_planning(provider_loaded, scene, tmp
     if cancel_at < 100 * PLAN_SHARE:
         # cancelled while planning: the warp never started (its command is logged just before)
         assert not fb.commands
-        assert fb.steps and max(fb.steps) < 100 * PLAN_SHARE
+        # the bar stays in the planning share (it may reach its end: the last check is the "planned" tick)
+        assert fb.steps and max(fb.steps) <= 100 * PLAN_SHARE
         assert len({round(p, 2) for p in fb.steps}) >= (3 if cancel_at > 1 else 2)
     else:
         assert fb.commands and max(fb.steps) >= 100 * PLAN_SHARE
