@@ -88,3 +88,32 @@ def test_pushbroom_rpb_to_a_full_disk(env, tmp_path, existing):
     assert res.returncode == 1, f"exit {res.returncode}\n{text[-3000:]}"
     assert folder_state(str(out_dir)) == before  # no partial RPB, an existing one byte-identical
     assert "Writing the RPB failed" in text and "disk may be full" in text, text[-3000:]
+
+
+@pytest.fixture(scope="module")
+def project_scene(write_scene_project, tmp_path_factory):
+    return write_scene_project(str(tmp_path_factory.mktemp("qpf_scene")), pixel_size_um=250.0)
+
+
+@pytest.mark.parametrize(
+    "fmt, index, name, fsize",
+    [
+        ("VRT", 0, "scan.vrt", 1500),
+        ("RPB", 1, None, 600),
+        ("_RPC.TXT", 2, None, 600),
+        ("GeoTIFF", 3, "scan.tif", 40_000),
+    ],
+)
+def test_generate_rpc_to_a_full_disk(env, project_scene, tmp_path, fmt, index, name, fsize):
+    _scene, paths = project_scene
+    scan_dir = os.path.dirname(paths["scan"])
+    out = str(tmp_path / (name or "unused.vrt"))
+    before = {"scan": folder_state(scan_dir), "out": folder_state(str(tmp_path))}
+    params = {"PROJECT": paths["project"], "FORMAT": index, "OUTPUT": out}
+    params.update(REPORT_HTML=str(tmp_path / "r.html"), REPORT_JSON=str(tmp_path / "r.json"))
+    res = run_limited(env, "rpcortho:generaterpcvrt", params, fsize)
+    text = res.stdout + res.stderr
+    assert res.returncode == 1, f"exit {res.returncode}\n{text[-3000:]}"
+    after = {"scan": folder_state(scan_dir), "out": folder_state(str(tmp_path))}
+    assert after == before  # no partial output, no temporary file, the scan and project untouched
+    assert f"Writing the {fmt} failed" in text and "disk may be full" in text, text[-3000:]
