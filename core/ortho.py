@@ -1090,14 +1090,17 @@ def deviation_acceptable(dev: dict, max_deviation_px: float = MAX_DEVIATION_PX) 
 
 
 ET_MAX_VERIFICATIONS = 3
-"""At most this many thresholds of the ladder are replayed (each replay costs about half the
-exact sample rows' transforms): the planning never costs more than a few times the sample rows,
-≤ 0.4 % of the plain command's exact transforms at 6000 × 5700 px."""
+"""At most this many thresholds of the ladder are replayed.  The verification then costs the
+exact sample rows (SAMPLE_POINTS transforms: ≈ 1 % of the plain command's at 6000 × 5700 px) and
+≤ 3 replays in Python (each 0.3–0.8 × the rows' time, measured on the tests' 700 × 660 scene);
+the old search replayed all 10 rungs when none passed."""
 ET_TREND_MARGIN = 1.5
 """After a threshold ``et`` fails with maximum ``d``, the next threshold tried is the largest rung
-≤ ``et · max_deviation / d ·`` this margin: the deviation shrinks about in proportion to the
-threshold (bench scene: 0.073 px at 0.05, 0.039 at 0.035, 0.028 at 0.018, 0.012 at 0.009), so
-the rungs in between would fail too; the margin keeps a rung that could still pass."""
+≤ ``et · max_deviation / d ·`` this margin.  Measured, the deviation shrinks at most about in
+proportion to the threshold (tests' scene, Web-Mercator DEM: 0.073 px at -et 0.05, 0.039 at
+0.035, 0.028 at 0.018, 0.012 at 0.009) or more slowly (bench 3000 × 2850, EPSG:4326 DEM: 0.169,
+0.112 at 0.018, 0.098 at 0.009), so the rungs skipped would fail; the margin keeps a rung
+that could still pass."""
 
 
 def choose_error_threshold(
