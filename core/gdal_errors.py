@@ -38,6 +38,8 @@ _DISK_FULL_WORDS = (
     "disk full",
     "write error",
     "failed to write",
+    "io error",
+    "i/o error",
     "short write",
     "quota",
 )

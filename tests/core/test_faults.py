@@ -495,3 +495,85 @@ def test_stale_temporary_files_of_dead_processes_only_are_removed(tmp_path):
     stale = sorted([n for n, k in names.items() if k == "stale"] + [f".photo.vrt.{dead_pid}-00ff00ff.d"])
     assert removed == stale
     assert sorted(os.listdir(tmp_path)) == sorted(n for n, k in names.items() if k != "stale")
+
+
+# --- a real full disk: a small tmpfs (root only; CI runs as root) --------------------------------
+
+
+@pytest.fixture
+def full_tmpfs(tmp_path):
+    """A 512 KiB tmpfs (skipped unless it can be mounted: root) for inputs and existing outputs;
+    ``fill()`` then takes every free byte, so the next write fails with ENOSPC."""
+    mnt = tmp_path / "tmpfs"
+    mnt.mkdir()
+    if os.geteuid() != 0 or shutil.which("mount") is None:
+        pytest.skip("mounting a tmpfs needs root")
+    res = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=512k", "tmpfs", str(mnt)], capture_output=True)
+    if res.returncode != 0:
+        pytest.skip(f"cannot mount a tmpfs: {res.stderr.decode(errors='replace').strip()}")
+
+    def fill():
+        with open(mnt / "filler", "wb", buffering=0) as f:
+            try:
+                while True:
+                    f.write(b"\0" * 4096)
+            except OSError:
+                pass
+            try:  # the last partial page
+                while True:
+                    f.write(b"\0")
+            except OSError:
+                pass
+
+    try:
+        yield str(mnt), fill
+    finally:
+        subprocess.run(["umount", str(mnt)], capture_output=True)
+
+
+@EXCEPTIONS
+def test_every_writer_on_a_full_tmpfs(full_tmpfs, oscene, exceptions):
+    """ENOSPC ("No space left on device") in this process: each writer raises the project's
+    error, nothing new appears on the disk and every existing output stays byte-identical."""
+    from core.project import write_atomically
+
+    mnt, fill = full_tmpfs
+    scan = os.path.join(mnt, "photo.tif")
+    ds = gdal.GetDriverByName("GTiff").Create(scan, 200, 200, 1, gdal.GDT_Byte)
+    ds.GetRasterBand(1).WriteArray(np.random.default_rng(2).integers(1, 255, (200, 200)).astype(np.uint8))
+    ds = None
+    a, b = random_rpc(3), random_rpc(4)
+    existing = {
+        "vrt": rpc_io.write_vrt(scan, a),
+        "rpb": rpc_io.write_rpb(scan, a),
+        "rpc_txt": rpc_io.write_rpc_txt(scan, a),
+        "rpb_file": rpc_io.write_rpb_file(a, os.path.join(mnt, "later.RPB")),
+    }
+    ortho_out = os.path.join(mnt, "ortho.tif")
+    with open(ortho_out, "wb") as f:
+        f.write(b"the earlier orthophoto")
+    fill()
+    before = snapshot(mnt)
+    writers = {
+        "VRT": lambda: rpc_io.write_vrt(scan, b, overwrite=True),
+        "GeoTIFF": lambda: rpc_io.write_geotiff(scan, b),
+        "RPB": lambda: rpc_io.write_rpb(scan, b, overwrite=True),
+        "_RPC.TXT": lambda: rpc_io.write_rpc_txt(scan, b, overwrite=True),
+        "RPB file": lambda: rpc_io.write_rpb_file(b, existing["rpb_file"], overwrite=True),
+        "orthophoto": lambda: ortho.run_orthorectify(
+            dataclasses.replace(oscene["plans"]["grid"], output_path=ortho_out)
+        ),
+    }
+    was = gdal.GetUseExceptions()
+    gdal.UseExceptions() if exceptions else gdal.DontUseExceptions()
+    try:
+        for what, write in writers.items():
+            with pytest.raises(rpc_io.RpcError, match="Writing the") as info:
+                write()
+            assert "No space left on device" in str(info.value) or "disk may be full" in str(info.value), what
+            assert snapshot(mnt) == before, what
+        with pytest.raises(OSError, match="No space left"):  # the reports' writer (the providers' message)
+            write_atomically(os.path.join(mnt, "report.json"), b"{}" * 10000)
+        assert snapshot(mnt) == before
+    finally:
+        gdal.UseExceptions() if was else gdal.DontUseExceptions()
