@@ -314,14 +314,20 @@ def test_pushbroom_rpc_on_a_scene_with_a_world_file_and_its_own_earlier_rpb(prov
         assert vrts[kind].GetGeoTransform(can_return_null=True) is None
         assert (vrts[kind].RasterXSize, vrts[kind].RasterYSize) == (2000, 1200)
         assert res["GDAL_MAX_PX"] <= 0.05
-    # the same RPCs (two fits of the same model agree to ~1e-10 relative, not bit for bit)
+    # the same RPCs: two fits of the same model are not bit-identical (coefficients differ by
+    # ~1e-8), so compare what they do: the pixel of a grid of ground points
     from core import rpc_io
 
     a, b = rpc_io.read_rpc(vrts["none"]), rpc_io.read_rpc(vrts["tfw"])
-    for attr in ("line_num", "line_den", "samp_num", "samp_den"):
-        np.testing.assert_allclose(getattr(b, attr), getattr(a, attr), rtol=1e-7, atol=1e-12)
-    for attr in ("line_off", "samp_off", "lat_off", "long_off", "line_scale", "samp_scale"):
-        assert getattr(b, attr) == getattr(a, attr), attr
+    lon, lat, h = np.meshgrid(
+        a.long_off + a.long_scale * np.linspace(-0.9, 0.9, 9),
+        a.lat_off + a.lat_scale * np.linspace(-0.9, 0.9, 9),
+        a.height_off + a.height_scale * np.linspace(-0.9, 0.9, 3),
+    )
+    ca, ra = a.ground_to_pixel(lon, lat, h)
+    cb, rb = b.ground_to_pixel(lon, lat, h)
+    assert max(np.nanmax(np.abs(cb - ca)), np.nanmax(np.abs(rb - ra))) < 1e-4  # px
+    assert np.isfinite(ca).mean() > 0.9
 
 
 def test_a_project_with_another_size_than_the_scan_is_refused(runs, tmp_path):
