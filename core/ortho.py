@@ -1016,20 +1016,63 @@ def chunk_widths(width: int, min_width: int = 512, levels: int = 4) -> list[int]
     return widths
 
 
+def _approx_rows(xs: np.ndarray, exact: np.ndarray, max_error: float) -> np.ndarray:
+    """:func:`_approx_row` on many rows at once (``exact`` (rows, n, 2)), all segments of one
+    halving level in one array operation: the same arithmetic, so the same numbers, 2–7× faster
+    than the per-row loop (bench 3000 × 2850, EPSG:4326 DEM, 127 rows: 0.17–0.27 s CPU per
+    threshold against 0.5–1.7 s, the exact rows themselves 0.5 s)."""
+    out = exact.copy()
+    nrows, n = exact.shape[:2]
+    if max_error <= 0.0 or n <= 5 or nrows == 0:
+        return out
+    rr = np.arange(nrows)
+    i0 = np.zeros(nrows, dtype=np.int64)
+    m = np.full(nrows, n, dtype=np.int64)
+    while rr.size:
+        mid = (m - 1) // 2
+        s, c, e = i0, i0 + mid, i0 + m - 1
+        es, ec, ee = exact[rr, s], exact[rr, c], exact[rr, e]
+        slope = (ee - es) / (xs[e] - xs[s])[:, None]
+        err = np.abs(es + slope * (xs[c] - xs[s])[:, None] - ec).sum(axis=1)
+        bad = err > max_error
+        good = ~bad
+        if good.any():
+            length = m[good]
+            seg = np.repeat(np.arange(int(good.sum())), length)
+            offset = np.arange(int(length.sum())) - np.repeat(np.cumsum(length) - length, length)
+            s_good = s[good][seg]
+            cols = s_good + offset
+            out[rr[good][seg], cols] = es[good][seg] + (xs[cols] - xs[s_good])[:, None] * slope[good][seg]
+        b_rr, b_i0, b_m, b_mid = rr[bad], i0[bad], m[bad], mid[bad]
+        first, second = b_mid > 5, (b_m - b_mid) > 5  # halves of ≤ 5 points stay exact
+        rr = np.concatenate([b_rr[first], b_rr[second]])
+        i0 = np.concatenate([b_i0[first], (b_i0 + b_mid)[second]])
+        m = np.concatenate([b_mid[first], (b_m - b_mid)[second]])
+    return out
+
+
 def _deviation(rows_data, width: int, error_threshold_px: float) -> dict:
+    """GDAL's approximate transformer at ``error_threshold_px`` replayed on the exact rows of
+    :func:`_exact_rows`, for every chunk width the warper may use: the deviation's statistics."""
     xs = np.arange(width) + 0.5
     parts = []
-    for i, (exact, ok, inside) in enumerate(rows_data):
-        _planning_tick(i / max(len(rows_data), 1), "verifying the geometry")
-        for cw in chunk_widths(width):
-            for start in range(0, width, cw):
-                seg = slice(start, min(start + cw, width))
-                if not ok[seg].all():
-                    continue  # GDAL falls back to the exact transform when an end point fails
-                approx = _approx_row(xs[seg], exact[seg], error_threshold_px)
-                d = np.hypot(*(approx - exact[seg]).T)[inside[seg]]
-                if d.size:
-                    parts.append(d)
+    if not rows_data:
+        return _deviation_stats(parts, 0, error_threshold_px)
+    exact = np.stack([r[0] for r in rows_data])
+    ok = np.stack([r[1] for r in rows_data])
+    inside = np.stack([r[2] for r in rows_data])
+    chunks = [(cw, start) for cw in chunk_widths(width) for start in range(0, width, cw)]
+    for i, (cw, start) in enumerate(chunks):
+        _planning_tick(i / len(chunks), "verifying the geometry")
+        seg = slice(start, min(start + cw, width))
+        rows = ok[:, seg].all(axis=1)  # GDAL falls back to the exact transform when an end point fails
+        if not rows.any():
+            continue
+        ex = exact[rows, seg]
+        diff = _approx_rows(xs[seg], ex, error_threshold_px) - ex
+        d = np.hypot(diff[..., 0], diff[..., 1])[inside[rows, seg]]
+        if d.size:
+            parts.append(d)
     return _deviation_stats(parts, len(rows_data), error_threshold_px)
 
 
@@ -1092,8 +1135,8 @@ def deviation_acceptable(dev: dict, max_deviation_px: float = MAX_DEVIATION_PX) 
 ET_MAX_VERIFICATIONS = 3
 """At most this many thresholds of the ladder are replayed.  The verification then costs the
 exact sample rows (SAMPLE_POINTS transforms: ≈ 1 % of the plain command's at 6000 × 5700 px) and
-≤ 3 replays in Python (each 0.3–0.8 × the rows' time, measured on the tests' 700 × 660 scene);
-the old search replayed all 10 rungs when none passed."""
+≤ 3 replays (:func:`_approx_rows`, each ≈ 0.3–0.5 × the rows' time on the bench at 3000 × 2850);
+the old search replayed all 10 rungs, row by row in Python, when none passed."""
 ET_TREND_MARGIN = 1.5
 """After a threshold ``et`` fails with maximum ``d``, the next threshold tried is the largest rung
 ≤ ``et · max_deviation / d ·`` this margin.  Measured, the deviation shrinks at most about in

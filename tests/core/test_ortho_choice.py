@@ -188,3 +188,37 @@ def test_warp_memory_default_in_the_help_is_the_code_s():
     assert found == [str(ortho.DEFAULT_WARP_MEMORY_MB)]
     lo, hi = ortho.WARP_MEMORY_RANGE_MB
     assert (lo, hi) == (16, 4096)
+
+
+def _deviation_by_rows(rows_data, width, et):
+    """The replay row by row with the reference _approx_row (checked against GDAL's own warper
+    in test_ortho.py::test_real_approximate_warper_stays_within_the_bound)."""
+    xs = np.arange(width) + 0.5
+    parts = []
+    for exact, ok, inside in rows_data:
+        for cw in ortho.chunk_widths(width):
+            for start in range(0, width, cw):
+                seg = slice(start, min(start + cw, width))
+                if ok[seg].all():
+                    d = np.hypot(*(ortho._approx_row(xs[seg], exact[seg], et) - exact[seg]).T)[inside[seg]]
+                    parts.append(d)
+    return ortho._deviation_stats(parts, len(rows_data), et)
+
+
+def test_vectorised_replay_is_gdal_s_algorithm_row_by_row(scene):
+    """The replay over all rows at once gives the same numbers as the row-by-row replay of
+    GDALApproxTransform, at thresholds from coarse to fine."""
+    plan = _plan(
+        scene, dem=_reprojected_dem(scene, 3857), out="ovec.tif", error_threshold_px=0.05, verify=False
+    )
+    rows_data = ortho._exact_rows(plan, gdal.Open(scene["src"]), 24)
+    w = plan.size[0]
+    xs = np.arange(w) + 0.5
+    exact = np.stack([r[0] for r in rows_data])
+    for et in (0.5, 0.05, 0.009, 0.002, 0.0):
+        ref = np.stack([ortho._approx_row(xs, e, et) for e in exact])
+        assert np.array_equal(ortho._approx_rows(xs, exact, et), ref)
+        a, b = ortho._deviation(rows_data, w, et), _deviation_by_rows(rows_data, w, et)
+        assert a["max_px"] == b["max_px"] and a["p999_px"] == b["p999_px"] and a["points"] == b["points"]
+        assert a["rms_px"] == pytest.approx(b["rms_px"], rel=1e-12)
+    assert ortho._deviation(rows_data, w, 0.5)["max_px"] > 0.5  # the replay can fail
