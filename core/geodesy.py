@@ -344,8 +344,8 @@ def proj_search_paths() -> list[str]:
     `proj` program (Debian package proj-bin, not a dependency) is not on PATH and
     PROJ_DATA/PROJ_LIB are unset, although PROJ itself still finds Debian's proj-data
     through its built-in path; GDAL reports that path (the same PROJ library). Folders that do
-    not exist (e.g. an absent ~/.local/share/proj) are left out: in PROJ_DATA such an entry made
-    PROJ miss the grids of the folders after it.
+    not exist (e.g. an absent ~/.local/share/proj) are left out: with such an entry in PROJ_DATA,
+    PROJ did not find a grid in the listed folders (tests/core/test_dem_heights.py).
     """
     try:
         return [pyproj.datadir.get_data_dir()]
