@@ -271,6 +271,7 @@ class OrthorectifyAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
                     tr("Orthometric on the geoid"),
                 ],
                 defaultValue=0,
+                optional=True,  # models saved before this parameter existed keep working (auto)
             ),
             tr(
                 "What the DEM's heights are when the RPC heights are ellipsoidal. Auto: the vertical "
@@ -506,7 +507,11 @@ class OrthorectifyAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
         resolution = self.parameterAsDouble(parameters, self.RESOLUTION, context)
         project_path = _project_of(src.source())
         project = _load_project(project_path, feedback)
-        dem_heights = DEM_HEIGHTS_CHOICES[self.parameterAsEnum(parameters, self.DEM_HEIGHTS, context)]
+        dem_heights = (
+            "auto"
+            if parameters.get(self.DEM_HEIGHTS) in (None, "")
+            else DEM_HEIGHTS_CHOICES[self.parameterAsEnum(parameters, self.DEM_HEIGHTS, context)]
+        )
         geoid = (self.parameterAsString(parameters, self.GEOID, context) or "").strip() or None
         if project is not None and dem_heights == "auto" and geoid is None:
             dem_heights, geoid = project.settings.dem_heights, project.settings.dem_geoid
