@@ -1533,7 +1533,13 @@ def run_orthorectify(
     log("equivalent command: " + plan.gdalwarp_command())
     for p in remove_stale(plan.output_path):
         log("removed the temporary file of an interrupted run: " + p)
-    check_source_readable(plan.source_path)
+    err = None
+    try:
+        check_source_readable(plan.source_path)
+    except InputError as e:  # raised afresh: no traceback holding the source dataset open
+        err = InputError(str(e))
+    if err is not None:
+        raise err
     tmp = temp_path(plan.output_path, ".part.tif")
     tmp_cog = tmp[:-9] + ".cog.part.tif"
     cancelled = []
