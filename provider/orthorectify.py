@@ -468,6 +468,18 @@ class OrthorectifyAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
             report.setdefault("check_points", [])
             rp.set_ortho_accuracy(report, meas, source)
             report.setdefault("outputs", {})["orthophoto"] = plan.output_path
+            h = plan.dem_heights
+            report["orthophoto"] = {
+                "path": plan.output_path,
+                "height_mode": plan.height_mode,
+                "dem_heights": h.kind if h is not None else "as they are (consistent datum)",
+                "dem_geoid": None if h is None else h.geoid,
+                "dem_heights_source": None if h is None else h.source,
+                "geoid_error": plan.geoid_error,
+                "warnings": list(plan.warnings),
+            }
+            notes = report.setdefault("notes", [])
+            notes.extend("Orthorectify: " + w for w in plan.warnings if "Orthorectify: " + w not in notes)
             rp.write_report(report, report_json, report_html)
         except (OSError, ValueError, KeyError, TypeError) as e:
             feedback.pushWarning(tr("The accuracy report was not updated: ") + str(e))

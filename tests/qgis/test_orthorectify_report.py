@@ -74,6 +74,7 @@ def test_orthorectify_updates_the_report_with_the_orthophoto_row(provider_loaded
     for g, a, b in zip(checks, dx, dy):
         assert by_id[g.id]["ortho_dx_m"] == pytest.approx(-a, abs=0.002)  # surveyed − ortho
         assert by_id[g.id]["ortho_dy_m"] == pytest.approx(-b, abs=0.002)
+    assert after["orthophoto"]["path"] == out and after["orthophoto"]["height_mode"] == "consistent"
     # the rest of the report is kept
     assert after["accuracy"]["rigorous"] == before["accuracy"]["rigorous"]
     html = os.path.splitext(report_json)[0][: -len("_report")] + "_report.html"
