@@ -620,7 +620,9 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
         task.rpcortho_keep_alive = (context, feedback)
         self._context, self._feedback = context, feedback
         self._running_id = algorithm_id
-        task.executed.connect(self._on_task_executed)
+        # queued: the results reach the dock (layers added, messages) after QgsTaskManager has
+        # finished with the task, never from inside the task's finished()
+        task.executed.connect(self._on_task_executed, type=Qt.QueuedConnection)
         self._task = task
         self.taskProgress.setValue(0)
         self.taskProgress.show()
