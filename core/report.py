@@ -29,6 +29,8 @@ Report layout (all plain JSON types; units in the key names):
   (ortho: until Orthorectify has run); ``accuracy_formula`` states the 95 % formula.
 * ``exterior`` also: object_crs, frame, frame_origin {lon_deg, lat_deg, h_m} (ENU),
   centre_in_object_crs, centre_geographic {lon_deg, lat_deg, h_m}, angles_frame.
+* ``orthophoto`` (written by Orthorectify with the ortho row): path, height_mode,
+  dem_heights, dem_geoid, dem_heights_source, geoid_error, warnings.
 """
 
 from __future__ import annotations
