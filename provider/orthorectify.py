@@ -377,7 +377,10 @@ class OrthorectifyAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
         )
         self._add(
             QgsProcessingParameterBoolean(
-                self.ACCEPT_DEVIATION, tr("Accept a measured deviation above 0.05 px"), defaultValue=False
+                self.ACCEPT_DEVIATION,
+                tr("Accept a measured deviation above 0.05 px"),
+                defaultValue=False,
+                optional=True,  # models saved before this parameter existed keep working (false)
             ),
             tr(
                 "With an explicit approximation error threshold the deviation from the exact transform is "
