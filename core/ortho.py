@@ -65,6 +65,7 @@ from __future__ import annotations
 import math
 import os
 import shlex
+import tempfile
 import threading
 import time
 import uuid
@@ -1332,6 +1333,21 @@ class _GridWarpSetup:
         self.source_path = f"/vsimem/rpcortho_{tag}_source.vrt"
 
     def __enter__(self) -> _GridWarpSetup:
+        # GDAL builds the geolocation backmap with GDALFillNodata, whose GTiff work files
+        # (_<pid>_<n>fill_*_work.tif) go to CPL_TMPDIR, else the current directory (the user's
+        # folder under QGIS, the checkout under the tests), where a killed run left them.  The
+        # warper's worker threads build their own backmaps, so a thread-local option is not
+        # enough: unless the user set CPL_TMPDIR, it is set (process-wide, and left so) to the
+        # system's temporary folder.
+        if not gdal.GetConfigOption("CPL_TMPDIR"):
+            gdal.SetConfigOption("CPL_TMPDIR", tempfile.gettempdir())
+        try:
+            return self._enter()
+        except BaseException:
+            self.__exit__()
+            raise
+
+    def _enter(self) -> _GridWarpSetup:
         g = self.plan.grid
         ny, nx = g.cols.shape
         geo = gdal.GetDriverByName("GTiff").Create(self.geoloc_path, nx, ny, 2, gdal.GDT_Float64)

@@ -25,6 +25,7 @@ import shutil
 import signal
 import subprocess
 import sys
+import tempfile
 import time
 
 import numpy as np
@@ -40,6 +41,7 @@ from tests.core.test_rpc_model import random_rpc
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 KILL_RUNS = 20
+CHILD_CWD = tempfile.mkdtemp(prefix="rpcortho_fault_cwd_")
 EXCEPTIONS = pytest.mark.parametrize(
     "exceptions", [False, True], ids=["gdal-exceptions-off", "gdal-exceptions-on"]
 )
@@ -69,9 +71,10 @@ def child(
     """Run fault_child; with ``kill_after_s`` SIGKILL it that long after it printed READY.
     Returns (exit code, its JSON result or None, its stderr)."""
     env = dict(os.environ, PYTHONDONTWRITEBYTECODE="1")
+    env["PYTHONPATH"] = os.pathsep.join([ROOT] + [p for p in [os.environ.get("PYTHONPATH")] if p])
     proc = subprocess.Popen(
         [sys.executable, "-m", "tests.core.fault_child", json.dumps(args)],
-        cwd=ROOT,
+        cwd=CHILD_CWD,  # an empty folder: nothing may be written into the current directory
         env=env,
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
@@ -189,6 +192,24 @@ def test_orthorectify_a_vrt_whose_scan_is_missing(oscene, tmp_path, exceptions, 
     assert sorted(os.listdir(tmp_path)) == ["moved.tif", "scan.vrt"]
 
 
+def test_gdal_work_files_go_to_the_temp_folder_not_the_current_directory(oscene, tmp_path):
+    """The DEM-grid warp's geolocation backmap is built by GDALFillNodata with GTiff work files
+    in CPL_TMPDIR, else in the current directory — the user's folder under QGIS, where a killed
+    run left ``_<pid>_<n>fill_*_work.tif``.  With a current directory where nothing can be
+    created (it was deleted), the warp must still work."""
+    plan = dataclasses.replace(oscene["plans"]["grid"], output_path=str(tmp_path / "o.tif"))
+    gone = tmp_path / "gone"
+    gone.mkdir()
+    here = os.getcwd()
+    os.chdir(gone)
+    try:
+        os.rmdir(gone)
+        ortho.run_orthorectify(plan)
+    finally:
+        os.chdir(here)
+    valid_ortho(plan.output_path, plan)
+
+
 def test_an_empty_result_is_an_error(oscene, tmp_path):
     """An extent that misses the image gives an all-nodata warp: an error, nothing written."""
     plan = dataclasses.replace(oscene["plans"]["approx"], output_path=str(tmp_path / "o.tif"), deviation=None)
@@ -227,6 +248,10 @@ def test_orthorectify_killed_at_random_moments(oscene):
         ortho.run_orthorectify(plan)
         valid_ortho(final, plan)
         assert hidden(out_dir) == [], f"kill {k}: temporary files left: {hidden(out_dir)}"
+        # GDAL's work files (the DEM grid's backmap) never go to the current directory
+        assert os.listdir(CHILD_CWD) == [], (
+            f"kill {k}: left in the current directory: {os.listdir(CHILD_CWD)}"
+        )
     # how many kills landed while a temporary file existed (a figure, not a pass criterion)
     print(f"orthorectify: {KILL_RUNS} kills in {window_s:.2f} s windows, {stale_seen} left temporary files")
 
