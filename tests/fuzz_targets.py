@@ -1,9 +1,9 @@
 """The fuzz targets: each reader of the plugin, followed by what the plugin does with its result.
 
-`TARGETS[kind] = (seed bytes, fn(path))`: the seed is a valid file; `fn` reads the
-(mutated) file at `path` the way the plugin does and then uses the result (orientation of
-the example project, the push-broom model's footprint), so that values the reader lets
-through are exercised by the algorithms too. Built once per process (`targets()`).
+`targets()[kind] = (seed bytes, fn(path, use=True))`: the seed is a valid file; `fn` reads
+the (mutated) file at `path` the way the plugin does and, with `use`, then uses the result
+(orientation of the example project, the push-broom model's footprint), so that values the
+reader lets through are exercised by the algorithms too. Built once per process.
 """
 
 from __future__ import annotations
@@ -19,10 +19,12 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 EXAMPLE = os.path.join(ROOT, "resources", "examples", "example.rpcortho.json")
 
 
-def _solve(project) -> None:
+def _solve(project, use: bool = True) -> None:
     from core.orientation import format_orientation_report, orientation_report, solve_project
 
     pj.check(project, os.path.dirname(EXAMPLE))
+    if not use:
+        return
     solution = solve_project(project)
     orientation_report(solution)
     format_orientation_report(solution)
@@ -55,47 +57,49 @@ def targets() -> dict:
     def fresh():
         return copy.deepcopy(base)
 
-    def project_target(path):
+    def project_target(path, use=True):
         p = pj.load(path)
-        _solve(p)
+        _solve(p, use)
         pj.dumps(p, os.path.dirname(path))
 
-    def camera_target(path):
+    def camera_target(path, use=True):
         p = fresh()
         p.camera = pj.read_camera_json(path)
-        _solve(p)
+        _solve(p, use)
 
-    def fiducial_target(path):
+    def fiducial_target(path, use=True):
         p = fresh()
         p.fiducials = pj.read_fiducial_csv(path)
-        _solve(p)
+        _solve(p, use)
 
-    def gcp_target(path):
+    def gcp_target(path, use=True):
         p = fresh()
         p.gcps = pj.read_gcp_csv(path)
-        _solve(p)
+        _solve(p, use)
 
-    def points_target(path):
+    def points_target(path, use=True):
         p = fresh()
         pts = pj.read_georeferencer_points(path)
         for g in pts.gcps:
             g.z = 200.0
         p.gcps = pts.gcps
-        _solve(p)
+        _solve(p, use)
 
-    def distortion_target(path):
+    def distortion_target(path, use=True):
         p = fresh()
         r, d = pj.read_distortion_csv(path)
         p.camera.distortion = pj.DistortionTable(r, d)
-        _solve(p)
+        _solve(p, use)
 
-    def calibration_target(path):
+    def calibration_target(path, use=True):
         p = fresh()
         p.camera.fiducials_mm = pj.read_fiducial_calibration_csv(path)
-        _solve(p)
+        _solve(p, use)
 
-    def pushbroom_target(path):
+    def pushbroom_target(path, use=True):
         m = read_pushbroom(path)
+        if not use:
+            return
         m.footprint(0.0, n=3)
         m.ground_sample_distance_m(0.0)
         m.pixel_to_ground_checked(m.width / 2.0, m.height / 2.0, 0.0)

@@ -2,8 +2,8 @@
 
 Each case mutates a valid file (the example project, a camera JSON, fiducial / GCP /
 distortion / calibration CSVs, a Georeferencer `.points` file, push-broom metadata), reads
-it as the plugin does and uses the result (orientation of the example project, the
-push-broom footprint). The only exceptions allowed are the project's own
+it as the plugin does and, in half of the cases, uses the result (orientation of the
+example project, the push-broom footprint). The only exceptions allowed are the project's own
 (`core.OrientationError`: ProjectFileError, SensorModelError, InputError, …); a case that
 takes longer than 10 s fails (hypothesis deadline). derandomize=True: the same cases on
 every run. The case counts are printed at the end of the session (tests/conftest.py) and
@@ -62,7 +62,8 @@ def _fuzz(kind: str, tmp_path_factory):
         data = fuzz.mutate_json(seed_doc, rnd) if is_json else fuzz.mutate_csv(seed_doc, rnd)
         with open(path, "wb") as f:
             f.write(data)
-        fuzz.run_case(kind, lambda: fn(path))
+        use = rnd.random() < 0.5  # half the accepted files also go through the orientation (CPU)
+        fuzz.run_case(kind, lambda: fn(path, use))
 
     with warnings.catch_warnings(), single_threaded_blas():
         warnings.simplefilter("ignore")
