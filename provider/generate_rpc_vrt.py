@@ -36,6 +36,7 @@ from qgis.core import (
 from qgis.PyQt.QtCore import QCoreApplication
 
 from ..core import OrientationError
+from .geometry_params import apply_geometry_choices, geometry_parameters
 from .rasters import MainThreadRasters
 
 METHODS = ("terrain", "closed", "gcp")
@@ -247,6 +248,8 @@ class GenerateRpcVrtAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
             ),
             tr("Model the calibrated radial distortion in the rigorous model the RPC is fitted to."),
         )
+        for param, help_text in geometry_parameters():
+            add(param, help_text, advanced=True)
         add(
             QgsProcessingParameterNumber(
                 self.REGULARIZATION,
@@ -579,6 +582,7 @@ class GenerateRpcVrtAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
             steps.pushInfo(tr("Solving interior and exterior orientation…"))
             project, project_path = self._load_project(parameters, context, feedback)
             project.settings.use_distortion = use_distortion
+            apply_geometry_choices(self, parameters, context, project.settings)
             scan_path = project.image.path
             _check_scan_size(project, scan_path)
             if output and fmt == "vrt" and not output.lower().endswith(".vrt"):

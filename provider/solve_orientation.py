@@ -21,6 +21,7 @@ from qgis.core import (
 from qgis.PyQt.QtCore import QCoreApplication
 
 from ..core import OrientationError
+from .geometry_params import apply_geometry_choices, geometry_parameters
 
 
 def tr(text: str) -> str:
@@ -86,6 +87,10 @@ class SolveOrientationAlgorithm(QgsProcessingAlgorithm):
         )
         p.setHelp(tr("Correct the measured image points for the calibrated radial distortion."))
         self.addParameter(p)
+        for p, help_text in geometry_parameters():
+            p.setHelp(help_text)
+            p.setFlags(p.flags() | p.FlagAdvanced)
+            self.addParameter(p)
         p = QgsProcessingParameterFileDestination(
             self.REPORT_HTML, tr("HTML report"), fileFilter="HTML (*.html)", optional=True
         )
@@ -113,6 +118,7 @@ class SolveOrientationAlgorithm(QgsProcessingAlgorithm):
         try:
             project = pj.load(path)
             project.settings.use_distortion = self.parameterAsBool(parameters, self.USE_DISTORTION, context)
+            apply_geometry_choices(self, parameters, context, project.settings)
             feedback.setProgress(10)
             solution = solve_project(project)
             feedback.pushInfo(format_orientation_report(solution))
