@@ -508,8 +508,11 @@ class GenerateRpcVrtAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
         from ..core import paths, rpc_io
 
         settings = solution.project.settings
-        if solution.heights == "ellipsoidal":
+        if solution.heights == "ellipsoidal" and settings.geoid_grid:
             mode = rpc_io.HeightMode("ellipsoidal", settings.geoid_grid)
+        elif solution.heights == "ellipsoidal":
+            # no geoid grid: the GCP heights were ellipsoidal as given (project-format.md)
+            mode = rpc_io.HeightMode("ellipsoidal", vertical_datum="ellipsoidal (GCP heights)", native=True)
         else:
             mode = rpc_io.HeightMode("consistent")
         if fmt == "vrt":

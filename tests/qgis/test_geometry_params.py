@@ -85,3 +85,26 @@ def test_generate_rpc_vrt_frame_choice_changes_the_rpcs(provider_loaded, scene_f
         with open(str(tmp_path / f"f{frame}.json"), encoding="utf-8") as f:
             assert json.load(f)["geometry"]["frame"] == ("enu" if frame == 1 else "projected")
     assert rpcs[1]["LINE_NUM_COEFF"] != rpcs[2]["LINE_NUM_COEFF"]
+
+
+def test_ellipsoidal_mode_without_geoid_grid_writes_native_ellipsoidal_heights(
+    provider_loaded, scene_files, tmp_path
+):
+    """settings.geoid_grid null in ellipsoidal mode means the GCP heights are ellipsoidal as given
+    (project-format.md): the VRT records ellipsoidal heights, nothing converted (it failed after
+    the whole fit with 'Ellipsoidal height mode needs the geoid grid …')."""
+    import processing
+
+    from core import rpc_io
+
+    scene, paths = scene_files
+    with open(paths["project"], encoding="utf-8") as f:
+        doc = json.load(f)
+    doc["settings"].update(height_mode="ellipsoidal", geoid_grid=None)
+    project = tmp_path / "ell.rpcortho.json"
+    doc["image"]["path"] = paths["scan"]
+    project.write_text(json.dumps(doc), encoding="utf-8")
+    out = str(tmp_path / "ell.vrt")
+    processing.run("rpcortho:generaterpcvrt", {"PROJECT": str(project), "OUTPUT": out})
+    mode = rpc_io.read_height_mode(out)
+    assert mode.mode == "ellipsoidal" and mode.native and not mode.geoid_grid
