@@ -1,7 +1,8 @@
 """pytest plugin (loaded with `-p tests.outside_checkout`, see pyproject.toml): the tests write
 nothing into the checkout.
 
-1. The QGIS profile of the test session lives in a temporary folder.
+1. The QGIS profile of the test session and Hypothesis's storage (else ./.hypothesis) live in
+a temporary folder of the session.
 
 pytest-qgis points QGIS_CUSTOM_CONFIG_PATH and QSettings at `<rootdir>/.qgis-settings` before
 any conftest is read, and QGIS then writes its profile there (QGIS3.ini, qgis-auth.db, qgis.db,
@@ -27,8 +28,12 @@ import pytest
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 ALLOWED_NEW = (".venv", ".venv/", ".deps-apt", ".runtime/")
+_SESSION_TMP = tempfile.mkdtemp(prefix="rpc_ortho_tests_")
 _SETTINGS_DIR: str | None = None
 _STATUS_AT_START: set[str] | None = None
+# Hypothesis keeps its example database and constants cache in ./.hypothesis (the checkout)
+# unless told otherwise; set before any test imports hypothesis (this module is loaded first).
+os.environ.setdefault("HYPOTHESIS_STORAGE_DIRECTORY", os.path.join(_SESSION_TMP, "hypothesis"))
 
 
 class _RootElsewhere:
@@ -57,7 +62,7 @@ def _redirect_pytest_qgis_settings() -> None:
                 stacklevel=1,
             )
         return
-    _SETTINGS_DIR = tempfile.mkdtemp(prefix="rpc_ortho_qgis_settings_")
+    _SETTINGS_DIR = os.path.join(_SESSION_TMP, "qgis-settings")
 
     def load_elsewhere(config) -> None:
         load(_RootElsewhere(config, Path(_SETTINGS_DIR)))
@@ -123,5 +128,4 @@ def pytest_sessionfinish(session, exitstatus) -> None:
 
 
 def pytest_unconfigure(config) -> None:
-    if _SETTINGS_DIR:
-        shutil.rmtree(_SETTINGS_DIR, ignore_errors=True)
+    shutil.rmtree(_SESSION_TMP, ignore_errors=True)

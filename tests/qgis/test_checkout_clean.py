@@ -33,6 +33,15 @@ def test_qgis_profile_is_outside_the_checkout(qgis_app):
     assert not os.path.exists(os.path.join(ROOT, ".qgis-settings"))
 
 
+def test_hypothesis_storage_is_outside_the_checkout():
+    """Hypothesis writes its database and constants cache to ./.hypothesis (the checkout under
+    `make test`) unless HYPOTHESIS_STORAGE_DIRECTORY says otherwise."""
+    from hypothesis.configuration import storage_directory
+
+    home = storage_directory().home_directory
+    assert not _inside(str(home), ROOT), home
+
+
 def test_a_qgis_test_session_leaves_the_checkout_clean():
     before = checkout_status()
     if before is None:
