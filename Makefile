@@ -8,7 +8,7 @@ PY_SYS   := /usr/bin/python3
 VENV     := .venv
 PY       := $(VENV)/bin/python
 DEB_PKGS := qgis qgis-providers python3-qgis gdal-bin python3-gdal python3-numpy python3-scipy \
-            python3-pyproj python3-matplotlib proj-data python3-venv python3-pip qttools5-dev-tools pyqt5-dev-tools xvfb
+            python3-pyproj python3-matplotlib proj-data python3-venv python3-pip qttools5-dev-tools pyqt5-dev-tools xvfb zip
 PIP_PKGS := pytest pytest-qt pytest-qgis hypothesis ruff
 SUDO     := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 RUNTIME  := $(CURDIR)/.runtime
