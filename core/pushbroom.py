@@ -103,6 +103,13 @@ def sidereal_angle_rad(epoch: _dt.datetime, t_s) -> np.ndarray:
     ut0_h = (epoch - day0).total_seconds() / 3600.0
     ut_h = ut0_h + t_s / 3600.0
     shift = np.floor(ut_h / 24.0)
+    lo, hi = SIDEREAL_VALID_YEARS
+    if not np.all(np.abs(shift) <= 366.0 * (hi - lo + 1)):  # NaN, or beyond any valid date
+        raise SensorModelError(
+            f"time offsets up to {np.nanmax(np.abs(t_s)):.3g} s from the epoch reach outside {lo}–{hi}, "
+            "the validity range of the Greenwich sidereal-angle formula (Curtis eq. 5.48); check the "
+            "scene's ephemeris and attitude times"
+        )
     for s in np.unique(shift):  # the calendar days the instants fall on must be valid
         _check_year((day0 + _dt.timedelta(days=float(s))).year)
     j0 = julian_day_0(epoch.year, epoch.month, epoch.day) + shift

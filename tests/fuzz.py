@@ -61,6 +61,7 @@ NASTY_VALUES = [
     {"a": 1},
     {"r_mm": [1], "delta_r_um": [1]},
 ]
+NASTY_REPR = repr(NASTY_VALUES)  # the fuzz checks it is unchanged after the cases
 
 # tokens that replace a number in the JSON text (what json.dumps cannot write)
 NUMBER_TOKENS = [
@@ -184,8 +185,8 @@ def mutate_tree(doc, rnd: random.Random, n: int):
             rnd.shuffle(value)
         elif op == 10 and isinstance(value, list):
             parent[key] = value * rnd.choice([0, 2, 50])
-        else:
-            parent[key] = rnd.choice(NASTY_VALUES)
+        else:  # a copy: later mutations must not change NASTY_VALUES (flaky generation)
+            parent[key] = copy.deepcopy(rnd.choice(NASTY_VALUES))
     return doc
 
 

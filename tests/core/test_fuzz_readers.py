@@ -57,8 +57,12 @@ def _fuzz(kind: str, tmp_path_factory):
         database=None,
         suppress_health_check=list(HealthCheck),
     )
-    @given(rnd=st.randoms(use_true_random=False))
-    def case(rnd: random.Random):
+    # one integer per case, the mutation's own Random seeded by it: hypothesis sees a fixed
+    # draw shape whatever the mutated document looks like (st.randoms() drew through
+    # hypothesis, whose consistency check then tripped on document-dependent draw bounds)
+    @given(seed=st.integers(min_value=0, max_value=2**63 - 1))
+    def case(seed: int):
+        rnd = random.Random(seed)
         data = fuzz.mutate_json(seed_doc, rnd) if is_json else fuzz.mutate_csv(seed_doc, rnd)
         with open(path, "wb") as f:
             f.write(data)
@@ -82,3 +86,6 @@ def test_fuzz_case_count():
     if not all(ran.values()):
         pytest.skip("not every fuzz target ran in this session (selected tests)")
     assert sum(ran.values()) >= MIN_TOTAL, ran
+    # the mutations copy what they insert: a shared NASTY_VALUES entry mutated in place changed
+    # later cases' data generation (hypothesis FlakyStrategyDefinition in full runs)
+    assert repr(fuzz.NASTY_VALUES) == fuzz.NASTY_REPR

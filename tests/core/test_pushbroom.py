@@ -282,3 +282,18 @@ def test_dates_outside_1901_2099_are_refused(doc, epoch):
     d = _with(doc, lambda d: d["timing"].__setitem__("epoch_utc", epoch))
     with pytest.raises(SensorModelError, match="outside 1901–2099"):
         pushbroom_from_dict(d)
+
+
+def test_sidereal_angle_far_time_offsets_are_a_sensor_model_error():
+    """Found by the reader fuzz: ephemeris times of 5.6e301 s raised OverflowError from
+    datetime.timedelta instead of the error naming the validity range."""
+    import datetime as dt
+
+    from core.errors import SensorModelError
+    from core.pushbroom import sidereal_angle_rad
+
+    epoch = dt.datetime(1996, 3, 15, 9, 13, 30, tzinfo=dt.timezone.utc)
+    for t in (5.6e301, -1e12, float("nan")):
+        with pytest.raises(SensorModelError, match="1901"):
+            sidereal_angle_rad(epoch, np.array([0.0, t]))
+    assert np.isfinite(sidereal_angle_rad(epoch, np.array([0.0, 86400.0 * 365]))).all()
