@@ -120,3 +120,38 @@ def test_closing_the_docks_while_orthorectify_runs(
     gc.collect()
     assert not os.path.exists(ortho), "a cancelled Orthorectify wrote the orthophoto"
     QgsProject.instance().removeAllMapLayers()
+
+
+def test_raster_layers_are_resolved_in_the_main_thread_only(
+    qgis_app, qgis_iface, qgis_new_project, provider_loaded, tmp_path, monkeypatch
+):
+    """The cause the fix removes, asserted directly (the crash itself is intermittent): every
+    `parameterAsRasterLayer` of a dock action runs in the main thread, where the project's
+    layers live. On 2030606 Generate RPC VRT and Orthorectify resolved INPUT/RAW and DEM in the
+    task's worker thread, handing it the project's own QgsRasterLayer objects."""
+    import threading
+
+    from qgis.core import QgsProcessingAlgorithm
+    from rpc_ortho.ui.gcp_dock import ALG_ORTHO, ALG_RPC
+
+    calls = []
+    original = QgsProcessingAlgorithm.parameterAsRasterLayer
+
+    def recording(self, parameters, name, context):
+        calls.append((self.name(), name, threading.current_thread() is threading.main_thread()))
+        return original(self, parameters, name, context)
+
+    monkeypatch.setattr(QgsProcessingAlgorithm, "parameterAsRasterLayer", recording)
+    fid, gcp, scan = _docks_on_scene(qgis_iface, str(tmp_path))
+    try:
+        for alg in (ALG_RPC, ALG_ORTHO):
+            assert gcp.run_algorithm(alg), gcp.saveLabel.text()
+            _wait(qgis_app, gcp)
+            assert gcp.last_results.get("OUTPUT"), gcp.saveLabel.text()
+        assert _tasks_done(qgis_app)
+    finally:
+        close_docks(fid, gcp)
+        QgsProject.instance().removeAllMapLayers()
+    names = {(a, p) for a, p, _ in calls}
+    assert ("orthorectify", "INPUT") in names and ("orthorectify", "DEM") in names, calls
+    assert [c for c in calls if not c[2]] == [], calls
