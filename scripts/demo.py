@@ -184,8 +184,7 @@ def main(argv=None) -> int:
     info = gdalinfo_summary(ortho)
 
     print()
-    print("Positional accuracy:")
-    print(rp.format_accuracy_table(report))
+    print(rp.format_accuracy_table(report))  # titled "Positional accuracy (per-axis RMSE, ASPRS)"
     geo = report.get("geometry") or {}
     if geo:
         print(f"object frame: {geo.get('frame_label') or geo.get('frame')}")

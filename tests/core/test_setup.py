@@ -36,4 +36,3 @@ def test_readme_lists_exactly_the_pypi_packages_of_the_makefile():
     pip = makefile_list("PIP_PKGS")
     assert "pytest-qgis" in pip
     assert sorted(readme_list("PIP_PKGS")) == sorted(pip)
-
