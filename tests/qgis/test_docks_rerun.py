@@ -10,9 +10,9 @@ import time
 
 import pytest
 from osgeo import gdal
-from qgis.core import QgsApplication, QgsCoordinateReferenceSystem, QgsProject, QgsRasterLayer
+from qgis.core import QgsApplication, QgsProject
 
-from tests.qgis.test_docks_support import camera_state, close_docks, write_scene_files
+from tests.qgis.test_docks_support import close_docks, docks_on_scene
 
 
 def _wait(app, dock, timeout_s=300.0):
@@ -47,24 +47,12 @@ def _run(app, gcp, alg_id):
 
 @pytest.fixture
 def dock_scene(qgis_app, qgis_iface, qgis_new_project, provider_loaded, tmp_path):
-    from rpc_ortho.ui import create_docks
     from rpc_ortho.ui.gcp_dock import ALG_ORTHO, ALG_RPC
 
     reg = QgsApplication.processingRegistry()
     if reg.algorithmById(ALG_RPC) is None or reg.algorithmById(ALG_ORTHO) is None:
         pytest.skip("the provider's algorithms are not registered")
-    scene, scan, dem_path = write_scene_files(str(tmp_path))
-    session, stack, fid, gcp = create_docks(qgis_iface)
-    gcp.open_reports = False
-    fid.open_scan(scan)
-    fid._camera_edit("camera", lambda s: s.__setitem__("camera", camera_state(scene)))
-    fid._camera_edit(
-        "marks", lambda s: s.__setitem__("fiducials", {k: list(v) for k, v in scene.fiducials_px.items()})
-    )
-    dem = QgsRasterLayer(dem_path, "dem")
-    QgsProject.instance().addMapLayer(dem)
-    gcp.demCombo.setLayer(dem)
-    gcp.crsWidget.setCrs(QgsCoordinateReferenceSystem(scene.crs))
+    scene, scan, session, stack, fid, gcp = docks_on_scene(qgis_iface, str(tmp_path))
     yield scene, scan, session, gcp
     close_docks(fid, gcp)
     QgsProject.instance().removeAllMapLayers()

@@ -15,9 +15,9 @@ import time
 
 import pytest
 from osgeo import gdal
-from qgis.core import QgsApplication, QgsCoordinateReferenceSystem, QgsProject, QgsRasterLayer
+from qgis.core import QgsApplication, QgsProject
 
-from tests.qgis.test_docks_support import camera_state, close_docks, write_gcp_csv, write_scene_files
+from tests.qgis.test_docks_support import close_docks, docks_on_scene, write_gcp_csv
 
 ROUNDS = 20
 
@@ -41,23 +41,10 @@ def _tasks_done(app):
 
 def _docks_on_scene(qgis_iface, folder):
     """Docks with a small synthetic scene (460 × 460 px scan), its camera, marks, DEM and GCPs."""
-    from rpc_ortho.ui import create_docks
-
     reg = QgsApplication.processingRegistry()
     if any(reg.algorithmById(a) is None for a in ("rpcortho:generaterpcvrt", "rpcortho:orthorectify")):
         pytest.skip("the rpcortho algorithms are not registered")
-    scene, scan, dem_path = write_scene_files(folder, pixel_size_um=500.0)
-    session, stack, fid, gcp = create_docks(qgis_iface)
-    gcp.open_reports = False
-    fid.open_scan(scan)
-    fid._camera_edit("camera", lambda s: s.__setitem__("camera", camera_state(scene)))
-    fid._camera_edit(
-        "marks", lambda s: s.__setitem__("fiducials", {k: list(v) for k, v in scene.fiducials_px.items()})
-    )
-    dem = QgsRasterLayer(dem_path, "dem")
-    QgsProject.instance().addMapLayer(dem)
-    gcp.demCombo.setLayer(dem)
-    gcp.crsWidget.setCrs(QgsCoordinateReferenceSystem(scene.crs))
+    scene, scan, _session, _stack, fid, gcp = docks_on_scene(qgis_iface, folder, pixel_size_um=500.0)
     assert gcp.import_points(write_gcp_csv(os.path.join(folder, "gcps.csv"), scene)) == len(scene.gcps)
     return fid, gcp, scan
 

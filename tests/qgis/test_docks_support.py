@@ -96,3 +96,26 @@ def camera_state(scene) -> dict:
         "distortion_table": [list(t) for t in c.distortion_table()],
         "distortion_sign": 1,
     }
+
+
+def docks_on_scene(qgis_iface, folder: str, pixel_size_um: float = 200.0):
+    """`(scene, scan, session, stack, fid, gcp)`: new docks (as create_docks gives them) on the
+    synthetic scene written to `folder`, with its camera and fiducial marks set, the DEM added as
+    a layer and chosen, and the scene's CRS; no GCPs yet (callers import or click them). Reports
+    are not opened."""
+    from qgis.core import QgsCoordinateReferenceSystem, QgsProject, QgsRasterLayer
+    from rpc_ortho.ui import create_docks
+
+    scene, scan, dem_path = write_scene_files(folder, pixel_size_um=pixel_size_um)
+    session, stack, fid, gcp = create_docks(qgis_iface)
+    gcp.open_reports = False
+    fid.open_scan(scan)
+    fid._camera_edit("camera", lambda s: s.__setitem__("camera", camera_state(scene)))
+    fid._camera_edit(
+        "marks", lambda s: s.__setitem__("fiducials", {k: list(v) for k, v in scene.fiducials_px.items()})
+    )
+    dem = QgsRasterLayer(dem_path, "dem")
+    QgsProject.instance().addMapLayer(dem)
+    gcp.demCombo.setLayer(dem)
+    gcp.crsWidget.setCrs(QgsCoordinateReferenceSystem(scene.crs))
+    return scene, scan, session, stack, fid, gcp
