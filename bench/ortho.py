@@ -53,7 +53,7 @@ sys.path.insert(0, ROOT)
 import numpy as np  # noqa: E402
 from osgeo import gdal  # noqa: E402
 
-from core import ortho  # noqa: E402
+from core.ortho import warp as ortho  # noqa: E402
 from tests.core.test_ortho import eov, frame_rpc, write_dem  # noqa: E402  (the same synthetic camera)
 
 GSD_M = 0.075

@@ -20,8 +20,8 @@ sys.path.insert(0, ROOT)
 
 import numpy as np  # noqa: E402
 
-from core.pushbroom_synth import synthetic_liss3_model  # noqa: E402
-from core.rpc_reverse import fit_and_validate  # noqa: E402
+from core.rpc.reverse import fit_and_validate  # noqa: E402
+from tests.synthetic.pushbroom_scene import synthetic_liss3_model  # noqa: E402
 
 HEIGHTS = (-100.0, 1500.0)
 

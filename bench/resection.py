@@ -2,7 +2,7 @@
 
 Run:  .venv/bin/python bench/resection.py [--runs 200]
 
-Times `core.resection.resect_photo` (pixels → image mm → ideal, automatic initial values,
+Times `core.frame.resection.resect_photo` (pixels → image mm → ideal, automatic initial values,
 LM adjustment, full statistics) and the low-level `resect`, on synthetic photos from
 tests/synthetic.py with 0.5 px noise. As a baseline in the same run it times
 scipy.optimize.least_squares (MINPACK LM, finite-difference Jacobian) on the same
@@ -23,8 +23,8 @@ sys.path.insert(0, ROOT)
 import numpy as np  # noqa: E402
 from scipy.optimize import least_squares  # noqa: E402
 
-from core.exterior import ExteriorOrientation, ground_to_image  # noqa: E402
-from core.resection import GroundControlPoint, _initial_similarity, resect, resect_photo  # noqa: E402
+from core.frame.exterior import ExteriorOrientation, ground_to_image  # noqa: E402
+from core.frame.resection import GroundControlPoint, _initial_similarity, resect, resect_photo  # noqa: E402
 from tests.synthetic import gcps_for, random_frame_photo  # noqa: E402
 
 TARGET_MS = 5.0

@@ -18,7 +18,7 @@ cubic-form curve and with the ±7 µm RC-10-like r⁵ curve, prints:
 
 ``--sweep`` adds the distortion-curve survey behind core/rpc_fit.py's docstring: inside-image
 max error at 3rd order, linearized and refined, for the r⁵ shape at several amplitudes, for
-±7 µm curves with more or less r⁵ content, and for core.scene's camera, with the size of the
+±7 µm curves with more or less r⁵ content, and for tests.synthetic.frame_scene's camera, with the size of the
 r⁵ term (|k3|·150⁵ µm) and whether the 0.01 px bar is met.
 
 Run:  .venv/bin/python bench/rpc_fit.py [--runs 7] [--sweep]
@@ -38,9 +38,9 @@ import numpy as np
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, ROOT)
 
-from core.framesensor import FrameSensor  # noqa: E402
+from core.frame.sensor import FrameSensor  # noqa: E402
 from core.geodesy import ProjectedFrame  # noqa: E402
-from core.rpc_fit import check_grid_error, fit_rpc_closed_form, fit_rpc_terrain_independent  # noqa: E402
+from core.rpc.fit import check_grid_error, fit_rpc_closed_form, fit_rpc_terrain_independent  # noqa: E402
 from tests.core.test_rpc_sensors import (  # noqa: E402
     HEIGHT_RANGE,
     archive_photo,
@@ -114,7 +114,7 @@ def sweep() -> None:
         _, lin = inside_and_check(s, hr, False)
         f, ref = inside_and_check(s, hr, True)
         ok = "yes" if ref["max_px"] <= BAR else "no"
-        name = "core.scene camera (±4 µm), 1:10 000"
+        name = "tests.synthetic.frame_scene camera (±4 µm), 1:10 000"
         print(
             f"{name:<40}{r5_term_um(s.photo.camera.distortion):>7.2f}{pixel_um:>6.0f}{lin['max_px']:>9.4f}"
             f"{lin['rms_px']:>9.4f}{ref['max_px']:>9.4f}{ref['rms_px']:>9.4f}{f.max_px:>9.4f}{ok:>5}",

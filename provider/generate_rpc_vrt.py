@@ -1,8 +1,8 @@
 """Processing algorithm `rpcortho:generaterpcvrt`: orientation project → RPCs in a VRT + reports.
 
 Steps: load the orientation project (or build one from the raw scan, a camera JSON,
-fiducial and GCP files), solve interior and exterior orientation (core.orientation),
-fit RPCs (core.rpc_fit: terrain-independent, closed form or GCPs only), write them
+fiducial and GCP files), solve interior and exterior orientation (core.project.orientation),
+fit RPCs (core.rpc.fit: terrain-independent, closed form or GCPs only), write them
 (VRT beside the scan by default; RPB, _RPC.TXT or GeoTIFF tags), reopen the written
 file with GDAL's RPC transformer and compare it with the rigorous model, and write the
 HTML and JSON accuracy reports (core.report).
@@ -107,7 +107,7 @@ def _load_written(context, registered: str | None, written: str, project) -> Non
 def _check_scan_size(project, scan_path: str) -> None:
     """The project's image size must be the scan's as GDAL reads it, else the RPCs would be fitted
     to another image (a project saved on a view QGIS warped by the scan's own GCPs or RPCs)."""
-    from ..core.raster import raster_size
+    from ..core.files.raster import raster_size
 
     if not os.path.isfile(scan_path):
         return  # the writers name the missing scan
@@ -349,7 +349,7 @@ class GenerateRpcVrtAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
 
     # ------------------------------------------------------------------ helpers
     def _load_project(self, parameters, context, feedback):
-        from ..core import project as pj
+        from ..core.project import document as pj
 
         path = self.parameterAsFile(parameters, self.PROJECT, context)
         if path:
@@ -388,7 +388,7 @@ class GenerateRpcVrtAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
             feedback.pushInfo(tr("GCP heights taken from the DEM ") + dem.source())
         raw_path = raw.source()
         # GDAL's size: QGIS warps a scan with GCPs, RPCs or a rotated world file on the fly
-        from ..core.raster import raster_size
+        from ..core.files.raster import raster_size
 
         project = pj.Project(
             image=pj.ImageInfo(raw_path, *raster_size(raw_path)),
@@ -435,12 +435,12 @@ class GenerateRpcVrtAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
         return float(lo), float(hi)
 
     def _fit(self, method, order, solution, height_range, feedback, regularization=None):
-        from ..core import rpc_fit
+        from ..core.rpc import fit as rpc_fit
 
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
             if method == "terrain":
-                # λ empty or 0: fit without regularization; core.rpc_fit's artefact guard refits
+                # λ empty or 0: fit without regularization; core.rpc.fit's artefact guard refits
                 # with a little λ near a pole. λ > 0: used as given (no guard).
                 # RpcFit.regularization records the λ actually used.
                 fit = rpc_fit.fit_rpc_terrain_independent(
@@ -489,7 +489,7 @@ class GenerateRpcVrtAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
     def _warn_own_georeference(self, fmt, scan_path, feedback):
         """A sidecar cannot hide the scan's own georeference (a world file, GeoTIFF tags): say so.
         (The VRT and the GeoTIFF drop it, core/raster.py.)"""
-        from ..core.raster import georeference
+        from ..core.files.raster import georeference
 
         own = [g for g in georeference(scan_path) if g != "RPCs"] if fmt in ("rpb", "rpctxt") else []
         if own:
@@ -503,9 +503,10 @@ class GenerateRpcVrtAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
             )
 
     def _write(self, fmt, rpc, scan_path, output, overwrite, solution, project_path=None):
-        """Write the RPC (core.rpc_io); returns the raster path GDAL should open to see it.
-        A VRT made for a project file carries core.paths.PROJECT_KEY (whose VRT it is)."""
-        from ..core import paths, rpc_io
+        """Write the RPC (core.rpc.io); returns the raster path GDAL should open to see it.
+        A VRT made for a project file carries core.files.paths.PROJECT_KEY (whose VRT it is)."""
+        from ..core.files import paths
+        from ..core.rpc import io as rpc_io
 
         settings = solution.project.settings
         if solution.heights == "ellipsoidal" and settings.geoid_grid:
@@ -531,18 +532,18 @@ class GenerateRpcVrtAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
         return scan_path
 
     def _gdal_check(self, raster_path, solution, height_range):
-        """Reopen the written raster with GDAL's RPC transformer (core.rpc_io.verify_with_gdal):
+        """Reopen the written raster with GDAL's RPC transformer (core.rpc.io.verify_with_gdal):
         max px deviation from the rigorous model at 400 pixels on 10 heights, and how many."""
-        from ..core import rpc_io
+        from ..core.rpc import io as rpc_io
 
         v = rpc_io.verify_with_gdal(raster_path, solution.sensor(), height_range, n_points=400, inverse=False)
         return v["max_px"], v["n"]
 
     def _check_paths(self, parameters, context, project, project_path, fmt, target, html, json_, svg):
-        """core.paths.check_outputs before anything is written: the RPC file, the reports and the
+        """core.files.paths.check_outputs before anything is written: the RPC file, the reports and the
         residual SVG against every input (project and its .bak, the scan and every file GDAL reads
         for it, the DEMs, the camera, fiducial and GCP files) and each other."""
-        from ..core import paths
+        from ..core.files import paths
 
         dem = self.raster_parameter(parameters, self.DEM, context)
         inputs = [("PROJECT", project_path), ("PROJECT backup", project_path and project_path + ".bak")]
@@ -568,7 +569,7 @@ class GenerateRpcVrtAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
     # ------------------------------------------------------------------ run
     def processAlgorithm(self, parameters, context, feedback):
         from ..core import report as rp
-        from ..core.orientation import format_orientation_report, orientation_report, solve_project
+        from ..core.project.orientation import format_orientation_report, orientation_report, solve_project
 
         steps = QgsProcessingMultiStepFeedback(5, feedback)
         method = METHODS[self.parameterAsEnum(parameters, self.METHOD, context)]
@@ -688,7 +689,7 @@ def _output_paths(fmt: str, output: str | None, scan_path: str, project_path: st
     Defaults: the scan's base name in the project file's folder (the raw scan's folder
     without a project) — never another folder because the project's image.path points
     there; a sidecar must lie beside the scan (GDAL looks for it there)."""
-    from ..core import rpc_io
+    from ..core.rpc import io as rpc_io
 
     folder = os.path.dirname(os.path.abspath(project_path or scan_path))
     stem = os.path.join(folder, os.path.splitext(os.path.basename(scan_path))[0])

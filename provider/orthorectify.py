@@ -70,7 +70,8 @@ from qgis.core import (
 )
 from qgis.PyQt.QtCore import QCoreApplication
 
-from ..core import OrientationError, ortho
+from ..core import OrientationError
+from ..core.ortho import warp as ortho
 from .rasters import MainThreadRasters
 
 HEIGHT_MODE_CHOICES = ("auto", "consistent", "ellipsoidal")
@@ -85,10 +86,10 @@ def tr(text: str) -> str:
 
 
 def _check_paths(out: str, src_path: str, dem_path: str) -> None:
-    """core.paths.check_outputs before anything is written: OUTPUT against every file GDAL reads
+    """core.files.paths.check_outputs before anything is written: OUTPUT against every file GDAL reads
     for the input raster (the VRT and the scan it wraps) and the DEM, and against the project
     file the input was made for (its RPCORTHO_PROJECT metadata) and that project's .bak."""
-    from ..core import paths
+    from ..core.files import paths
 
     inputs = [("INPUT", src_path), ("DEM", dem_path)]
     project = _project_of(src_path)
@@ -101,10 +102,10 @@ def _check_paths(out: str, src_path: str, dem_path: str) -> None:
 
 
 def _project_of(raster_path: str) -> str | None:
-    """The project file named by the raster's core.paths.PROJECT_KEY metadata, or None."""
+    """The project file named by the raster's core.files.paths.PROJECT_KEY metadata, or None."""
     from osgeo import gdal
 
-    from ..core import paths
+    from ..core.files import paths
 
     ds = None
     gdal.PushErrorHandler("CPLQuietErrorHandler")
@@ -127,7 +128,7 @@ def _load_project(path: str | None, feedback):
     """The project the RPC raster was made for (its RPCORTHO_PROJECT), or None (with a note)."""
     if not path or not os.path.isfile(path):
         return None
-    from ..core import project as pj
+    from ..core.project import document as pj
 
     try:
         return pj.load(path)
@@ -153,7 +154,7 @@ def _html_of(json_path: str) -> str:
 
 def _check_report_paths(json_path, html_path, out, src_path, dem_path, project_path) -> None:
     """The report files are outputs too: never an input, never the orthophoto."""
-    from ..core import paths
+    from ..core.files import paths
 
     inputs = [("INPUT", src_path), ("DEM", dem_path)]
     if project_path:
@@ -433,7 +434,7 @@ class OrthorectifyAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
         import json
 
         from ..core import report as rp
-        from ..core.ortho_accuracy import ortho_check_points, ortho_row_source
+        from ..core.ortho.accuracy import ortho_check_points, ortho_row_source
 
         if project is None:
             feedback.pushInfo(

@@ -1,8 +1,8 @@
 """Processing algorithm `rpcortho:pushbroomrpc`: push-broom metadata (LOS model) → RPCs + validation report.
 
-Reads the scene metadata (docs/pushbroom-format.md) into the line-of-sight model (core.pushbroom),
-fits the forward RPC (core.rpc_fit, terrain-independent, image-side grid × height layers) and the
-reverse RPC (core.rpc_reverse), writes the forward RPC as a VRT beside the raw scene or as an RPB
+Reads the scene metadata (docs/pushbroom-format.md) into the line-of-sight model (core.pushbroom.model),
+fits the forward RPC (core.rpc.fit, terrain-independent, image-side grid × height layers) and the
+reverse RPC (core.rpc.reverse), writes the forward RPC as a VRT beside the raw scene or as an RPB
 sidecar (also without the raster, for a raster to be given later), reopens what was written with
 GDAL's RPC transformer, and writes the published-style validation table as JSON and HTML.
 """
@@ -39,8 +39,8 @@ def tr(text: str) -> str:
 
 
 def _write_vrt(rpc, raster_path: str, vrt_path: str, overwrite: bool) -> str:
-    """core.rpc_io's VRT writer; the LOS heights are WGS84 ellipsoidal, said in the VRT's metadata."""
-    from ..core import rpc_io
+    """core.rpc.io's VRT writer; the LOS heights are WGS84 ellipsoidal, said in the VRT's metadata."""
+    from ..core.rpc import io as rpc_io
 
     mode = rpc_io.HeightMode("ellipsoidal", vertical_datum="WGS84 ellipsoid (push-broom LOS)", native=True)
     return rpc_io.write_vrt(raster_path, rpc, out_path=vrt_path, height_mode=mode, overwrite=overwrite)
@@ -50,7 +50,7 @@ def _gdal_validation(raster_for_gdal: str, points) -> dict:
     """Line/sample differences of GDAL's RPC transformer on the written file against the LOS (px)."""
     from osgeo import gdal
 
-    from ..core.rpc_reverse import difference_stats
+    from ..core.rpc.reverse import difference_stats
 
     ds = gdal.Open(raster_for_gdal)
     if ds is None or not ds.GetMetadata("RPC"):
@@ -70,10 +70,10 @@ def _gdal_validation(raster_for_gdal: str, points) -> dict:
 
 
 def _check_paths(output: str, json_path: str, html_path: str, metadata: str, raster: str | None) -> None:
-    """core.paths.check_outputs before anything is written: the RPC file and both reports against
+    """core.files.paths.check_outputs before anything is written: the RPC file and both reports against
     the metadata, the scene and every file GDAL reads for it (an RPB beside the scene that this
     run replaces, with OVERWRITE, excepted) and each other."""
-    from ..core import paths
+    from ..core.files import paths
 
     inputs = [("METADATA", metadata)]
     if raster:
@@ -204,11 +204,11 @@ class PushbroomRpcAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
             self.addOutput(QgsProcessingOutputNumber(key, label))
 
     def processAlgorithm(self, parameters, context, feedback):
-        from ..core.project import write_atomically
-        from ..core.pushbroom_io import read_pushbroom
-        from ..core.raster import raster_size
-        from ..core.rpc_io import rpb_path
-        from ..core.rpc_reverse import check_points, fit_and_validate, validation_html
+        from ..core.files.raster import raster_size
+        from ..core.project.document import write_atomically
+        from ..core.pushbroom.metadata import read_pushbroom
+        from ..core.rpc.io import rpb_path
+        from ..core.rpc.reverse import check_points, fit_and_validate, validation_html
 
         fmt = FORMATS[self.parameterAsEnum(parameters, self.FORMAT, context)]
         order = self.parameterAsEnum(parameters, self.ORDER, context) + 1
@@ -268,12 +268,12 @@ class PushbroomRpcAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
                 output = _write_vrt(rpc, raster, output, overwrite)
                 gdal_target = output
             elif raster is not None and os.path.abspath(output) == rpb_path(raster):
-                from ..core import rpc_io
+                from ..core.rpc import io as rpc_io
 
                 output = rpc_io.write_rpb(raster, rpc, overwrite=overwrite)
                 gdal_target = raster
             else:  # an RPB for a raster to be given later (or under another name)
-                from ..core import rpc_io
+                from ..core.rpc import io as rpc_io
 
                 output = rpc_io.write_rpb_file(rpc, output, overwrite=overwrite)
                 gdal_target = None

@@ -1,6 +1,6 @@
 """Processing algorithm `rpcortho:solveorientation`: an orientation project → its accuracy report.
 
-A building block: it solves interior and exterior orientation (core.orientation) and
+A building block: it solves interior and exterior orientation (core.project.orientation) and
 writes the HTML and JSON reports (core.report) without fitting or writing RPCs — for
 checking GCPs before generating RPCs, or in a model.
 """
@@ -29,10 +29,10 @@ def tr(text: str) -> str:
 
 
 def _check_paths(project, path: str, html_path: str, json_path: str, svg_path: str) -> None:
-    """core.paths.check_outputs before anything is written: the reports and the residual SVG
+    """core.files.paths.check_outputs before anything is written: the reports and the residual SVG
     against the project file (and its .bak), the scan (every file GDAL reads for it), the
     project's DEM and each other."""
-    from ..core import paths
+    from ..core.files import paths
 
     inputs = [
         ("PROJECT", path),
@@ -108,9 +108,9 @@ class SolveOrientationAlgorithm(QgsProcessingAlgorithm):
         self.addOutput(QgsProcessingOutputString("BLUNDERS", tr("Suspected blunders")))
 
     def processAlgorithm(self, parameters, context, feedback):
-        from ..core import project as pj
         from ..core import report as rp
-        from ..core.orientation import format_orientation_report, orientation_report, solve_project
+        from ..core.project import document as pj
+        from ..core.project.orientation import format_orientation_report, orientation_report, solve_project
 
         path = self.parameterAsFile(parameters, self.PROJECT, context)
         if not path or not os.path.exists(path):

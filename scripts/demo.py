@@ -113,7 +113,7 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
 
     from core import report as rp
-    from core import scene as sc
+    from tests.synthetic import frame_scene as sc
 
     out = os.path.abspath(args.out_dir)
     os.makedirs(out, exist_ok=True)

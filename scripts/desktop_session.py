@@ -5,7 +5,7 @@
 Starts `xvfb-run qgis --code scripts/desktop_session.py` with the plugin linked into a
 temporary plugins folder and a fresh profile under OUT_DIR (HOME too: the user's profile and
 the checkout are never touched). Inside QGIS the same file then: starts the plugin, shows its
-docks, writes core.scene's synthetic photo to OUT_DIR/photo, loads the Processing camera.json
+docks, writes tests.synthetic.frame_scene's synthetic photo to OUT_DIR/photo, loads the Processing camera.json
 from the camera library, clicks the 8 fiducials on the Fiducials dock's canvas and 6 GCPs on
 the scan and on the main map (Web Mercator; GCPs in EOV), presses Generate RPC VRT and
 Orthorectify, clicks a 7th GCP, presses Generate again, presses Orthorectify and Cancel at once,

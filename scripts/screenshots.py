@@ -58,8 +58,8 @@ def main() -> int:
 
     from rpc_ortho.ui import create_docks
 
-    from core.scene import build_scene, write_scene
     from tests.qgis.test_docks_support import camera_state
+    from tests.synthetic.frame_scene import build_scene, write_scene
 
     work = tempfile.mkdtemp(prefix="rpc_ortho_shots_")
     scene = build_scene(pixel_size_um=100.0)

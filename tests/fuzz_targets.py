@@ -13,14 +13,14 @@ import functools
 import json
 import os
 
-from core import project as pj
+from core.project import document as pj
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 EXAMPLE = os.path.join(ROOT, "resources", "examples", "example.rpcortho.json")
 
 
 def _solve(project, use: bool = True) -> None:
-    from core.orientation import format_orientation_report, orientation_report, solve_project
+    from core.project.orientation import format_orientation_report, orientation_report, solve_project
 
     pj.check(project, os.path.dirname(EXAMPLE))
     if not use:
@@ -47,8 +47,8 @@ def _camera_doc(cam: pj.CameraCalibration) -> dict:
 
 @functools.lru_cache(maxsize=1)
 def targets() -> dict:
-    from core.pushbroom_io import read_pushbroom
-    from core.pushbroom_synth import synthetic_liss3_document
+    from core.pushbroom.metadata import read_pushbroom
+    from tests.synthetic.pushbroom_scene import synthetic_liss3_document
 
     base = pj.load(EXAMPLE)
     with open(EXAMPLE, "rb") as f:

@@ -3,7 +3,7 @@
 The embedded canvas shows the scan in pixel coordinates (x = col, y = −row). The
 selected mark is placed by a click; a mark is moved by dragging it. From two placed
 marks the others are predicted (similarity) and the canvas zooms there; from three
-on, the interior orientation is fitted live through `core.interior` and its residuals
+on, the interior orientation is fitted live through `core.frame.interior` and its residuals
 (µm, px) and RMS are shown. Every change is an undoable command and autosaves the
 project beside the scan.
 """
@@ -80,7 +80,7 @@ def check_film_mm(xi: float, eta: float, what: str) -> None:
 
 def camera_state_from_json(doc) -> dict:
     """The dock's camera state from a parsed camera file, read by the same rules as the CAMERA
-    file of Generate RPC VRT (``core.project.camera_from_json_dict``): the dock's camera library
+    file of Generate RPC VRT (``core.project.document.camera_from_json_dict``): the dock's camera library
     (``distortion_table`` [[r_mm, Δr_µm], …], ``distortion_sign`` ±1), the algorithm's camera
     JSON (``distortion_table`` {``r_mm``, ``delta_r_um``, ``sign``: "measured_minus_ideal…" = +1
     or "ideal_minus_measured…" = −1}), or an orientation project (``*.rpcortho.json``: its
@@ -89,7 +89,7 @@ def camera_state_from_json(doc) -> dict:
     Lengths in mm, Δr in µm; fiducials must lie within ±FILM_LIMIT_MM. Raises CameraFileError
     with a message naming the field for anything else."""
     from ..core import OrientationError
-    from ..core import project as cp
+    from ..core.project import document as cp
 
     if (
         isinstance(doc, dict)
@@ -938,7 +938,7 @@ class FiducialsDock(ScanDockMixin, QDockWidget, FORM_CLASS):
         curve, fit_res, err = None, None, ""
         if rows:
             try:
-                from ..core.camera import RadialDistortion
+                from ..core.frame.camera import RadialDistortion
 
                 fit = RadialDistortion.fit(
                     [r[0] for r in rows], [r[1] for r in rows], sign=int(cam.get("distortion_sign", 1))

@@ -4,7 +4,7 @@ A GCP is picked on the embedded scan canvas (pixel `col = x`, `row = −y`) and 
 the main QGIS map canvas (any basemap; the click is transformed from the canvas CRS
 into the chosen GCP CRS), or typed into the table. Z is sampled bilinearly from a
 chosen DEM layer and can be overridden by hand. From three GCPs on the resection runs
-live through `core.resection`: RMS in the dock, residual vectors on both canvases,
+live through `core.frame.resection`: RMS in the dock, residual vectors on both canvases,
 and the predicted scan position of a ground point clicked first (guided picking).
 
 The dock's CRS is the project's object CRS. A GCP may keep its own CRS (imported from a
@@ -407,7 +407,7 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
 
     # --- import / export ----------------------------------------------------------------
     def import_points(self, path: str | None = None) -> int:
-        from ..core import project as cp
+        from ..core.project import document as cp
 
         if not path:
             path, _ = QFileDialog.getOpenFileName(
@@ -452,7 +452,7 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
         return len(points)
 
     def export_points(self, path: str | None = None) -> str:
-        from ..core import project as cp
+        from ..core.project import document as cp
 
         if not path:
             path, _ = QFileDialog.getSaveFileName(
@@ -460,7 +460,7 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
             )
         if not path:
             return ""
-        from ..core import paths as cpaths
+        from ..core.files import paths as cpaths
 
         gcps = self.session.to_project().gcps
         dem = self.dem_layer()
@@ -547,11 +547,11 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
 
     def _replace_own_output(self, alg, params: dict) -> bool:
         """An existing output of the dock is replaced only when the dock made it for this very
-        project (core.paths.is_own_output: its RPCORTHO_PROJECT metadata names the project
+        project (core.files.paths.is_own_output: its RPCORTHO_PROJECT metadata names the project
         file); the previous version is kept as ``<output>.bak`` first.  Any other existing file
         is left untouched: a message, False."""
         from ..core import OrientationError
-        from ..core import paths as cpaths
+        from ..core.files import paths as cpaths
 
         out = params.get("OUTPUT")
         if not out or not os.path.exists(out):

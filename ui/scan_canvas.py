@@ -34,14 +34,14 @@ def scan_layer(path: str) -> QgsRasterLayer:
     QGIS would draw a scan with its own georeference in world-file units, or warp it on
     the fly by its GCPs, RPCs or a rotated geotransform (changing its width and height):
     such a scan is opened through an in-memory VRT without georeference
-    (core.raster.pixel_space_vrt_xml; one small XML per scan, kept for the session).
+    (core.files.raster.pixel_space_vrt_xml; one small XML per scan, kept for the session).
     Its pixels, size and overviews are the scan's. The layer's custom property
     "rpc_ortho/scan" holds the scan's path.
     """
     from osgeo import gdal
 
     from ..core import OrientationError
-    from ..core import raster as core_raster
+    from ..core.files import raster as core_raster
 
     path = os.path.abspath(path)
     name = os.path.basename(path)

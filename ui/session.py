@@ -27,7 +27,7 @@ UI_EXTENSION = "rpc_ortho_ui"  # Project.extensions key for what the core format
 
 def project_path_for(scan_path: str) -> str:
     """`<scan base>.rpcortho.json` beside the scan (core/project.py's default name)."""
-    from ..core.project import default_project_path
+    from ..core.project.document import default_project_path
 
     return default_project_path(scan_path)
 
@@ -67,9 +67,9 @@ class OrientationSession(QObject):
         self.gcps: list[dict] = []
         self.crs = ""
         self.dem_layer = ""  # layer id or path of the DEM used for Z
-        self.settings = None  # core.project.Settings of a loaded project (kept as they were)
+        self.settings = None  # core.project.document.Settings of a loaded project (kept as they were)
         self.extensions: dict = {}  # other tools' Project.extensions, kept verbatim
-        self.solution = None  # core.orientation.OrientationSolution of the live resection
+        self.solution = None  # core.project.orientation.OrientationSolution of the live resection
         self.warnings: list[str] = []
         self.autosave_enabled = True
         self.interior = None
@@ -90,7 +90,7 @@ class OrientationSession(QObject):
         raises `core.errors.ProjectFileError` and is left untouched (autosave is then
         switched off for this scan, so the file is never overwritten unasked).
         """
-        from ..core import project as core_project
+        from ..core.project import document as core_project
 
         self.scan_path = os.path.abspath(path)
         self.width, self.height = int(width), int(height)
@@ -141,12 +141,12 @@ class OrientationSession(QObject):
 
     # --- project file (core/project.py) ------------------------------------------
     def to_project(self):
-        """The session as a `core.project.Project`.
+        """The session as a `core.project.document.Project`.
 
         GCPs still missing their pixel or ground position, and measurements of marks the
         camera does not (yet) list, are kept in `extensions["rpc_ortho_ui"]`.
         """
-        from ..core import project as cp
+        from ..core.project import document as cp
 
         cam = self.camera
         table = [r for r in cam.get("distortion_table", []) if len(r) >= 2]
@@ -251,7 +251,7 @@ class OrientationSession(QObject):
         """Save the project atomically beside the scan (the previous version kept as .bak)."""
         if not (self.autosave_enabled and self.scan_path):
             return
-        from ..core import project as cp
+        from ..core.project import document as cp
 
         try:
             cp.save(self.to_project(), self.project_path)
@@ -294,7 +294,7 @@ class OrientationSession(QObject):
         """Ground (x, y) of GCP `g` in `crs` (default: the object CRS `self.crs`), or None.
 
         A GCP with its own `crs` is transformed horizontally (pyproj, always x = easting /
-        longitude), as `core.orientation.control_points` does for the resection; None when
+        longitude), as `core.project.orientation.control_points` does for the resection; None when
         the GCP has no ground position yet or cannot be transformed.
         """
         if g.get("x") is None or g.get("y") is None:
@@ -360,7 +360,7 @@ class OrientationSession(QObject):
             self.interior_error = tr("Place at least {n} fiducials.").format(n=need)
         else:
             try:
-                from ..core.interior import InteriorOrientation
+                from ..core.frame.interior import InteriorOrientation
 
                 self.interior = InteriorOrientation.fit(pixel, image, model=self.io_model, ids=ids)
             except ImportError:
@@ -458,8 +458,8 @@ def _complete(g: dict) -> bool:
 
 
 def run_resection(session: OrientationSession):
-    """The live orientation: `core.orientation.solve_project` on the session's project —
+    """The live orientation: `core.project.orientation.solve_project` on the session's project —
     the same computation the Processing algorithms run on the autosaved file."""
-    from ..core.orientation import solve_project
+    from ..core.project.orientation import solve_project
 
     return solve_project(session.to_project())

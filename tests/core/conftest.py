@@ -10,8 +10,8 @@ from __future__ import annotations
 
 import pytest
 
-from core.pushbroom_io import pushbroom_from_dict
-from core.pushbroom_synth import synthetic_liss3_document
+from core.pushbroom.metadata import pushbroom_from_dict
+from tests.synthetic.pushbroom_scene import synthetic_liss3_document
 
 
 @pytest.fixture(scope="module")

@@ -38,7 +38,7 @@ def _limit(fsize: int | None) -> None:
 
 
 def _load_rpc(path: str):
-    from core.rpc import RpcModel
+    from core.rpc.model import RpcModel
 
     with open(path, encoding="utf-8") as f:
         return RpcModel.from_gdal_metadata(json.load(f))
@@ -49,7 +49,7 @@ def make_job(args: dict):
     loaded first)."""
     job = args["job"]
     if job == "ortho":
-        from core import ortho
+        from core.ortho import warp as ortho
 
         with open(args["plan"], "rb") as f:
             plan = pickle.load(f)
@@ -58,8 +58,8 @@ def make_job(args: dict):
             ortho.run_orthorectify(plan)
 
     elif job == "rpc":
-        from core import rpc_io
-        from core.project import write_atomically
+        from core.project.document import write_atomically
+        from core.rpc import io as rpc_io
 
         rpc = _load_rpc(args["rpc"])
         scan = args["scan"]
@@ -82,8 +82,8 @@ def make_job(args: dict):
                 write_atomically(outs["html"], ("<html>" + text + "</html>").encode("utf-8"))
 
     elif job == "pushbroom":
-        from core import rpc_io
-        from core.project import write_atomically
+        from core.project.document import write_atomically
+        from core.rpc import io as rpc_io
 
         rpc = _load_rpc(args["rpc"])
         outs = args["outputs"]
@@ -95,9 +95,9 @@ def make_job(args: dict):
             write_atomically(outs["html"], ("<html>" + text + "</html>").encode("utf-8"))
 
     elif job == "solve":
-        from core import project as pj
         from core import report as rp
-        from core.orientation import orientation_report, solve_project
+        from core.project import document as pj
+        from core.project.orientation import orientation_report, solve_project
 
         project = pj.load(args["project"])
         report = rp.report_from_orientation(orientation_report(solve_project(project)), project)

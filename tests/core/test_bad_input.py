@@ -10,10 +10,10 @@ import os
 import numpy as np
 import pytest
 
-from core import project as pj
 from core.errors import ProjectFileError, SensorModelError
-from core.pushbroom_io import read_pushbroom
-from core.pushbroom_synth import synthetic_liss3_document
+from core.project import document as pj
+from core.pushbroom.metadata import read_pushbroom
+from tests.synthetic.pushbroom_scene import synthetic_liss3_document
 
 EXAMPLE = os.path.join(
     os.path.dirname(__file__), "..", "..", "resources", "examples", "example.rpcortho.json"
@@ -206,9 +206,9 @@ def test_gcp_fit_with_infinite_regularization():
     """2030606: SystemError (numpy's LinAlgError 'returned a result with an exception set')."""
     import numpy as np
 
-    from core import rpc_fit
     from core.errors import RpcError
-    from core.orientation import solve_project
+    from core.project.orientation import solve_project
+    from core.rpc import fit as rpc_fit
 
     s = solve_project(pj.load(EXAMPLE))
     g = s.gcps
@@ -235,8 +235,8 @@ def ortho_scene(tmp_path_factory):
 
 def test_extent_that_misses_the_footprint_is_an_input_error(ortho_scene):
     """2030606: AttributeError: 'NoneType' object has no attribute 'TransformPoints'."""
-    from core import ortho
     from core.errors import InputError
+    from core.ortho import warp as ortho
 
     x, y = ortho_scene["centre"]
     out = os.path.join(ortho_scene["folder"], "o.tif")
@@ -260,8 +260,8 @@ def test_extent_that_misses_the_footprint_is_an_input_error(ortho_scene):
 
 def test_absurd_constant_height_is_refused_before_gdal_iterates(ortho_scene):
     """2030606: DEM_MISSING_HEIGHT = −1e9 m kept GDAL's RPC inverse iterating for minutes."""
-    from core import ortho
     from core.errors import InputError
+    from core.ortho import warp as ortho
 
     out = os.path.join(ortho_scene["folder"], "o.tif")
     with pytest.raises(InputError, match=r"constant height for the missing DEM part must be -12000…10000 m"):

@@ -7,10 +7,10 @@ import json
 import numpy as np
 import pytest
 
-from core.camera import FrameCamera, FramePhoto, RadialDistortion
 from core.errors import ConvergenceError, GeometryError, InputError
-from core.exterior import ExteriorOrientation
-from core.interior import InteriorOrientation
+from core.frame.camera import FrameCamera, FramePhoto, RadialDistortion
+from core.frame.exterior import ExteriorOrientation
+from core.frame.interior import InteriorOrientation
 from tests.synthetic import (
     fiducial_measurements,
     gcps_for,

@@ -20,9 +20,10 @@ import pyproj
 import pytest
 from osgeo import gdal, osr
 
-from core import dem_heights, ortho
 from core.errors import InputError
 from core.geodesy import HeightConverter
+from core.ortho import dem_heights
+from core.ortho import warp as ortho
 from tests.core.test_ortho import make_scene
 
 W, H = 400, 380  # the scan (px); GSD 1 m, 1:30 000, c = 152.4 mm (tests/core/test_ortho.py)
@@ -110,7 +111,7 @@ def reference(plan: ortho.OrthoPlan, dem_path: str, n_of) -> tuple[np.ndarray, n
 
 
 def warp(plan: ortho.OrthoPlan, threads: int, name: str) -> tuple[np.ndarray, np.ndarray]:
-    """The real warp (core.ortho.run_orthorectify) of the coordinate image."""
+    """The real warp (core.ortho.warp.run_orthorectify) of the coordinate image."""
     plan.threads = threads  # not clamped to this machine's CPUs: the warper's own chunking
     plan.resampling = "bilinear"
     plan.nodata = -1.0
@@ -217,7 +218,7 @@ def test_dem_declared_orthometric_by_its_compound_crs(scene, tmp_path):
 def test_unknown_vertical_datum_warns_with_the_error_it_could_cause(scene, tmp_path):
     """A satellite-style RPC (ellipsoidal by construction) on a DEM without a vertical CRS:
     the heights are used as they are and the plan warns with N and the displacement."""
-    from core.rpc_io import HeightMode
+    from core.rpc.io import HeightMode
 
     vrt = str(tmp_path / "satellite.vrt")
     ds = gdal.Translate(vrt, scene["src"], format="VRT")

@@ -32,9 +32,10 @@ import numpy as np
 import pytest
 from osgeo import gdal
 
-from core import ortho, rpc_io
-from core.gdal_errors import check_tiff_blocks
-from core.rpc import RpcModel
+from core.files.gdal_errors import check_tiff_blocks
+from core.ortho import warp as ortho
+from core.rpc import io as rpc_io
+from core.rpc.model import RpcModel
 from tests.core.fault_child import make_job
 from tests.core.test_ortho import make_scene
 from tests.core.test_rpc_model import random_rpc
@@ -469,7 +470,7 @@ def test_pushbroom_rpc_killed_at_random_moments(rscene):
 
 @pytest.mark.slow
 def test_solve_orientation_reports_killed_at_random_moments(tmp_path):
-    from core import scene as sc
+    from tests.synthetic import frame_scene as sc
 
     scene = sc.build_scene(pixel_size_um=500.0)
     folder = str(tmp_path / "in")
@@ -496,7 +497,7 @@ def test_solve_orientation_reports_killed_at_random_moments(tmp_path):
 
 
 def test_stale_temporary_files_of_dead_processes_only_are_removed(tmp_path):
-    from core.tempfiles import remove_stale, temp_path
+    from core.files.tempfiles import remove_stale, temp_path
 
     final = str(tmp_path / "photo.vrt")
     dead = subprocess.run(
@@ -560,7 +561,7 @@ def full_tmpfs(tmp_path):
 def test_every_writer_on_a_full_tmpfs(full_tmpfs, oscene, exceptions):
     """ENOSPC ("No space left on device") in this process: each writer raises the project's
     error, nothing new appears on the disk and every existing output stays byte-identical."""
-    from core.project import write_atomically
+    from core.project.document import write_atomically
 
     mnt, fill = full_tmpfs
     scan = os.path.join(mnt, "photo.tif")

@@ -6,7 +6,7 @@ import numpy as np
 import pyproj
 from osgeo import osr
 
-from core.framesensor import FrameSensor
+from core.frame.sensor import FrameSensor
 from core.geodesy import LocalEnuFrame, ProjectedFrame
 from core.sensor import SensorModel
 from tests.synthetic import random_frame_photo

@@ -9,10 +9,10 @@ import shutil
 import numpy as np
 import pytest
 
-from core import project as pj
 from core.errors import InputError, ProjectFileError
 from core.geodesy import HeightConverter, check_grid_name, proj_search_paths
-from core.orientation import solve_project
+from core.project import document as pj
+from core.project.orientation import solve_project
 from tests.core.test_orientation import synthetic_project
 
 INJECTED = "egm96_15.gtx +step +proj=affine +zoff=100"
@@ -85,14 +85,14 @@ def test_solving_with_an_injected_grid_fails_instead_of_shifting_100_m(egm96):
     "text", ["\x00", "a\x00b.gtx", "EPSG:99999999", "{", "PROJCS[", "+proj=longlat", " ", INJECTED]
 )
 def test_the_dem_geoid_refuses_anything_but_a_grid_or_a_vertical_crs(text):
-    from core.dem_heights import check_geoid
+    from core.ortho.dem_heights import check_geoid
 
     with pytest.raises(InputError):
         check_geoid(text)
 
 
 def test_the_dem_geoid_accepts_grids_and_vertical_crs():
-    from core.dem_heights import check_geoid
+    from core.ortho.dem_heights import check_geoid
 
     for text in ("egm96_15.gtx", "/data/geoids/my geoid.tif", "EPSG:3855", "EPSG:5773"):
         assert check_geoid(text) == text

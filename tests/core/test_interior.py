@@ -10,7 +10,7 @@ import pytest
 
 from core import OrientationError
 from core.errors import GeometryError, InputError
-from core.interior import InteriorOrientation
+from core.frame.interior import InteriorOrientation
 from tests.synthetic import scan_matrix, standard_fiducials_mm
 
 FID = standard_fiducials_mm("corner+side")

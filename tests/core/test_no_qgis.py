@@ -20,9 +20,9 @@ BLOCKER = textwrap.dedent(
     sys.path.insert(0, {root!r})
     import pkgutil, importlib
     import core
-    names = sorted(m.name for m in pkgutil.iter_modules(core.__path__))
+    names = sorted(m.name for m in pkgutil.walk_packages(core.__path__, "core."))
     for n in names:
-        importlib.import_module("core." + n)
+        importlib.import_module(n)
     leaked = [m for m in sys.modules if m.split(".")[0] in BLOCKED]
     assert not leaked, leaked
     print("MODULES", " ".join(names))
@@ -32,7 +32,7 @@ BLOCKER = textwrap.dedent(
 WORK = textwrap.dedent(
     """
     import numpy as np
-    from core.exterior import ExteriorOrientation, ground_to_image, image_to_ground
+    from core.frame.exterior import ExteriorOrientation, ground_to_image, image_to_ground
     eo = ExteriorOrientation(0.0, 0.0, 1500.0, 0.01, -0.02, 1.0)
     xi, eta = ground_to_image(eo, 152.0, (0.0, 0.0), 100.0, 200.0, 120.0)
     x, y = image_to_ground(eo, 152.0, (0.0, 0.0), xi, eta, 120.0)
@@ -47,4 +47,4 @@ def test_core_imports_and_works_without_qgis_or_qt():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert out.returncode == 0, out.stderr
     assert "WORKS" in out.stdout
-    assert "exterior" in out.stdout
+    assert "core.frame.exterior" in out.stdout

@@ -14,10 +14,10 @@ import numpy as np
 import pytest
 
 from core import OrientationError
-from core import project as pj
 from core.errors import GeometryError, InputError
 from core.geodesy import HeightConverter, LocalEnuFrame, transformer
-from core.orientation import format_orientation_report, orientation_report, solve_project
+from core.project import document as pj
+from core.project.orientation import format_orientation_report, orientation_report, solve_project
 from tests.synthetic import fiducial_measurements, gcps_for, random_frame_photo, realistic_distortion
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
@@ -414,8 +414,8 @@ if __name__ == "__main__":
 
 
 def test_flat_frame_cost_failure_leaves_the_flat_solution_with_a_warning(monkeypatch):
-    from core import orientation
     from core.errors import ConvergenceError
+    from core.project import orientation
 
     photo, project = synthetic_project(41, noise_px=0.2)
     ref = solve_project(project)

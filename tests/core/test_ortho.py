@@ -16,8 +16,9 @@ import numpy as np
 import pytest
 from osgeo import gdal, osr
 
-from core import OrientationError, ortho
+from core import OrientationError
 from core.errors import InputError
+from core.ortho import warp as ortho
 
 LON0, LAT0 = 19.05, 47.50  # Budapest; EOV (EPSG:23700) target
 
@@ -643,7 +644,7 @@ def test_height_mode_recorded_by_rpc_io_is_used(scene, tmp_path):
     """A raster whose metadata says its RPCs are ellipsoidal (core/rpc_io.HeightMode) is
     orthorectified with the DEM taken as orthometric on the recorded geoid grid (made
     ellipsoidal by core/dem_heights.py), unless the caller says otherwise."""
-    from core.rpc_io import HeightMode
+    from core.rpc.io import HeightMode
 
     vrt = str(tmp_path / "ellipsoidal.vrt")
     ds = gdal.Translate(vrt, scene["src"], format="VRT")

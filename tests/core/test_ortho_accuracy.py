@@ -1,6 +1,6 @@
 """The orthophoto row of the accuracy table (core/ortho_accuracy.py) against an independent
 computation: each check point's measured scan pixel intersected with the DEM by iterating
-the RPC's own inverse (core.rpc.RpcModel.pixel_to_ground) on the DEM's analytic surface (a
+the RPC's own inverse (core.rpc.model.RpcModel.pixel_to_ground) on the DEM's analytic surface (a
 plane, which GDAL's bilinear DEM interpolation reproduces exactly), then EOV through PROJ —
 no GDAL RPC_DEM transformer in the truth.  The report's JSON and HTML carry the row."""
 
@@ -15,11 +15,12 @@ import pyproj
 import pytest
 from osgeo import gdal, osr
 
-from core import ortho, rpc_io
 from core import report as rp
-from core.orientation import orientation_report, solve_project
-from core.ortho_accuracy import ortho_check_points, ortho_row_source
-from core.rpc_fit import fit_rpc_terrain_independent
+from core.ortho import warp as ortho
+from core.ortho.accuracy import ortho_check_points, ortho_row_source
+from core.project.orientation import orientation_report, solve_project
+from core.rpc import io as rpc_io
+from core.rpc.fit import fit_rpc_terrain_independent
 from tests.core.test_orientation import synthetic_project
 
 SLOPE = (0.02, -0.015)  # the DEM plane's gradient (m/m): east, north

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from osgeo import gdal
 
-from core import ortho
+from core.ortho import warp as ortho
 from tests.core.test_ortho import _reprojected_dem, make_scene
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))

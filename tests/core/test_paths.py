@@ -1,4 +1,4 @@
-"""core.paths: outputs against inputs and each other by real file identity."""
+"""core.files.paths: outputs against inputs and each other by real file identity."""
 
 from __future__ import annotations
 
@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 from osgeo import gdal
 
-from core import paths
 from core.errors import InputError
+from core.files import paths
 
 
 def _tif(path: str) -> str:

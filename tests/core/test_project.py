@@ -11,9 +11,9 @@ import pyproj
 import pytest
 
 from core import OrientationError
-from core import project as pj
 from core.errors import ProjectFileError
-from core.project import (
+from core.project import document as pj
+from core.project.document import (
     CameraCalibration,
     ControlPoint,
     DistortionTable,

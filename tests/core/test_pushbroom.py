@@ -11,7 +11,8 @@ import pyproj
 import pytest
 
 from core.errors import SensorModelError
-from core.pushbroom import (
+from core.pushbroom.metadata import pushbroom_from_dict
+from core.pushbroom.model import (
     WGS84_A,
     WGS84_B,
     ecef_to_geodetic,
@@ -20,9 +21,8 @@ from core.pushbroom import (
     julian_day_0,
     sidereal_angle_rad,
 )
-from core.pushbroom_io import pushbroom_from_dict
-from core.pushbroom_synth import circular_orbit_state
 from core.sensor import SensorModel
+from tests.synthetic.pushbroom_scene import circular_orbit_state
 
 UTC = dt.timezone.utc
 
@@ -290,7 +290,7 @@ def test_sidereal_angle_far_time_offsets_are_a_sensor_model_error():
     import datetime as dt
 
     from core.errors import SensorModelError
-    from core.pushbroom import sidereal_angle_rad
+    from core.pushbroom.model import sidereal_angle_rad
 
     epoch = dt.datetime(1996, 3, 15, 9, 13, 30, tzinfo=dt.timezone.utc)
     for t in (5.6e301, -1e12, float("nan")):

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from core.errors import SensorModelError
-from core.pushbroom_io import pushbroom_from_dict, read_pushbroom, write_pushbroom
-from core.pushbroom_synth import synthetic_liss3_document
+from core.pushbroom.metadata import pushbroom_from_dict, read_pushbroom, write_pushbroom
+from tests.synthetic.pushbroom_scene import synthetic_liss3_document
 
 
 @pytest.fixture(scope="module")

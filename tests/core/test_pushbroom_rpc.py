@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 from osgeo import gdal
 
-from core.pushbroom_io import pushbroom_from_dict
-from core.rpc_reverse import (
+from core.pushbroom.metadata import pushbroom_from_dict
+from core.rpc.reverse import (
     ReverseRpc,
     check_points,
     fit_and_validate,
@@ -77,7 +77,7 @@ def test_the_check_can_fail_attitude_jitter_breaks_a_cubic_rpc(doc):
     for s in d["attitude"]["samples"]:
         s["pitch_deg"] += math.degrees(20e-6 * math.sin(2 * math.pi * s["t_s"]))
     jittery = pushbroom_from_dict(d)
-    from core.rpc_fit import fit_rpc_terrain_independent
+    from core.rpc.fit import fit_rpc_terrain_independent
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # the fitter rightly warns about its denominator here
@@ -88,7 +88,7 @@ def test_the_check_can_fail_attitude_jitter_breaks_a_cubic_rpc(doc):
 
 
 def test_gdal_rpc_transformer_on_a_written_vrt_agrees_with_the_los(result, model, tmp_path):
-    from core.rpc_io import write_vrt
+    from core.rpc.io import write_vrt
 
     raw = str(tmp_path / "scene.tif")
     gtiff = gdal.GetDriverByName("GTiff")
@@ -122,7 +122,7 @@ def test_validation_html_has_the_table(result):
 
 def test_tight_ephemeris_coverage_narrows_the_grid_margin(doc):
     """Ephemeris/attitude ending just past the image: the fit grid stays inside the coverage."""
-    from core.rpc_reverse import grid_margin
+    from core.rpc.reverse import grid_margin
 
     d = copy.deepcopy(doc)
     d["sensor"]["detectors"] = d["image"]["samples"] = 1000

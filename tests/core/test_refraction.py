@@ -5,11 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from core.camera import FrameCamera, FramePhoto
 from core.errors import InputError
-from core.exterior import ExteriorOrientation
-from core.interior import InteriorOrientation
-from core.refraction import AtmosphericRefraction, bertram_k_urad
+from core.frame.camera import FrameCamera, FramePhoto
+from core.frame.exterior import ExteriorOrientation
+from core.frame.interior import InteriorOrientation
+from core.frame.refraction import AtmosphericRefraction, bertram_k_urad
 from tests.physical_truth import isa_refractivity
 
 

@@ -18,10 +18,10 @@ import pytest
 from osgeo import gdal
 
 from core import report as rp
-from core import rpc_io
 from core.geodesy import transformer
-from core.orientation import orientation_report, solve_project
-from core.rpc_fit import fit_rpc_terrain_independent
+from core.project.orientation import orientation_report, solve_project
+from core.rpc import io as rpc_io
+from core.rpc.fit import fit_rpc_terrain_independent
 from tests.core.test_orientation import synthetic_project
 
 

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from core.errors import ConvergenceError, GeometryError, InputError
-from core.exterior import ExteriorOrientation, ground_to_image, image_to_ground
-from core.resection import GroundControlPoint, resect, resect_photo
+from core.frame.exterior import ExteriorOrientation, ground_to_image, image_to_ground
+from core.frame.resection import GroundControlPoint, resect, resect_photo
 from tests.synthetic import gcps_for, random_frame_photo
 
 FOCALS = (88.0, 152.0, 210.0, 305.0)
@@ -197,7 +197,7 @@ def test_any_kappa_low_level_and_dlt():
         r = resect(img, gnd, c)
         assert np.allclose(r.exterior.centre, eo.centre, atol=1e-6)
         assert np.isclose(np.cos(r.exterior.kappa - kappa), 1.0)
-    from core.resection import _initial_dlt
+    from core.frame.resection import _initial_dlt
 
     eo, img, gnd, c = _flat_case(rng, n=12)
     p = _initial_dlt(img, gnd - gnd.mean(0), c, (0.0, 0.0))

@@ -22,9 +22,10 @@ import pyproj
 import pytest
 from osgeo import gdal, osr
 
-from core import project as pj
-from core import rpc_fit, rpc_io
-from core.orientation import solve_project
+from core.project import document as pj
+from core.project.orientation import solve_project
+from core.rpc import fit as rpc_fit
+from core.rpc import io as rpc_io
 from tests.physical_truth import PhysicalPhoto, Terrain, horizontal_distance_m
 
 gdal.UseExceptions()
@@ -201,7 +202,7 @@ class Scene:
     def orthophoto_displacements(self, **settings) -> dict:
         """The real orthophoto (core/ortho.py, bilinear) of the coordinate scan with the RPCs of
         `settings`: max/RMS displacement over every orthophoto pixel away from the scan edge."""
-        from core import ortho
+        from core.ortho import warp as ortho
 
         scan, interp_m = self.render_coordinate_scan()
         solution = solve_project(self.project(**settings))
@@ -307,7 +308,7 @@ def test_reports_state_the_flat_frame_cost_and_the_refraction(scenes):
     """JSON, HTML and the text log carry the flat frame's cost (and its warning) and the
     refraction's size at the image edge, equal to an independent evaluation."""
     from core import report as rp
-    from core.orientation import format_orientation_report, orientation_report
+    from core.project.orientation import format_orientation_report, orientation_report
 
     s = scenes("c88_1:30000_eov", True)
     flat = solve_project(s.project(frame="projected"))

@@ -13,10 +13,9 @@ import numpy as np
 import pytest
 
 from core.errors import RpcError
-from core.framesensor import FrameSensor
+from core.frame.sensor import FrameSensor
 from core.geodesy import ProjectedFrame, projected_derivatives
-from core.rpc import rpc_terms
-from core.rpc_fit import (
+from core.rpc.fit import (
     RpcFitWarning,
     _solve_rational,
     check_grid_error,
@@ -26,6 +25,7 @@ from core.rpc_fit import (
     refine_rational,
     solve_rational,
 )
+from core.rpc.model import rpc_terms
 from tests.core.test_rpc_sensors import (
     HEIGHT_RANGE,
     archive_photo,
@@ -193,7 +193,7 @@ def test_weak_r5_curve_meets_the_bar_without_artefacts():
 
 
 def test_scene_camera_limit_is_measured():
-    """core.scene's camera (±4 µm, but an r⁵ term of 13 µm at 150 mm), 100 µm scan: above the
+    """tests.synthetic.frame_scene's camera (±4 µm, but an r⁵ term of 13 µm at 150 mm), 100 µm scan: above the
     0.01 px bar (measured 0.016 px refined, 0.022 linearized, inside the image); the
     refinement's gain is real."""
     s, _, hr = scene_sensor(100.0)

@@ -19,9 +19,9 @@ import numpy as np
 import pytest
 from osgeo import gdal
 
-import core.rpc
-from core import rpc_io
-from core.rpc_fit import fit_rpc_terrain_independent
+import core.rpc.model
+from core.rpc import io as rpc_io
+from core.rpc.fit import fit_rpc_terrain_independent
 from tests.core.test_rpc_sensors import HEIGHT_RANGE, archive_sensor, random_ground_points
 
 BARS = {"none": 0.001, "cubic": 0.01, "weak_r5": 0.01}
@@ -124,7 +124,7 @@ def test_half_pixel_offset_dropped_or_doubled_would_fail(offset, tmp_path, monke
     disagrees with the rigorous model by 0.5 px — far above the bar, so the acceptance test
     above would fail."""
     sensor = archive_sensor("none")
-    monkeypatch.setattr(core.rpc, "PIXEL_CENTRE_OFFSET", offset)
+    monkeypatch.setattr(core.rpc.model, "PIXEL_CENTRE_OFFSET", offset)
     fit = fit_rpc_terrain_independent(sensor, HEIGHT_RANGE, order=3, grid=(15, 15, 4))
     ds = gdal.Open(write("vrt", make_scan(str(tmp_path), sensor), fit.rpc))
     e = gdal_forward_errors(ds, sensor, n_per_layer=20)
@@ -181,9 +181,9 @@ def test_no_rpc00b_can_carry_the_r5_curve_to_the_bar():
 def test_closed_form_reproduces_itself_through_gdal(tmp_path):
     """The published closed form (constant terms 0, scales 1) survives the VRT: GDAL evaluates
     it exactly as RpcModel does; its error against the camera is the reported one (pixels)."""
-    from core.framesensor import FrameSensor
+    from core.frame.sensor import FrameSensor
     from core.geodesy import ProjectedFrame
-    from core.rpc_fit import fit_rpc_closed_form
+    from core.rpc.fit import fit_rpc_closed_form
     from tests.core.test_rpc_sensors import archive_photo
 
     photo, frame = archive_photo("none"), ProjectedFrame("EPSG:23700")

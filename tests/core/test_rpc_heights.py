@@ -15,9 +15,9 @@ import numpy as np
 import pytest
 from osgeo import gdal
 
-from core import rpc_io
 from core.geodesy import HeightConverter
-from core.rpc_fit import fit_rpc_terrain_independent
+from core.rpc import io as rpc_io
+from core.rpc.fit import fit_rpc_terrain_independent
 from tests.core.test_rpc_sensors import HEIGHT_RANGE, archive_sensor, random_ground_points
 
 

@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 from osgeo import gdal
 
-from core import rpc_io
 from core.errors import RpcError
-from core.rpc_io import HeightMode
+from core.rpc import io as rpc_io
+from core.rpc.io import HeightMode
 from tests.core.test_rpc_model import random_rpc
 
 W = H = 2000
@@ -146,12 +146,12 @@ def test_height_mode_validation():
 
 def test_native_ellipsoidal_heights_recorded_and_seen_by_orthorectify(scan, rpc):
     """Push-broom LOS heights are ellipsoidal by construction (no geoid grid): recorded as
-    such, read back, and the Orthorectify step (core.ortho) treats them as ellipsoidal: GDAL
+    such, read back, and the Orthorectify step (core.ortho.warp) treats them as ellipsoidal: GDAL
     reads the DEM heights (made ellipsoidal by core/dem_heights.py) with no vertical shift, and
     no geoid grid is assumed for a DEM of unknown datum (native heights record none)."""
     from osgeo import osr
 
-    from core import ortho
+    from core.ortho import warp as ortho
 
     mode = HeightMode("ellipsoidal", vertical_datum="WGS84 ellipsoid", native=True)
     out = rpc_io.write_vrt(scan, rpc, height_mode=mode, overwrite=True)

@@ -8,7 +8,7 @@ import pytest
 from osgeo import gdal
 
 from core.errors import RpcError
-from core.rpc import RPC_TERM_NAMES, RpcModel, pixel_to_rpc_image, rpc_image_to_pixel, rpc_terms
+from core.rpc.model import RPC_TERM_NAMES, RpcModel, pixel_to_rpc_image, rpc_image_to_pixel, rpc_terms
 from core.sensor import SensorModel
 
 KEYS = (

@@ -1,6 +1,6 @@
 """Rigorous sensors for the RPC tests: archive frame photos through the real camera code.
 
-`archive_sensor()` is a `core.framesensor.FrameSensor` over a `core.geodesy.ProjectedFrame`
+`archive_sensor()` is a `core.frame.sensor.FrameSensor` over a `core.geodesy.ProjectedFrame`
 of a `tests.synthetic.random_frame_photo`: 152 mm camera, 230 mm film scanned at 20 µm
 (≈ 12 000 px), 1:20 000 (flying height 3 040 m) over 100–400 m terrain in EOV
 (EPSG:23700), ω, φ up to 5°, random κ and scan rotation.  Distortion options:
@@ -22,8 +22,8 @@ import numpy as np
 import pyproj
 import pytest
 
-from core.camera import RadialDistortion
-from core.framesensor import FrameSensor
+from core.frame.camera import RadialDistortion
+from core.frame.sensor import FrameSensor
 from core.geodesy import ProjectedFrame
 from tests.synthetic import random_frame_photo, realistic_distortion_k
 
@@ -83,13 +83,13 @@ def archive_sensor(distortion: str = "none", seed: int = 1, crs="EPSG:23700", **
 
 
 def scene_sensor(pixel_size_um: float = 100.0, photo_scale: float = 10_000.0):
-    """core.scene's RC-10-like camera (±4 µm curve to 160 mm, k3·r⁵ = 13 µm at 150 mm, scan
+    """tests.synthetic.frame_scene's RC-10-like camera (±4 µm curve to 160 mm, k3·r⁵ = 13 µm at 150 mm, scan
     turned 90°, anisotropic pixels) as a `FrameSensor` through core's camera code: the
     scene's own camera, scan affine (from its true fiducials) and exterior orientation.
     Returns (sensor, scene, height_range) — heights = the scene DEM's range."""
-    from core.camera import FrameCamera, FramePhoto
-    from core.interior import InteriorOrientation
-    from core.scene import build_scene
+    from core.frame.camera import FrameCamera, FramePhoto
+    from core.frame.interior import InteriorOrientation
+    from tests.synthetic.frame_scene import build_scene
 
     scene = build_scene(pixel_size_um=pixel_size_um, photo_scale=photo_scale, n_gcps=4, n_checks=0)
     sc = scene.camera
@@ -157,7 +157,7 @@ def test_cubic_floor_separates_the_two_curves():
 
 
 def test_scene_sensor_reproduces_the_scene_truth():
-    """scene_sensor (core's camera code) = core.scene's own first-principles projection."""
+    """scene_sensor (core's camera code) = tests.synthetic.frame_scene's own first-principles projection."""
     sensor, scene, heights = scene_sensor()
     rng = np.random.default_rng(4)
     x = scene.exterior.x0 + rng.uniform(-800, 800, 200)
@@ -195,8 +195,8 @@ def rpc00b_can_reach(sensor, eps_px: float, n: int = 8, layers: int = 6, height_
     them.  Returns {"line": bool, "samp": bool}."""
     from scipy.optimize import linprog
 
-    from core.rpc import pixel_to_rpc_image, rpc_terms
-    from core.rpc_fit import _image_side_points, fit_rpc_terrain_independent
+    from core.rpc.fit import _image_side_points, fit_rpc_terrain_independent
+    from core.rpc.model import pixel_to_rpc_image, rpc_terms
 
     # any RPC's normalization will do: the offsets and scales only condition the LP
     rpc = fit_rpc_terrain_independent(

@@ -17,7 +17,8 @@ import numpy as np
 import pytest
 from osgeo import gdal, osr
 
-from core import raster, rpc_io
+from core.files import raster
+from core.rpc import io as rpc_io
 from tests.core.test_rpc_io import same_rpc
 from tests.core.test_rpc_model import random_rpc
 

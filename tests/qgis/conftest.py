@@ -24,9 +24,10 @@ def provider_loaded(qgis_iface, qgis_processing):
 
 @pytest.fixture(scope="session")
 def write_scene_project():
-    """`write(folder, pixel_size_um) -> (scene, paths)`: core.scene's synthetic photo written to `folder`
-    (scan, DEM, camera, measurements; no truth ortho) with its orientation project (`paths["project"]`)."""
-    from core import scene as sc
+    """`write(folder, pixel_size_um) -> (scene, paths)`: the synthetic photo
+    (tests/synthetic/frame_scene.py) written to `folder` (scan, DEM, camera, measurements; no
+    truth ortho) with its orientation project (`paths["project"]`)."""
+    from tests.synthetic import frame_scene as sc
 
     def write(folder: str, pixel_size_um: float):
         scene = sc.build_scene(pixel_size_um=pixel_size_um)

@@ -5,7 +5,7 @@ simulated mouse clicks on the scan canvas and on the main map canvas (Web Mercat
 in EOV), the dock's buttons pressed, the QGIS tasks waited for; one GCP added by clicks, both
 actions pressed again; a cancel pressed while Orthorectify is still checking its inputs.
 
-Truth: core.scene's synthetic photo (fiducial/GCP pixels, ground coordinates, its true camera
+Truth: tests.synthetic.frame_scene's synthetic photo (fiducial/GCP pixels, ground coordinates, its true camera
 at the check points) and GDAL's own RPC transformer reading the written VRT.
 """
 

@@ -44,14 +44,14 @@ def _set_camera(fid, scene):
 
 def _independent_resection(session):
     """The core's resection of the autosaved project file (what the Processing algorithms solve)."""
-    from core.orientation import solve_project
-    from core.project import load
+    from core.project.document import load
+    from core.project.orientation import solve_project
 
     return solve_project(load(session.project_path)).resection
 
 
 def test_fiducial_clicks_land_on_known_pixels_and_rms_is_the_cores(docks, scene_files):
-    from core.interior import InteriorOrientation
+    from core.frame.interior import InteriorOrientation
 
     session, stack, fid, _gcp = docks
     scene, scan, _dem = scene_files
@@ -97,7 +97,7 @@ def test_fiducial_clicks_land_on_known_pixels_and_rms_is_the_cores(docks, scene_
 
 
 def test_undo_restores_the_previous_state_and_the_autosaved_file(docks, scene_files):
-    from core import project as cp
+    from core.project import document as cp
 
     session, stack, fid, _gcp = docks
     scene, scan, _dem = scene_files
@@ -185,7 +185,7 @@ def test_gcp_clicks_on_scan_and_main_canvas_dem_z_and_live_resection(docks, scen
         gx, gy = to_eov.transform(clicked.x(), clicked.y())
         assert g["x"] == pytest.approx(gx, abs=1e-4) and g["y"] == pytest.approx(gy, abs=1e-4)
         assert abs(g["x"] - p.x) < 0.02 and abs(g["y"] - p.y) < 0.02  # 0.01 m/screen px
-        # Z: bilinear in the DEM (core.scene's own interpolation as the truth)
+        # Z: bilinear in the DEM (tests.synthetic.frame_scene's own interpolation as the truth)
         assert g["z_source"] == "dem:dem"
         assert g["z"] == pytest.approx(float(scene.dem_height(g["x"], g["y"])), abs=1e-3)
         if n >= 2:
@@ -235,7 +235,7 @@ def test_import_export_points_and_csv(docks, scene_files, tmp_path):
     assert [g["id"] for g in session.gcps] == [p.id for p in scene.gcps]
     out = gcp.export_points(os.path.join(str(tmp_path), "out.points"))
     assert out
-    from core.project import read_georeferencer_points
+    from core.project.document import read_georeferencer_points
 
     back = read_georeferencer_points(out)
     assert len(back.gcps) == len(scene.gcps)

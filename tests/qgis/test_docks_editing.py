@@ -133,7 +133,7 @@ def test_use_and_check_boxes_are_undoable_edits(docks):
 
 
 def test_marks_identified_on_a_turned_scan_are_relabelled_without_reclicking(docks):
-    from core.interior import InteriorOrientation
+    from core.frame.interior import InteriorOrientation
     from tests.qgis.test_docks_support import camera_state
 
     scene, session, stack, fid, _gcp = docks
@@ -171,7 +171,9 @@ def test_camera_json_of_generate_rpc_vrt_loads_and_bad_files_are_refused_in_the_
     scene, session, stack, fid, _gcp = docks
     lib = camera_library_dir()
     os.makedirs(lib, exist_ok=True)
-    cam = scene.camera.to_dict()  # what core.scene writes as camera.json for the Processing algorithm
+    cam = (
+        scene.camera.to_dict()
+    )  # what tests.synthetic.frame_scene writes as camera.json for the Processing algorithm
     assert isinstance(cam["distortion_table"], dict)
     with open(os.path.join(lib, "rc10.json"), "w", encoding="utf-8") as f:
         json.dump(cam, f)
@@ -197,7 +199,7 @@ def test_camera_json_of_generate_rpc_vrt_loads_and_bad_files_are_refused_in_the_
     assert fid.load_camera()
     assert session.camera["distortion_sign"] == -1
     # an orientation project file's camera (distortion {r_mm, delta_r_um, sign}) loads too
-    from core.project import save
+    from core.project.document import save
 
     session.camera["name"] = "from the project"
     project = session.to_project()
@@ -235,7 +237,7 @@ def test_pasted_marks_are_read_by_their_header_and_values_off_the_film_are_refus
     """Regression (issue 10 §5): a pasted `id,col,row,…` fiducial CSV was taken as ξ, η
     (ξ = 86 mm, η = 2208 mm); now the header names the columns and values off the film or the
     scan are refused with a message, nothing changed."""
-    from core import scene as sc
+    from tests.synthetic import frame_scene as sc
 
     scene, session, stack, fid, _gcp = docks
     paths = sc.write_scene(scene, str(tmp_path / "files"), truth_ortho=False)

@@ -3,7 +3,7 @@
 The project's object CRS is the scene's EPSG:23700 (EOV); two GCPs are given in other
 CRSs (WGS 84 lon/lat and UTM 34N), as a `.points` file or a CSV with a `crs` column
 would bring them. Truth: the project file as written before the docks touched it
-(bit-identical x, y, crs after the autosave) and `core.orientation.solve_project` on
+(bit-identical x, y, crs after the autosave) and `core.project.orientation.solve_project` on
 that original file (the same orientation after the autosave).
 """
 
@@ -26,8 +26,8 @@ C_X, C_Y = 3, 4  # gcp_dock's table columns
 @pytest.fixture
 def foreign_project(tmp_path):
     """The scene's project (object CRS EPSG:23700), GCPs 0 and 1 in their own CRS, saved beside the scan."""
-    from core.project import default_project_path, save
-    from core.scene import scene_project
+    from core.project.document import default_project_path, save
+    from tests.synthetic.frame_scene import scene_project
 
     scene, scan, dem = write_scene_files(str(tmp_path))
     project = scene_project(scene, scan)
@@ -56,8 +56,8 @@ def docks(make_docks):
 
 
 def test_own_crs_gcps_survive_session_undo_and_autosave(docks, foreign_project):
-    from core.orientation import solve_project
-    from core.project import load
+    from core.project.document import load
+    from core.project.orientation import solve_project
 
     session, stack, fid, gcp = docks
     scene, scan, path = foreign_project
@@ -89,7 +89,7 @@ def test_own_crs_gcps_survive_session_undo_and_autosave(docks, foreign_project):
 
 
 def test_the_table_shows_own_crs_gcps_in_the_dock_crs_and_a_crs_change_keeps_them(docks, foreign_project):
-    from core.project import load
+    from core.project.document import load
 
     session, stack, fid, gcp = docks
     scene, scan, path = foreign_project
@@ -131,7 +131,7 @@ def test_the_table_shows_own_crs_gcps_in_the_dock_crs_and_a_crs_change_keeps_the
 
 
 def test_typing_x_of_an_own_crs_gcp_stores_it_in_the_dock_crs(docks, foreign_project):
-    from core.project import load
+    from core.project.document import load
 
     session, stack, fid, gcp = docks
     scene, scan, path = foreign_project
@@ -149,8 +149,8 @@ def test_typing_x_of_an_own_crs_gcp_stores_it_in_the_dock_crs(docks, foreign_pro
 
 
 def test_imported_gcps_keep_the_crs_of_their_file(docks, foreign_project, tmp_path):
-    from core.orientation import solve_project
-    from core.project import load, read_georeferencer_points, write_gcp_csv
+    from core.project.document import load, read_georeferencer_points, write_gcp_csv
+    from core.project.orientation import solve_project
 
     session, stack, fid, gcp = docks
     scene, scan, path = foreign_project

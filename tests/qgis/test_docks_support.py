@@ -17,8 +17,8 @@ CANVAS_PX = 400  # canvas widget size used by the tests (square)
 
 
 def write_scene_files(folder: str, pixel_size_um: float = 200.0, n_gcps: int = 8, n_checks: int = 4):
-    """Scene truth from core.scene, a raw scan GeoTIFF without georeference, and the DEM."""
-    from core.scene import build_scene, write_geotiff
+    """Scene truth from tests.synthetic.frame_scene, a raw scan GeoTIFF without georeference, and the DEM."""
+    from tests.synthetic.frame_scene import build_scene, write_geotiff
 
     scene = build_scene(pixel_size_um=pixel_size_um, n_gcps=n_gcps, n_checks=n_checks)
     scan = os.path.join(folder, "scan.tif")

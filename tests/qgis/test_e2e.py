@@ -19,8 +19,8 @@ import pytest
 from osgeo import gdal
 
 from core import report as rp
-from core import scene as sc
 from scripts.demo import orthorectify_params
+from tests.synthetic import frame_scene as sc
 
 gdal.UseExceptions()
 

@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 from osgeo import gdal
 
-from core import scene as sc
+from tests.synthetic import frame_scene as sc
 
 gdal.UseExceptions()
 
@@ -217,7 +217,7 @@ def test_solve_orientation_report_only(provider_loaded, scene_files, tmp_path):
 def test_rpc_txt_and_geotiff_tags(provider_loaded, scene_files, tmp_path, fmt, sidecar):
     import processing
 
-    from core import project as pj
+    from core.project import document as pj
 
     scene, paths = scene_files
     scan = str(tmp_path / "fmt.tif")
@@ -281,13 +281,13 @@ def test_height_range_from_the_dem_over_the_footprint(provider_loaded, scene_fil
 
 def test_report_gives_the_regularization_the_fit_used(provider_loaded, scene_files, tmp_path):
     """3rd order (the default) on the scene (distortion with an r⁵ term): the unregularized fit
-    comes near a pole, core.rpc_fit's artefact guard refits with λ = 1e-6 — the report must say
+    comes near a pole, core.rpc.fit's artefact guard refits with λ = 1e-6 — the report must say
     so (it said 0), and agree with an independent core fit of the same orientation and heights."""
     import processing
 
-    from core import project as pj
-    from core.orientation import solve_project
-    from core.rpc_fit import fit_rpc_terrain_independent
+    from core.project import document as pj
+    from core.project.orientation import solve_project
+    from core.rpc.fit import fit_rpc_terrain_independent
 
     _, paths = scene_files
     # the situation under test (the unregularized fit near a pole) arises with the scene in the

@@ -95,7 +95,7 @@ def test_ellipsoidal_mode_without_geoid_grid_writes_native_ellipsoidal_heights(
     the whole fit with 'Ellipsoidal height mode needs the geoid grid …')."""
     import processing
 
-    from core import rpc_io
+    from core.rpc import io as rpc_io
 
     scene, paths = scene_files
     with open(paths["project"], encoding="utf-8") as f:

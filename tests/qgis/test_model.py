@@ -6,7 +6,7 @@ import os
 
 from osgeo import gdal
 
-from core import scene as sc
+from tests.synthetic import frame_scene as sc
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 MODEL = os.path.join(ROOT, "resources", "models", "rpc_ortho_pipeline.model3")

@@ -16,8 +16,8 @@ import numpy as np
 import pyproj
 import pytest
 
-from core import project as pj
-from core import rpc_io
+from core.project import document as pj
+from core.rpc import io as rpc_io
 from tests.core.test_dem_heights import _bilinear
 
 
@@ -181,7 +181,7 @@ def test_satellite_rpc_on_a_dem_of_unknown_datum_warns_and_declared_orthometric_
     from osgeo import gdal
     from qgis.core import QgsProcessingContext, QgsProcessingFeedback
 
-    from core.rpc_io import HeightMode
+    from core.rpc.io import HeightMode
     from tests.core.test_ortho import make_scene
 
     sc = make_scene(str(tmp_path), width=300, height=280)

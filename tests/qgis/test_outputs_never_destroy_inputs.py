@@ -1,5 +1,5 @@
 """Every algorithm checks every output against every input and the other outputs by real file identity
-(core.paths) before it writes anything: through processing.run, each case that replaced a user's file on
+(core.files.paths) before it writes anything: through processing.run, each case that replaced a user's file on
 2030606 is now a clear QgsProcessingException and the file is byte-identical afterwards."""
 
 from __future__ import annotations
@@ -12,11 +12,11 @@ import stat
 import pytest
 from osgeo import gdal
 
-from core import scene as sc
-from core.paths import PROJECT_KEY
-from core.pushbroom_io import write_pushbroom
-from core.pushbroom_synth import synthetic_liss3_document
+from core.files.paths import PROJECT_KEY
+from core.pushbroom.metadata import write_pushbroom
 from tests.core.test_ortho import make_scene
+from tests.synthetic import frame_scene as sc
+from tests.synthetic.pushbroom_scene import synthetic_liss3_document
 
 gdal.UseExceptions()
 

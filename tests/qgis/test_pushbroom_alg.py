@@ -8,8 +8,8 @@ import os
 import pytest
 from osgeo import gdal
 
-from core.pushbroom_io import write_pushbroom
-from core.pushbroom_synth import synthetic_liss3_document
+from core.pushbroom.metadata import write_pushbroom
+from tests.synthetic.pushbroom_scene import synthetic_liss3_document
 
 gdal.UseExceptions()
 

@@ -14,8 +14,8 @@ import subprocess
 import pytest
 from osgeo import gdal
 
-from core import scene as sc
 from scripts.demo import QGIS_PROCESS, has_algorithm, orthorectify_params, qgis_process_env, run_qgis_process
+from tests.synthetic import frame_scene as sc
 
 pytestmark = pytest.mark.skipif(not os.path.exists(QGIS_PROCESS), reason="qgis_process.bin is not installed")
 

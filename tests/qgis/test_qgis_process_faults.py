@@ -18,10 +18,10 @@ import subprocess
 
 import pytest
 
-from core.pushbroom_io import write_pushbroom
-from core.pushbroom_synth import synthetic_liss3_document
+from core.pushbroom.metadata import write_pushbroom
 from scripts.demo import QGIS_PROCESS, qgis_process_env
 from tests.core.test_ortho import make_scene
+from tests.synthetic.pushbroom_scene import synthetic_liss3_document
 
 pytestmark = pytest.mark.skipif(not os.path.exists(QGIS_PROCESS), reason="qgis_process.bin is not installed")
 

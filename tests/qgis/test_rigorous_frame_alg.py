@@ -8,7 +8,7 @@ import json
 
 import pytest
 
-from core import project as pj
+from core.project import document as pj
 
 
 class _Recorder:

@@ -55,7 +55,7 @@ def add_georeference(scan: str, kind: str) -> None:
         ds.SetGCPs(gcps, srs.ExportToWkt())
         ds = None
     elif kind == "rpb":
-        from core import rpc_io
+        from core.rpc import io as rpc_io
         from tests.core.test_rpc_model import random_rpc
 
         rpc_io.write_rpb(scan, random_rpc(11))
@@ -294,8 +294,8 @@ def test_pushbroom_rpc_on_a_scene_with_a_world_file_and_its_own_earlier_rpb(prov
     refused it ("size does not match": the warped layer's size); the VRT copied the .tfw."""
     import processing
 
-    from core.pushbroom_io import write_pushbroom
-    from core.pushbroom_synth import synthetic_liss3_document
+    from core.pushbroom.metadata import write_pushbroom
+    from tests.synthetic.pushbroom_scene import synthetic_liss3_document
 
     doc = synthetic_liss3_document(lines=1200, samples=2000)
     vrts = {}
@@ -316,7 +316,7 @@ def test_pushbroom_rpc_on_a_scene_with_a_world_file_and_its_own_earlier_rpb(prov
         assert res["GDAL_MAX_PX"] <= 0.05
     # the same RPCs: two fits of the same model are not bit-identical (coefficients differ by
     # ~1e-8), so compare what they do: the pixel of a grid of ground points
-    from core import rpc_io
+    from core.rpc import io as rpc_io
 
     a, b = rpc_io.read_rpc(vrts["none"]), rpc_io.read_rpc(vrts["tfw"])
     lon, lat, h = np.meshgrid(
@@ -336,7 +336,7 @@ def test_a_project_with_another_size_than_the_scan_is_refused(runs, tmp_path):
     import processing
     from qgis.core import QgsProcessingException
 
-    from core import project as pj
+    from core.project import document as pj
 
     _scene, out = runs
     folder = tmp_path / "warped"
@@ -382,7 +382,7 @@ def test_scan_formats_and_paths_through_the_docks_and_both_algorithms(runs, make
     (band by band; JPEG: the same geometry on lossy pixels)."""
     import processing
 
-    from core import project as pj
+    from core.project import document as pj
 
     scene, out = runs
     ref = out["none"]
@@ -432,7 +432,7 @@ def test_scan_formats_and_paths_through_the_docks_and_both_algorithms(runs, make
     if fmt == "jpeg":  # lossy: the truth is the ortho of the decoded pixels in a plain GeoTIFF
         decoded = str(folder / "decoded.tif")
         gdal.Translate(decoded, scan, creationOptions=["PHOTOMETRIC=RGB"])
-        from core import rpc_io
+        from core.rpc import io as rpc_io
 
         rpc_io.write_vrt(decoded, rpc_io.read_rpc(gen["OUTPUT"]))
         truth = processing.run(

@@ -76,11 +76,11 @@ from typing import Callable, Sequence
 import numpy as np
 from osgeo import gdal, osr
 
-from . import OrientationError
+from .. import OrientationError
+from ..errors import InputError, RpcError
+from ..files.gdal_errors import GdalErrors, check_tiff_blocks
+from ..files.tempfiles import fsync_path, remove_stale, temp_path
 from . import dem_heights as dem_heights_mod
-from .errors import InputError, RpcError
-from .gdal_errors import GdalErrors, check_tiff_blocks
-from .tempfiles import fsync_path, remove_stale, temp_path
 
 MAX_DEVIATION_PX = 0.05
 """Bound on the geometric deviation from the exact transform (source pixels, Euclidean), as

@@ -31,14 +31,14 @@ from typing import Any
 
 import numpy as np
 
-from . import OrientationError
-from .camera import FrameCamera, FramePhoto, RadialDistortion
-from .errors import InputError
-from .exterior import ExteriorOrientation
-from .geodesy import HeightConverter, LocalEnuFrame, ProjectedFrame, crs_from_user, transformer
-from .interior import InteriorOrientation
-from .project import Project
-from .resection import GroundControlPoint, ResectionResult, resect_photo
+from .. import OrientationError
+from ..errors import InputError
+from ..frame.camera import FrameCamera, FramePhoto, RadialDistortion
+from ..frame.exterior import ExteriorOrientation
+from ..frame.interior import InteriorOrientation
+from ..frame.resection import GroundControlPoint, ResectionResult, resect_photo
+from ..geodesy import HeightConverter, LocalEnuFrame, ProjectedFrame, crs_from_user, transformer
+from .document import Project
 
 _MIN_FIDUCIALS = {"affine": 3, "similarity": 3, "projective": 4}
 _MIN_GCPS = 3
@@ -87,7 +87,7 @@ class OrientationSolution:
     def sensor(self, **kwargs):
         """The rigorous `FrameSensor` (core/framesensor.py) of the oriented photo for the RPC engine:
         ground (lon°, lat°, h m in this solution's height system) ↔ GDAL pixel."""
-        from .framesensor import FrameSensor
+        from ..frame.sensor import FrameSensor
 
         return FrameSensor(self.photo, self.frame, **kwargs)
 
@@ -318,7 +318,7 @@ def flat_frame_cost(solution: OrientationSolution, grid: int = 13) -> dict:
     """
     import pyproj
 
-    from .framesensor import FrameSensor
+    from ..frame.sensor import FrameSensor
 
     settings = solution.project.settings
     z = np.array([g.z for g in solution.gcps], float)
@@ -650,7 +650,7 @@ def refraction_summary(solution: OrientationSolution) -> dict | None:
     from and its size at the image edge (the corner farthest from the principal point, as the
     radial displacement K·(r + r³/c²) of a vertical photo) in µm and scan pixels.
     None if the camera is not above the GCPs."""
-    from .refraction import AtmosphericRefraction
+    from ..frame.refraction import AtmosphericRefraction
 
     refr = solution.photo.refraction
     applied = refr is not None

@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .errors import ConvergenceError, GeometryError, InputError
+from ..errors import ConvergenceError, GeometryError, InputError
 from .exterior import ExteriorOrientation, ground_to_image, image_to_ground
 from .interior import InteriorOrientation
 from .refraction import AtmosphericRefraction

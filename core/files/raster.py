@@ -23,7 +23,7 @@ import xml.etree.ElementTree as ET
 
 from osgeo import gdal
 
-from .errors import InputError
+from ..errors import InputError
 
 # children of <VRTDataset> that place the raster on the ground
 _GEOREF_ELEMENTS = ("GeoTransform", "SRS", "GCPList")

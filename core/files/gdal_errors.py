@@ -27,8 +27,8 @@ import os
 
 from osgeo import gdal
 
-from . import OrientationError
-from .errors import RpcError
+from .. import OrientationError
+from ..errors import RpcError
 
 __all__ = ["GdalErrors", "check_tiff_blocks", "disk_hint"]
 

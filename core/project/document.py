@@ -34,9 +34,9 @@ import tempfile
 from dataclasses import dataclass, field
 from typing import Any
 
-from . import fileio
-from .errors import InputError, ProjectFileError
-from .tempfiles import remove_stale
+from ..errors import InputError, ProjectFileError
+from ..files import textfiles as fileio
+from ..files.tempfiles import remove_stale
 
 FORMAT_NAME = "rpc_ortho.project"
 FORMAT_VERSION = 1
@@ -278,7 +278,7 @@ def _text(value, where: str, allow_empty: bool = False) -> str:
 
 def _grid_name(value, where: str) -> str:
     """A geoid grid file name or path (core.geodesy.check_grid_name: no PROJ syntax)."""
-    from .geodesy import check_grid_name
+    from ..geodesy import check_grid_name
 
     try:
         return check_grid_name(_text(value, where))
@@ -730,7 +730,7 @@ def _settings_from_dict(s: dict, base_dir: str) -> Settings:
     dem = s.get("dem")
     dem_geoid = s.get("dem_geoid")
     if dem_geoid is not None:
-        from .dem_heights import check_geoid
+        from ..ortho.dem_heights import check_geoid
 
         try:
             dem_geoid = check_geoid(_text(dem_geoid, "settings.dem_geoid"))

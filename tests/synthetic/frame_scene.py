@@ -27,8 +27,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .errors import InputError
-from .exterior import ExteriorOrientation, ground_to_image, image_to_ground
+from core.errors import InputError
+from core.frame.exterior import ExteriorOrientation, ground_to_image, image_to_ground
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 JACKSBORO_NPZ = "/usr/share/matplotlib/mpl-data/sample_data/jacksboro_fault_dem.npz"
@@ -72,8 +72,8 @@ def write_geotiff(path: str, array: np.ndarray, geotransform=None, crs: str | No
     to a temporary file beside ``path``, checked, then renamed (RpcError when GDAL fails)."""
     from osgeo import gdal, osr
 
-    from .gdal_errors import GdalErrors, check_tiff_blocks
-    from .tempfiles import fsync_path, remove_stale, temp_path
+    from core.files.gdal_errors import GdalErrors, check_tiff_blocks
+    from core.files.tempfiles import fsync_path, remove_stale, temp_path
 
     arr = np.asarray(array)
     bands = arr[None] if arr.ndim == 2 else arr
@@ -685,7 +685,7 @@ def scene_project(scene: SyntheticScene, scan_path: str, dem_path: str | None = 
     Camera from the calibration report (distortion *table*, not the coefficients),
     fiducials and GCPs as measured (noisy), check points flagged `check`.
     """
-    from . import project as pj
+    from core.project import document as pj
 
     cam = scene.camera
     table = cam.distortion_table()
@@ -715,7 +715,7 @@ def scene_project(scene: SyntheticScene, scan_path: str, dem_path: str | None = 
 
 def write_project(scene: SyntheticScene, paths: dict, project_path: str | None = None) -> str:
     """Save the scene's orientation project beside the scan; returns its path."""
-    from . import project as pj
+    from core.project import document as pj
 
     path = project_path or pj.default_project_path(paths["scan"])
     pj.save(scene_project(scene, paths["scan"], paths.get("dem")), path)

@@ -44,7 +44,7 @@ from typing import Sequence
 
 import numpy as np
 
-from .errors import GeometryError, InputError
+from ..errors import GeometryError, InputError
 
 MODELS = {"affine": 6, "similarity": 4, "projective": 8}
 _MIN_POINTS = {"affine": 3, "similarity": 3, "projective": 4}

@@ -47,8 +47,8 @@ import pyproj
 from osgeo import gdal, osr
 from pyproj.exceptions import CRSError, ProjError
 
-from .errors import InputError
-from .geodesy import HeightConverter, check_grid_name
+from ..errors import InputError
+from ..geodesy import HeightConverter, check_grid_name
 
 DEM_HEIGHTS = ("auto", "ellipsoidal", "orthometric")
 """What the DEM's heights are: ``auto`` (its CRS says, else the RPC's record, else unknown),

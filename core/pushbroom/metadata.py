@@ -13,9 +13,9 @@ from typing import Any
 
 import numpy as np
 
-from . import fileio
-from .errors import SensorModelError
-from .pushbroom import Attitude, Ephemeris, LinearArray, PushbroomModel, parse_utc
+from ..errors import SensorModelError
+from ..files import textfiles as fileio
+from .model import Attitude, Ephemeris, LinearArray, PushbroomModel, parse_utc
 
 FORMAT_NAME = "rpcortho-pushbroom"
 FORMAT_VERSION = 1
@@ -197,7 +197,7 @@ def write_pushbroom(doc: dict, path: str, overwrite: bool = False) -> None:
     pushbroom_from_dict(doc)
     if os.path.exists(path) and not overwrite:
         raise SensorModelError(f"{path} exists; choose another name or allow overwriting")
-    from .project import write_atomically  # atomic, fsynced; no partial file at `path`
+    from ..project.document import write_atomically  # atomic, fsynced; no partial file at `path`
 
     try:
         write_atomically(os.path.abspath(path), json.dumps(doc, indent=1).encode("utf-8"))

@@ -15,7 +15,7 @@ import math
 
 import numpy as np
 
-from .pushbroom import geodetic_to_ecef, greenwich_sidereal_deg_from_j0, julian_day_0, parse_utc
+from core.pushbroom.model import geodetic_to_ecef, greenwich_sidereal_deg_from_j0, julian_day_0, parse_utc
 
 MU_EARTH_M3_S2 = 3.986004418e14
 
@@ -133,6 +133,6 @@ def synthetic_liss3_document(
 
 def synthetic_liss3_model(**kwargs):
     """The PushbroomModel of `synthetic_liss3_document(**kwargs)`."""
-    from .pushbroom_io import pushbroom_from_dict
+    from core.pushbroom.metadata import pushbroom_from_dict
 
     return pushbroom_from_dict(synthetic_liss3_document(**kwargs))

@@ -64,9 +64,9 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.linalg import solve_triangular
 
-from ._blas import blas_single_threaded
-from .errors import RpcError
-from .rpc import RpcModel, n_terms, pixel_to_rpc_image, rpc_terms
+from .._blas import blas_single_threaded
+from ..errors import RpcError
+from .model import RpcModel, n_terms, pixel_to_rpc_image, rpc_terms
 
 __all__ = [
     "RpcFit",

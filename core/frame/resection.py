@@ -30,7 +30,7 @@ from typing import Any
 
 import numpy as np
 
-from .errors import ConvergenceError, GeometryError, InputError
+from ..errors import ConvergenceError, GeometryError, InputError
 from .exterior import ExteriorOrientation, angles_from_rotation, rotation_matrix
 
 _EX = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]])
@@ -713,7 +713,7 @@ def resect_photo(
             raise InputError(f"Unknown ground frame {frame!r}; use None, 'enu' or a GroundFrame object.")
         if crs is None:
             raise InputError("The local ENU frame needs the CRS of the GCP coordinates; give crs=…")
-        from .geodesy import LocalEnuFrame
+        from ..geodesy import LocalEnuFrame
 
         frame = LocalEnuFrame.centred_on(xyz[:, 0], xyz[:, 1], xyz[:, 2], crs)
     if frame is not None:

@@ -27,7 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import InputError
+from ..errors import InputError
 
 
 def bertram_k_urad(flying_height_m: float, terrain_height_m: float) -> float:

@@ -19,8 +19,8 @@ import numpy as np
 import pyproj
 from osgeo import gdal
 
-from .errors import InputError
-from .geodesy import crs_from_user
+from ..errors import InputError
+from ..geodesy import crs_from_user
 
 
 def check_points_of(project) -> list:

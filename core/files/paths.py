@@ -36,8 +36,8 @@ from collections.abc import Iterable, Sequence
 
 from osgeo import gdal
 
-from .errors import InputError
-from .project import PROJECT_SUFFIX
+from ..errors import InputError
+from ..project.document import PROJECT_SUFFIX
 
 __all__ = [
     "PROJECT_KEY",

@@ -47,11 +47,11 @@ from typing import Union
 import numpy as np
 from osgeo import gdal
 
-from .errors import RpcError
-from .gdal_errors import GdalErrors, check_tiff_blocks, disk_hint
-from .raster import pixel_space_vrt_xml, strip_georeference
-from .rpc import RpcModel
-from .tempfiles import fsync_path, remove_stale, temp_path
+from ..errors import RpcError
+from ..files.gdal_errors import GdalErrors, check_tiff_blocks, disk_hint
+from ..files.raster import pixel_space_vrt_xml, strip_georeference
+from ..files.tempfiles import fsync_path, remove_stale, temp_path
+from .model import RpcModel
 
 __all__ = [
     "GEOID_GRID_KEY",

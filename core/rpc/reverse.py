@@ -23,10 +23,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import RpcError
-from .pushbroom import geodetic_to_ecef
-from .rpc import n_terms, pixel_to_rpc_image, rpc_terms
-from .rpc_fit import _solve_rational
+from ..errors import RpcError
+from ..pushbroom.model import geodetic_to_ecef
+from .fit import _solve_rational
+from .model import n_terms, pixel_to_rpc_image, rpc_terms
 
 
 @dataclass
@@ -237,7 +237,7 @@ def fit_and_validate(
     """Forward RPC (core.rpc_fit terrain-independent, image-side grid) and reverse RPC of a rigorous
     sensor, both validated at the same independent check points. Returns
     {"rpc_fit": RpcFit, "reverse": ReverseRpc, "report": JSON-ready dict}."""
-    from .rpc_fit import fit_rpc_terrain_independent
+    from .fit import fit_rpc_terrain_independent
 
     margin = grid_margin(sensor)
     fit = fit_rpc_terrain_independent(

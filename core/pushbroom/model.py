@@ -36,8 +36,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import geodesy
-from .errors import SensorModelError
+from .. import geodesy
+from ..errors import SensorModelError
 
 WGS84_A = 6378137.0
 WGS84_F = 1.0 / 298.257223563

@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .errors import RpcError
+from ..errors import RpcError
 
 __all__ = [
     "PIXEL_CENTRE_OFFSET",

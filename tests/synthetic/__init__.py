@@ -30,9 +30,9 @@ from typing import Union
 
 import numpy as np
 
-from core.camera import FrameCamera, FramePhoto, RadialDistortion
-from core.exterior import ExteriorOrientation
-from core.interior import InteriorOrientation
+from core.frame.camera import FrameCamera, FramePhoto, RadialDistortion
+from core.frame.exterior import ExteriorOrientation
+from core.frame.interior import InteriorOrientation
 
 FILM_MM = 230.0
 

@@ -1,0 +1,1 @@
+"""The orthophoto: planning, the warp through GDAL, ellipsoidal DEM heights, accuracy."""

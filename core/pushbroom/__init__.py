@@ -1,0 +1,1 @@
+"""The push-broom line-of-sight sensor model and its scene metadata reader."""
