@@ -459,6 +459,14 @@
         <source>…</source>
         <translation>…</translation>
     </message>
+    <message>
+        <source>RMS {rms_um:.1f} µm = {rms_px:.2f} px · {sigma0} · redundancy {red} · scan pixel {pix:.2f} µm</source>
+        <translation>RMS {rms_um:.1f} µm = {rms_px:.2f} px · {sigma0} · fölösmérés {red} · szkennelési pixel {pix:.2f} µm</translation>
+    </message>
+    <message>
+        <source>another mark</source>
+        <translation>még egy keretjelet</translation>
+    </message>
 </context>
 <context>
     <name>GcpDock</name>
@@ -738,6 +746,30 @@
         <source>|v| (px)</source>
         <translation>|v| (px)</translation>
     </message>
+    <message>
+        <source>DEM {name}</source>
+        <translation>DEM {name}</translation>
+    </message>
+    <message>
+        <source>GCP file</source>
+        <translation>pontfájl</translation>
+    </message>
+    <message>
+        <source>Nothing to export: open a scan and place GCPs first.</source>
+        <translation>Nincs mit exportálni: előbb nyisson meg egy szkennelt képet, és helyezzen el illesztőpontokat.</translation>
+    </message>
+    <message>
+        <source>RMS {px:.2f} px · {um:.1f} µm · {m:.3f} m on {n} GCPs · scale 1:{scale:.0f} · {sigma0}</source>
+        <translation>RMS {px:.2f} px · {um:.1f} µm · {m:.3f} m, {n} illesztőponton · méretarány 1:{scale:.0f} · {sigma0}</translation>
+    </message>
+    <message>
+        <source>a 4th GCP</source>
+        <translation>egy 4. illesztőpontot</translation>
+    </message>
+    <message>
+        <source>typed</source>
+        <translation>beírt</translation>
+    </message>
 </context>
 <context>
     <name>RpcOrtho</name>
@@ -764,6 +796,18 @@
     <message>
         <source>The position col {col:.1f}, row {row:.1f} px is outside the scan (0…{w} × 0…{h} px): nothing was placed.</source>
         <translation>Az oszlop {col:.1f}, sor {row:.1f} px pozíció a szkennelt képen kívül esik (0…{w} × 0…{h} px): semmi sem került elhelyezésre.</translation>
+    </message>
+    <message>
+        <source>Project file: {file}</source>
+        <translation>Projektfájl: {file}</translation>
+    </message>
+    <message>
+        <source>σ0 not estimable without redundancy (add {needed})</source>
+        <translation>σ0 fölösmérés nélkül nem becsülhető (adjon hozzá {needed})</translation>
+    </message>
+    <message>
+        <source>σ0 {s0:.1f} µm</source>
+        <translation>σ0 {s0:.1f} µm</translation>
     </message>
 </context>
 <context>

@@ -9,6 +9,7 @@ Pixel convention as in `scan_canvas`: the canvas shows the scan with `x = col`, 
 from __future__ import annotations
 
 import math
+import os
 
 from qgis.PyQt.QtCore import QCoreApplication, Qt
 from qgis.PyQt.QtGui import QKeySequence
@@ -30,6 +31,14 @@ def fmt_number(v, digits: int = 3) -> str:
     except (TypeError, ValueError):
         return str(v)
     return f"{f:.{digits}f}" if math.isfinite(f) else ""
+
+
+def sigma0_text(sigma0_um: float, redundancy: int, needed: str) -> str:
+    """ "σ0 1.2 µm", or — with no redundancy (as many observations as unknowns, σ0 undefined) —
+    a sentence saying so and what to add (`needed`, e.g. "a 4th mark"), never "σ0 nan µm"."""
+    if redundancy > 0 and sigma0_um is not None and math.isfinite(sigma0_um):
+        return tr("σ0 {s0:.1f} µm").format(s0=sigma0_um)
+    return tr("σ0 not estimable without redundancy (add {needed})").format(needed=needed)
 
 
 def parse_number(text: str) -> float | None:
@@ -117,9 +126,39 @@ class ScanDockMixin:
         """The label in the dock that shows the last message."""
         raise NotImplementedError
 
+    def _setup_status(self) -> None:
+        """Status lines that never go stale: the last message is cleared by the next edit of the
+        session (a message reports the step before it), and when another scan is opened the save
+        line names that scan's project file instead of the previous scan's."""
+        self.session.changed.connect(self._clear_stale_message)
+        self.session.scan_changed.connect(self._show_project_file)
+        self._show_project_file()
+
+    def _cleanup_status(self) -> None:
+        disconnect_quietly(
+            (self.session.changed, self._clear_stale_message),
+            (self.session.scan_changed, self._show_project_file),
+        )
+
+    def _clear_stale_message(self) -> None:
+        label = self._message_label()
+        if getattr(self, "_last_message", None) and label.text() == self._last_message:
+            label.setText("")
+        self._last_message = ""
+
+    def _show_project_file(self) -> None:
+        path = self.session.project_path
+        if path:
+            self.saveLabel.setText(tr("Project file: {file}").format(file=os.path.basename(path)))
+            self.saveLabel.setToolTip(path)
+        else:
+            self.saveLabel.setText("")
+            self.saveLabel.setToolTip("")
+
     def _message(self, text: str, error: bool = False) -> None:
         """Show `text` in the dock and in the QGIS message bar (critical if `error`)."""
         self._message_label().setText(text)
+        self._last_message = text
         if self.iface is not None and hasattr(self.iface, "messageBar"):
             try:
                 from qgis.core import Qgis

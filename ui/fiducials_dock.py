@@ -29,7 +29,7 @@ from qgis.PyQt.QtWidgets import (
 )
 
 from .commands import PlaceFiducialCommand, SessionStateCommand
-from .dock_base import ScanDockMixin, disconnect_quietly, nearest_id
+from .dock_base import ScanDockMixin, disconnect_quietly, nearest_id, sigma0_text
 from .dock_base import fmt_number as _fmt
 from .dock_base import parse_number as _number
 from .scan_canvas import map_to_pixel, scan_layer, xy_to_pixel
@@ -329,6 +329,7 @@ class FiducialsDock(ScanDockMixin, QDockWidget, FORM_CLASS):
         QgsProject.instance().layersAdded.connect(self._on_layers_changed)
         QgsProject.instance().layersRemoved.connect(self._on_layers_changed)
         self.session.saved.connect(self._on_saved)
+        self._setup_status()
         self.session.save_failed.connect(self._on_save_failed)
         self.refresh_scan_list()
         self.refresh_library()
@@ -896,12 +897,12 @@ class FiducialsDock(ScanDockMixin, QDockWidget, FORM_CLASS):
         if io is not None:
             self.rmsLabel.setText(
                 tr(
-                    "RMS {rms_um:.1f} µm = {rms_px:.2f} px · σ0 {s0:.1f} µm · redundancy {red} · "
+                    "RMS {rms_um:.1f} µm = {rms_px:.2f} px · {sigma0} · redundancy {red} · "
                     "scan pixel {pix:.2f} µm"
                 ).format(
                     rms_um=io.rms_um,
                     rms_px=io.rms_px,
-                    s0=io.sigma0_um,
+                    sigma0=sigma0_text(io.sigma0_um, io.redundancy, tr("another mark")),
                     red=io.redundancy,
                     pix=io.pixel_size_um,
                 )
@@ -992,6 +993,7 @@ class FiducialsDock(ScanDockMixin, QDockWidget, FORM_CLASS):
 
     def cleanup(self) -> None:
         """Called by the plugin's unload: stop tools and tasks, drop signal links."""
+        self._cleanup_status()
         disconnect_quietly(
             (self.session.changed, self.refresh),
             (self.session.scan_changed, self._on_scan_changed),

@@ -40,7 +40,7 @@ from qgis.PyQt.QtGui import QColor, QDesktopServices, QKeySequence
 from qgis.PyQt.QtWidgets import QDockWidget, QFileDialog, QTableWidgetItem
 
 from .commands import AddGcpCommand, DeleteGcpCommand, EditGcpCommand, SessionStateCommand
-from .dock_base import ScanDockMixin, disconnect_quietly, nearest_id
+from .dock_base import ScanDockMixin, disconnect_quietly, nearest_id, sigma0_text
 from .dock_base import fmt_number as _fmt
 from .dock_base import parse_number as _number
 from .scan_canvas import PointPickTool, map_to_pixel, xy_to_pixel
@@ -103,6 +103,14 @@ def sample_bilinear(layer: QgsRasterLayer, x: float, y: float, band: int = 1) ->
     top = vals[0] * (1 - fu) + vals[1] * fu
     bottom = vals[2] * (1 - fu) + vals[3] * fu
     return float(top * (1 - fv) + bottom * fv)
+
+
+def z_source_text(z_source: str) -> str:
+    """The table's words for a GCP's `z_source` (project-format.md): typed, from the GCP file,
+    or sampled from the DEM layer named."""
+    if z_source.startswith("dem:"):
+        return tr("DEM {name}").format(name=z_source[4:])
+    return {"manual": tr("typed"), "gcp file": tr("GCP file")}.get(z_source, z_source)
 
 
 class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
@@ -169,6 +177,7 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
         self.session.changed.connect(self.refresh)
         self.session.scan_changed.connect(self._on_scan_changed)
         self.session.saved.connect(self._on_saved)
+        self._setup_status()
         self._on_scan_changed()
 
     # --- CRS / DEM -----------------------------------------------------------------
@@ -431,6 +440,8 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
             gid = p.id if p.id not in used else f"{p.id}_{len(used) + 1}"
             used.add(gid)
             z, zsrc = p.z, p.z_source
+            if z is not None and zsrc == "manual":
+                zsrc = "gcp file"  # read from the file, not typed: the format's word for it
             if z is None:
                 z = self.sample_dem(p.x, p.y, p.crs)
                 zsrc = "dem:" + self.dem_layer().name() if z is not None else "manual"
@@ -454,6 +465,9 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
     def export_points(self, path: str | None = None) -> str:
         from ..core.project import document as cp
 
+        if self.session.scan_path is None or not self.session.gcps:
+            self._message(tr("Nothing to export: open a scan and place GCPs first."), error=True)
+            return ""
         if not path:
             path, _ = QFileDialog.getSaveFileName(
                 self, tr("Export GCPs"), "", tr("Georeferencer points (*.points);;CSV (*.csv)")
@@ -498,7 +512,9 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
                         id=g.id, src=g.crs or self.session.crs, dst=crs
                     )
                 )
-            out.append(dataclasses.replace(g, x=xy[0], y=xy[1], crs=None))
+            # the Georeferencer has no check points: a check point is written with enable=0, so
+            # that it never enters a transformation fitted from the file
+            out.append(dataclasses.replace(g, x=xy[0], y=xy[1], crs=None, enabled=g.enabled and not g.check))
         return out
 
     # --- processing actions ---------------------------------------------------------------
@@ -733,7 +749,7 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
                     C_X: _fmt(None if xy is None else xy[0], xy_digits),
                     C_Y: _fmt(None if xy is None else xy[1], xy_digits),
                     C_Z: _fmt(g.get("z"), 2),
-                    C_ZSRC: g.get("z_source", ""),
+                    C_ZSRC: z_source_text(g.get("z_source", "")) if g.get("z") is not None else "",
                     C_VPX: _fmt(r.length_px, 2) if r is not None else "",
                     C_VM: _fmt(r.length_m, 3) if r is not None else "",
                 }
@@ -758,9 +774,14 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
         if s.resection is not None:
             rr = s.resection
             text = tr(
-                "RMS {px:.2f} px · {um:.1f} µm · {m:.3f} m on {n} GCPs · scale 1:{scale:.0f} · σ0 {s0:.1f} µm"
+                "RMS {px:.2f} px · {um:.1f} µm · {m:.3f} m on {n} GCPs · scale 1:{scale:.0f} · {sigma0}"
             ).format(
-                px=rr.rms_px, um=rr.rms_um, m=rr.rms_m, n=len(rr.residuals), scale=rr.scale, s0=rr.sigma0_um
+                px=rr.rms_px,
+                um=rr.rms_um,
+                m=rr.rms_m,
+                n=len(rr.residuals),
+                scale=rr.scale,
+                sigma0=sigma0_text(rr.sigma0_um, rr.redundancy, tr("a 4th GCP")),
             )
             if rr.checks:
                 text += " · " + tr("check points RMS {m:.3f} m").format(m=rr.check_rms_m)
@@ -876,6 +897,7 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
 
     def cleanup(self) -> None:
         """Called by the plugin's unload: restore the map tool, remove markers, stop tasks."""
+        self._cleanup_status()
         disconnect_quietly(
             (self.session.changed, self.refresh),
             (self.session.scan_changed, self._on_scan_changed),

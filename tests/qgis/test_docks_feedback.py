@@ -1,0 +1,117 @@
+"""What the docks tell the user (issue 16): σ0 without redundancy, messages that do not go
+stale, where Z came from, what Export writes and says.
+
+Truth: the synthetic scene (tests/synthetic/frame_scene.py) and the files written by the dock,
+read back with the core's own readers.
+"""
+
+from __future__ import annotations
+
+import os
+
+import pytest
+from qgis.core import QgsCoordinateReferenceSystem
+
+from tests.qgis.test_docks_support import camera_state, write_gcp_csv, write_scene_files
+
+
+@pytest.fixture
+def docks(tmp_path, monkeypatch, make_docks):
+    monkeypatch.setenv("RPC_ORTHO_CAMERA_LIBRARY", os.path.join(str(tmp_path), "cameras"))
+    session, stack, fid, gcp = make_docks(shown=False)
+    scene, scan, dem = write_scene_files(str(tmp_path))
+    return scene, scan, session, stack, fid, gcp
+
+
+def _camera(fid, scene):
+    fid._camera_edit("camera", lambda s: s.__setitem__("camera", camera_state(scene)))
+
+
+def test_sigma0_with_three_marks_or_three_gcps_is_no_nan(docks, tmp_path):
+    scene, scan, session, stack, fid, gcp = docks
+    fid.open_scan(scan)
+    _camera(fid, scene)
+    ids = list(scene.fiducials_px)
+    for k in ids[:3]:  # affine: 6 parameters from 3 marks, redundancy 0
+        fid.place_mark(k, *scene.fiducials_px[k])
+    assert session.interior is not None and session.interior.redundancy == 0
+    text = fid.rmsLabel.text()
+    assert "nan" not in text.lower() and "σ0 not estimable" in text, text
+    fid.place_mark(ids[3], *scene.fiducials_px[ids[3]])
+    assert session.interior.redundancy == 2
+    assert f"σ0 {session.interior.sigma0_um:.1f} µm" in fid.rmsLabel.text()
+    for k in ids[4:]:
+        fid.place_mark(k, *scene.fiducials_px[k])
+    # three GCPs: 6 unknowns of the resection, redundancy 0
+    path = os.path.join(str(tmp_path), "three.csv")
+    with open(path, "w") as f:
+        f.write("id,col,row,x,y,z,check\n")
+        for p in scene.gcps[:3]:
+            f.write(f"{p.id},{p.col},{p.row},{p.x},{p.y},{p.z},0\n")
+    gcp.crsWidget.setCrs(QgsCoordinateReferenceSystem(scene.crs))
+    assert gcp.import_points(path) == 3
+    assert session.resection is not None and session.resection.redundancy == 0
+    text = gcp.rmsLabel.text()
+    assert "nan" not in text.lower() and "σ0 not estimable" in text, text
+
+
+def test_messages_do_not_go_stale(docks, tmp_path):
+    scene, scan, session, stack, fid, gcp = docks
+    fid.open_scan(scan)
+    _camera(fid, scene)
+    assert fid.save_camera()
+    assert "Camera saved" in fid.overviewLabel.text()
+    k = next(iter(scene.fiducials_px))
+    fid.place_mark(k, *scene.fiducials_px[k])  # the next edit: the message is history
+    assert "Camera saved" not in fid.overviewLabel.text()
+    assert fid.saveLabel.text() == "Saved scan.rpcortho.json"
+    # another scan: the save line names its project, not the previous scan's
+    import shutil
+
+    other = os.path.join(str(tmp_path), "scan2.tif")
+    shutil.copy(scan, other)
+    fid.open_scan(other)
+    for dock in (fid, gcp):
+        assert "scan.rpcortho.json" not in dock.saveLabel.text(), dock.saveLabel.text()
+    assert "scan2.rpcortho.json" in fid.saveLabel.text()
+    fid.open_scan(scan)
+    assert "scan2" not in fid.saveLabel.text() and "scan.rpcortho.json" in fid.saveLabel.text()
+
+
+def test_imported_z_is_shown_as_imported_and_typed_z_as_typed(docks, tmp_path):
+    from rpc_ortho.ui.gcp_dock import C_ZSRC
+
+    scene, scan, session, stack, fid, gcp = docks
+    fid.open_scan(scan)
+    gcp.crsWidget.setCrs(QgsCoordinateReferenceSystem(scene.crs))
+    gcp.import_points(write_gcp_csv(os.path.join(str(tmp_path), "g.csv"), scene))
+    assert {g["z_source"] for g in session.gcps} == {"gcp file"}
+    assert gcp.gcpTable.item(0, C_ZSRC).text() == "GCP file"
+    gid = session.gcps[0]["id"]
+    from rpc_ortho.ui.commands import EditGcpCommand
+
+    stack.push(EditGcpCommand(session, gid, "z", z=101.0, z_source="manual"))
+    row = session.gcp_index(gid)
+    assert gcp.gcpTable.item(row, C_ZSRC).text() == "typed"
+
+
+def test_export_writes_check_points_disabled_and_no_scan_says_so(docks, tmp_path):
+    from core.project.document import read_georeferencer_points
+
+    scene, scan, session, stack, fid, gcp = docks
+    out = os.path.join(str(tmp_path), "none.points")
+    assert gcp.export_points(out) == ""
+    assert not os.path.exists(out)
+    assert "Nothing to export" in gcp.saveLabel.text() and "Exported 0" not in gcp.saveLabel.text()
+    fid.open_scan(scan)
+    gcp.crsWidget.setCrs(QgsCoordinateReferenceSystem(scene.crs))
+    path = os.path.join(str(tmp_path), "g.csv")
+    with open(path, "w") as f:
+        f.write("id,col,row,x,y,z,check\n")
+        for i, p in enumerate(scene.gcps):
+            f.write(f"{p.id},{p.col},{p.row},{p.x},{p.y},{p.z},{int(i < 2)}\n")
+    assert gcp.import_points(path) == len(scene.gcps)
+    assert gcp.export_points(out) == out
+    back = read_georeferencer_points(out).gcps
+    assert [g.enabled for g in back] == [i >= 2 for i in range(len(scene.gcps))]
+    assert f"Exported {len(scene.gcps)} GCPs" in gcp.saveLabel.text()
