@@ -159,6 +159,18 @@ def ecef_to_geodetic(x, y, z, ellipsoid: str = "WGS84") -> tuple[np.ndarray, np.
     return np.degrees(lam), np.degrees(phi), h
 
 
+def geodetic_to_ecef_xyz(lon, lat, h, ellipsoid: str = "WGS84") -> np.ndarray:
+    """Geodetic (lon°, lat°, ellipsoidal h m) → ECEF (…, 3) m: :func:`geodetic_to_ecef`, stacked."""
+    x, y, z = geodetic_to_ecef(lon, lat, h, ellipsoid)
+    return np.stack(np.broadcast_arrays(x, y, z), axis=-1)
+
+
+def ecef_xyz_to_geodetic(xyz, ellipsoid: str = "WGS84") -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """ECEF (…, 3) m → geodetic (lon°, lat°, h m): :func:`ecef_to_geodetic` of the stacked form."""
+    xyz = np.asarray(xyz, dtype=float)
+    return ecef_to_geodetic(xyz[..., 0], xyz[..., 1], xyz[..., 2], ellipsoid)
+
+
 def enu_rotation(lon0: float, lat0: float) -> np.ndarray:
     """3×3 matrix whose rows are the east, north and up unit vectors (ECEF) at lon0°, lat0°."""
     lam, phi = np.radians(lon0), np.radians(lat0)
@@ -379,6 +391,52 @@ def check_grid_name(grid) -> str:
             "quotes or commas."
         )
     return grid
+
+
+GRID_SUFFIXES = (".gtx", ".tif", ".tiff", ".byn", ".gsb", ".gvb", ".asc", ".grd", ".nc")
+"""File endings of PROJ geoid grids: a geoid named with one is a grid file, not a CRS."""
+
+
+def is_grid_name(text: str) -> bool:
+    """Whether `text` names a grid file: a known grid ending, a path, or an existing file."""
+    t = text.strip()
+    if t.lower().endswith(GRID_SUFFIXES) or os.sep in t or "/" in t:
+        return True
+    try:
+        return os.path.isfile(t)
+    except (ValueError, OSError):  # e.g. an embedded NUL: not a file (check_grid_name refuses it)
+        return False
+
+
+def vertical_crs(text: str) -> pyproj.CRS | None:
+    """The vertical CRS `text` names (a compound CRS's vertical part), else None."""
+    try:
+        crs = pyproj.CRS.from_user_input(text)
+    except (CRSError, ProjError, TypeError, ValueError):
+        return None
+    if crs.is_vertical and not crs.is_compound:
+        return crs
+    if crs.is_compound:
+        sub = [c for c in crs.sub_crs_list if c.is_vertical]
+        return sub[0] if sub else None
+    return None
+
+
+def check_geoid(geoid: str) -> str:
+    """`geoid` if it is a grid file name/path (no PROJ syntax) or a vertical CRS, else InputError."""
+    if not isinstance(geoid, str) or not geoid.strip():
+        raise InputError(
+            "Name the geoid: a grid file (e.g. egm96_15.gtx) or a vertical CRS (e.g. EPSG:3855)."
+        )
+    text = geoid.strip()
+    if is_grid_name(text):
+        return check_grid_name(text)
+    if vertical_crs(text) is not None:
+        return text
+    raise InputError(
+        f"The geoid {geoid!r} is neither a grid file name or path (e.g. egm96_15.gtx, "
+        "us_nga_egm08_25.tif, /path/geoid.gtx) nor a vertical CRS (e.g. EPSG:3855 EGM2008 height)."
+    )
 
 
 class HeightConverter:

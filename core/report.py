@@ -43,7 +43,7 @@ from datetime import datetime, timezone
 
 import numpy as np
 
-from .project.document import write_atomically
+from .files.tempfiles import write_atomically
 
 REPORT_FORMAT = "rpc_ortho.accuracy_report"
 REPORT_VERSION = 1

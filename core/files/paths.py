@@ -37,10 +37,10 @@ from collections.abc import Iterable, Sequence
 from osgeo import gdal
 
 from ..errors import InputError
-from ..project.document import PROJECT_SUFFIX
 
 __all__ = [
     "PROJECT_KEY",
+    "PROJECT_SUFFIX",
     "check_outputs",
     "is_own_output",
     "keep_backup",
@@ -48,6 +48,9 @@ __all__ = [
     "raster_files",
     "same_file",
 ]
+
+PROJECT_SUFFIX = ".rpcortho.json"
+"""The file name ending of an orientation project (core.project)."""
 
 PROJECT_KEY = "RPCORTHO_PROJECT"
 """GDAL metadata key (default domain) of our outputs: the project file they were made for."""

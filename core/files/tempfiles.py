@@ -19,8 +19,16 @@ import os
 import re
 import secrets
 import shutil
+import tempfile
 
-__all__ = ["fsync_path", "remove_stale", "temp_path", "temp_prefix"]
+__all__ = [
+    "BackupNotUpdatedError",
+    "fsync_path",
+    "remove_stale",
+    "temp_path",
+    "temp_prefix",
+    "write_atomically",
+]
 
 
 def temp_prefix(final_path: str) -> str:
@@ -51,8 +59,8 @@ def _pid_alive(pid: int) -> bool:
 
 
 def remove_stale(final_path: str) -> list[str]:
-    """Remove the temporary files and folders of :func:`temp_path` (and core.project's
-    ``write_atomically``) for ``final_path`` whose writing process is gone; return their paths.
+    """Remove the temporary files and folders of :func:`temp_path` (and
+    :func:`write_atomically`'s) for ``final_path`` whose writing process is gone; return their paths.
     Errors are ignored (the clean-up is best effort; it never touches other names)."""
     final_path = os.path.abspath(final_path)
     folder, name = os.path.split(final_path)
@@ -90,3 +98,66 @@ def fsync_path(path: str) -> None:
         pass
     finally:
         os.close(fd)
+
+
+class BackupNotUpdatedError(OSError):
+    """The new file is in place but the previous version could not be kept as `.bak`."""
+
+
+def write_atomically(path: str, data: bytes, keep_backup: bool = False) -> None:
+    """Write `data` to `path` atomically; with `keep_backup`, the previous file becomes `path.bak`.
+
+    Order: new temp file (fsync) → copy of the old file to a second temp file (fsync) →
+    rename the new file into place → rename the copy to `.bak`. A failure before the
+    first rename leaves both `path` and the old `.bak` untouched. A symlink is followed:
+    its target is replaced (the link stays a link) and `.bak` goes beside the target. A new file gets the
+    umask's permissions, a replaced one keeps its own. Raises OSError.
+    """
+    path = os.path.realpath(path)  # through a symlink: update its target, keep .bak beside it
+    folder = os.path.dirname(path)
+    name = os.path.basename(path)
+    tmp_paths = []
+    tmp_b = None
+    remove_stale(path)  # temporary files of an earlier run that was killed
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{name}.{os.getpid()}-", suffix=".tmp", dir=folder)
+        tmp_paths.append(tmp)
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+            f.flush()
+            os.fsync(f.fileno())
+        if os.path.exists(path):
+            shutil.copymode(path, tmp)
+            if keep_backup:
+                fd_b, tmp_b = tempfile.mkstemp(
+                    prefix=f".{name}.{os.getpid()}-", suffix=".bak.tmp", dir=folder
+                )
+                tmp_paths.append(tmp_b)
+                with os.fdopen(fd_b, "wb") as fb, open(path, "rb") as fo:
+                    shutil.copyfileobj(fo, fb)
+                    fb.flush()
+                    os.fsync(fb.fileno())
+                shutil.copymode(path, tmp_b)
+        else:
+            os.chmod(tmp, 0o666 & ~_umask())
+        os.replace(tmp, path)
+        tmp_paths.remove(tmp)
+        if tmp_b is not None:
+            try:
+                os.replace(tmp_b, path + ".bak")
+            except OSError as exc:
+                raise BackupNotUpdatedError(exc.errno, exc.strerror or str(exc)) from None
+            tmp_paths.remove(tmp_b)
+        fsync_path(folder)  # the rename itself
+    finally:
+        for t in tmp_paths:
+            try:
+                os.unlink(t)
+            except OSError:
+                pass
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask

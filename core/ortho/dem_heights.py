@@ -36,7 +36,6 @@ at ``i + 0.5``).
 from __future__ import annotations
 
 import math
-import os
 import uuid
 import weakref
 from dataclasses import dataclass
@@ -48,7 +47,7 @@ from osgeo import gdal, osr
 from pyproj.exceptions import CRSError, ProjError
 
 from ..errors import InputError
-from ..geodesy import HeightConverter, check_grid_name
+from ..geodesy import HeightConverter, check_geoid, check_grid_name, is_grid_name, vertical_crs
 
 DEM_HEIGHTS = ("auto", "ellipsoidal", "orthometric")
 """What the DEM's heights are: ``auto`` (its CRS says, else the RPC's record, else unknown),
@@ -65,7 +64,6 @@ LATTICE_M = 30.0
 them; the interpolation is checked against PROJ at ~4000 cells and dropped (every cell by
 PROJ) if it is off by more than `LATTICE_TOLERANCE_M`."""
 LATTICE_TOLERANCE_M = 0.001
-GRID_SUFFIXES = (".gtx", ".tif", ".tiff", ".byn", ".gsb", ".gvb", ".asc", ".grd", ".nc")
 
 
 @dataclass
@@ -96,46 +94,6 @@ def geoid_label(geoid: str | None) -> str:
         except (CRSError, ProjError):
             return "a vertical CRS"
     return geoid
-
-
-def _is_grid_name(text: str) -> bool:
-    t = text.strip()
-    if t.lower().endswith(GRID_SUFFIXES) or os.sep in t or "/" in t:
-        return True
-    try:
-        return os.path.isfile(t)
-    except (ValueError, OSError):  # e.g. an embedded NUL: not a file (check_grid_name refuses it)
-        return False
-
-
-def _vertical_crs(text: str) -> pyproj.CRS | None:
-    try:
-        crs = pyproj.CRS.from_user_input(text)
-    except (CRSError, ProjError, TypeError, ValueError):
-        return None
-    if crs.is_vertical and not crs.is_compound:
-        return crs
-    if crs.is_compound:
-        sub = [c for c in crs.sub_crs_list if c.is_vertical]
-        return sub[0] if sub else None
-    return None
-
-
-def check_geoid(geoid: str) -> str:
-    """`geoid` if it is a grid file name/path (no PROJ syntax) or a vertical CRS, else InputError."""
-    if not isinstance(geoid, str) or not geoid.strip():
-        raise InputError(
-            "Name the geoid: a grid file (e.g. egm96_15.gtx) or a vertical CRS (e.g. EPSG:3855)."
-        )
-    text = geoid.strip()
-    if _is_grid_name(text):
-        return check_grid_name(text)
-    if _vertical_crs(text) is not None:
-        return text
-    raise InputError(
-        f"The geoid {geoid!r} is neither a grid file name or path (e.g. egm96_15.gtx, "
-        "us_nga_egm08_25.tif, /path/geoid.gtx) nor a vertical CRS (e.g. EPSG:3855 EGM2008 height)."
-    )
 
 
 def _srs_from(dem_ds: gdal.Dataset) -> osr.SpatialReference:
@@ -177,7 +135,7 @@ def resolve_dem_heights(
         return DemHeights("ellipsoidal", None, "declared")
     vertical = None
     if dem_srs.IsCompound():
-        vertical = _vertical_crs(dem_srs.ExportToWkt(["FORMAT=WKT2_2019"]))
+        vertical = vertical_crs(dem_srs.ExportToWkt(["FORMAT=WKT2_2019"]))
     if choice == "orthometric":
         if geoid:
             return DemHeights("orthometric", geoid, "declared")
@@ -218,11 +176,11 @@ class _Undulation:
         self.horizontal = _pyproj_crs(horizontal_srs(dem_srs))
         self.grid = None
         self.compound = None
-        if _is_grid_name(geoid):
+        if is_grid_name(geoid):
             self.grid = HeightConverter(geoid)
             self._to_lonlat = pyproj.Transformer.from_crs(self.horizontal, "EPSG:4326", always_xy=True)
             return
-        vertical = _vertical_crs(geoid)
+        vertical = vertical_crs(geoid)
         if vertical is None:
             raise InputError(f"{geoid_label(geoid)} is not a vertical CRS or a geoid grid")
         try:

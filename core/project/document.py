@@ -29,18 +29,16 @@ import io
 import json
 import math
 import os
-import shutil
-import tempfile
 from dataclasses import dataclass, field
 from typing import Any
 
 from ..errors import InputError, ProjectFileError
 from ..files import textfiles as fileio
-from ..files.tempfiles import remove_stale
+from ..files.paths import PROJECT_SUFFIX
+from ..files.tempfiles import BackupNotUpdatedError, write_atomically
 
 FORMAT_NAME = "rpc_ortho.project"
 FORMAT_VERSION = 1
-PROJECT_SUFFIX = ".rpcortho.json"
 
 INTERIOR_MODELS = ("affine", "similarity", "projective")
 FRAMES = ("projected", "enu")
@@ -730,7 +728,7 @@ def _settings_from_dict(s: dict, base_dir: str) -> Settings:
     dem = s.get("dem")
     dem_geoid = s.get("dem_geoid")
     if dem_geoid is not None:
-        from ..ortho.dem_heights import check_geoid
+        from ..geodesy import check_geoid
 
         try:
             dem_geoid = check_geoid(_text(dem_geoid, "settings.dem_geoid"))
@@ -863,7 +861,7 @@ def save(project: Project, path: str, keep_backup: bool = True) -> None:
         ) from None
     try:
         write_atomically(path, text.encode("utf-8"), keep_backup=keep_backup)
-    except _BackupNotUpdatedError as exc:
+    except BackupNotUpdatedError as exc:
         raise ProjectFileError(
             f"Project saved to {path}, but the previous version could not be kept as "
             f"{os.path.basename(path)}.bak: {exc.strerror or exc}."
@@ -873,82 +871,6 @@ def save(project: Project, path: str, keep_backup: bool = True) -> None:
             f"Project not saved to {path}: {exc.strerror or exc}. The file on disk is unchanged; "
             "choose a folder you can write to."
         ) from None
-
-
-class _BackupNotUpdatedError(OSError):
-    """The new file is in place but the previous version could not be kept as `.bak`."""
-
-
-def write_atomically(path: str, data: bytes, keep_backup: bool = False) -> None:
-    """Write `data` to `path` atomically; with `keep_backup`, the previous file becomes `path.bak`.
-
-    Order: new temp file (fsync) → copy of the old file to a second temp file (fsync) →
-    rename the new file into place → rename the copy to `.bak`. A failure before the
-    first rename leaves both `path` and the old `.bak` untouched. A symlink is followed:
-    its target is replaced (the link stays a link) and `.bak` goes beside the target. A new file gets the
-    umask's permissions, a replaced one keeps its own. Raises OSError.
-    """
-    path = os.path.realpath(path)  # through a symlink: update its target, keep .bak beside it
-    folder = os.path.dirname(path)
-    name = os.path.basename(path)
-    tmp_paths = []
-    tmp_b = None
-    remove_stale(path)  # temporary files of an earlier run that was killed
-    try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{name}.{os.getpid()}-", suffix=".tmp", dir=folder)
-        tmp_paths.append(tmp)
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-            f.flush()
-            os.fsync(f.fileno())
-        if os.path.exists(path):
-            shutil.copymode(path, tmp)
-            if keep_backup:
-                fd_b, tmp_b = tempfile.mkstemp(
-                    prefix=f".{name}.{os.getpid()}-", suffix=".bak.tmp", dir=folder
-                )
-                tmp_paths.append(tmp_b)
-                with os.fdopen(fd_b, "wb") as fb, open(path, "rb") as fo:
-                    shutil.copyfileobj(fo, fb)
-                    fb.flush()
-                    os.fsync(fb.fileno())
-                shutil.copymode(path, tmp_b)
-        else:
-            os.chmod(tmp, 0o666 & ~_umask())
-        os.replace(tmp, path)
-        tmp_paths.remove(tmp)
-        if tmp_b is not None:
-            try:
-                os.replace(tmp_b, path + ".bak")
-            except OSError as exc:
-                raise _BackupNotUpdatedError(exc.errno, exc.strerror or str(exc)) from None
-            tmp_paths.remove(tmp_b)
-        _fsync_dir(folder)
-    finally:
-        for t in tmp_paths:
-            try:
-                os.unlink(t)
-            except OSError:
-                pass
-
-
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
-
-
-def _fsync_dir(folder: str) -> None:
-    try:
-        fd = os.open(folder, os.O_RDONLY)
-    except OSError:
-        return  # not supported (Windows)
-    try:
-        os.fsync(fd)
-    except OSError:
-        pass
-    finally:
-        os.close(fd)
 
 
 # --------------------------------------------------------------------------- text helpers

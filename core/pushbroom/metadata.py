@@ -197,7 +197,7 @@ def write_pushbroom(doc: dict, path: str, overwrite: bool = False) -> None:
     pushbroom_from_dict(doc)
     if os.path.exists(path) and not overwrite:
         raise SensorModelError(f"{path} exists; choose another name or allow overwriting")
-    from ..project.document import write_atomically  # atomic, fsynced; no partial file at `path`
+    from ..files.tempfiles import write_atomically  # atomic, fsynced; no partial file at `path`
 
     try:
         write_atomically(os.path.abspath(path), json.dumps(doc, indent=1).encode("utf-8"))

@@ -36,8 +36,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .. import geodesy
 from ..errors import SensorModelError
+from ..geodesy import ecef_xyz_to_geodetic as ecef_to_geodetic  # WGS84, ECEF stacked (…, 3)
+from ..geodesy import geodetic_to_ecef_xyz as geodetic_to_ecef
 
 WGS84_A = 6378137.0
 WGS84_F = 1.0 / 298.257223563
@@ -117,18 +118,6 @@ def sidereal_angle_rad(epoch: _dt.datetime, t_s) -> np.ndarray:
 
 
 # ----------------------------------------------------------------------- geodesy
-
-
-def geodetic_to_ecef(lon_deg, lat_deg, h_m) -> np.ndarray:
-    """WGS84 geodetic (degrees, degrees, metres) → ECEF (…, 3) metres (core.geodesy's, stacked)."""
-    x, y, z = geodesy.geodetic_to_ecef(lon_deg, lat_deg, h_m, "WGS84")
-    return np.stack(np.broadcast_arrays(x, y, z), axis=-1)
-
-
-def ecef_to_geodetic(xyz) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """ECEF (…, 3) metres → WGS84 (lon°, lat°, h m) (core.geodesy's, converged to < 1e-14 rad)."""
-    xyz = np.asarray(xyz, dtype=float)
-    return geodesy.ecef_to_geodetic(xyz[..., 0], xyz[..., 1], xyz[..., 2], "WGS84")
 
 
 def _up_vector(lon_deg, lat_deg) -> np.ndarray:

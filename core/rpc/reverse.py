@@ -24,7 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import RpcError
-from ..pushbroom.model import geodetic_to_ecef
+from ..geodesy import geodetic_to_ecef_xyz
 from .fit import _solve_rational
 from .model import n_terms, pixel_to_rpc_image, rpc_terms
 
@@ -197,8 +197,8 @@ def forward_validation(rpc, col, row, h, lon, lat) -> dict:
 def reverse_validation(reverse, col, row, h, lon, lat) -> dict:
     """Ground differences reverse RPC − rigorous at check points, in metres (north, east, horizontal)."""
     lo2, la2 = reverse.pixel_to_ground(col, row, h)
-    p_true = geodetic_to_ecef(lon, lat, h)
-    p_rpc = geodetic_to_ecef(lo2, la2, h)
+    p_true = geodetic_to_ecef_xyz(lon, lat, h)
+    p_rpc = geodetic_to_ecef_xyz(lo2, la2, h)
     lam, phi = np.radians(lon), np.radians(lat)
     east = np.stack([-np.sin(lam), np.cos(lam), np.zeros_like(lam)], -1)
     north = np.stack([-np.sin(phi) * np.cos(lam), -np.sin(phi) * np.sin(lam), np.cos(phi)], -1)

@@ -12,6 +12,7 @@ import pytest
 
 from core import OrientationError
 from core.errors import ProjectFileError
+from core.files import tempfiles
 from core.project import document as pj
 from core.project.document import (
     CameraCalibration,
@@ -284,7 +285,7 @@ def test_permission_denied_gives_a_clear_error(tmp_path, monkeypatch):
     def denied(*args, **kwargs):
         raise PermissionError(13, "Permission denied")
 
-    monkeypatch.setattr(pj.tempfile, "mkstemp", denied)
+    monkeypatch.setattr(tempfiles.tempfile, "mkstemp", denied)
     with pytest.raises(
         ProjectFileError, match="Permission denied. The file on disk is unchanged; choose a folder"
     ):
