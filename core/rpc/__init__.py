@@ -1,7 +1,9 @@
 """RPCs: the RPC00B model, its fit to any sensor model, the reverse RPC, GDAL readers/writers.
 
 The public names below are the package's API (ui/ and provider/ import only these); the
-modules are model, fit, io and reverse.  Sensors reach it only through core.sensor's protocol.
+modules are model, fit (the fitters; over rational — the least squares —, grids, closed_form
+and result), io (writers/readers; with height_mode) and reverse.  Sensors reach it only
+through core.sensor's protocol.
 """
 
 from .fit import (

@@ -8,7 +8,7 @@ normalized image coordinates, in the RPC00B term order with L → samp, P → li
 
 samp, line are RPC image coordinates (centre of the top-left pixel = 0, 0); the public methods
 take GDAL pixels (col, row) like every `SensorModel`. The fit is the linearized least squares
-with 1/D reweighting of core/rpc_fit.py (its `_solve_rational`), on an image-side grid × height
+with 1/D reweighting of core/rpc/rational.py (its `solve_rational`), on an image-side grid × height
 layers through the rigorous model; the check points are an independent grid offset by half a step.
 
 Validation table (the published form): mean, RMSE and max of the line and the sample
@@ -25,8 +25,8 @@ import numpy as np
 
 from ..errors import RpcError
 from ..geodesy import geodetic_to_ecef_xyz
-from .fit import _solve_rational
 from .model import n_terms, pixel_to_rpc_image, rpc_terms
+from .rational import _solve_rational
 
 
 @dataclass

@@ -17,7 +17,6 @@ from core.frame.sensor import FrameSensor
 from core.geodesy import ProjectedFrame, projected_derivatives
 from core.rpc.fit import (
     RpcFitWarning,
-    _solve_rational,
     check_grid_error,
     fit_rpc_closed_form,
     fit_rpc_from_gcps,
@@ -26,6 +25,7 @@ from core.rpc.fit import (
     solve_rational,
 )
 from core.rpc.model import rpc_terms
+from core.rpc.rational import _solve_rational
 from tests.core.test_rpc_sensors import (
     HEIGHT_RANGE,
     archive_photo,
