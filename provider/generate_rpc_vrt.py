@@ -107,7 +107,7 @@ def _load_written(context, registered: str | None, written: str, project) -> Non
 def _check_scan_size(project, scan_path: str) -> None:
     """The project's image size must be the scan's as GDAL reads it, else the RPCs would be fitted
     to another image (a project saved on a view QGIS warped by the scan's own GCPs or RPCs)."""
-    from ..core.files.raster import raster_size
+    from ..core.files import raster_size
 
     if not os.path.isfile(scan_path):
         return  # the writers name the missing scan
@@ -349,7 +349,7 @@ class GenerateRpcVrtAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
 
     # ------------------------------------------------------------------ helpers
     def _load_project(self, parameters, context, feedback):
-        from ..core.project import document as pj
+        from ..core import project as pj
 
         path = self.parameterAsFile(parameters, self.PROJECT, context)
         if path:
@@ -388,7 +388,7 @@ class GenerateRpcVrtAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
             feedback.pushInfo(tr("GCP heights taken from the DEM ") + dem.source())
         raw_path = raw.source()
         # GDAL's size: QGIS warps a scan with GCPs, RPCs or a rotated world file on the fly
-        from ..core.files.raster import raster_size
+        from ..core.files import raster_size
 
         project = pj.Project(
             image=pj.ImageInfo(raw_path, *raster_size(raw_path)),
@@ -435,7 +435,7 @@ class GenerateRpcVrtAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
         return float(lo), float(hi)
 
     def _fit(self, method, order, solution, height_range, feedback, regularization=None):
-        from ..core.rpc import fit as rpc_fit
+        from ..core import rpc as core_rpc
 
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
@@ -443,7 +443,7 @@ class GenerateRpcVrtAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
                 # λ empty or 0: fit without regularization; core.rpc.fit's artefact guard refits
                 # with a little λ near a pole. λ > 0: used as given (no guard).
                 # RpcFit.regularization records the λ actually used.
-                fit = rpc_fit.fit_rpc_terrain_independent(
+                fit = core_rpc.fit_rpc_terrain_independent(
                     solution.sensor(),
                     height_range,
                     order=order,
@@ -457,7 +457,7 @@ class GenerateRpcVrtAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
                         f"(check-grid max {fit.max_px:.5f} px)"
                     )
             elif method == "closed":
-                fit = rpc_fit.fit_rpc_closed_form(
+                fit = core_rpc.fit_rpc_closed_form(
                     solution.photo,
                     solution.frame,
                     height_range,
@@ -470,7 +470,7 @@ class GenerateRpcVrtAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
                 y = np.array([g.y for g in pts])
                 z = np.array([g.z for g in pts])
                 lon, lat, h = solution.frame.to_geodetic(x, y, z)
-                fit = rpc_fit.fit_rpc_from_gcps(
+                fit = core_rpc.fit_rpc_from_gcps(
                     lon,
                     lat,
                     h,
@@ -489,7 +489,7 @@ class GenerateRpcVrtAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
     def _warn_own_georeference(self, fmt, scan_path, feedback):
         """A sidecar cannot hide the scan's own georeference (a world file, GeoTIFF tags): say so.
         (The VRT and the GeoTIFF drop it, core/raster.py.)"""
-        from ..core.files.raster import georeference
+        from ..core.files import georeference
 
         own = [g for g in georeference(scan_path) if g != "RPCs"] if fmt in ("rpb", "rpctxt") else []
         if own:
@@ -505,45 +505,47 @@ class GenerateRpcVrtAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
     def _write(self, fmt, rpc, scan_path, output, overwrite, solution, project_path=None):
         """Write the RPC (core.rpc.io); returns the raster path GDAL should open to see it.
         A VRT made for a project file carries core.files.paths.PROJECT_KEY (whose VRT it is)."""
-        from ..core.files import paths
-        from ..core.rpc import io as rpc_io
+        from ..core import files
+        from ..core import rpc as core_rpc
 
         settings = solution.project.settings
         if solution.heights == "ellipsoidal" and settings.geoid_grid:
-            mode = rpc_io.HeightMode("ellipsoidal", settings.geoid_grid)
+            mode = core_rpc.HeightMode("ellipsoidal", settings.geoid_grid)
         elif solution.heights == "ellipsoidal":
             # no geoid grid: the GCP heights were ellipsoidal as given (project-format.md)
-            mode = rpc_io.HeightMode("ellipsoidal", vertical_datum="ellipsoidal (GCP heights)", native=True)
+            mode = core_rpc.HeightMode("ellipsoidal", vertical_datum="ellipsoidal (GCP heights)", native=True)
         else:
-            mode = rpc_io.HeightMode("consistent")
+            mode = core_rpc.HeightMode("consistent")
         if fmt == "vrt":
-            extra = {paths.PROJECT_KEY: paths.project_marker(output, project_path)} if project_path else None
-            return rpc_io.write_vrt(
+            extra = {files.PROJECT_KEY: files.project_marker(output, project_path)} if project_path else None
+            return core_rpc.write_vrt(
                 scan_path, rpc, out_path=output, height_mode=mode, overwrite=overwrite, extra_metadata=extra
             )
         if fmt == "gtiff":
-            return rpc_io.write_geotiff(
+            return core_rpc.write_geotiff(
                 scan_path, rpc, out_path=output, height_mode=mode, overwrite=overwrite
             )
         if fmt == "rpb":
-            rpc_io.write_rpb(scan_path, rpc, overwrite=overwrite)
+            core_rpc.write_rpb(scan_path, rpc, overwrite=overwrite)
         else:
-            rpc_io.write_rpc_txt(scan_path, rpc, overwrite=overwrite)
+            core_rpc.write_rpc_txt(scan_path, rpc, overwrite=overwrite)
         return scan_path
 
     def _gdal_check(self, raster_path, solution, height_range):
         """Reopen the written raster with GDAL's RPC transformer (core.rpc.io.verify_with_gdal):
         max px deviation from the rigorous model at 400 pixels on 10 heights, and how many."""
-        from ..core.rpc import io as rpc_io
+        from ..core import rpc as core_rpc
 
-        v = rpc_io.verify_with_gdal(raster_path, solution.sensor(), height_range, n_points=400, inverse=False)
+        v = core_rpc.verify_with_gdal(
+            raster_path, solution.sensor(), height_range, n_points=400, inverse=False
+        )
         return v["max_px"], v["n"]
 
     def _check_paths(self, parameters, context, project, project_path, fmt, target, html, json_, svg):
         """core.files.paths.check_outputs before anything is written: the RPC file, the reports and the
         residual SVG against every input (project and its .bak, the scan and every file GDAL reads
         for it, the DEMs, the camera, fiducial and GCP files) and each other."""
-        from ..core.files import paths
+        from ..core import files
 
         dem = self.raster_parameter(parameters, self.DEM, context)
         inputs = [("PROJECT", project_path), ("PROJECT backup", project_path and project_path + ".bak")]
@@ -551,7 +553,7 @@ class GenerateRpcVrtAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
         sidecar = fmt in ("rpb", "rpctxt")
         # a sidecar being replaced (with OVERWRITE) is a file GDAL reads for the scan: not an input
         inputs += [
-            ("scan", f) for f in paths.raster_files(scan) if not (sidecar and paths.same_file(f, target))
+            ("scan", f) for f in files.raster_files(scan) if not (sidecar and files.same_file(f, target))
         ]
         inputs += [
             ("DEM", dem.source() if dem is not None else None),
@@ -562,14 +564,14 @@ class GenerateRpcVrtAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
                 inputs.append((key, self.parameterAsFile(parameters, key, context)))
         outputs = [("OUTPUT", target), ("REPORT_HTML", html), ("REPORT_JSON", json_), ("residual SVG", svg)]
         try:
-            paths.check_outputs(outputs, inputs, rasters=("DEM", "project DEM"))
+            files.check_outputs(outputs, inputs, rasters=("DEM", "project DEM"))
         except OrientationError as exc:
             raise QgsProcessingException(str(exc)) from exc
 
     # ------------------------------------------------------------------ run
     def processAlgorithm(self, parameters, context, feedback):
         from ..core import report as rp
-        from ..core.project.orientation import format_orientation_report, orientation_report, solve_project
+        from ..core.project import format_orientation_report, orientation_report, solve_project
 
         steps = QgsProcessingMultiStepFeedback(5, feedback)
         method = METHODS[self.parameterAsEnum(parameters, self.METHOD, context)]
@@ -689,14 +691,14 @@ def _output_paths(fmt: str, output: str | None, scan_path: str, project_path: st
     Defaults: the scan's base name in the project file's folder (the raw scan's folder
     without a project) — never another folder because the project's image.path points
     there; a sidecar must lie beside the scan (GDAL looks for it there)."""
-    from ..core.rpc import io as rpc_io
+    from ..core import rpc as core_rpc
 
     folder = os.path.dirname(os.path.abspath(project_path or scan_path))
     stem = os.path.join(folder, os.path.splitext(os.path.basename(scan_path))[0])
     if fmt in ("vrt", "gtiff"):
         output = output or stem + (".vrt" if fmt == "vrt" else "_rpc.tif")
         return output, output, os.path.splitext(output)[0]
-    target = rpc_io.rpb_path(scan_path) if fmt == "rpb" else rpc_io.rpc_txt_path(scan_path)
+    target = core_rpc.rpb_path(scan_path) if fmt == "rpb" else core_rpc.rpc_txt_path(scan_path)
     return None, target, stem
 
 

@@ -70,8 +70,7 @@ from qgis.core import (
 )
 from qgis.PyQt.QtCore import QCoreApplication
 
-from ..core import OrientationError
-from ..core.ortho import warp as ortho
+from ..core import OrientationError, ortho
 from .rasters import MainThreadRasters
 
 HEIGHT_MODE_CHOICES = ("auto", "consistent", "ellipsoidal")
@@ -89,14 +88,14 @@ def _check_paths(out: str, src_path: str, dem_path: str) -> None:
     """core.files.paths.check_outputs before anything is written: OUTPUT against every file GDAL reads
     for the input raster (the VRT and the scan it wraps) and the DEM, and against the project
     file the input was made for (its RPCORTHO_PROJECT metadata) and that project's .bak."""
-    from ..core.files import paths
+    from ..core import files
 
     inputs = [("INPUT", src_path), ("DEM", dem_path)]
     project = _project_of(src_path)
     if project:
         inputs += [("project", project), ("project backup", project + ".bak")]
     try:
-        paths.check_outputs([("OUTPUT", out)], inputs, rasters=("INPUT", "DEM"))
+        files.check_outputs([("OUTPUT", out)], inputs, rasters=("INPUT", "DEM"))
     except OrientationError as e:
         raise QgsProcessingException(str(e)) from e
 
@@ -105,13 +104,13 @@ def _project_of(raster_path: str) -> str | None:
     """The project file named by the raster's core.files.paths.PROJECT_KEY metadata, or None."""
     from osgeo import gdal
 
-    from ..core.files import paths
+    from ..core import files
 
     ds = None
     gdal.PushErrorHandler("CPLQuietErrorHandler")
     try:
         ds = gdal.Open(raster_path)
-        value = ds.GetMetadataItem(paths.PROJECT_KEY) if ds is not None else None
+        value = ds.GetMetadataItem(files.PROJECT_KEY) if ds is not None else None
     except RuntimeError:
         value = None
     finally:
@@ -128,7 +127,7 @@ def _load_project(path: str | None, feedback):
     """The project the RPC raster was made for (its RPCORTHO_PROJECT), or None (with a note)."""
     if not path or not os.path.isfile(path):
         return None
-    from ..core.project import document as pj
+    from ..core import project as pj
 
     try:
         return pj.load(path)
@@ -154,13 +153,13 @@ def _html_of(json_path: str) -> str:
 
 def _check_report_paths(json_path, html_path, out, src_path, dem_path, project_path) -> None:
     """The report files are outputs too: never an input, never the orthophoto."""
-    from ..core.files import paths
+    from ..core import files
 
     inputs = [("INPUT", src_path), ("DEM", dem_path)]
     if project_path:
         inputs.append(("project", project_path))
     try:
-        paths.check_outputs(
+        files.check_outputs(
             [("OUTPUT", out), ("REPORT_JSON", json_path), ("REPORT_HTML", html_path)],
             inputs,
             rasters=("INPUT", "DEM"),
@@ -434,7 +433,7 @@ class OrthorectifyAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
         import json
 
         from ..core import report as rp
-        from ..core.ortho.accuracy import ortho_check_points, ortho_row_source
+        from ..core.ortho import ortho_check_points, ortho_row_source
 
         if project is None:
             feedback.pushInfo(

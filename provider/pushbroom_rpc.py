@@ -40,17 +40,17 @@ def tr(text: str) -> str:
 
 def _write_vrt(rpc, raster_path: str, vrt_path: str, overwrite: bool) -> str:
     """core.rpc.io's VRT writer; the LOS heights are WGS84 ellipsoidal, said in the VRT's metadata."""
-    from ..core.rpc import io as rpc_io
+    from ..core import rpc as core_rpc
 
-    mode = rpc_io.HeightMode("ellipsoidal", vertical_datum="WGS84 ellipsoid (push-broom LOS)", native=True)
-    return rpc_io.write_vrt(raster_path, rpc, out_path=vrt_path, height_mode=mode, overwrite=overwrite)
+    mode = core_rpc.HeightMode("ellipsoidal", vertical_datum="WGS84 ellipsoid (push-broom LOS)", native=True)
+    return core_rpc.write_vrt(raster_path, rpc, out_path=vrt_path, height_mode=mode, overwrite=overwrite)
 
 
 def _gdal_validation(raster_for_gdal: str, points) -> dict:
     """Line/sample differences of GDAL's RPC transformer on the written file against the LOS (px)."""
     from osgeo import gdal
 
-    from ..core.rpc.reverse import difference_stats
+    from ..core.rpc import difference_stats
 
     ds = gdal.Open(raster_for_gdal)
     if ds is None or not ds.GetMetadata("RPC"):
@@ -73,18 +73,18 @@ def _check_paths(output: str, json_path: str, html_path: str, metadata: str, ras
     """core.files.paths.check_outputs before anything is written: the RPC file and both reports against
     the metadata, the scene and every file GDAL reads for it (an RPB beside the scene that this
     run replaces, with OVERWRITE, excepted) and each other."""
-    from ..core.files import paths
+    from ..core import files
 
     inputs = [("METADATA", metadata)]
     if raster:
         inputs += [
             ("RASTER", f)
-            for f in paths.raster_files(raster)
-            if not (output.lower().endswith(".rpb") and paths.same_file(f, output))
+            for f in files.raster_files(raster)
+            if not (output.lower().endswith(".rpb") and files.same_file(f, output))
         ]
     outputs = [("OUTPUT", output), ("REPORT_JSON", json_path), ("REPORT_HTML", html_path)]
     try:
-        paths.check_outputs(outputs, inputs)
+        files.check_outputs(outputs, inputs)
     except OrientationError as exc:
         raise QgsProcessingException(str(exc)) from exc
 
@@ -204,11 +204,9 @@ class PushbroomRpcAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
             self.addOutput(QgsProcessingOutputNumber(key, label))
 
     def processAlgorithm(self, parameters, context, feedback):
-        from ..core.files.raster import raster_size
-        from ..core.project.document import write_atomically
-        from ..core.pushbroom.metadata import read_pushbroom
-        from ..core.rpc.io import rpb_path
-        from ..core.rpc.reverse import check_points, fit_and_validate, validation_html
+        from ..core.files import raster_size, write_atomically
+        from ..core.pushbroom import read_pushbroom
+        from ..core.rpc import check_points, fit_and_validate, rpb_path, validation_html
 
         fmt = FORMATS[self.parameterAsEnum(parameters, self.FORMAT, context)]
         order = self.parameterAsEnum(parameters, self.ORDER, context) + 1
@@ -268,14 +266,14 @@ class PushbroomRpcAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
                 output = _write_vrt(rpc, raster, output, overwrite)
                 gdal_target = output
             elif raster is not None and os.path.abspath(output) == rpb_path(raster):
-                from ..core.rpc import io as rpc_io
+                from ..core import rpc as core_rpc
 
-                output = rpc_io.write_rpb(raster, rpc, overwrite=overwrite)
+                output = core_rpc.write_rpb(raster, rpc, overwrite=overwrite)
                 gdal_target = raster
             else:  # an RPB for a raster to be given later (or under another name)
-                from ..core.rpc import io as rpc_io
+                from ..core import rpc as core_rpc
 
-                output = rpc_io.write_rpb_file(rpc, output, overwrite=overwrite)
+                output = core_rpc.write_rpb_file(rpc, output, overwrite=overwrite)
                 gdal_target = None
             feedback.setProgress(75)
             feedback.pushInfo(tr("Checking the written RPC with GDAL's RPC transformer…"))

@@ -32,7 +32,7 @@ def _check_paths(project, path: str, html_path: str, json_path: str, svg_path: s
     """core.files.paths.check_outputs before anything is written: the reports and the residual SVG
     against the project file (and its .bak), the scan (every file GDAL reads for it), the
     project's DEM and each other."""
-    from ..core.files import paths
+    from ..core import files
 
     inputs = [
         ("PROJECT", path),
@@ -42,7 +42,7 @@ def _check_paths(project, path: str, html_path: str, json_path: str, svg_path: s
     ]
     outputs = [("REPORT_HTML", html_path), ("REPORT_JSON", json_path), ("residual SVG", svg_path)]
     try:
-        paths.check_outputs(outputs, inputs, rasters=("scan", "project DEM"))
+        files.check_outputs(outputs, inputs, rasters=("scan", "project DEM"))
     except OrientationError as exc:
         raise QgsProcessingException(str(exc)) from exc
 
@@ -108,9 +108,9 @@ class SolveOrientationAlgorithm(QgsProcessingAlgorithm):
         self.addOutput(QgsProcessingOutputString("BLUNDERS", tr("Suspected blunders")))
 
     def processAlgorithm(self, parameters, context, feedback):
+        from ..core import project as pj
         from ..core import report as rp
-        from ..core.project import document as pj
-        from ..core.project.orientation import format_orientation_report, orientation_report, solve_project
+        from ..core.project import format_orientation_report, orientation_report, solve_project
 
         path = self.parameterAsFile(parameters, self.PROJECT, context)
         if not path or not os.path.exists(path):

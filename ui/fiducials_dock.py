@@ -89,7 +89,7 @@ def camera_state_from_json(doc) -> dict:
     Lengths in mm, Δr in µm; fiducials must lie within ±FILM_LIMIT_MM. Raises CameraFileError
     with a message naming the field for anything else."""
     from ..core import OrientationError
-    from ..core.project import document as cp
+    from ..core import project as cp
 
     if (
         isinstance(doc, dict)
@@ -939,7 +939,7 @@ class FiducialsDock(ScanDockMixin, QDockWidget, FORM_CLASS):
         curve, fit_res, err = None, None, ""
         if rows:
             try:
-                from ..core.frame.camera import RadialDistortion
+                from ..core.frame import RadialDistortion
 
                 fit = RadialDistortion.fit(
                     [r[0] for r in rows], [r[1] for r in rows], sign=int(cam.get("distortion_sign", 1))

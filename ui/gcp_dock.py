@@ -416,7 +416,7 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
 
     # --- import / export ----------------------------------------------------------------
     def import_points(self, path: str | None = None) -> int:
-        from ..core.project import document as cp
+        from ..core import project as cp
 
         if not path:
             path, _ = QFileDialog.getOpenFileName(
@@ -463,7 +463,7 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
         return len(points)
 
     def export_points(self, path: str | None = None) -> str:
-        from ..core.project import document as cp
+        from ..core import project as cp
 
         if self.session.scan_path is None or not self.session.gcps:
             self._message(tr("Nothing to export: open a scan and place GCPs first."), error=True)
@@ -474,7 +474,7 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
             )
         if not path:
             return ""
-        from ..core.files import paths as cpaths
+        from ..core import files as cfiles
 
         gcps = self.session.to_project().gcps
         dem = self.dem_layer()
@@ -485,7 +485,7 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
             ("DEM", dem.source() if dem is not None else None),
         ]
         try:
-            cpaths.check_outputs([("GCP export", path)], inputs, rasters=("scan", "DEM"))
+            cfiles.check_outputs([("GCP export", path)], inputs, rasters=("scan", "DEM"))
             if path.lower().endswith(".csv"):
                 cp.write_gcp_csv(path, gcps)  # each GCP with its own CRS (crs column)
             else:
@@ -567,12 +567,12 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
         file); the previous version is kept as ``<output>.bak`` first.  Any other existing file
         is left untouched: a message, False."""
         from ..core import OrientationError
-        from ..core.files import paths as cpaths
+        from ..core import files as cfiles
 
         out = params.get("OUTPUT")
         if not out or not os.path.exists(out):
             return True
-        if not cpaths.is_own_output(out, self.session.project_path):
+        if not cfiles.is_own_output(out, self.session.project_path):
             self._message(
                 tr(
                     "{path} exists and was not written by RPC Ortho for this project: it was left "
@@ -589,7 +589,7 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
                 ("DEM", dem.source() if dem is not None else None),
                 ("INPUT", params.get("INPUT")),
             ]
-            cpaths.keep_backup(out, inputs, rasters=("scan", "DEM", "INPUT"))
+            cfiles.keep_backup(out, inputs, rasters=("scan", "DEM", "INPUT"))
         except OrientationError as e:
             self._message(str(e), error=True)
             return False

@@ -41,14 +41,14 @@ def scan_layer(path: str) -> QgsRasterLayer:
     from osgeo import gdal
 
     from ..core import OrientationError
-    from ..core.files import raster as core_raster
+    from ..core import files as core_files
 
     path = os.path.abspath(path)
     name = os.path.basename(path)
     source = path
     try:
-        if core_raster.georeference(path):
-            xml = core_raster.pixel_space_vrt_xml(path)
+        if core_files.georeference(path):
+            xml = core_files.pixel_space_vrt_xml(path)
             digest = hashlib.sha1(path.encode("utf-8")).hexdigest()[:16]
             source = f"{SCAN_VIEW_DIR}/{digest}/{os.path.splitext(name)[0]}.vrt"
             gdal.FileFromMemBuffer(source, xml.encode("utf-8"))

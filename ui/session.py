@@ -27,7 +27,7 @@ UI_EXTENSION = "rpc_ortho_ui"  # Project.extensions key for what the core format
 
 def project_path_for(scan_path: str) -> str:
     """`<scan base>.rpcortho.json` beside the scan (core/project.py's default name)."""
-    from ..core.project.document import default_project_path
+    from ..core.project import default_project_path
 
     return default_project_path(scan_path)
 
@@ -90,7 +90,7 @@ class OrientationSession(QObject):
         raises `core.errors.ProjectFileError` and is left untouched (autosave is then
         switched off for this scan, so the file is never overwritten unasked).
         """
-        from ..core.project import document as core_project
+        from ..core import project as core_project
 
         self.scan_path = os.path.abspath(path)
         self.width, self.height = int(width), int(height)
@@ -146,7 +146,7 @@ class OrientationSession(QObject):
         GCPs still missing their pixel or ground position, and measurements of marks the
         camera does not (yet) list, are kept in `extensions["rpc_ortho_ui"]`.
         """
-        from ..core.project import document as cp
+        from ..core import project as cp
 
         cam = self.camera
         table = [r for r in cam.get("distortion_table", []) if len(r) >= 2]
@@ -251,7 +251,7 @@ class OrientationSession(QObject):
         """Save the project atomically beside the scan (the previous version kept as .bak)."""
         if not (self.autosave_enabled and self.scan_path):
             return
-        from ..core.project import document as cp
+        from ..core import project as cp
 
         try:
             cp.save(self.to_project(), self.project_path)
@@ -360,7 +360,7 @@ class OrientationSession(QObject):
             self.interior_error = tr("Place at least {n} fiducials.").format(n=need)
         else:
             try:
-                from ..core.frame.interior import InteriorOrientation
+                from ..core.frame import InteriorOrientation
 
                 self.interior = InteriorOrientation.fit(pixel, image, model=self.io_model, ids=ids)
             except ImportError:
@@ -460,6 +460,6 @@ def _complete(g: dict) -> bool:
 def run_resection(session: OrientationSession):
     """The live orientation: `core.project.orientation.solve_project` on the session's project —
     the same computation the Processing algorithms run on the autosaved file."""
-    from ..core.project.orientation import solve_project
+    from ..core.project import solve_project
 
     return solve_project(session.to_project())
