@@ -770,6 +770,54 @@
         <source>typed</source>
         <translation>beírt</translation>
     </message>
+    <message>
+        <source>Delete {id}</source>
+        <translation>{id} törlése</translation>
+    </message>
+    <message>
+        <source>GCP id: double-click to rename</source>
+        <translation>Illesztőpont-azonosító: dupla kattintással átnevezhető</translation>
+    </message>
+    <message>
+        <source>New id of {id}:</source>
+        <translation>{id} új azonosítója:</translation>
+    </message>
+    <message>
+        <source>Original order</source>
+        <translation>Eredeti sorrend</translation>
+    </message>
+    <message>
+        <source>Recenter on {id}</source>
+        <translation>Középre: {id}</translation>
+    </message>
+    <message>
+        <source>Rename {id}…</source>
+        <translation>{id} átnevezése…</translation>
+    </message>
+    <message>
+        <source>Residual on the ground along X (east), m: computed − measured (as |v|)</source>
+        <translation>Terepi maradék ellentmondás X (kelet) irányban, m: számított − mért (mint |v|)</translation>
+    </message>
+    <message>
+        <source>Residual on the ground along Y (north), m: computed − measured (as |v|)</source>
+        <translation>Terepi maradék ellentmondás Y (észak) irányban, m: számított − mért (mint |v|)</translation>
+    </message>
+    <message>
+        <source>The id {id} is taken by another GCP.</source>
+        <translation>A(z) {id} azonosítót már egy másik illesztőpont használja.</translation>
+    </message>
+    <message>
+        <source>Zoom to {id}</source>
+        <translation>Nagyítás ide: {id}</translation>
+    </message>
+    <message>
+        <source>dX (m)</source>
+        <translation>dX (m)</translation>
+    </message>
+    <message>
+        <source>dY (m)</source>
+        <translation>dY (m)</translation>
+    </message>
 </context>
 <context>
     <name>RpcOrtho</name>

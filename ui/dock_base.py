@@ -50,6 +50,13 @@ def parse_number(text: str) -> float | None:
         return None
 
 
+def natural_key(text: str) -> tuple:
+    """Sort key that orders ids as people do: "2" before "10", "P9" before "P10"."""
+    import re
+
+    return tuple((0, int(t), "") if t.isdigit() else (1, 0, t.lower()) for t in re.split(r"(\d+)", text) if t)
+
+
 def nearest_id(points, col: float, row: float, tolerance: float) -> str:
     """The id of the (id, col, row) point nearest to pixel (col, row) within `tolerance` px, else ''."""
     best, best_d = "", tolerance

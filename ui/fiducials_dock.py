@@ -29,7 +29,7 @@ from qgis.PyQt.QtWidgets import (
 )
 
 from .commands import PlaceFiducialCommand, SessionStateCommand
-from .dock_base import ScanDockMixin, disconnect_quietly, nearest_id, sigma0_text
+from .dock_base import ScanDockMixin, disconnect_quietly, natural_key, nearest_id, sigma0_text
 from .dock_base import fmt_number as _fmt
 from .dock_base import parse_number as _number
 from .scan_canvas import map_to_pixel, scan_layer, xy_to_pixel
@@ -435,9 +435,10 @@ class FiducialsDock(ScanDockMixin, QDockWidget, FORM_CLASS):
 
     # --- marks --------------------------------------------------------------------
     def mark_ids(self) -> list[str]:
-        ids = list(self.session.camera.get("fiducials_mm", {}))
-        ids += [k for k in self.session.fiducials if k not in ids]
-        return ids
+        """Every mark id (calibrated or measured), in natural order ("2" before "10"), whatever
+        order the camera file, a paste or Turn ids left them in."""
+        ids = set(self.session.camera.get("fiducials_mm", {})) | set(self.session.fiducials)
+        return sorted(ids, key=natural_key)
 
     def selected_mark(self) -> str:
         rows = (

@@ -37,10 +37,17 @@ from qgis.gui import QgsMapLayerComboBox, QgsProjectionSelectionWidget, QgsRubbe
 from qgis.PyQt import uic
 from qgis.PyQt.QtCore import QCoreApplication, Qt, QUrl
 from qgis.PyQt.QtGui import QColor, QDesktopServices, QKeySequence
-from qgis.PyQt.QtWidgets import QDockWidget, QFileDialog, QTableWidgetItem
+from qgis.PyQt.QtWidgets import (
+    QDockWidget,
+    QFileDialog,
+    QHeaderView,
+    QInputDialog,
+    QMenu,
+    QTableWidgetItem,
+)
 
 from .commands import AddGcpCommand, DeleteGcpCommand, EditGcpCommand, SessionStateCommand
-from .dock_base import ScanDockMixin, disconnect_quietly, nearest_id, sigma0_text
+from .dock_base import ScanDockMixin, disconnect_quietly, natural_key, nearest_id, sigma0_text
 from .dock_base import fmt_number as _fmt
 from .dock_base import parse_number as _number
 from .scan_canvas import PointPickTool, map_to_pixel, xy_to_pixel
@@ -51,7 +58,10 @@ GCP_COLOR = QColor(0, 200, 255)
 CHECK_COLOR = QColor(255, 140, 0)
 RESIDUAL_COLOR = QColor(255, 40, 40)
 PREDICTED = QColor(255, 230, 0)
-(C_ID, C_COL, C_ROW, C_X, C_Y, C_Z, C_ZSRC, C_USE, C_CHECK, C_VPX, C_VM) = range(11)
+(C_ID, C_COL, C_ROW, C_X, C_Y, C_Z, C_ZSRC, C_USE, C_CHECK, C_VPX, C_VM, C_DX, C_DY) = range(13)
+N_COLUMNS = 13
+ID_ROLE = Qt.UserRole + 1  # the GCP id on every cell: rows stay tied to their GCP when sorted
+SORT_ROLE = Qt.UserRole + 2  # the number a numeric column sorts by
 ALG_RPC = "rpcortho:generaterpcvrt"
 ALG_ORTHO = "rpcortho:orthorectify"
 
@@ -105,6 +115,19 @@ def sample_bilinear(layer: QgsRasterLayer, x: float, y: float, band: int = 1) ->
     return float(top * (1 - fv) + bottom * fv)
 
 
+class _GcpItem(QTableWidgetItem):
+    """A cell that sorts numerically when it has a number (SORT_ROLE), else by its text;
+    empty cells last."""
+
+    def __lt__(self, other) -> bool:
+        a, b = self.data(SORT_ROLE), other.data(SORT_ROLE)
+        if a is not None or b is not None:
+            if a is None or b is None:
+                return b is None and a is not None
+            return float(a) < float(b)
+        return natural_key(self.text()) < natural_key(other.text())
+
+
 def z_source_text(z_source: str) -> str:
     """The table's words for a GCP's `z_source` (project-format.md): typed, from the GCP file,
     or sampled from the DEM layer named."""
@@ -135,7 +158,7 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
         self.open_reports = True  # open the HTML report when an algorithm finishes
 
         self._setup_scan_canvas(self._hit_gcp, self._on_scan_pick, self._on_scan_moved)
-        self.gcpTable.verticalHeader().hide()
+        self._setup_table()
 
         self.map_canvas = iface.mapCanvas() if iface is not None else None
         self.map_tool = None
@@ -179,6 +202,113 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
         self.session.saved.connect(self._on_saved)
         self._setup_status()
         self._on_scan_changed()
+
+    def _setup_table(self) -> None:
+        """Sortable by any column (numbers as numbers); the GCP ids in the row header, which stays
+        in view however far the table is scrolled (the Id column itself is hidden: rename from the
+        context menu or by double-clicking the id); a context menu per GCP."""
+        t = self.gcpTable
+        t.setColumnHidden(C_ID, True)
+        t.verticalHeader().setSectionResizeMode(QHeaderView.ResizeToContents)
+        t.verticalHeader().setToolTip(tr("GCP id: double-click to rename"))
+        t.verticalHeader().sectionDoubleClicked.connect(lambda row: self.rename_gcp(self.gcp_id_at(row)))
+        t.horizontalHeader().setSortIndicator(-1, Qt.AscendingOrder)
+        t.setSortingEnabled(True)
+        t.setContextMenuPolicy(Qt.CustomContextMenu)
+        t.customContextMenuRequested.connect(self._table_menu)
+        t.verticalHeader().setContextMenuPolicy(Qt.CustomContextMenu)
+        t.verticalHeader().customContextMenuRequested.connect(self._table_menu)
+        t.doubleClicked.connect(lambda index: self.zoom_to_gcp(self.gcp_id_at(index.row())))
+        t.model().layoutChanged.connect(self._label_rows)  # after a sort
+
+    def _label_rows(self, *_args) -> None:
+        """The row header shows each row's GCP id (rows move when sorted, header items do not)."""
+        for row in range(self.gcpTable.rowCount()):
+            gid = self.gcp_id_at(row)
+            item = self.gcpTable.verticalHeaderItem(row)
+            if item is None:
+                self.gcpTable.setVerticalHeaderItem(row, QTableWidgetItem(gid))
+            elif item.text() != gid:
+                item.setText(gid)
+
+    def original_order(self) -> None:
+        """The rows in the session's order (the order the GCPs were made or imported)."""
+        self.gcpTable.horizontalHeader().setSortIndicator(-1, Qt.AscendingOrder)
+        self.refresh()
+
+    def _table_menu(self, pos) -> None:
+        sender = self.sender()
+        row = sender.logicalIndexAt(pos) if isinstance(sender, QHeaderView) else self.gcpTable.rowAt(pos.y())
+        gid = self.gcp_id_at(row) if row >= 0 else ""
+        menu = self.table_menu(gid)
+        menu.exec_(
+            sender.mapToGlobal(pos)
+            if isinstance(sender, QHeaderView)
+            else self.gcpTable.viewport().mapToGlobal(pos)
+        )
+
+    def table_menu(self, gid: str) -> QMenu:
+        """The context menu of GCP `gid` ('' for the table's own entries only)."""
+        menu = QMenu(self)
+        if gid:
+            self.select_gcp(gid)
+            menu.addAction(tr("Zoom to {id}").format(id=gid), lambda: self.zoom_to_gcp(gid))
+            menu.addAction(tr("Recenter on {id}").format(id=gid), lambda: self.zoom_to_gcp(gid, zoom=False))
+            menu.addAction(tr("Rename {id}…").format(id=gid), lambda: self.rename_gcp(gid))
+            menu.addAction(tr("Delete {id}").format(id=gid), self.delete_selected)
+            menu.addSeparator()
+        menu.addAction(tr("Original order"), self.original_order)
+        return menu
+
+    def zoom_to_gcp(self, gid: str, zoom: bool = True) -> None:
+        """Show GCP `gid` in the middle of the scan canvas and of the main map: zoomed in
+        (`zoom`: 200 px of the scan around it, the main map at 1:5000 or closer) or at the
+        present scale (recenter)."""
+        g = self.session.gcp(gid) if gid else None
+        if g is None:
+            return
+        if g.get("col") is not None:
+            if zoom:
+                self.canvas.zoom_to_pixel(g["col"], g["row"], half_width_px=100.0)
+            else:
+                self.canvas.setCenter(QgsPointXY(g["col"], -g["row"]))
+                self.canvas.refresh()
+        xy = self.session.gcp_xy(g, self.gcp_crs_text())
+        if self.map_canvas is not None and xy is not None:
+            xf = QgsCoordinateTransform(
+                self.gcp_crs(), self.map_canvas.mapSettings().destinationCrs(), QgsProject.instance()
+            )
+            try:
+                p = xf.transform(QgsPointXY(*xy))
+            except Exception:  # noqa: BLE001 - outside the map CRS's area: the scan view is enough
+                return
+            if self.map_canvas.extent().isEmpty():  # nothing shown yet: an extent to centre
+                self.map_canvas.setExtent(QgsRectangle(p.x() - 1, p.y() - 1, p.x() + 1, p.y() + 1))
+                zoom = True
+            self.map_canvas.setCenter(p)
+            if zoom and self.map_canvas.scale() > 5000.0:
+                self.map_canvas.zoomScale(5000.0)
+            self.map_canvas.refresh()
+
+    def rename_gcp(self, gid: str, new: str | None = None) -> bool:
+        """Give GCP `gid` the id `new` (asked for when None); refused if taken or empty."""
+        if not gid or self.session.gcp(gid) is None:
+            return False
+        if new is None:
+            new, ok = QInputDialog.getText(
+                self, tr("Rename GCP"), tr("New id of {id}:").format(id=gid), text=gid
+            )
+            if not ok:
+                return False
+        new = new.strip()
+        if not new or new == gid:
+            return False
+        if self.session.gcp(new) is not None:
+            self._message(tr("The id {id} is taken by another GCP.").format(id=new), error=True)
+            return False
+        self.undo_stack.push(EditGcpCommand(self.session, gid, tr("Rename GCP"), id=new))
+        self.select_gcp(new)
+        return True
 
     # --- CRS / DEM -----------------------------------------------------------------
     def gcp_crs(self) -> QgsCoordinateReferenceSystem:
@@ -246,14 +376,27 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
     def selected_gcp(self) -> str:
         model = self.gcpTable.selectionModel()
         rows = model.selectedRows() if model is not None else []
-        if not rows or rows[0].row() >= len(self.session.gcps):
+        if not rows:
             return ""
-        return self.session.gcps[rows[0].row()]["id"]
+        gid = self.gcp_id_at(rows[0].row())
+        return gid if self.session.gcp(gid) is not None else ""
+
+    def gcp_id_at(self, row: int) -> str:
+        """The id of the GCP shown in table row `row` (the table may be sorted); '' if none."""
+        item = self.gcpTable.item(row, C_ID)
+        return (item.data(ID_ROLE) or "") if item is not None else ""
+
+    def gcp_row(self, gid: str) -> int:
+        """The table row that shows GCP `gid` (-1 if none)."""
+        for row in range(self.gcpTable.rowCount()):
+            if self.gcp_id_at(row) == gid:
+                return row
+        return -1
 
     def select_gcp(self, gid: str) -> None:
-        i = self.session.gcp_index(gid)
-        if i >= 0:
-            self.gcpTable.selectRow(i)
+        row = self.gcp_row(gid)
+        if row >= 0:
+            self.gcpTable.selectRow(row)
 
     def _on_scan_pick(self, x: float, y: float) -> None:
         if not self.pickScanButton.isChecked() or self.session.scan_path is None:
@@ -360,9 +503,9 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
 
     # --- table -------------------------------------------------------------------------
     def _on_item(self, item: QTableWidgetItem) -> None:
-        if self._updating or item.row() >= len(self.session.gcps):
+        g = None if self._updating else self.session.gcp(item.data(ID_ROLE) or "")
+        if g is None:
             return
-        g = self.session.gcps[item.row()]
         gid, c = g["id"], item.column()
         if c in (C_USE, C_CHECK):
             key = "enabled" if c == C_USE else "check"
@@ -735,6 +878,8 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
             if s.resection is not None:
                 for r in s.resection.residuals + s.resection.checks:
                     res[r.id] = r
+            sorting = self.gcpTable.isSortingEnabled()
+            self.gcpTable.setSortingEnabled(False)  # rows are filled in session order, then sorted
             self.gcpTable.setRowCount(len(s.gcps))
             dock_crs = self.gcp_crs_text()
             xy_digits = 8 if self.gcp_crs().isGeographic() else 3
@@ -752,14 +897,20 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
                     C_ZSRC: z_source_text(g.get("z_source", "")) if g.get("z") is not None else "",
                     C_VPX: _fmt(r.length_px, 2) if r is not None else "",
                     C_VM: _fmt(r.length_m, 3) if r is not None else "",
+                    C_DX: _fmt(r.dx_m, 3) if r is not None else "",
+                    C_DY: _fmt(r.dy_m, 3) if r is not None else "",
                 }
-                for c in range(11):
-                    item = QTableWidgetItem(cells.get(c, ""))
+                for c in range(N_COLUMNS):
+                    item = _GcpItem(cells.get(c, ""))
+                    item.setData(ID_ROLE, g["id"])
+                    number = _number(cells.get(c, "")) if c != C_ID else None
+                    if number is not None:
+                        item.setData(SORT_ROLE, number)
                     if c in (C_USE, C_CHECK):
                         item.setFlags(Qt.ItemIsEnabled | Qt.ItemIsUserCheckable | Qt.ItemIsSelectable)
                         on = g.get("enabled", True) if c == C_USE else g.get("check", False)
                         item.setCheckState(Qt.Checked if on else Qt.Unchecked)
-                    elif c in (C_ZSRC, C_VPX, C_VM):
+                    elif c in (C_ZSRC, C_VPX, C_VM, C_DX, C_DY):
                         item.setFlags(item.flags() & ~Qt.ItemIsEditable)
                     if r is not None and r.blunder and c == C_VPX:
                         item.setForeground(QColor(220, 0, 0))
@@ -767,8 +918,10 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
                         item.setToolTip(own)
                         item.setForeground(CHECK_COLOR.darker(150))
                     self.gcpTable.setItem(i, c, item)
+            self.gcpTable.setSortingEnabled(sorting)
+            self._label_rows()
             if keep and s.gcp(keep) is not None:
-                self.gcpTable.selectRow(s.gcp_index(keep))
+                self.select_gcp(keep)
         finally:
             self._updating = False
         if s.resection is not None:

@@ -1,0 +1,134 @@
+"""The GCP table (issue 16): sortable by any column with rows still tied to their GCP, dX/dY
+columns, the ids always in view, a context menu (zoom to, recenter, rename, delete); the
+Fiducials table in natural id order, also after Turn ids.
+
+Truth: the live resection's own residuals (session.resection) and the synthetic scene.
+"""
+
+from __future__ import annotations
+
+import os
+
+import pytest
+from qgis.core import QgsCoordinateReferenceSystem, QgsProject
+
+from tests.qgis.test_docks_support import camera_state, prepare_canvas, write_gcp_csv, write_scene_files
+
+
+@pytest.fixture
+def docks(tmp_path, make_docks, qgis_canvas):
+    session, stack, fid, gcp = make_docks()
+    scene, scan, dem = write_scene_files(str(tmp_path))
+    fid.open_scan(scan)
+    fid._camera_edit("camera", lambda s: s.__setitem__("camera", camera_state(scene)))
+    fid._camera_edit(
+        "marks", lambda s: s.__setitem__("fiducials", {k: list(v) for k, v in scene.fiducials_px.items()})
+    )
+    QgsProject.instance().setCrs(QgsCoordinateReferenceSystem(scene.crs))
+    qgis_canvas.setDestinationCrs(QgsCoordinateReferenceSystem(scene.crs))
+    prepare_canvas(qgis_canvas)
+    gcp.crsWidget.setCrs(QgsCoordinateReferenceSystem(scene.crs))
+    gcp.import_points(write_gcp_csv(os.path.join(str(tmp_path), "g.csv"), scene))
+    return scene, session, stack, fid, gcp
+
+
+def _texts(table, col):
+    return [table.item(r, col).text() for r in range(table.rowCount())]
+
+
+def test_sorting_keeps_rows_tied_to_their_gcps_and_dx_dy_are_the_residuals(docks):
+    from rpc_ortho.ui.gcp_dock import C_DX, C_DY, C_VPX, C_Z
+
+    scene, session, stack, fid, gcp = docks
+    res = {r.id: r for r in session.resection.residuals}
+    assert len(res) == len(scene.gcps) >= 6
+    t = gcp.gcpTable
+    t.sortByColumn(C_VPX, 1)  # descending |v|
+    order = [gcp.gcp_id_at(r) for r in range(t.rowCount())]
+    assert order == sorted(res, key=lambda k: -res[k].length_px)
+    assert order != [g["id"] for g in session.gcps]  # the sort did reorder
+    for row, gid in enumerate(order):
+        assert t.verticalHeaderItem(row).text() == gid  # the row header follows its row
+        assert t.item(row, C_DX).text() == f"{res[gid].dx_m:.3f}"
+        assert t.item(row, C_DY).text() == f"{res[gid].dy_m:.3f}"
+    # numbers sort as numbers, not as text ("10.5" < "9.1" as text)
+    vals = [float(v) for v in _texts(t, C_VPX)]
+    assert vals == sorted(vals, reverse=True)
+    # an edit in a sorted row changes that row's GCP, and the selection follows it
+    worst = order[0]
+    t.selectRow(0)
+    assert gcp.selected_gcp() == worst
+    t.item(0, C_Z).setText("123.5")
+    assert session.gcp(worst)["z"] == 123.5
+    assert gcp.selected_gcp() == worst
+    assert t.item(gcp.gcp_row(worst), C_Z).text() == "123.50"
+    # back to the session's order
+    gcp.table_menu("").actions()[-1].trigger()
+    assert [gcp.gcp_id_at(r) for r in range(t.rowCount())] == [g["id"] for g in session.gcps]
+
+
+def test_the_ids_stay_in_view_when_the_table_is_scrolled_right(docks):
+    from rpc_ortho.ui.gcp_dock import C_ID
+
+    scene, session, stack, fid, gcp = docks
+    t = gcp.gcpTable
+    t.resize(380, 300)  # narrower than the columns: a horizontal scroll bar
+    gcp.show()
+    t.horizontalScrollBar().setValue(t.horizontalScrollBar().maximum())
+    assert t.horizontalScrollBar().maximum() > 0
+    assert t.isColumnHidden(C_ID)
+    assert t.verticalHeader().isVisible() and t.verticalHeader().width() > 0
+    assert [t.verticalHeaderItem(r).text() for r in range(t.rowCount())] == [g["id"] for g in session.gcps]
+
+
+def test_context_menu_zooms_recenters_renames_and_deletes(docks, qgis_canvas):
+    scene, session, stack, fid, gcp = docks
+    g = session.gcps[2]
+    gid = g["id"]
+    actions = {a.text(): a for a in gcp.table_menu(gid).actions() if a.text()}
+    assert set(actions) >= {f"Zoom to {gid}", f"Recenter on {gid}", f"Rename {gid}…", f"Delete {gid}"}
+    actions[f"Zoom to {gid}"].trigger()
+    ext = gcp.canvas.extent()
+    assert ext.center().x() == pytest.approx(g["col"], abs=1.0)
+    assert ext.center().y() == pytest.approx(-g["row"], abs=1.0)
+    assert ext.width() <= 400.0  # zoomed in: ~200 px of the scan around the GCP
+    assert gcp.map_canvas is qgis_canvas
+    c = qgis_canvas.center()
+    assert (c.x(), c.y()) == (pytest.approx(g["x"], abs=0.5), pytest.approx(g["y"], abs=0.5))
+    # recenter on another GCP keeps the scale
+    h = session.gcps[4]
+    width = gcp.canvas.extent().width()
+    gcp.table_menu(h["id"]).actions()[1].trigger()
+    assert gcp.canvas.extent().width() == pytest.approx(width, rel=1e-6)
+    assert gcp.canvas.extent().center().x() == pytest.approx(h["col"], abs=1.0)
+    assert gcp.rename_gcp(gid, "P-renamed")
+    assert session.gcp("P-renamed") is not None and session.gcp(gid) is None
+    assert not gcp.rename_gcp("P-renamed", h["id"])  # taken: refused
+    n = len(session.gcps)
+    menu = gcp.table_menu("P-renamed")
+    [a for a in menu.actions() if a.text() == "Delete P-renamed"][0].trigger()
+    assert len(session.gcps) == n - 1 and session.gcp("P-renamed") is None
+    stack.undo()
+    assert session.gcp("P-renamed") is not None
+
+
+def test_fiducial_rows_are_in_natural_order_after_turn_ids(docks):
+    from rpc_ortho.ui.fiducials_dock import COL_ID
+
+    scene, session, stack, fid, gcp = docks
+    cal = scene.camera.fiducials_mm
+    wrong = {}
+    for k, pos in scene.fiducials_px.items():
+        xi, eta = cal[k]
+        j = min(cal, key=lambda m: (cal[m][0] + eta) ** 2 + (cal[m][1] - xi) ** 2)
+        wrong[j] = list(pos)
+    # the camera's marks listed in another order than 1…8 (as a camera file may list them)
+    cam = camera_state(scene)
+    cam["fiducials_mm"] = dict(reversed(list(cam["fiducials_mm"].items())))
+    cam["name"] = "reordered"
+    fid._camera_edit("cam", lambda s: s.__setitem__("camera", cam))
+    assert list(session.camera["fiducials_mm"])[0] == "8"
+    fid._camera_edit("marks", lambda s: s.__setitem__("fiducials", wrong))
+    assert fid.relabel_marks(turn=True)
+    ids = _texts(fid.fiducialTable, COL_ID)
+    assert ids == sorted(cal, key=int), ids
