@@ -1,0 +1,160 @@
+"""The summary report of a batch run (core/project/batch.py): one JSON and one HTML file.
+
+JSON layout (``"format": "rpc_ortho.batch_report"``, version 1; units in the key names)::
+
+    {"format", "version", "table", "camera", "crs", "heights", "angle_convention",
+     "height_range_m": [lo, hi], "rpc_order", "refraction", "pixel_size_um",
+     "counts": {"rows", "succeeded", "failed", "cancelled"},
+     "photos": [{"line", "photo", "status": "ok" | "failed" | "cancelled", "output",
+                 "check_grid_rms_px", "check_grid_max_px", "gdal_max_px", "gdal_points",
+                 "omega_deg", "phi_deg", "kappa_deg", "meridian_convergence_deg",
+                 "width_px", "height_px", "warnings",
+                 "stage", "field", "reason"}],          # the last three for failures
+     "failures": [{"line", "photo", "stage", "field", "reason", "message"}]}
+
+Every row of the table appears in ``photos`` in file order, exactly once.
+"""
+
+from __future__ import annotations
+
+import html
+import json
+import os
+
+from ..report import sanitize
+from .batch import BatchResult, BatchSettings
+from .document import write_atomically
+
+FORMAT = "rpc_ortho.batch_report"
+VERSION = 1
+
+
+def batch_report(
+    result: BatchResult, settings: BatchSettings, table: str, camera: str, convention: str
+) -> dict:
+    """The JSON-safe summary dict of `result` (module docstring)."""
+    photos = []
+    for r in result.results:
+        om, ph, ka = r.omega_phi_kappa_deg
+        photos.append(
+            {
+                "line": r.row.line,
+                "photo": r.row.photo,
+                "status": "ok",
+                "output": r.output,
+                "check_grid_rms_px": r.check_grid_rms_px,
+                "check_grid_max_px": r.check_grid_max_px,
+                "gdal_max_px": r.gdal_max_px,
+                "gdal_points": r.gdal_points,
+                "omega_deg": om,
+                "phi_deg": ph,
+                "kappa_deg": ka,
+                "meridian_convergence_deg": r.meridian_convergence_deg,
+                "width_px": r.width_px,
+                "height_px": r.height_px,
+                "warnings": list(r.warnings),
+            }
+        )
+    failures = []
+    for f in result.failures:
+        status = "cancelled" if f.stage == "cancelled" else "failed"
+        photos.append(
+            {
+                "line": f.line,
+                "photo": f.photo,
+                "status": status,
+                "stage": f.stage,
+                "field": f.field,
+                "reason": f.reason,
+            }
+        )
+        failures.append(
+            {
+                "line": f.line,
+                "photo": f.photo,
+                "stage": f.stage,
+                "field": f.field,
+                "reason": f.reason,
+                "message": f.message(),
+            }
+        )
+    photos.sort(key=lambda p: p["line"])
+    cancelled = sum(1 for p in photos if p["status"] == "cancelled")
+    return {
+        "format": FORMAT,
+        "version": VERSION,
+        "table": table,
+        "camera": camera,
+        "crs": settings.crs,
+        "heights": settings.heights,
+        "angle_convention": convention,
+        "height_range_m": [float(v) for v in settings.height_range_m],
+        "rpc_order": settings.order,
+        "refraction": bool(settings.refraction),
+        "use_distortion": bool(settings.use_distortion),
+        "pixel_size_um": settings.pixel_size_um,
+        "counts": {
+            "rows": len(photos),
+            "succeeded": result.succeeded,
+            "failed": result.failed,
+            "cancelled": cancelled,
+        },
+        "photos": photos,
+        "failures": failures,
+    }
+
+
+def _f(v, digits: int) -> str:
+    return "" if v is None else f"{v:.{digits}f}"
+
+
+def render_batch_html(report: dict) -> str:
+    """The report as a standalone HTML page: the settings, the counts, one table row per photo
+    (failures in red with their reason)."""
+    e = html.escape
+    c = report["counts"]
+    lo, hi = report["height_range_m"]
+    parts = [
+        "<!DOCTYPE html><html><head><meta charset='utf-8'><title>RPC Ortho batch report</title>",
+        "<style>body{font-family:sans-serif}td,th{padding:2px 8px;border-bottom:1px solid #ccc}"
+        ".failed td{color:#a00}.cancelled td{color:#777}</style></head><body>",
+        "<h1>RPC Ortho batch report</h1>",
+        f"<p>Photo table: {e(report['table'])}<br>Camera: {e(report['camera'])}<br>"
+        f"CRS: {e(str(report['crs']))}; heights: {e(report['heights'])}; angles: "
+        f"{e(report['angle_convention'])}; terrain {lo:.1f} m – {hi:.1f} m; RPC order {report['rpc_order']}; "
+        f"refraction {'on' if report['refraction'] else 'off'}</p>",
+        f"<p id='counts'>{c['rows']} photos: <b>{c['succeeded']} succeeded</b>, "
+        f"<b>{c['failed']} failed</b>, {c['cancelled']} cancelled (not run).</p>",
+        "<table><tr><th>line</th><th>photo</th><th>status</th><th>VRT / reason</th>"
+        "<th>check grid max (px)</th><th>GDAL vs rigorous max (px)</th>"
+        "<th>ω (°)</th><th>φ (°)</th><th>κ (°)</th></tr>",
+    ]
+    for p in report["photos"]:
+        if p["status"] == "ok":
+            what = e(p["output"])
+            nums = [_f(p["check_grid_max_px"], 5), _f(p["gdal_max_px"], 5)]
+            nums += [_f(p[k], 4) for k in ("omega_deg", "phi_deg", "kappa_deg")]
+        else:
+            what = (f"{e(p['field'])}: " if p.get("field") else "") + e(p["reason"])
+            nums = [""] * 5
+        cells = "".join(f"<td>{v}</td>" for v in nums)
+        parts.append(
+            f"<tr class='{p['status']}'><td>{p['line']}</td><td>{e(p['photo'])}</td>"
+            f"<td>{p['status']}</td><td>{what}</td>{cells}</tr>"
+        )
+    parts.append("</table></body></html>")
+    return "\n".join(parts)
+
+
+def write_batch_report(report: dict, json_path: str | None, html_path: str | None) -> None:
+    """Write the JSON and the HTML, each atomically (temp file + rename); OSError on failure."""
+    report.update(sanitize(report))  # NaN → null
+    if json_path:
+        report["json_report"] = json_path
+    if html_path:
+        report["html_report"] = html_path
+    if json_path:
+        data = json.dumps(report, indent=2, allow_nan=False, ensure_ascii=False)
+        write_atomically(os.path.abspath(json_path), data.encode("utf-8"))
+    if html_path:
+        write_atomically(os.path.abspath(html_path), render_batch_html(report).encode("utf-8"))
