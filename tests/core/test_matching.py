@@ -1,0 +1,207 @@
+"""Proposed GCPs (core/matching): NCC and sub-pixel peaks against direct formulas, the RANSAC
+consistency test against known outliers, and "Find more GCPs" end to end on the textured
+synthetic scene whose reference orthophoto has another era's radiometry (gamma 0.7, contrast
+0.8, offset 40 DN, noise σ 4 DN, 10 % of the buildings changed) — truth from the scene's own
+geometry (tests/synthetic/frame_scene.py), independent of the matcher.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+
+import numpy as np
+import pytest
+from osgeo import gdal
+
+from core.errors import InputError
+from core.matching.consistency import consistent_matches
+from core.matching.correlate import bilinear, ncc_surface, subpixel_peak
+from core.matching.proposals import MatchCancelledError, MatchOptions, propose_gcps
+from core.project import document as cpd
+from core.project.orientation import solve_project
+from tests.synthetic.frame_scene import scene_project, write_geotiff
+from tests.synthetic.matching_scene import textured_scene, write_matching_scene
+
+MANUAL3 = ("G1", "G4", "G12")  # three corners of the scene's 4 × 3 GCP grid
+
+
+def test_ncc_surface_equals_pearson_correlation_at_every_offset():
+    rng = np.random.default_rng(1)
+    search = rng.normal(size=(19, 19))
+    template = 3.0 * search[4:15, 6:17] + 7.0 + rng.normal(0, 0.1, (11, 11))
+    surf = ncc_surface(template, search)
+    assert surf.shape == (9, 9)
+    for k in range(9):
+        for l in range(9):
+            r = np.corrcoef(template.ravel(), search[k : k + 11, l : l + 11].ravel())[0, 1]
+            assert surf[k, l] == pytest.approx(r, abs=1e-12)
+    assert np.unravel_index(np.argmax(surf), surf.shape) == (4, 6)
+
+
+def test_subpixel_peak_of_a_sampled_paraboloid_is_exact():
+    k, l = np.mgrid[0:5, 0:5]
+    surf = 1.0 - 0.1 * (l - 2.3) ** 2 - 0.2 * (k - 1.6) ** 2
+    dx, dy = subpixel_peak(surf, 2, 2)
+    assert (dx, dy) == (pytest.approx(0.3, abs=1e-12), pytest.approx(-0.4, abs=1e-12))
+    assert subpixel_peak(surf, 0, 2) is None  # on the border
+
+
+def test_bilinear_uses_gdal_pixel_centres():
+    a = np.arange(12.0).reshape(3, 4)
+    assert bilinear(a, 0.5, 0.5) == 0.0
+    assert bilinear(a, 2.0, 1.5) == pytest.approx(5.5)
+    assert np.isnan(bilinear(a, 0.2, 1.0))
+
+
+def test_consistency_rejects_exactly_the_blunders():
+    rng = np.random.default_rng(4)
+    n = 40
+    model = rng.uniform(0, 1000, (n, 2))
+    h = rng.uniform(100, 300, n)
+    field = np.column_stack(
+        [2.0 + 0.003 * model[:, 0] - 0.002 * model[:, 1] + 0.01 * h, -1.5 + 0.004 * model[:, 1]]
+    )
+    matched = model + field + rng.normal(0, 0.1, (n, 2))
+    bad = [3, 11, 25, 31]
+    matched[bad] += [[4.0, 0.0], [0.0, -2.5], [1.5, 1.5], [-6.0, 3.0]]
+    c = consistent_matches(model, matched, h, tol_px=1.0)
+    assert c.tested
+    assert sorted(np.flatnonzero(~c.inliers)) == bad
+    assert c.rms_px < 0.2
+
+
+def test_consistency_needs_six_matches():
+    c = consistent_matches(np.zeros((5, 2)), np.ones((5, 2)), np.zeros(5))
+    assert not c.tested and not c.inliers.any()
+
+
+# --------------------------------------------------------------------------- end to end
+@pytest.fixture(scope="module")
+def matching_scene(tmp_path_factory):
+    folder = str(tmp_path_factory.mktemp("matching"))
+    scene = textured_scene(200.0)
+    paths = write_matching_scene(scene, folder)
+    project = scene_project(scene, paths["scan"], paths["dem"])
+    manual = [g for g in project.gcps if g.id in MANUAL3]
+    checks = [g for g in project.gcps if g.check]
+    three = copy.deepcopy(project)
+    three.gcps = manual + checks
+    return scene, paths, project, three, manual, checks
+
+
+def _errors(scene, proposals):
+    """Per proposal: image error (px) and ground error (m) against the scene's truth."""
+    px, m = [], []
+    for p in proposals:
+        tc, tr = scene.ground_to_pixel(p.x, p.y, p.z)
+        px.append(math.hypot(p.col - tc, p.row - tr))
+        x, y, _ = scene.pixel_to_ground(np.array([p.col]), np.array([p.row]))
+        m.append(math.hypot(float(x[0]) - p.x, float(y[0]) - p.y))
+    return np.array(px), np.array(m)
+
+
+def test_proposed_gcps_across_radiometry_beat_twelve_manual_gcps(matching_scene):
+    scene, paths, project, three, manual, checks = matching_scene
+    sol3 = solve_project(three)
+    res = propose_gcps(
+        sol3.sensor(),
+        paths["scan"],
+        paths["reference"],
+        paths["dem"],
+        ground_crs=scene.crs,
+        existing_px=[(g.col, g.row) for g in manual],
+    )
+    err_px, err_m = _errors(scene, res.proposals)
+    rms_gsd = float(np.sqrt(np.mean(err_m**2))) / scene.gsd_m
+    print(
+        f"\n{res.summary()}\nground error RMS {rms_gsd:.3f} GSD, image {np.sqrt(np.mean(err_px**2)):.3f} px, "
+        f"max {err_m.max() / scene.gsd_m:.2f} GSD"
+    )
+    assert len(res.proposals) >= 20
+    assert rms_gsd <= 0.5
+    assert res.counts["features"] >= res.counts["matched"] >= len(res.proposals)
+    # never near the manual GCPs; ids unique
+    for p in res.proposals:
+        assert min(math.hypot(p.col - g.col, p.row - g.row) for g in manual) > 20
+    assert len({p.id for p in res.proposals}) == len(res.proposals)
+
+    with_proposals = copy.deepcopy(three)
+    with_proposals.gcps = (
+        manual
+        + [cpd.ControlPoint(p.id, p.col, p.row, p.x, p.y, p.z, z_source="dem") for p in res.proposals]
+        + checks
+    )
+    twelve = solve_project(project)
+    mixed = solve_project(with_proposals)
+    print(
+        f"check points RMS: 3 manual + {len(res.proposals)} proposed {mixed.resection.check_rms_m:.3f} m, "
+        f"12 manual {twelve.resection.check_rms_m:.3f} m, 3 manual {sol3.resection.check_rms_m:.3f} m"
+    )
+    assert len(twelve.resection.checks) == len(mixed.resection.checks) == 20
+    assert mixed.resection.check_rms_m <= twelve.resection.check_rms_m
+
+
+def test_a_shifted_reference_area_is_rejected_as_inconsistent(matching_scene, tmp_path):
+    """Part of the reference moved by 6 px (a local georeferencing error or a changed area):
+    the matches there agree with the scan, but not with the rest — RANSAC rejects them."""
+    scene, paths, _, three, manual, _ = matching_scene
+    ds = gdal.Open(paths["reference"])
+    arr = ds.ReadAsArray()
+    gt = ds.GetGeoTransform()
+    h, w = arr.shape
+    moved = arr.copy()
+    r0, r1, c0, c1 = h // 3, 2 * h // 3, w // 3, 2 * w // 3  # the central ninth, 6 px east
+    moved[r0:r1, c0 + 6 : c1] = arr[r0:r1, c0 : c1 - 6]
+    ref = str(tmp_path / "moved.tif")
+    write_geotiff(ref, moved, gt, scene.crs)
+    sol3 = solve_project(three)
+    res = propose_gcps(sol3.sensor(), paths["scan"], ref, paths["dem"], ground_crs=scene.crs)
+
+    def central(p):
+        c = (p.x - gt[0]) / gt[1]
+        r = (p.y - gt[3]) / gt[5]
+        return c0 + 25 < c < c1 - 25 and r0 + 25 < r < r1 - 25
+
+    inside_rejected = [p for p in res.rejected if central(p) and p.reason == "inconsistent with the model"]
+    assert len(inside_rejected) >= 3
+    assert not any(central(p) for p in res.proposals)
+    err_px, _ = _errors(scene, res.proposals)
+    assert len(res.proposals) >= 20 and err_px.max() < 1.0
+
+
+def test_cancel_proposes_nothing(matching_scene):
+    scene, paths, _, three, _, _ = matching_scene
+    sensor = solve_project(three).sensor()
+    calls = []
+
+    def progress(fraction, message):
+        calls.append(fraction)
+        return len(calls) < 5
+
+    with pytest.raises(MatchCancelledError):
+        propose_gcps(sensor, paths["scan"], paths["reference"], paths["dem"], progress=progress)
+    assert len(calls) == 5
+
+
+def test_unusable_reference_is_an_input_error(matching_scene, tmp_path):
+    scene, paths, _, three, _, _ = matching_scene
+    sensor = solve_project(three).sensor()
+    plain = str(tmp_path / "plain.tif")
+    write_geotiff(plain, np.zeros((50, 50), np.uint8))
+    with pytest.raises(InputError, match="no georeference"):
+        propose_gcps(sensor, paths["scan"], plain, paths["dem"])
+    geographic = str(tmp_path / "geographic.tif")
+    write_geotiff(geographic, np.zeros((50, 50), np.uint8), (19.0, 0.001, 0, 47.6, 0, -0.001), "EPSG:4326")
+    with pytest.raises(InputError, match="not projected"):
+        propose_gcps(sensor, paths["scan"], geographic, paths["dem"])
+    with pytest.raises(InputError):
+        propose_gcps(sensor, paths["scan"], str(tmp_path / "missing.tif"), paths["dem"])
+
+
+def test_options_grid_bounds_the_candidates(matching_scene):
+    scene, paths, _, three, _, _ = matching_scene
+    sensor = solve_project(three).sensor()
+    res = propose_gcps(sensor, paths["scan"], paths["reference"], paths["dem"], options=MatchOptions(grid=4))
+    assert res.counts["features"] <= 16
+    assert len(res.proposals) >= 6
