@@ -68,25 +68,8 @@ def _vec3(v, where: str) -> list:
     return [float(x) for x in v]
 
 
-def pushbroom_from_dict(doc: dict) -> PushbroomModel:
-    """Validate a metadata document (already parsed JSON) and build the LOS model."""
-    if not isinstance(doc, dict):
-        raise SensorModelError("push-broom metadata must be a JSON object")
-    fmt = doc.get("format")
-    if fmt != FORMAT_NAME:
-        raise SensorModelError(
-            f"'format' must be '{FORMAT_NAME}', got {fmt!r}; is this a push-broom metadata file?"
-        )
-    version = _get(doc, "version", "$", int)
-    if version > FORMAT_VERSION:
-        raise SensorModelError(
-            f"metadata version {version} is newer than this plugin reads ({FORMAT_VERSION}); "
-            "update the plugin"
-        )
-    image = _get(doc, "image", "$", dict)
-    lines = _get(image, "lines", "image", int)
-    samples = _get(image, "samples", "image", int)
-
+def _timing_from(doc: dict):
+    """(epoch, first line time s, line period s, line times s or None) of ``timing``."""
     timing = _get(doc, "timing", "$", dict)
     epoch = parse_utc(_get(timing, "epoch_utc", "timing", str))
     first = _get(timing, "first_line_time_s", "timing", float, required=False, default=0.0)
@@ -110,10 +93,14 @@ def pushbroom_from_dict(doc: dict) -> PushbroomModel:
         )
     if period <= 0:
         raise SensorModelError("'timing.line_period_s' must be > 0")
+    return epoch, first, period, line_times
 
+
+def _array_from(doc: dict) -> LinearArray:
+    """The linear array of ``sensor`` (IFOV in µrad or focal length + detector pitch)."""
     sensor = _get(doc, "sensor", "$", dict)
     ifov_urad = _get(sensor, "ifov_urad", "sensor", float, required=False)
-    array = LinearArray(
+    return LinearArray(
         detectors=_get(sensor, "detectors", "sensor", int),
         ifov_rad=None if ifov_urad is None else ifov_urad * 1e-6,
         focal_length_mm=_get(sensor, "focal_length_mm", "sensor", float, required=False),
@@ -123,12 +110,10 @@ def pushbroom_from_dict(doc: dict) -> PushbroomModel:
             _get(sensor, "along_track_angle_deg", "sensor", float, required=False, default=0.0)
         ),
     )
-    align = _get(doc, "alignment_deg", "$", dict, required=False, default={})
-    alignment = tuple(
-        math.radians(_get(align, k, "alignment_deg", float, required=False, default=0.0))
-        for k in ("roll", "pitch", "yaw")
-    )
 
+
+def _ephemeris_from(doc: dict) -> Ephemeris:
+    """The ``ephemeris`` samples (ECEF position m, velocity m/s at t s)."""
     eph = _get(doc, "ephemeris", "$", dict)
     _check_method(eph, "ephemeris")
     eph_samples = _get(eph, "samples", "ephemeris", list)
@@ -140,10 +125,13 @@ def pushbroom_from_dict(doc: dict) -> PushbroomModel:
         t_e.append(_get(s, "t_s", w, float))
         pos.append(_vec3(_get(s, "position_m", w), w + ".position_m"))
         vel.append(_vec3(_get(s, "velocity_m_s", w), w + ".velocity_m_s"))
-    ephemeris = Ephemeris(
+    return Ephemeris(
         np.array(t_e), np.array(pos), np.array(vel), points=_get(eph, "points", "ephemeris", int, False, 8)
     )
 
+
+def _attitude_from(doc: dict) -> Attitude:
+    """The ``attitude`` samples (roll, pitch, yaw in degrees at t s) as radians."""
     att = _get(doc, "attitude", "$", dict)
     _check_method(att, "attitude")
     att_samples = _get(att, "samples", "attitude", list)
@@ -155,9 +143,40 @@ def pushbroom_from_dict(doc: dict) -> PushbroomModel:
         t_a.append(_get(s, "t_s", w, float))
         ang.append([_get(s, k, w, float) for k in ("roll_deg", "pitch_deg", "yaw_deg")])
     ang = np.radians(np.array(ang))
-    attitude = Attitude(
+    return Attitude(
         np.array(t_a), ang[:, 0], ang[:, 1], ang[:, 2], points=_get(att, "points", "attitude", int, False, 4)
     )
+
+
+def pushbroom_from_dict(doc: dict) -> PushbroomModel:
+    """Validate a metadata document (already parsed JSON) and build the LOS model."""
+    if not isinstance(doc, dict):
+        raise SensorModelError("push-broom metadata must be a JSON object")
+    fmt = doc.get("format")
+    if fmt != FORMAT_NAME:
+        raise SensorModelError(
+            f"'format' must be '{FORMAT_NAME}', got {fmt!r}; is this a push-broom metadata file?"
+        )
+    version = _get(doc, "version", "$", int)
+    if version > FORMAT_VERSION:
+        raise SensorModelError(
+            f"metadata version {version} is newer than this plugin reads ({FORMAT_VERSION}); "
+            "update the plugin"
+        )
+    image = _get(doc, "image", "$", dict)
+    lines = _get(image, "lines", "image", int)
+    samples = _get(image, "samples", "image", int)
+
+    epoch, first, period, line_times = _timing_from(doc)
+    array = _array_from(doc)
+    align = _get(doc, "alignment_deg", "$", dict, required=False, default={})
+    alignment = tuple(
+        math.radians(_get(align, k, "alignment_deg", float, required=False, default=0.0))
+        for k in ("roll", "pitch", "yaw")
+    )
+
+    ephemeris = _ephemeris_from(doc)
+    attitude = _attitude_from(doc)
     mission = doc.get("mission", {}) if isinstance(doc.get("mission", {}), dict) else {}
     name = " ".join(str(mission[k]) for k in ("satellite", "sensor", "scene_id") if k in mission)
     return PushbroomModel(

@@ -7,8 +7,8 @@
 (b) ui/, provider/ and plugin.py reach core only through public names: a name in a subpackage's
     ``__all__`` (``from ..core.rpc import RpcModel``), the subpackage itself
     (``from ..core import rpc as core_rpc`` — then every ``core_rpc.<name>`` must be in its
-    ``__all__``), or a public name of the top-level modules core.errors, core.geodesy,
-    core.report, core.sensor.
+    ``__all__``), or a public name of the top-level modules core.errors, core.geodesy and
+    core.sensor.
 (c) No QGIS or Qt in core: tests/core/test_no_qgis.py.
 (d) No core module over `MAX_MODULE_LINES` lines and no core function over `MAX_FUNCTION_LINES`
     lines unless its docstring says why in a sentence starting "Long because".
@@ -47,8 +47,16 @@ NEVER = {
 }
 """Units that must stay sensor-independent, and what they must never import (rule a)."""
 
-SUBPACKAGES = ("core.files", "core.frame", "core.ortho", "core.project", "core.pushbroom", "core.rpc")
-TOP_MODULES = ("core.errors", "core.geodesy", "core.report", "core.sensor")
+SUBPACKAGES = (
+    "core.files",
+    "core.frame",
+    "core.ortho",
+    "core.project",
+    "core.pushbroom",
+    "core.report",
+    "core.rpc",
+)
+TOP_MODULES = ("core.errors", "core.geodesy", "core.sensor")
 CONSUMERS = ("ui", "provider", "plugin.py", "__init__.py")
 
 MAX_MODULE_LINES = 600
@@ -58,8 +66,6 @@ REASON = "Long because"
 ALLOWED_LONG = {
     "core/ortho/*.py": "ortho (splitting core/ortho/warp.py)",
     "core/project/*.py": "arch (splitting document.py and orientation.py)",
-    "core/report.py": "arch",
-    "core/pushbroom/metadata.py": "arch",
 }
 """Modules still being split by their owner (file pattern → owner): their size is not checked
 yet. Shrinking: a pattern that no longer matches an offender fails
