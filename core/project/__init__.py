@@ -5,6 +5,9 @@ The public names below are the package's API (ui/ and provider/ import only thes
 modules are document (the project file) and orientation (solving it).
 """
 
+from .batch import BatchResult, BatchSettings, PhotoResult, camera_from_calibration, run_batch
+from .batch_report import summary_report, write_batch_report
+from .batch_table import ANGLE_CONVENTIONS, PhotoRow, RowFailure, read_photo_table
 from .document import (
     FORMAT_NAME,
     FORMAT_VERSION,
@@ -52,6 +55,17 @@ from .orientation import (
 )
 
 __all__ = [
+    "ANGLE_CONVENTIONS",
+    "BatchResult",
+    "BatchSettings",
+    "PhotoResult",
+    "PhotoRow",
+    "RowFailure",
+    "camera_from_calibration",
+    "read_photo_table",
+    "run_batch",
+    "summary_report",
+    "write_batch_report",
     "FORMAT_NAME",
     "FORMAT_VERSION",
     "FRAME_LABELS",

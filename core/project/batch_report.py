@@ -19,9 +19,9 @@ from __future__ import annotations
 
 import html
 import json
+import math
 import os
 
-from ..report import sanitize
 from .batch import BatchResult, BatchSettings
 from .document import write_atomically
 
@@ -29,7 +29,7 @@ FORMAT = "rpc_ortho.batch_report"
 VERSION = 1
 
 
-def batch_report(
+def summary_report(
     result: BatchResult, settings: BatchSettings, table: str, camera: str, convention: str
 ) -> dict:
     """The JSON-safe summary dict of `result` (module docstring)."""
@@ -104,6 +104,19 @@ def batch_report(
     }
 
 
+def _clean(obj):
+    """NaN/inf → None and numpy numbers → Python numbers, recursively (JSON-safe)."""
+    if isinstance(obj, dict):
+        return {k: _clean(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_clean(v) for v in obj]
+    if hasattr(obj, "item") and not isinstance(obj, (str, bytes)):
+        obj = obj.item()
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    return obj
+
+
 def _f(v, digits: int) -> str:
     return "" if v is None else f"{v:.{digits}f}"
 
@@ -148,7 +161,7 @@ def render_batch_html(report: dict) -> str:
 
 def write_batch_report(report: dict, json_path: str | None, html_path: str | None) -> None:
     """Write the JSON and the HTML, each atomically (temp file + rename); OSError on failure."""
-    report.update(sanitize(report))  # NaN → null
+    report.update(_clean(report))  # NaN → null
     if json_path:
         report["json_report"] = json_path
     if html_path:

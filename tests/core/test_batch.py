@@ -84,7 +84,7 @@ def test_twenty_photo_batch_matches_the_truth_through_gdal(block, tmp_path):
     print(f"20 photos: max RPC (through GDAL) vs the independent truth {worst:.2e} px")
     assert {r.row.convention for r in result.results} == {"opk", "ypr"}
     # the summary report: every row once, in file order, the failure with its reason
-    rep = batch_report.batch_report(result, settings, table, files["camera"], "opk")
+    rep = batch_report.summary_report(result, settings, table, files["camera"], "opk")
     jpath, hpath = str(tmp_path / "batch.json"), str(tmp_path / "batch.html")
     batch_report.write_batch_report(rep, jpath, hpath)
     doc = json.load(open(jpath, encoding="utf-8"))
