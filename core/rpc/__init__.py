@@ -2,8 +2,8 @@
 
 The public names below are the package's API (ui/ and provider/ import only these); the
 modules are model, fit (the fitters; over rational — the least squares —, grids, closed_form
-and result), io (writers/readers; with height_mode) and reverse.  Sensors reach it only
-through core.sensor's protocol.
+and result), io (writers/readers; with height_mode), reverse and refine (bias-compensated
+RPCs).  Sensors reach it only through core.sensor's protocol.
 """
 
 from .fit import (
@@ -36,6 +36,7 @@ from .io import (
     write_vrt,
 )
 from .model import RPC_TERM_NAMES, RpcModel, n_terms, pixel_to_rpc_image, rpc_image_to_pixel, rpc_terms
+from .refine import REFINE_MODELS, CorrectedRpc, ImageCorrection, RefineResult, refine_rpc, refined_rpc00b
 from .reverse import (
     ReverseRpc,
     check_points,
@@ -54,7 +55,11 @@ __all__ = [
     "HEIGHT_MODE_KEY",
     "RPC_TERM_NAMES",
     "VERTICAL_DATUM_KEY",
+    "CorrectedRpc",
     "HeightMode",
+    "ImageCorrection",
+    "REFINE_MODELS",
+    "RefineResult",
     "ReverseRpc",
     "RpcFit",
     "RpcFitWarning",
@@ -72,6 +77,8 @@ __all__ = [
     "pixel_to_rpc_image",
     "read_height_mode",
     "read_rpc",
+    "refine_rpc",
+    "refined_rpc00b",
     "reverse_validation",
     "rpb_path",
     "rpc_image_to_pixel",
