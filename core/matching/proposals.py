@@ -331,6 +331,27 @@ def _candidates(geom, scan, feats, opt, gsd, scan_gsd, existing):
     return keep, rej
 
 
+def _sort_out(result: MatchResult, matched, rejected: dict, tol_px: float) -> None:
+    """The RANSAC test over the matches: inliers become the proposals (ids M1, M2, …), the rest
+    rejected with their reason."""
+    cons = consistent_matches(
+        [(c, r) for _, c, r in matched],
+        [(p.col, p.row) for p, _, _ in matched],
+        [p.z for p, _, _ in matched],
+        tol_px,
+    )
+    for k, (p, _, _) in enumerate(matched):
+        p.residual_px = float(cons.residual_px[k])
+        if cons.inliers[k]:
+            p.id = f"M{len(result.proposals) + 1}"
+            result.proposals.append(p)
+        else:
+            p.reason = "inconsistent with the model" if cons.tested else "too few matches to test"
+            rejected[p.reason] = rejected.get(p.reason, 0) + 1
+            result.rejected.append(p)
+    result.consistency_rms_px = cons.rms_px
+
+
 def propose_gcps(
     sensor,
     scan_path: str,
@@ -351,9 +372,6 @@ def propose_gcps(
     takes ellipsoidal heights and the DEM is orthometric; existing_px: (col, row) of GCPs the
     user already has (no proposal within `min_separation_px`). progress(fraction, message) →
     False cancels (MatchCancelledError). InputError for unusable rasters or models.
-
-    Long by necessity of its steps (rasters, footprint, features, matches, consistency); each
-    step is its own function.
     """
     opt = options or MatchOptions()
     _tick(progress, 0.0, "Reading the rasters")
@@ -384,29 +402,12 @@ def propose_gcps(
         p.model_shift_px = math.hypot(float(mc) - col, float(mr) - row)
         matched.append((p, col, row))
     _tick(progress, 0.95, "Testing consistency")
-    tol = opt.consistency_tol_px * max(1.0, gsd / scan_gsd)
-    cons = consistent_matches(
-        [(c, r) for _, c, r in matched],
-        [(p.col, p.row) for p, _, _ in matched],
-        [p.z for p, _, _ in matched],
-        tol,
-    )
+    _sort_out(result, matched, rejected, opt.consistency_tol_px * max(1.0, gsd / scan_gsd))
     _to_ground = pyproj.Transformer.from_crs(
         crs_from_user(ref.crs), crs_from_user(ground_crs or ref.crs), always_xy=True
     )
-    for k, (p, _, _) in enumerate(matched):
-        p.residual_px = float(cons.residual_px[k])
-        if cons.inliers[k]:
-            result.proposals.append(p)
-        else:
-            p.reason = "inconsistent with the model" if cons.tested else "too few matches to test"
-            rejected[p.reason] = rejected.get(p.reason, 0) + 1
-            result.rejected.append(p)
     for p in result.proposals + result.rejected:
         p.x, p.y = (float(v) for v in _to_ground.transform(p.x, p.y))
-    for k, p in enumerate(result.proposals):
-        p.id = f"M{k + 1}"
-    result.consistency_rms_px = cons.rms_px
     result.counts = {
         "features": len(feats),
         "matched": len(matched),
