@@ -2,7 +2,8 @@
 GCPs → resection → the sensor model the RPC engine fits).
 
 The public names below are the package's API (ui/ and provider/ import only these); the
-modules are document (the project file) and orientation (solving it).
+modules are document (the project file), orientation (solving it) and batch, batch_table,
+batch_eo, batch_report (many photos with known orientations).
 """
 
 from .batch import BatchResult, BatchSettings, PhotoResult, camera_from_calibration, run_batch

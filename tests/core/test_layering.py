@@ -33,11 +33,11 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("core.files",),  # text files, temporary files and atomic writes, GDAL errors, output paths
     ("core.geodesy",),  # CRSs, ground frames, ECEF, geoid heights
     ("core.sensor",),  # the SensorModel protocol
+    ("core.report",),  # the accuracy reports (JSON, HTML, SVG) of any pipeline
     ("core.frame", "core.pushbroom", "core.rpc"),  # the sensors and the RPCs: peers, never each other
     ("core.ortho",),  # the orthophoto of any RPC raster
-    ("core.matching",),  # coming: GCPs found by image matching
-    ("core.project",),  # the orientation project: document, exchange formats, orientation
-    ("core.report",),  # the accuracy reports
+    ("core.matching",),  # GCPs found by image matching
+    ("core.project",),  # the orientation project: document, exchange formats, orientation, batch
 )
 """Low to high: a unit may import only units of a lower layer (and itself)."""
 
@@ -50,6 +50,7 @@ NEVER = {
 SUBPACKAGES = (
     "core.files",
     "core.frame",
+    "core.matching",
     "core.ortho",
     "core.project",
     "core.pushbroom",
