@@ -1,4 +1,4 @@
-"""Benchmark: our Orthorectify (core/ortho.py) against the plain command and an expert's pipeline.
+"""Benchmark: our Orthorectify (core/ortho/) against the plain command and an expert's pipeline.
 
 In one run, for each DEM case, three products on the same output grid (our plan's extent and
 resolution, EOV target), each in a subprocess, one after the other:
@@ -53,7 +53,8 @@ sys.path.insert(0, ROOT)
 import numpy as np  # noqa: E402
 from osgeo import gdal  # noqa: E402
 
-from core.ortho import warp as ortho  # noqa: E402
+import core.ortho as ortho  # noqa: E402
+from core.ortho import approx, demgrid, verify, warp  # noqa: E402
 from tests.core.test_ortho import eov, frame_rpc, write_dem  # noqa: E402  (the same synthetic camera)
 
 GSD_M = 0.075
@@ -139,7 +140,7 @@ def run_ours(vrt: str, dem: str, out: str) -> None:
                 "resolution_m": plan.resolution_m,
                 "threads": plan.threads,
                 "creation_options": plan.creation_options(),
-                "overview_levels": ortho._overview_levels(*plan.size) if plan.overviews else [],
+                "overview_levels": warp._overview_levels(*plan.size) if plan.overviews else [],
                 "command": plan.gdalwarp_command(),
             }
         )
@@ -184,15 +185,15 @@ def _deviations(data: dict, dem: str, r: dict, rows: int) -> tuple[dict, dict]:
     )
     assert plan.size == tuple(r["size"]), (plan.size, r["size"])
     src_ds = gdal.Open(data["vrt"])
-    rows_data = ortho._exact_rows(plan, src_ds, rows)
+    rows_data = verify._exact_rows(plan, src_ds, rows)
     w = plan.size[0]
-    expert = ortho._deviation(rows_data, w, EXPERT_ET_PX)
+    expert = approx._deviation(rows_data, w, EXPERT_ET_PX)
     if r["method"] == "dem-grid":
         grid_plan = ortho.plan_orthorectify(data["vrt"], dem, os.path.join(folder, "dev.tif"), TARGET)
         assert grid_plan.method == "dem-grid" and grid_plan.size == plan.size
-        ours = ortho._grid_deviation(grid_plan, rows_data)
+        ours = demgrid._grid_deviation(grid_plan, rows_data)
     else:
-        ours = ortho._deviation(rows_data, w, r["et"])
+        ours = approx._deviation(rows_data, w, r["et"])
     return expert, ours
 
 

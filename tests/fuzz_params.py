@@ -1,6 +1,6 @@
 """Parameter fuzzing of the algorithms' core entry points (used by tests/core/test_fuzz_params.py).
 
-`ortho_kwargs(rnd)`: random keyword arguments for `core.ortho.warp.plan_orthorectify` — each
+`ortho_kwargs(rnd)`: random keyword arguments for `core.ortho.plan_orthorectify` — each
 one valid, out of range, of the wrong kind, non-finite or absurd; `fit_kwargs(rnd)`: the
 same for the RPC fits' height range, order and regularization.
 """

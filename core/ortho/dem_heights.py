@@ -330,22 +330,7 @@ def ellipsoidal_dem(
     dtype = gdal.GDT_Float64 if band.DataType == gdal.GDT_Float64 else gdal.GDT_Float32
     out_nodata = nodata if nodata is not None and np.isfinite(nodata) else -32768.0
     path = f"/vsimem/rpcortho_dem_h_{uuid.uuid4().hex}.tif"
-    try:
-        out = gdal.GetDriverByName("GTiff").Create(path, nc, nr, 1, dtype, ["TILED=YES"])
-    except RuntimeError:  # GDAL with exceptions enabled
-        out = None
-    if out is None:
-        raise InputError(f"cannot create the ellipsoidal-height DEM in memory: {gdal.GetLastErrorMsg()}")
-    ogt = (
-        gt[0] + c0 * gt[1] + r0 * gt[2],
-        gt[1],
-        gt[2],
-        gt[3] + c0 * gt[4] + r0 * gt[5],
-        gt[4],
-        gt[5],
-    )
-    out.SetGeoTransform(ogt)
-    out.SetProjection(horizontal_srs(srs).ExportToWkt())
+    out, ogt = _create_height_raster(path, dem_ds, srs, (c0, r0, nc, nr), dtype)
     ob = out.GetRasterBand(1)
     ob.SetNoDataValue(out_nodata)
     missing = 0
@@ -356,34 +341,11 @@ def ellipsoidal_dem(
         lattice = _offset_lattice(und, ogt, nc, nr, k)
         for j0 in range(0, nr, STRIP_ROWS):
             rows = min(STRIP_ROWS, nr - j0)
-            a = band.ReadAsArray(c0, r0 + j0, nc, rows)
-            if a is None:
-                raise InputError(f"cannot read the DEM: {gdal.GetLastErrorMsg()}")
-            a = a.astype(float)
-            valid = np.isfinite(a)
-            if nodata is not None:
-                valid &= a != nodata
-            ii, jj = np.meshgrid(np.arange(nc) + 0.5, np.arange(rows) + j0 + 0.5)
-            x = ogt[0] + ii * ogt[1] + jj * ogt[2]
-            y = ogt[3] + ii * ogt[4] + jj * ogt[5]
-            h = np.full(a.shape, out_nodata, float)
-            if valid.any() and lattice is not None:
-                lat_h = a + _lattice_rows(lattice, np.arange(j0, j0 + rows, dtype=float))
-                hv = lat_h[valid]
-                sel = np.flatnonzero(valid.ravel())[::every]  # the check against PROJ itself
-                exact = und.heights(x.ravel()[sel], y.ravel()[sel], a.ravel()[sel])
-                dev = np.abs(exact - lat_h.ravel()[sel])
-                worst = max(worst, float(np.max(dev)) if np.all(np.isfinite(dev)) else math.inf)
-                bad = ~np.isfinite(hv)
-                missing += int(bad.sum())
-                hv[bad] = out_nodata
-                h[valid] = hv
-            elif valid.any():
-                hv = und.heights(x[valid], y[valid], a[valid])
-                bad = ~np.isfinite(hv)
-                missing += int(bad.sum())
-                hv[bad] = out_nodata
-                h[valid] = hv
+            h, strip_missing, strip_worst = _strip_heights(
+                band, und, lattice, ogt, (c0, r0, nc), j0, rows, nodata, out_nodata, every
+            )
+            missing += strip_missing
+            worst = max(worst, strip_worst)
             if ob.WriteArray(h, 0, j0) != 0:
                 raise InputError(f"cannot write the ellipsoidal-height DEM: {gdal.GetLastErrorMsg()}")
             if progress is not None:
@@ -414,6 +376,67 @@ def ellipsoidal_dem(
             max_interpolation_error_m=worst if lattice is not None else 0.0,
         )
     return path
+
+
+def _create_height_raster(path: str, dem_ds: gdal.Dataset, srs: osr.SpatialReference, window, dtype):
+    """The empty GeoTIFF at ``path`` for :func:`ellipsoidal_dem`: the DEM's ``window`` (c0, r0,
+    nc, nr) of its grid, its horizontal CRS; (dataset, its geotransform)."""
+    c0, r0, nc, nr = window
+    gt = dem_ds.GetGeoTransform()
+    try:
+        out = gdal.GetDriverByName("GTiff").Create(path, nc, nr, 1, dtype, ["TILED=YES"])
+    except RuntimeError:  # GDAL with exceptions enabled
+        out = None
+    if out is None:
+        raise InputError(f"cannot create the ellipsoidal-height DEM in memory: {gdal.GetLastErrorMsg()}")
+    ogt = (
+        gt[0] + c0 * gt[1] + r0 * gt[2],
+        gt[1],
+        gt[2],
+        gt[3] + c0 * gt[4] + r0 * gt[5],
+        gt[4],
+        gt[5],
+    )
+    out.SetGeoTransform(ogt)
+    out.SetProjection(horizontal_srs(srs).ExportToWkt())
+    return out, ogt
+
+
+def _strip_heights(band, und, lattice, ogt, window, j0: int, rows: int, nodata, out_nodata, every: int):
+    """h = H + N on ``rows`` rows of the window from row ``j0`` (``window`` = (c0, r0, nc) in the
+    DEM), out_nodata where the DEM has no value or the geoid none: (h, cells the geoid does not
+    cover, the lattice's largest deviation from PROJ at the checked cells in m, 0 without lattice)."""
+    c0, r0, nc = window
+    missing, worst = 0, 0.0
+    a = band.ReadAsArray(c0, r0 + j0, nc, rows)
+    if a is None:
+        raise InputError(f"cannot read the DEM: {gdal.GetLastErrorMsg()}")
+    a = a.astype(float)
+    valid = np.isfinite(a)
+    if nodata is not None:
+        valid &= a != nodata
+    ii, jj = np.meshgrid(np.arange(nc) + 0.5, np.arange(rows) + j0 + 0.5)
+    x = ogt[0] + ii * ogt[1] + jj * ogt[2]
+    y = ogt[3] + ii * ogt[4] + jj * ogt[5]
+    h = np.full(a.shape, out_nodata, float)
+    if valid.any() and lattice is not None:
+        lat_h = a + _lattice_rows(lattice, np.arange(j0, j0 + rows, dtype=float))
+        hv = lat_h[valid]
+        sel = np.flatnonzero(valid.ravel())[::every]  # the check against PROJ itself
+        exact = und.heights(x.ravel()[sel], y.ravel()[sel], a.ravel()[sel])
+        dev = np.abs(exact - lat_h.ravel()[sel])
+        worst = float(np.max(dev)) if np.all(np.isfinite(dev)) else math.inf
+        bad = ~np.isfinite(hv)
+        missing = int(bad.sum())
+        hv[bad] = out_nodata
+        h[valid] = hv
+    elif valid.any():
+        hv = und.heights(x[valid], y[valid], a[valid])
+        bad = ~np.isfinite(hv)
+        missing = int(bad.sum())
+        hv[bad] = out_nodata
+        h[valid] = hv
+    return h, missing, worst
 
 
 def release(path: str | None) -> None:

@@ -49,7 +49,7 @@ def make_job(args: dict):
     loaded first)."""
     job = args["job"]
     if job == "ortho":
-        from core.ortho import warp as ortho
+        import core.ortho as ortho
 
         with open(args["plan"], "rb") as f:
             plan = pickle.load(f)

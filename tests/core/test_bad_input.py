@@ -235,8 +235,8 @@ def ortho_scene(tmp_path_factory):
 
 def test_extent_that_misses_the_footprint_is_an_input_error(ortho_scene):
     """2030606: AttributeError: 'NoneType' object has no attribute 'TransformPoints'."""
+    import core.ortho as ortho
     from core.errors import InputError
-    from core.ortho import warp as ortho
 
     x, y = ortho_scene["centre"]
     out = os.path.join(ortho_scene["folder"], "o.tif")
@@ -260,8 +260,8 @@ def test_extent_that_misses_the_footprint_is_an_input_error(ortho_scene):
 
 def test_absurd_constant_height_is_refused_before_gdal_iterates(ortho_scene):
     """2030606: DEM_MISSING_HEIGHT = −1e9 m kept GDAL's RPC inverse iterating for minutes."""
+    import core.ortho as ortho
     from core.errors import InputError
-    from core.ortho import warp as ortho
 
     out = os.path.join(ortho_scene["folder"], "o.tif")
     with pytest.raises(InputError, match=r"constant height for the missing DEM part must be -12000…10000 m"):

@@ -20,10 +20,10 @@ import pyproj
 import pytest
 from osgeo import gdal, osr
 
+import core.ortho as ortho
 from core.errors import InputError
 from core.geodesy import HeightConverter
 from core.ortho import dem_heights
-from core.ortho import warp as ortho
 from tests.core.test_ortho import make_scene
 
 W, H = 400, 380  # the scan (px); GSD 1 m, 1:30 000, c = 152.4 mm (tests/core/test_ortho.py)
@@ -111,7 +111,7 @@ def reference(plan: ortho.OrthoPlan, dem_path: str, n_of) -> tuple[np.ndarray, n
 
 
 def warp(plan: ortho.OrthoPlan, threads: int, name: str) -> tuple[np.ndarray, np.ndarray]:
-    """The real warp (core.ortho.warp.run_orthorectify) of the coordinate image."""
+    """The real warp (core.ortho.run_orthorectify) of the coordinate image."""
     plan.threads = threads  # not clamped to this machine's CPUs: the warper's own chunking
     plan.resampling = "bilinear"
     plan.nodata = -1.0

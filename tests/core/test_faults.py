@@ -32,8 +32,9 @@ import numpy as np
 import pytest
 from osgeo import gdal
 
+import core.ortho as ortho
+from core.errors import InputError, RpcError
 from core.files.gdal_errors import check_tiff_blocks
-from core.ortho import warp as ortho
 from core.rpc import io as rpc_io
 from core.rpc.model import RpcModel
 from tests.core.fault_child import make_job
@@ -186,7 +187,7 @@ def test_orthorectify_a_vrt_whose_scan_is_missing(oscene, tmp_path, exceptions, 
     was = gdal.GetUseExceptions()
     gdal.UseExceptions() if exceptions else gdal.DontUseExceptions()
     try:
-        with pytest.raises(ortho.InputError, match="scan.tif' that 'scan.vrt' refers to is missing"):
+        with pytest.raises(InputError, match="scan.tif' that 'scan.vrt' refers to is missing"):
             ortho.run_orthorectify(plan)
     finally:
         gdal.UseExceptions() if was else gdal.DontUseExceptions()
@@ -216,7 +217,7 @@ def test_an_empty_result_is_an_error(oscene, tmp_path):
     plan = dataclasses.replace(oscene["plans"]["approx"], output_path=str(tmp_path / "o.tif"), deviation=None)
     x0, y0, x1, y1 = plan.bounds
     plan.bounds = (x1 + 5000, y1 + 5000, x1 + 5000 + (x1 - x0), y1 + 5000 + (y1 - y0))
-    with pytest.raises(ortho.RpcError, match="every pixel of the result is nodata"):
+    with pytest.raises(RpcError, match="every pixel of the result is nodata"):
         ortho.run_orthorectify(plan)
     assert os.listdir(tmp_path) == []
 

@@ -1,5 +1,5 @@
 """Property-based fuzzing of the algorithms' parameters at their core entry points
-(tests/fuzz_params.py): `core.ortho.warp.plan_orthorectify` (what Orthorectify checks and plans
+(tests/fuzz_params.py): `core.ortho.plan_orthorectify` (what Orthorectify checks and plans
 before it writes) and the three RPC fits of Generate RPC VRT (terrain-independent, closed
 form, GCP-only) with random height ranges, orders and regularizations. Only the project's
 own errors may come out; no case may take longer than 10 s (hypothesis deadline);
@@ -17,8 +17,8 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+import core.ortho as ortho
 from core._blas import single_threaded_blas
-from core.ortho import warp as ortho
 from core.project import document as pj
 from core.project.orientation import solve_project
 from core.rpc import fit as rpc_fit

@@ -65,7 +65,6 @@ MAX_FUNCTION_LINES = 80
 REASON = "Long because"
 
 ALLOWED_LONG = {
-    "core/ortho/*.py": "ortho (splitting core/ortho/warp.py)",
     "core/project/*.py": "arch (splitting document.py and orientation.py)",
 }
 """Modules still being split by their owner (file pattern → owner): their size is not checked

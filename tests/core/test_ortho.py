@@ -16,9 +16,11 @@ import numpy as np
 import pytest
 from osgeo import gdal, osr
 
+import core.ortho as ortho
 from core import OrientationError
 from core.errors import InputError
-from core.ortho import warp as ortho
+from core.ortho import approx as ortho_approx
+from core.ortho import verify, warp
 
 LON0, LAT0 = 19.05, 47.50  # Budapest; EOV (EPSG:23700) target
 
@@ -381,7 +383,7 @@ def test_real_grid_warper_matches_the_exact_warp_everywhere(coord_scene):
     for b in (1, 2):
         ds.GetRasterBand(b).SetNoDataValue(-1)
     plan.nodata = -1
-    assert ortho._grid_warp_into(ds, plan, resampling="bilinear") is not None
+    assert warp._grid_warp_into(ds, plan, resampling="bilinear") is not None
     assert not ds.GetMetadata("GEOLOCATION")  # removed again
     c1, r1 = ds.GetRasterBand(1).ReadAsArray(), ds.GetRasterBand(2).ReadAsArray()
     valid = _valid(c0, r0, c1, r1)
@@ -391,7 +393,7 @@ def test_real_grid_warper_matches_the_exact_warp_everywhere(coord_scene):
     assert dev.max() == pytest.approx(plan.deviation["max_px"], rel=1.0, abs=0.01)
     # a grid that misses the kink lines is measurably worse in the real warper too
     plan.grid = ortho.compute_dem_grid(plan, gdal.Open(coord_scene["src"]), _half_step_off(plan.grid.layout))
-    ortho._grid_warp_into(ds, plan, resampling="bilinear")
+    warp._grid_warp_into(ds, plan, resampling="bilinear")
     c2, r2 = ds.GetRasterBand(1).ReadAsArray(), ds.GetRasterBand(2).ReadAsArray()
     v2 = valid & _valid(c0, r0, c2, r2)
     assert np.hypot(c2 - c0, r2 - r0)[v2].max() > 3 * dev.max()
@@ -413,11 +415,11 @@ def test_real_approximate_warper_stays_within_the_bound(coord_scene):
     assert np.percentile(dev, 99.9) <= ortho.MAX_DEVIATION_PX
     assert dev.max() <= 2 * ortho.MAX_DEVIATION_PX
     w, h = plan.size
-    rows = ortho._exact_rows(plan, gdal.Open(coord_scene["src"]), h)
+    rows = verify._exact_rows(plan, gdal.Open(coord_scene["src"]), h)
     xs = np.arange(w) + 0.5
     for j in range(0, h, 7):
         exact, ok, inside = rows[j]
-        approx = ortho._approx_row(xs, exact, plan.error_threshold_px)
+        approx = ortho_approx._approx_row(xs, exact, plan.error_threshold_px)
         v = valid[j]
         if not v.any():
             continue

@@ -15,8 +15,8 @@ import pyproj
 import pytest
 from osgeo import gdal, osr
 
+import core.ortho as ortho
 from core import report as rp
-from core.ortho import warp as ortho
 from core.ortho.accuracy import ortho_check_points, ortho_row_source
 from core.project.orientation import orientation_report, solve_project
 from core.rpc import io as rpc_io

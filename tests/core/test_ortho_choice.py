@@ -12,7 +12,8 @@ import numpy as np
 import pytest
 from osgeo import gdal
 
-from core.ortho import warp as ortho
+import core.ortho as ortho
+from core.ortho import approx, demgrid, verify
 from tests.core.test_ortho import _reprojected_dem, make_scene
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
@@ -37,13 +38,13 @@ def _geometry_note(plan) -> str:
 
 def _forced_grid_deviation(monkeypatch, max_px: float, calls: list) -> None:
     """The DEM grid's measured deviation (real measurement, its maximum replaced)."""
-    real = ortho._grid_deviation
+    real = demgrid._grid_deviation
 
     def fake(plan, rows_data):
         calls.append(plan.grid.layout)
         return {**real(plan, rows_data), "max_px": max_px}
 
-    monkeypatch.setattr(ortho, "_grid_deviation", fake)
+    monkeypatch.setattr(demgrid, "_grid_deviation", fake)
 
 
 def _forced_approx_deviation(monkeypatch, max_of_et, calls: list) -> None:
@@ -51,9 +52,9 @@ def _forced_approx_deviation(monkeypatch, max_of_et, calls: list) -> None:
 
     def fake(rows_data, width, et):
         calls.append(et)
-        return ortho._deviation_stats([np.array([max_of_et(et)])], len(rows_data), et)
+        return verify._deviation_stats([np.array([max_of_et(et)])], len(rows_data), et)
 
-    monkeypatch.setattr(ortho, "_deviation", fake)
+    monkeypatch.setattr(approx, "_deviation", fake)
 
 
 def test_grid_inside_the_advertised_bound_is_accepted(scene, monkeypatch):
@@ -84,11 +85,12 @@ def test_grid_failing_its_verification_falls_back_with_the_true_reason(scene, mo
     # 10 m DEM cells at 1 m: 20 and 10 px both keep the cell whole, 5 px halves it
     assert len(layouts) == 2 < len(ortho.GRID_STEP_LADDER_PX)
     computed, measured, rows = [], [], []
-    real_nodes, real_rows = ortho.compute_dem_grid, ortho._exact_rows
+    real_nodes, real_rows = demgrid.compute_dem_grid, verify._exact_rows
     monkeypatch.setattr(
-        ortho, "compute_dem_grid", lambda p, s, lay: computed.append(lay) or real_nodes(p, s, lay)
+        demgrid, "compute_dem_grid", lambda p, s, lay: computed.append(lay) or real_nodes(p, s, lay)
     )
-    monkeypatch.setattr(ortho, "_exact_rows", lambda p, s, n: rows.append(n) or real_rows(p, s, n))
+    for module in (demgrid, approx):  # the callers of _exact_rows
+        monkeypatch.setattr(module, "_exact_rows", lambda p, s, n: rows.append(n) or real_rows(p, s, n))
     _forced_grid_deviation(monkeypatch, 0.08, measured)
     plan = _plan(scene)
     assert computed == layouts and measured == layouts
@@ -102,9 +104,9 @@ def test_grid_failing_its_verification_falls_back_with_the_true_reason(scene, mo
 
 def test_dem_in_another_crs_is_named(scene, monkeypatch):
     """A DEM in Web Mercator: the reason names its CRS and the target's, no nodes computed."""
-    monkeypatch.setattr(ortho, "ET_MAX_VERIFICATIONS", 1, raising=False)  # the ladder: below
+    monkeypatch.setattr(approx, "ET_MAX_VERIFICATIONS", 1, raising=False)  # the ladder: below
     computed: list = []
-    monkeypatch.setattr(ortho, "compute_dem_grid", lambda *a: computed.append(a))
+    monkeypatch.setattr(demgrid, "compute_dem_grid", lambda *a: computed.append(a))
     plan = _plan(scene, dem=_reprojected_dem(scene, 3857), out="o3857.tif")
     assert plan.method == "approx" and not computed
     note = _geometry_note(plan)
@@ -119,7 +121,7 @@ def test_rotated_dem_is_named(scene, monkeypatch):
     gt[2], gt[4] = 0.02, 0.02  # a small rotation: still covers the footprint
     ds.SetGeoTransform(gt)
     ds = None
-    monkeypatch.setattr(ortho, "ET_MAX_VERIFICATIONS", 1, raising=False)
+    monkeypatch.setattr(approx, "ET_MAX_VERIFICATIONS", 1, raising=False)
     plan = _plan(scene, dem=path, out="orot.tif")
     assert plan.method == "approx"
     note = _geometry_note(plan)
@@ -200,9 +202,9 @@ def _deviation_by_rows(rows_data, width, et):
             for start in range(0, width, cw):
                 seg = slice(start, min(start + cw, width))
                 if ok[seg].all():
-                    d = np.hypot(*(ortho._approx_row(xs[seg], exact[seg], et) - exact[seg]).T)[inside[seg]]
+                    d = np.hypot(*(approx._approx_row(xs[seg], exact[seg], et) - exact[seg]).T)[inside[seg]]
                     parts.append(d)
-    return ortho._deviation_stats(parts, len(rows_data), et)
+    return verify._deviation_stats(parts, len(rows_data), et)
 
 
 def test_vectorised_replay_is_gdal_s_algorithm_row_by_row(scene):
@@ -211,14 +213,14 @@ def test_vectorised_replay_is_gdal_s_algorithm_row_by_row(scene):
     plan = _plan(
         scene, dem=_reprojected_dem(scene, 3857), out="ovec.tif", error_threshold_px=0.05, verify=False
     )
-    rows_data = ortho._exact_rows(plan, gdal.Open(scene["src"]), 24)
+    rows_data = verify._exact_rows(plan, gdal.Open(scene["src"]), 24)
     w = plan.size[0]
     xs = np.arange(w) + 0.5
     exact = np.stack([r[0] for r in rows_data])
     for et in (0.5, 0.05, 0.009, 0.002, 0.0):
-        ref = np.stack([ortho._approx_row(xs, e, et) for e in exact])
-        assert np.array_equal(ortho._approx_rows(xs, exact, et), ref)
-        a, b = ortho._deviation(rows_data, w, et), _deviation_by_rows(rows_data, w, et)
+        ref = np.stack([approx._approx_row(xs, e, et) for e in exact])
+        assert np.array_equal(approx._approx_rows(xs, exact, et), ref)
+        a, b = approx._deviation(rows_data, w, et), _deviation_by_rows(rows_data, w, et)
         assert a["max_px"] == b["max_px"] and a["p999_px"] == b["p999_px"] and a["points"] == b["points"]
         assert a["rms_px"] == pytest.approx(b["rms_px"], rel=1e-12)
-    assert ortho._deviation(rows_data, w, 0.5)["max_px"] > 0.5  # the replay can fail
+    assert approx._deviation(rows_data, w, 0.5)["max_px"] > 0.5  # the replay can fail

@@ -202,7 +202,7 @@ class Scene:
     def orthophoto_displacements(self, **settings) -> dict:
         """The real orthophoto (core/ortho.py, bilinear) of the coordinate scan with the RPCs of
         `settings`: max/RMS displacement over every orthophoto pixel away from the scan edge."""
-        from core.ortho import warp as ortho
+        import core.ortho as ortho
 
         scan, interp_m = self.render_coordinate_scan()
         solution = solve_project(self.project(**settings))

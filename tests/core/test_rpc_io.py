@@ -151,7 +151,8 @@ def test_native_ellipsoidal_heights_recorded_and_seen_by_orthorectify(scan, rpc)
     no geoid grid is assumed for a DEM of unknown datum (native heights record none)."""
     from osgeo import osr
 
-    from core.ortho import warp as ortho
+    import core.ortho as ortho
+    from core.ortho import planner
 
     mode = HeightMode("ellipsoidal", vertical_datum="WGS84 ellipsoid", native=True)
     out = rpc_io.write_vrt(scan, rpc, height_mode=mode, overwrite=True)
@@ -164,7 +165,7 @@ def test_native_ellipsoidal_heights_recorded_and_seen_by_orthorectify(scan, rpc)
     srs.ImportFromEPSG(32634)
     opts = ortho.transformer_options("dem.tif", srs, ortho.height_mode_from_metadata(gdal.Open(out)))
     assert "RPC_DEM_APPLY_VDATUM_SHIFT=FALSE" in opts and not any("RPC_DEM_SRS" in o for o in opts)
-    assert ortho._recorded_geoid_grid(gdal.Open(out)) is None
+    assert planner._recorded_geoid_grid(gdal.Open(out)) is None
     # a converted (non-native) ellipsoidal record is not native
     out2 = rpc_io.write_vrt(
         scan, rpc, out_path=scan[:-4] + "_c.vrt", height_mode=HeightMode("ellipsoidal", "egm96_15.gtx")

@@ -14,7 +14,7 @@ import os
 import numpy as np
 from osgeo import gdal, osr
 
-from core.ortho import warp as ortho
+import core.ortho as ortho
 from core.rpc import io as rpc_io
 from core.rpc.model import RpcModel
 from core.rpc.refine import refine_rpc, refined_rpc00b

@@ -1,0 +1,92 @@
+"""The measurement every fast method is accepted by: its deviation from the exact transform.
+
+The exact transform is GDAL's own RPC transformer with the plan's options, output pixel →
+source pixel, as the plain command uses it.  It is evaluated at every pixel centre of whole
+output rows spread over the grid (:func:`_exact_rows`, ``SAMPLE_POINTS`` transforms); a
+candidate method's deviation from it is summarised by :func:`_deviation_stats` and accepted by
+one rule, :func:`deviation_acceptable`: the maximum ≤ ``MAX_DEVIATION_PX``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from osgeo import gdal
+
+from .inputs import _rpc_transformer, _transform
+from .plan import MAX_DEVIATION_PX, OrthoPlan
+from .progress import _planning_tick
+
+
+def _output_transformer(plan: OrthoPlan, src_ds: gdal.Dataset) -> gdal.Transformer:
+    """The exact transformer the plain command uses: output pixel ↔ source pixel."""
+    dst = gdal.GetDriverByName("MEM").Create("", 1, 1, 1, gdal.GDT_Byte)
+    dst.SetGeoTransform(plan.geotransform)
+    dst.SetProjection(plan.target_wkt)
+    return _rpc_transformer(src_ds, dst, plan.transformer_options)
+
+
+def _sample_ys(h: int, rows: int) -> np.ndarray:
+    """Pixel-centre y of ``rows`` output rows spread over an output of height ``h``."""
+    return np.floor((np.arange(rows) + 0.5) / rows * h) + 0.5
+
+
+def _exact_rows(
+    plan: OrthoPlan, src_ds: gdal.Dataset, rows: int
+) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
+    """Exact source (col, row) at every pixel centre of ``rows`` output rows spread over the
+    grid: (exact (w, 2), transform ok (w,), inside the source image (w,)) per row."""
+    w, h = plan.size
+    tr = _output_transformer(plan, src_ds)
+    xs = np.arange(w) + 0.5
+    out = []
+    for i, y in enumerate(_sample_ys(h, rows)):
+        _planning_tick(i / rows, "verifying the geometry")
+        exact, ok = _transform(tr, 1, np.column_stack([xs, np.full(w, y)]))
+        inside = ok & (exact[:, 0] >= 0) & (exact[:, 1] >= 0)
+        inside &= (exact[:, 0] <= src_ds.RasterXSize) & (exact[:, 1] <= src_ds.RasterYSize)
+        out.append((exact, ok, inside))
+    return out
+
+
+def _deviation_stats(parts: list, rows: int, error_threshold_px: float) -> dict:
+    """max / 99.9th percentile / RMS (source px) of the deviations in ``parts``."""
+    d = np.concatenate(parts) if parts else np.zeros(0)
+    return {
+        "error_threshold_px": error_threshold_px,
+        "max_px": float(d.max()) if d.size else 0.0,
+        "p999_px": float(np.percentile(d, 99.9)) if d.size else 0.0,
+        "rms_px": float(np.sqrt((d**2).mean())) if d.size else 0.0,
+        "points": int(d.size),
+        "rows": rows,
+    }
+
+
+SAMPLE_POINTS = 400_000
+"""Exact evaluations spent on verifying a threshold: whole output rows, at least 16 rows."""
+
+
+def sample_rows(plan: OrthoPlan) -> int:
+    """Rows to replay: the SAMPLE_POINTS budget in whole rows, at least 16, at most all."""
+    w, h = plan.size
+    return int(min(h, max(16, SAMPLE_POINTS // max(w, 1))))
+
+
+def deviation_acceptable(dev: dict, max_deviation_px: float = MAX_DEVIATION_PX) -> bool:
+    """The acceptance rule: the maximum deviation from the exact transform on the sampled
+    pixels is ≤ ``max_deviation_px``.
+
+    With GDAL's approximate transformer this needs small thresholds: it tests the
+    interpolation only at the middle point of each row segment, and the smooth curvature of
+    the mapping and a DEM kink of opposite sign can cancel there (measured on the bench
+    scene: max ≈ 0.06 px at -et 0.02, 0.044 px at -et 0.01, 0.030 px at -et 0.005).  The
+    DEM-grid method (:func:`choose_dem_grid`) does not have this weakness."""
+    return dev["max_px"] <= max_deviation_px
+
+
+ET_TREND_MARGIN = 1.5
+"""After a threshold ``et`` fails with maximum ``d``, the next threshold tried is the largest rung
+≤ ``et · max_deviation / d ·`` this margin.  Measured, the deviation shrinks at most about in
+proportion to the threshold (tests' scene, Web-Mercator DEM: 0.073 px at -et 0.05, 0.039 at
+0.035, 0.028 at 0.018, 0.012 at 0.009) or more slowly (bench 3000 × 2850, EPSG:4326 DEM: 0.169,
+0.112 at 0.018, 0.098 at 0.009), so the rungs skipped would fail; the margin keeps a rung
+that could still pass."""
