@@ -27,6 +27,7 @@ import numpy as np
 from ..errors import ConvergenceError, GeometryError, InputError
 from .exterior import ExteriorOrientation, ground_to_image, image_to_ground
 from .interior import InteriorOrientation
+from .lens import BrownDistortion
 from .refraction import AtmosphericRefraction
 
 _K_NAMES = {0: "k0", 1: "k1", 3: "k2", 5: "k3", 7: "k4"}
@@ -194,13 +195,15 @@ class FrameCamera:
     principal_point_mm: principal point of autocollimation (PPA, ξ0, η0) used in collinearity;
     symmetry_point_mm: principal point of best symmetry (PBS), the centre of radial
     distortion (default: the PPA); fiducials_mm: calibrated fiducial coordinates by id.
+    distortion: the radial polynomial of a calibration table (about the PBS) or a Brown–Conrady
+    model (core/frame/lens.py, about the PPA, with this focal length).
     """
 
     focal_mm: float
     principal_point_mm: tuple = (0.0, 0.0)
     symmetry_point_mm: tuple | None = None
     fiducials_mm: dict = field(default_factory=dict)
-    distortion: RadialDistortion | None = None
+    distortion: RadialDistortion | BrownDistortion | None = None
     name: str = ""
 
     def __post_init__(self):
@@ -223,6 +226,8 @@ class FrameCamera:
         eta = np.asarray(eta, dtype=float)
         if self.distortion is None:
             return xi + 0.0, eta + 0.0
+        if isinstance(self.distortion, BrownDistortion):
+            return self.distortion.distort(xi, eta, self.principal_point_mm, self.focal_mm)
         sx, sy = self.symmetry_point_mm
         dx, dy = xi - sx, eta - sy
         r = np.hypot(dx, dy)
@@ -242,6 +247,8 @@ class FrameCamera:
         eta = np.asarray(eta, dtype=float)
         if self.distortion is None:
             return xi + 0.0, eta + 0.0
+        if isinstance(self.distortion, BrownDistortion):
+            return self.distortion.undistort(xi, eta, self.principal_point_mm, self.focal_mm)
         sx, sy = self.symmetry_point_mm
         dx, dy = xi - sx, eta - sy
         r_obs = np.hypot(dx, dy)
@@ -285,7 +292,11 @@ class FrameCamera:
                 if d.get("symmetry_point_mm") is None
                 else tuple(d["symmetry_point_mm"]),
                 fiducials_mm={k: tuple(v) for k, v in d.get("fiducials_mm", {}).items()},
-                distortion=None if not dist else RadialDistortion.from_dict(dist),
+                distortion=None
+                if not dist
+                else BrownDistortion.from_dict(dist)
+                if dist.get("model") == "brown"
+                else RadialDistortion.from_dict(dist),
                 name=d.get("name", ""),
             )
         except (KeyError, TypeError, AttributeError) as exc:

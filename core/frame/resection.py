@@ -38,7 +38,7 @@ from .collinearity import (  # noqa: F401  (_initial_dlt, _initial_similarity: t
 from .exterior import ExteriorOrientation, rotation_matrix
 from .resection_result import GroundControlPoint, PointResidual, ResectionResult
 
-__all__ = ["GroundControlPoint", "PointResidual", "ResectionResult", "resect", "resect_photo"]
+__all__ = ["GroundControlPoint", "PointResidual", "ResectionResult", "orient_known", "resect", "resect_photo"]
 
 # --------------------------------------------------------------------------- checks
 
@@ -410,3 +410,82 @@ def _centre_height(result: ResectionResult, frame, crs) -> float:
     if frame is None:
         return float(c[2])
     return float(np.ravel(frame.to_crs([c[0]], [c[1]], [c[2]], crs)[2])[0])
+
+
+def orient_known(
+    camera,
+    interior,
+    exterior: ExteriorOrientation,
+    checks: list[GroundControlPoint] = (),
+    frame=None,
+    crs=None,
+    width: int = 0,
+    height: int = 0,
+    use_distortion: bool = True,
+    refraction: bool = False,
+    terrain_height_m: float = 0.0,
+) -> ResectionResult:
+    """The oriented photo from a known exterior orientation (in `frame`), no adjustment.
+
+    The result has the shape of `resect_photo`'s: `initial_method` "known", no adjusted points
+    (σ0, std and covariance NaN, redundancy 0); the enabled `checks` (any GCPs, all treated as
+    check points) are projected with the known orientation, residuals computed − measured.
+    `refraction`: the standard atmosphere with K from the camera's height and
+    `terrain_height_m` (both in `crs`'s heights); `scale` uses `terrain_height_m` too.
+    """
+    from .camera import FramePhoto
+    from .refraction import AtmosphericRefraction
+
+    nan6 = np.full(6, np.nan)
+    result = ResectionResult(
+        exterior=exterior,
+        converged=True,
+        iterations=0,
+        sigma0_um=float("nan"),
+        std=nan6,
+        covariance=np.full((6, 6), np.nan),
+        residuals=[],
+        checks=[],
+        scale=float("nan"),
+        redundancy=0,
+        focal_mm=float(camera.focal_mm),
+        principal_point_mm=tuple(camera.principal_point_mm),
+        initial=exterior,
+        initial_method="known",
+    )
+    centre_h = _centre_height(result, frame, crs)
+    refr = AtmosphericRefraction.standard(centre_h, float(terrain_height_m)) if refraction else None
+    photo = FramePhoto(camera, interior, exterior, width, height, use_distortion, refr)
+    c = exterior.centre
+    # the image scale number S (1:S): height above the terrain / c, both in the frame
+    result.scale = float((centre_h - terrain_height_m) / camera.focal_mm * 1000.0)
+    pts = [g for g in checks if g.enabled]
+    if pts:
+        ids, pix, xyz, _ = _gcp_arrays(pts)
+        frame, ground = _ground_in_frame(xyz, frame, crs)
+        col, row = photo.ground_to_pixel(ground[:, 0], ground[:, 1], ground[:, 2])
+        if not np.all(np.isfinite(col) & np.isfinite(row)):
+            raise GeometryError(
+                "A GCP lies behind the camera of the known orientation; check its coordinates."
+            )
+        xi_c, eta_c = photo.ground_to_image(ground[:, 0], ground[:, 1], ground[:, 2])
+        xi_m, eta_m = photo.pixel_to_ideal(pix[:, 0], pix[:, 1])
+        vmm = np.column_stack([xi_c - xi_m, eta_c - eta_m])
+        no_flags = np.zeros(len(ids), bool)
+        pitch = getattr(interior, "pixel_size_um", None)
+        rows = _residual_rows(
+            vmm, ids, None, None, True, no_flags, exterior.rotation, result.scale / 1000.0, pitch
+        )
+        for k, r in enumerate(rows):
+            r.dcol_px = float(col[k] - pix[k, 0])
+            r.drow_px = float(row[k] - pix[k, 1])
+        result.checks = rows
+    result.photo = photo
+    result.frame = frame
+    if frame is not None:
+        result.centre_crs = np.array(
+            [float(np.ravel(v)[0]) for v in frame.to_crs([c[0]], [c[1]], [c[2]], crs)]
+        )
+    else:
+        result.centre_crs = c
+    return result

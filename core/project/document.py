@@ -36,9 +36,11 @@ from ..errors import InputError, ProjectFileError
 from ..files import textfiles as fileio
 from ..files.paths import PROJECT_SUFFIX
 from ..files.tempfiles import BackupNotUpdatedError, write_atomically
+from . import frame_records
+from .frame_records import KnownExterior, LensModel
 
 FORMAT_NAME = "rpc_ortho.project"
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2  # 2: digital cameras, lens models, known exterior orientation (frame_records)
 
 INTERIOR_MODELS = ("affine", "similarity", "projective")
 FRAMES = ("projected", "enu")
@@ -87,6 +89,12 @@ class CameraCalibration:
     fiducials_mm: dict[str, tuple[float, float]] = field(default_factory=dict)
     distortion: DistortionTable | None = None
     name: str = ""
+    # digital frame cameras (version 2, core/project/frame_records.py): one of the two below,
+    # the principal point then optionally in GDAL pixels instead of principal_point_mm
+    pixel_size_um: float | None = None
+    sensor_size_mm: tuple[float, float] | None = None
+    principal_point_px: tuple[float, float] | None = None
+    lens: LensModel | None = None  # Brown–Conrady, instead of the radial `distortion` table
 
 
 @dataclass
@@ -161,6 +169,7 @@ class Project:
     gcps: list[ControlPoint] = field(default_factory=list)
     settings: Settings = field(default_factory=Settings)
     extensions: dict[str, Any] = field(default_factory=dict)  # free-form, kept verbatim
+    exterior: KnownExterior | None = None  # a known exterior orientation (version 2)
 
     def fiducial_pairs(self, enabled_only: bool = True):
         """(ids, pixel (N,2) col,row, image_mm (N,2) ξ,η) of measured fiducials known to the camera."""
@@ -344,9 +353,9 @@ def project_to_dict(project: Project, base_dir: str) -> dict:
     cam = project.camera
     dist = cam.distortion
     s = project.settings
-    return {
+    doc = {
         "format": FORMAT_NAME,
-        "version": FORMAT_VERSION,
+        "version": 2 if frame_records.uses_version_2(project) else 1,
         "image": {
             "path": _to_disk_path(project.image.path, base_dir),
             "width_px": project.image.width_px,
@@ -405,6 +414,12 @@ def project_to_dict(project: Project, base_dir: str) -> dict:
         },
         "extensions": project.extensions,
     }
+    doc["camera"].update(frame_records.camera_fields_to_dict(cam))
+    if cam.principal_point_px is not None:  # given in pixels: the mm value is derived, not stored
+        del doc["camera"]["principal_point_mm"]
+    if project.exterior is not None:
+        doc["exterior"] = frame_records.exterior_to_dict(project.exterior)
+    return doc
 
 
 def check_header(doc) -> None:
@@ -430,7 +445,8 @@ def check_header(doc) -> None:
         )
     if version < 1:
         raise ProjectFileError(
-            f"version {version} is not a valid project format version (this plugin reads 1)"
+            f"version {version} is not a valid project format version "
+            f"(this plugin reads 1 to {FORMAT_VERSION})"
         )
 
 
@@ -441,8 +457,16 @@ def project_from_dict(doc, base_dir: str) -> Project:
         doc,
         "",
         ("format", "version", "image", "camera", "object_crs"),
-        ("interior", "fiducials", "gcps", "settings", "extensions"),
+        ("interior", "fiducials", "gcps", "settings", "extensions", "exterior"),
     )
+    v2 = [k for k in ("exterior",) if doc.get(k) is not None]
+    v2 += [
+        f"camera.{k}"
+        for k in frame_records.CAMERA_FIELDS
+        if isinstance(doc["camera"], dict) and k in doc["camera"]
+    ]
+    if v2 and doc["version"] < 2:
+        raise _fail(v2[0], "needs project format version 2 (the file says version 1)")
 
     img = _obj(doc["image"], "image")
     _keys(img, "image", ("path", "width_px", "height_px"), ())
@@ -534,7 +558,7 @@ def project_from_dict(doc, base_dir: str) -> Project:
     if extensions.get(UI_EXTENSION) is not None:
         _check_ui_extension(extensions[UI_EXTENSION], f"extensions.{UI_EXTENSION}")
 
-    return Project(
+    project = Project(
         image=image,
         camera=camera,
         object_crs=object_crs,
@@ -543,7 +567,10 @@ def project_from_dict(doc, base_dir: str) -> Project:
         gcps=gcps,
         settings=settings,
         extensions=extensions,
+        exterior=None if doc.get("exterior") is None else frame_records.exterior_from_dict(doc["exterior"]),
     )
+    frame_records.check_principal_point(project)
+    return project
 
 
 UI_EXTENSION = "rpc_ortho_ui"
@@ -598,7 +625,8 @@ def _camera_from_dict(c: dict) -> CameraCalibration:
         c,
         "camera",
         ("focal_mm",),
-        ("name", "principal_point_mm", "symmetry_point_mm", "fiducials_mm", "distortion"),
+        ("name", "principal_point_mm", "symmetry_point_mm", "fiducials_mm", "distortion")
+        + frame_records.CAMERA_FIELDS,
     )
     fids_raw = c.get("fiducials_mm", {})
     if fids_raw is None:
@@ -641,6 +669,7 @@ def _camera_from_dict(c: dict) -> CameraCalibration:
         fiducials_mm=fiducials_mm,
         distortion=distortion,
         name=_text(c.get("name", ""), "camera.name", allow_empty=True),
+        **frame_records.camera_fields_from_dict(c),
     )
 
 
@@ -653,7 +682,7 @@ CAMERA_JSON_FIELDS = (
     "distortion",
     "distortion_table",
     "distortion_sign",
-)
+) + frame_records.CAMERA_FIELDS
 
 
 def _table_sign(value, where: str) -> int:
@@ -681,7 +710,7 @@ def camera_from_json_dict(doc) -> CameraCalibration:
     Raises ProjectFileError naming the field (`camera.focal_mm`, …)."""
     doc = _obj(doc, "the camera file")
     _keys(doc, "camera", ("focal_mm",), CAMERA_JSON_FIELDS[:1] + CAMERA_JSON_FIELDS[2:])
-    c = {k: doc[k] for k in CAMERA_JSON_FIELDS[:6] if k in doc}
+    c = {k: doc[k] for k in CAMERA_JSON_FIELDS[:6] + frame_records.CAMERA_FIELDS if k in doc}
     table = doc.get("distortion_table")
     if "distortion_sign" in doc and not isinstance(table, list):
         raise _fail(

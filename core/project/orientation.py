@@ -26,6 +26,7 @@ frame the projection centre is also given in the object CRS (`centre_crs`).
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -36,7 +37,8 @@ from ..errors import InputError
 from ..frame.camera import FrameCamera, FramePhoto, RadialDistortion
 from ..frame.exterior import ExteriorOrientation
 from ..frame.interior import InteriorOrientation
-from ..frame.resection import GroundControlPoint, ResectionResult, resect_photo
+from ..frame.lens import BrownDistortion
+from ..frame.resection import GroundControlPoint, ResectionResult, orient_known, resect_photo
 from ..geodesy import HeightConverter, LocalEnuFrame, ProjectedFrame, crs_from_user, transformer
 from .document import Project
 
@@ -56,7 +58,7 @@ class OrientationSolution:
     project: Project
     interior: InteriorOrientation
     camera: FrameCamera
-    distortion: RadialDistortion | None
+    distortion: RadialDistortion | BrownDistortion | None
     resection: ResectionResult
     photo: FramePhoto
     frame: Any
@@ -69,6 +71,8 @@ class OrientationSolution:
     warnings: list[str] = field(default_factory=list)
     frame_cost: dict | None = None  # projected frame only: `flat_frame_cost`
     frame_warning: str | None = None  # the flat frame's cost above FLAT_FRAME_WARN_GSD (also in warnings)
+    known_exterior: ExteriorOrientation | None = None  # the project's known EO in `frame`
+    known_comparison: dict | None = None  # resected − known (known_orientation.comparison)
 
     @property
     def gsd_m(self) -> float:
@@ -96,7 +100,15 @@ class OrientationSolution:
 
 
 def fit_interior(project: Project) -> tuple[InteriorOrientation, list[str]]:
-    """Interior orientation from the project's enabled fiducials; returns it and the ids left out."""
+    """Interior orientation from the project's enabled fiducials; returns it and the ids left out.
+    A digital camera (pixel pitch or sensor size) has its exact one, no fiducials."""
+    cam = project.camera
+    if cam.pixel_size_um is not None or cam.sensor_size_mm is not None:
+        from ..frame.digital import digital_interior
+
+        photo = os.path.basename(project.image.path)
+        w, h = project.image.width_px, project.image.height_px
+        return digital_interior(w, h, cam.pixel_size_um, cam.sensor_size_mm, photo), []
     model = project.interior_model
     if model not in _MIN_FIDUCIALS:
         raise InputError(
@@ -125,7 +137,11 @@ def fit_interior(project: Project) -> tuple[InteriorOrientation, list[str]]:
 
 
 def fit_distortion(project: Project) -> RadialDistortion | None:
-    """The radial distortion polynomial fitted to the project's calibration table (None if none)."""
+    """The radial distortion polynomial fitted to the project's calibration table, or the camera's
+    Brown–Conrady lens (None if neither)."""
+    lens = project.camera.lens
+    if lens is not None:
+        return BrownDistortion(lens.k1, lens.k2, lens.k3, lens.p1, lens.p2, lens.convention, lens.sense)
     table = project.camera.distortion
     if table is None or not table.r_mm:
         return None
@@ -134,11 +150,23 @@ def fit_distortion(project: Project) -> RadialDistortion | None:
     )
 
 
-def build_camera(project: Project, distortion: RadialDistortion | None) -> FrameCamera:
+def build_camera(project: Project, distortion: RadialDistortion | BrownDistortion | None) -> FrameCamera:
+    """The camera model; a digital camera's principal point in pixels converted to mm
+    (core/frame/digital.py: origin at the array centre, η up), checked to lie inside the image."""
     cam = project.camera
+    pp = tuple(cam.principal_point_mm)
+    if cam.pixel_size_um is not None or cam.sensor_size_mm is not None:
+        from ..frame import digital
+
+        photo = os.path.basename(project.image.path)
+        w, h = project.image.width_px, project.image.height_px
+        pitch = digital.pixel_pitch_um(w, h, cam.pixel_size_um, cam.sensor_size_mm, photo)
+        if cam.principal_point_px is not None:
+            pp = digital.principal_point_mm_from_pixels(*cam.principal_point_px, w, h, pitch)
+        digital.check_principal_point(pp, w, h, pitch, photo)
     return FrameCamera(
         focal_mm=cam.focal_mm,
-        principal_point_mm=tuple(cam.principal_point_mm),
+        principal_point_mm=pp,
         symmetry_point_mm=None if cam.symmetry_point_mm is None else tuple(cam.symmetry_point_mm),
         fiducials_mm=dict(cam.fiducials_mm),
         distortion=distortion,
@@ -146,11 +174,14 @@ def build_camera(project: Project, distortion: RadialDistortion | None) -> Frame
     )
 
 
-def control_points(project: Project, object_crs) -> tuple[list[GroundControlPoint], list[str]]:
+def control_points(
+    project: Project, object_crs, minimum: int = _MIN_GCPS
+) -> tuple[list[GroundControlPoint], list[str]]:
     """Enabled GCPs as resection inputs in the object CRS; also the ids skipped for a missing z.
 
     A GCP with its own `crs` is transformed horizontally into the object CRS (its z is
-    kept). Raises InputError when the adjustment would have fewer than 3 points.
+    kept). Raises InputError when the adjustment would have fewer than `minimum` points
+    (0 with a known exterior orientation).
     """
     enabled = [g for g in project.gcps if g.enabled]
     no_z = [g.id for g in enabled if g.z is None]
@@ -170,7 +201,7 @@ def control_points(project: Project, object_crs) -> tuple[list[GroundControlPoin
                 x, y = float(tx), float(ty)
         out.append(GroundControlPoint(g.id, g.col, g.row, x, y, g.z, True, g.check, g.z_source))
     adjusted = [g.id for g in out if not g.check]
-    if len(adjusted) < _MIN_GCPS:
+    if len(adjusted) < minimum:
         parts = [f"{len(adjusted)} {'is' if len(adjusted) == 1 else 'are'} enabled and not check points"]
         if adjusted:
             parts[0] += f" ({', '.join(adjusted)})"
@@ -206,66 +237,95 @@ def _to_ellipsoidal(gcps: list[GroundControlPoint], object_crs, grid: str) -> He
     return geoid
 
 
+def _heights(project: Project, gcps, object_crs) -> tuple[str, HeightConverter | None]:
+    """The solution's height system and the geoid applied to the GCPs (ellipsoidal mode with a grid)."""
+    settings = project.settings
+    if settings.height_mode == "ellipsoidal":
+        if settings.geoid_grid:
+            if gcps:
+                return "ellipsoidal", _to_ellipsoidal(gcps, object_crs, settings.geoid_grid)
+            return "ellipsoidal", HeightConverter(settings.geoid_grid)
+        return "ellipsoidal", None
+    if settings.height_mode != "consistent":
+        raise InputError(f"Unknown height mode {settings.height_mode!r}; use 'consistent' or 'ellipsoidal'.")
+    return "as given", None
+
+
+def _object_frame(project: Project, gcps, object_crs, geoid):
+    """The solution's frame: projected, or local ENU at the GCPs' centroid (at the known projection
+    centre's nadir, on the terrain height, when there are no GCPs)."""
+    settings = project.settings
+    if settings.frame == "enu":
+        if gcps:
+            return LocalEnuFrame.centred_on(
+                [g.x for g in gcps], [g.y for g in gcps], [g.z for g in gcps], object_crs
+            )
+        from .known_orientation import centre_in_object_crs, terrain_height_m
+
+        x, y, _ = centre_in_object_crs(project, object_crs, geoid)
+        return LocalEnuFrame.centred_on([x], [y], [terrain_height_m(project, gcps)[0]], object_crs)
+    if settings.frame == "projected":
+        return ProjectedFrame(object_crs)
+    raise InputError(f"Unknown ground frame {settings.frame!r}; use 'projected' or 'enu'.")
+
+
+def _orient(project: Project, camera, interior, gcps, frame, object_crs, known, use_distortion):
+    """resect_photo (from the known orientation when there is one), or with fewer than 3 adjusted
+    GCPs and a known orientation, that orientation itself (every GCP a check point)."""
+    settings = project.settings
+    kw = dict(
+        frame=frame,
+        crs=object_crs,
+        width=project.image.width_px,
+        height=project.image.height_px,
+        use_distortion=use_distortion,
+        refraction=bool(settings.refraction),
+    )
+    if known is not None and sum(1 for g in gcps if not g.check) < _MIN_GCPS:
+        from .known_orientation import terrain_height_m
+
+        checks = [GroundControlPoint(g.id, g.col, g.row, g.x, g.y, g.z, True, True, g.z_source) for g in gcps]
+        terrain, _ = terrain_height_m(project, gcps)
+        return orient_known(camera, interior, known, checks, terrain_height_m=terrain, **kw)
+    return resect_photo(
+        camera,
+        interior,
+        gcps,
+        initial=known,
+        blunder_threshold=settings.blunder_threshold,
+        max_iterations=settings.max_iterations,
+        **kw,
+    )
+
+
 def solve_project(project: Project) -> OrientationSolution:
-    """Interior orientation, distortion and space resection of the project's photo."""
+    """Interior orientation, distortion and space resection of the project's photo.
+
+    With a known exterior orientation (`project.exterior`) the resection starts from it and the
+    solution compares the two (`known_comparison`); with fewer than 3 GCPs the known orientation
+    is the solution (the GCPs are reported as check points)."""
     settings = project.settings
     interior, disabled_fiducials = fit_interior(project)
     distortion = fit_distortion(project)
     camera = build_camera(project, distortion)
     object_crs = crs_from_user(project.object_crs)
 
-    gcps, no_z = control_points(project, object_crs)
+    has_known = project.exterior is not None
+    gcps, no_z = control_points(project, object_crs, minimum=0 if has_known else _MIN_GCPS)
     warnings = []
     if no_z:
         warnings.append(f"GCP(s) {', '.join(no_z)} have no height and were left out; take it from a DEM.")
+    heights, geoid = _heights(project, gcps, object_crs)
+    frame = _object_frame(project, gcps, object_crs, geoid)
+    known = None
+    if has_known:
+        from .known_orientation import exterior_in_frame
 
-    geoid = None
-    heights = "as given"
-    if settings.height_mode == "ellipsoidal":
-        heights = "ellipsoidal"
-        if settings.geoid_grid:
-            geoid = _to_ellipsoidal(gcps, object_crs, settings.geoid_grid)
-    elif settings.height_mode != "consistent":
-        raise InputError(f"Unknown height mode {settings.height_mode!r}; use 'consistent' or 'ellipsoidal'.")
-
-    if settings.frame == "enu":
-        frame = LocalEnuFrame.centred_on(
-            [g.x for g in gcps], [g.y for g in gcps], [g.z for g in gcps], object_crs
-        )
-    elif settings.frame == "projected":
-        frame = ProjectedFrame(object_crs)
-    else:
-        raise InputError(f"Unknown ground frame {settings.frame!r}; use 'projected' or 'enu'.")
+        known = exterior_in_frame(project, frame, object_crs, geoid)
 
     use_distortion = bool(settings.use_distortion and distortion is not None)
-    resection = resect_photo(
-        camera,
-        interior,
-        gcps,
-        frame=frame,
-        crs=object_crs,
-        width=project.image.width_px,
-        height=project.image.height_px,
-        use_distortion=use_distortion,
-        blunder_threshold=settings.blunder_threshold,
-        max_iterations=settings.max_iterations,
-        refraction=bool(settings.refraction),
-    )
-    if interior.mirrored:
-        warnings.append(
-            "The scan is mirrored (the interior orientation's determinant is negative): "
-            "it was scanned through the film base or flipped. The orientation accounts for it."
-        )
-    if resection.blunders:
-        warnings.append(
-            f"GCP(s) {', '.join(resection.blunders)} look like blunders (standardized residual above "
-            f"{settings.blunder_threshold:g}); check their ids and positions, or disable them."
-        )
-    if np.isfinite(interior.rms_px) and interior.rms_px > 1.0:
-        warnings.append(
-            f"The fiducial residuals are large (RMS {interior.rms_px:.2f} px): check that each mark "
-            "has the right id (scan rotation) and is measured at its centre."
-        )
+    resection = _orient(project, camera, interior, gcps, frame, object_crs, known, use_distortion)
+    warnings += _solution_warnings(project, interior, resection)
     solution = OrientationSolution(
         project=project,
         interior=interior,
@@ -281,22 +341,53 @@ def solve_project(project: Project) -> OrientationSolution:
         unused_fiducials=disabled_fiducials,
         skipped_gcps=no_z,
         warnings=warnings,
+        known_exterior=known,
     )
-    if isinstance(frame, ProjectedFrame):
-        try:
-            cost = solution.frame_cost = flat_frame_cost(solution)
-        except OrientationError as exc:  # the rigorous comparison failed; the flat solution stands
-            cost = None
-            warnings.append(f"The flat projected frame's cost for this photo could not be computed: {exc}")
-        if cost is not None and cost["max_gsd"] > FLAT_FRAME_WARN_GSD:
-            solution.frame_warning = (
-                f"The flat projected frame (the published method) misplaces this photo by up to "
-                f"{cost['max_m']:.2f} m = {cost['max_gsd']:.2f} GSD over its footprint (Earth curvature "
-                "and the map projection's scale, against the rigorous ENU frame with the same GCPs). "
-                'Choose the rigorous frame (settings.frame "enu") unless you need the published method.'
-            )
-            warnings.append(solution.frame_warning)
+    if known is not None and resection.initial_method != "known":
+        from .known_orientation import comparison
+
+        solution.known_comparison = comparison(known, resection.exterior)
+    if isinstance(frame, ProjectedFrame) and resection.initial_method != "known":
+        _flat_frame_check(solution)
     return solution
+
+
+def _solution_warnings(project: Project, interior, resection) -> list[str]:
+    warnings = []
+    if interior.mirrored:
+        warnings.append(
+            "The scan is mirrored (the interior orientation's determinant is negative): "
+            "it was scanned through the film base or flipped. The orientation accounts for it."
+        )
+    if resection.blunders:
+        warnings.append(
+            f"GCP(s) {', '.join(resection.blunders)} look like blunders (standardized residual above "
+            f"{project.settings.blunder_threshold:g}); check their ids and positions, or disable them."
+        )
+    if np.isfinite(interior.rms_px) and interior.rms_px > 1.0:
+        warnings.append(
+            f"The fiducial residuals are large (RMS {interior.rms_px:.2f} px): check that each mark "
+            "has the right id (scan rotation) and is measured at its centre."
+        )
+    return warnings
+
+
+def _flat_frame_check(solution: OrientationSolution) -> None:
+    """solution.frame_cost, and frame_warning (also in warnings) above FLAT_FRAME_WARN_GSD."""
+    warnings = solution.warnings
+    try:
+        cost = solution.frame_cost = flat_frame_cost(solution)
+    except OrientationError as exc:  # the rigorous comparison failed; the flat solution stands
+        cost = None
+        warnings.append(f"The flat projected frame's cost for this photo could not be computed: {exc}")
+    if cost is not None and cost["max_gsd"] > FLAT_FRAME_WARN_GSD:
+        solution.frame_warning = (
+            f"The flat projected frame (the published method) misplaces this photo by up to "
+            f"{cost['max_m']:.2f} m = {cost['max_gsd']:.2f} GSD over its footprint (Earth curvature "
+            "and the map projection's scale, against the rigorous ENU frame with the same GCPs). "
+            'Choose the rigorous frame (settings.frame "enu") unless you need the published method.'
+        )
+        warnings.append(solution.frame_warning)
 
 
 FLAT_FRAME_WARN_GSD = 0.2
@@ -496,7 +587,7 @@ def orientation_report(solution: OrientationSolution) -> dict:
     units = {"a0": "mm", "b0": "mm", "a1": "mm_per_px", "a2": "mm_per_px", "b1": "mm_per_px"}
     units.update(b2="mm_per_px", c1="per_px", c2="per_px")
     interior = {
-        "model": io.model,
+        "model": "digital" if getattr(io, "digital", False) else io.model,
         "fiducial_count": len(io.ids or []),
         "disabled_fiducials": list(solution.unused_fiducials),
         "redundancy": int(io.redundancy),
@@ -527,7 +618,9 @@ def orientation_report(solution: OrientationSolution) -> dict:
 
     distortion = None
     d = solution.distortion
-    if d is not None:
+    if isinstance(d, BrownDistortion):
+        distortion = _lens_report(solution)
+    elif d is not None:
         table = p.camera.distortion
         fitted = d.delta_r_um(np.asarray(table.r_mm, float))
         distortion = {
@@ -620,6 +713,7 @@ def orientation_report(solution: OrientationSolution) -> dict:
         "check_count": len(res.checks),
         "blunders": list(res.blunders),
         "skipped_gcps_without_height": list(solution.skipped_gcps),
+        "known": _known_report(solution),
         "gcps": [_residual_dict(r) for r in res.residuals],
         "checks": [_residual_dict(r) for r in res.checks],
     }
@@ -636,6 +730,58 @@ def orientation_report(solution: OrientationSolution) -> dict:
         "exterior": exterior,
         "refraction": refraction_summary(solution),
         "warnings": list(solution.warnings),
+    }
+
+
+def _lens_report(solution: OrientationSolution) -> dict:
+    """The Brown–Conrady lens in both conventions (units in the keys)."""
+    d = solution.distortion
+    c = solution.camera.focal_mm
+    cv = d.to_convention("opencv", c)
+    pg = d.to_convention("photogrammetric", c)
+    units = {"k1": "per_mm2", "k2": "per_mm4", "k3": "per_mm6", "p1": "per_mm", "p2": "per_mm"}
+    return {
+        "used": bool(solution.photo.use_distortion),
+        "model": "brown",
+        "convention": d.convention,
+        "sense": d.sense,
+        "opencv": {k: _f(getattr(cv, k)) for k in ("k1", "k2", "k3", "p1", "p2")},
+        "photogrammetric": {f"{k}_{u}": _f(getattr(pg, k)) for k, u in units.items()},
+    }
+
+
+def _known_report(solution: OrientationSolution) -> dict | None:
+    """The project's known exterior orientation as given, in the frame, and resected − known."""
+    known = solution.project.exterior
+    if known is None:
+        return None
+    from ..frame.attitude import ANGLE_NAMES, angle_convention
+
+    eo = solution.known_exterior
+    om, ph, ka = eo.angles_deg()
+    names = ANGLE_NAMES[angle_convention(known.convention)]
+    return {
+        "as_given": {
+            "x": _f(known.x),
+            "y": _f(known.y),
+            "z_m": _f(known.z),
+            "crs": known.crs or solution.object_crs.name,
+            "convention": known.convention,
+            **{n: _f(a) for n, a in zip(names, known.angles_deg)},
+            "source": known.source,
+        },
+        "in_frame": {
+            "x0_m": _f(eo.x0),
+            "y0_m": _f(eo.y0),
+            "z0_m": _f(eo.z0),
+            "omega_deg": _f(om),
+            "phi_deg": _f(ph),
+            "kappa_deg": _f(ka),
+        },
+        "used_as": "orientation" if solution.resection.initial_method == "known" else "initial value",
+        "resected_minus_known": None
+        if solution.known_comparison is None
+        else {k: _f(v) for k, v in solution.known_comparison.items()},
     }
 
 
@@ -656,9 +802,14 @@ def refraction_summary(solution: OrientationSolution) -> dict | None:
     applied = refr is not None
     if refr is None:
         try:
-            refr = AtmosphericRefraction.standard(
-                float(solution.centre_crs[2]), float(np.mean([g.z for g in solution.gcps if not g.check]))
-            )
+            zs = [g.z for g in solution.gcps if not g.check]
+            if zs:
+                terrain = float(np.mean(zs))
+            else:
+                from .known_orientation import terrain_height_m
+
+                terrain = terrain_height_m(solution.project, solution.gcps)[0]
+            refr = AtmosphericRefraction.standard(float(solution.centre_crs[2]), terrain)
         except InputError:
             return None
     w, h = solution.photo.width, solution.photo.height
@@ -676,6 +827,39 @@ def refraction_summary(solution: OrientationSolution) -> dict | None:
         "edge_um": _f(edge_um),
         "edge_px": _f(edge_um / solution.interior.pixel_size_um),
     }
+
+
+def _format_lens(d: dict) -> list[str]:
+    cv, pg = d["opencv"], d["photogrammetric"]
+    return [
+        f"  Brown–Conrady lens ({'used' if d['used'] else 'NOT used'}; given as {d['convention']}, "
+        f"{d['sense']} sense):",
+        "    OpenCV (normalized, y down): " + ",  ".join(f"{k} {_n(v, '.6g')}" for k, v in cv.items()),
+        "    photogrammetric (mm, y up): "
+        + ",  ".join(f"{k.split('_')[0].upper()} {_n(v, '.6g')} mm^-{k[-1]}" for k, v in pg.items()),
+    ]
+
+
+def _format_known(k: dict) -> list[str]:
+    g, f = k["as_given"], k["in_frame"]
+    angles = ",  ".join(f"{n.split('_')[0]} {_n(v, '.5f')}°" for n, v in g.items() if n.endswith("_deg"))
+    source = f", {g['source']}" if g["source"] else ""
+    lines = [
+        f"  known exterior orientation ({g['convention']}, {g['crs']}{source}; used as the {k['used_as']}):",
+        f"    given: x {_n(g['x'], '.3f')}, y {_n(g['y'], '.3f')}, z {_n(g['z_m'], '.3f')} m,  {angles}",
+        f"    in the frame: X0 {_n(f['x0_m'], '.3f')} m, Y0 {_n(f['y0_m'], '.3f')} m, "
+        f"Z0 {_n(f['z0_m'], '.3f')} m, omega {_n(f['omega_deg'], '.5f')}°, phi {_n(f['phi_deg'], '.5f')}°, "
+        f"kappa {_n(f['kappa_deg'], '.5f')}°",
+    ]
+    c = k["resected_minus_known"]
+    if c:
+        lines.append(
+            f"    resected − known: dX0 {_n(c['dx0_m'], '.3f')} m, dY0 {_n(c['dy0_m'], '.3f')} m, "
+            f"dZ0 {_n(c['dz0_m'], '.3f')} m (centre {_n(c['centre_distance_m'], '.3f')} m), "
+            f"domega {_n(c['domega_deg'], '.5f')}°, dphi {_n(c['dphi_deg'], '.5f')}°, "
+            f"dkappa {_n(c['dkappa_deg'], '.5f')}° (attitude {_n(c['rotation_angle_deg'], '.5f')}°)"
+        )
+    return lines
 
 
 def _n(v, fmt: str) -> str:
@@ -725,6 +909,8 @@ def format_orientation_report(solution: OrientationSolution) -> str:
     d = cam["distortion"]
     if d is None:
         w("  radial distortion: none")
+    elif d.get("model") == "brown":
+        out.extend(_format_lens(d))
     else:
         unit = {"k0_um": "µm", "k1_um_per_mm": "µm/mm", "k2_um_per_mm3": "µm/mm³", "k3_um_per_mm5": "µm/mm⁵"}
         unit["k4_um_per_mm7"] = "µm/mm⁷"
@@ -799,6 +985,8 @@ def format_orientation_report(solution: OrientationSolution) -> str:
             )
     if eo["skipped_gcps_without_height"]:
         w(f"  left out (no height): {', '.join(eo['skipped_gcps_without_height'])}")
+    if eo.get("known"):
+        out.extend(_format_known(eo["known"]))
     w("  (w = standardized residual; residuals are computed − measured)")
     fc = eo["frame"].get("flat_frame_cost")
     if fc:

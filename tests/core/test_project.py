@@ -347,11 +347,11 @@ def test_corrupt_file_mentions_the_backup(saved, tmp_path):
 
 def test_future_version_says_which_version_this_plugin_reads(saved):
     doc = json.loads(saved.read_text())
-    doc["version"] = 2
+    doc["version"] = 3
     doc["new_thing"] = {"a": 1}
     rewrite(saved, doc)
     msg = assert_load_fails_untouched(saved, "newer RPC Ortho")
-    assert "version 2" in msg and "reads version 1" in msg
+    assert "version 3" in msg and "reads version 2" in msg
 
 
 @pytest.mark.parametrize(
