@@ -13,6 +13,7 @@ from dataclasses import dataclass
 from ..errors import InputError
 from ..frame.attitude import ANGLE_NAMES, angle_convention
 from ..frame.lens import COEFFICIENTS, CONVENTIONS, SENSES
+from . import fields as d
 
 CAMERA_FIELDS = ("pixel_size_um", "sensor_size_mm", "principal_point_px", "lens")
 
@@ -72,8 +73,6 @@ def camera_fields_to_dict(cam) -> dict:
 
 def camera_fields_from_dict(c: dict) -> dict:
     """The version-2 camera fields of `c` validated (ProjectFileError naming camera.<field>)."""
-    from . import document as d
-
     out = {}
     if c.get("pixel_size_um") is not None:
         out["pixel_size_um"] = d._positive(c["pixel_size_um"], "camera.pixel_size_um")
@@ -118,8 +117,6 @@ def exterior_to_dict(eo: KnownExterior) -> dict:
 
 def exterior_from_dict(e) -> KnownExterior:
     """`exterior` validated (ProjectFileError naming exterior.<field>)."""
-    from . import document as d
-
     e = d._obj(e, "exterior")
     raw = e.get("convention", "omega-phi-kappa")
     try:
@@ -146,7 +143,6 @@ def check_principal_point(project) -> None:
     """ProjectFileError when a digital camera's principal point lies outside the image."""
     from ..frame.digital import check_principal_point as check_pp
     from ..frame.digital import pixel_pitch_um
-    from . import document as d
 
     cam = project.camera
     if cam.pixel_size_um is None and cam.sensor_size_mm is None:
