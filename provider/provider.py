@@ -49,5 +49,8 @@ def algorithm_classes() -> list:
     from .orthorectify import OrthorectifyAlgorithm
 
     classes.append(OrthorectifyAlgorithm)
+    from .batch_rpc import BatchRpcAlgorithm
+
+    classes.append(BatchRpcAlgorithm)
     # Algorithms register here as they land (see provider/*.py).
     return classes

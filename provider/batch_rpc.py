@@ -1,0 +1,329 @@
+"""Processing algorithm `rpcortho:batchrpc`: a table of photos with known exterior orientations
++ one camera → an RPC VRT per photo and one summary report (HTML + JSON).
+
+The work is core.project.batch (`run_batch`): each photo's rigorous model from the camera, its
+interior orientation (the digital camera's pixel size, or the row's fiducial CSV) and the row's
+exterior orientation; the terrain-independent RPC fit; the VRT; GDAL's RPC transformer against
+the rigorous model. A bad row fails alone with its reason (line, photo, field); the summary
+lists every row. Parameters are named at the top of the class.
+"""
+
+from __future__ import annotations
+
+import os
+
+from qgis.core import (
+    QgsProcessing,
+    QgsProcessingAlgorithm,
+    QgsProcessingException,
+    QgsProcessingOutputMultipleLayers,
+    QgsProcessingOutputNumber,
+    QgsProcessingParameterBoolean,
+    QgsProcessingParameterCrs,
+    QgsProcessingParameterEnum,
+    QgsProcessingParameterFile,
+    QgsProcessingParameterFileDestination,
+    QgsProcessingParameterFolderDestination,
+    QgsProcessingParameterNumber,
+)
+from qgis.PyQt.QtCore import QCoreApplication
+
+from ..core import OrientationError
+
+CONVENTIONS = ("opk", "ypr")
+HEIGHTS = ("consistent", "ellipsoidal")
+
+
+def tr(text: str) -> str:
+    return QCoreApplication.translate("BatchRpc", text)
+
+
+def _folder_value(parameters, name) -> bool:
+    """True when a folder was given (not empty, not a temporary output)."""
+    v = parameters.get(name)
+    return v not in (None, "", QgsProcessing.TEMPORARY_OUTPUT)
+
+
+class BatchRpcAlgorithm(QgsProcessingAlgorithm):
+    TABLE = "TABLE"
+    CAMERA = "CAMERA"
+    CRS = "CRS"
+    ANGLES = "ANGLES"
+    HEIGHTS = "HEIGHTS"
+    PIXEL_SIZE_UM = "PIXEL_SIZE_UM"
+    HEIGHT_MIN = "HEIGHT_MIN"
+    HEIGHT_MAX = "HEIGHT_MAX"
+    ORDER = "ORDER"
+    USE_DISTORTION = "USE_DISTORTION"
+    REFRACTION = "REFRACTION"
+    OVERWRITE = "OVERWRITE"
+    OUTPUT_FOLDER = "OUTPUT_FOLDER"
+    REPORT_HTML = "REPORT_HTML"
+    REPORT_JSON = "REPORT_JSON"
+
+    def name(self) -> str:
+        return "batchrpc"
+
+    def displayName(self) -> str:
+        return tr("Batch RPC VRTs from known orientations")
+
+    def group(self) -> str:
+        return tr("Frame photos")
+
+    def groupId(self) -> str:
+        return "framephotos"
+
+    def shortHelpString(self) -> str:
+        return tr(
+            "Writes an RPC VRT for every photo of a CSV table of known exterior orientations (one row "
+            "per photo: photo, x, y, z and omega, phi, kappa or yaw, pitch, roll in degrees), all "
+            "taken with one camera, and one summary report (HTML and JSON) with the status of every "
+            "row. A row that cannot be done (a missing or non-numeric field, an unknown angle "
+            "convention, a missing photo, an output that would replace an input) is listed as failed "
+            "with its reason; the other photos go on. Each RPC is checked through GDAL's RPC "
+            "transformer against the rigorous camera model."
+        )
+
+    def createInstance(self):
+        return BatchRpcAlgorithm()
+
+    def initAlgorithm(self, config=None):
+        def add(param, help_text, advanced=False):
+            param.setHelp(help_text)
+            if advanced:
+                param.setFlags(param.flags() | param.FlagAdvanced)
+            self.addParameter(param)
+
+        add(
+            QgsProcessingParameterFile(self.TABLE, tr("Photo table (CSV)"), extension="csv"),
+            tr(
+                "One row per photo. Columns: photo (the image file, relative to the CSV's folder or "
+                "absolute), x, y, z (projection centre, metres), omega, phi, kappa or yaw, pitch, roll "
+                "(degrees); optional: convention (opk or ypr, for this row), fiducials (a fiducial CSV "
+                "id,col,row of a film scan)."
+            ),
+        )
+        add(
+            QgsProcessingParameterFile(self.CAMERA, tr("Camera calibration JSON"), extension="json"),
+            tr(
+                "The one camera of all photos: focal_mm, principal_point_mm (from the image centre for a "
+                "digital camera, ξ right, η up), the distortion table; fiducials_mm for film scans."
+            ),
+        )
+        add(
+            QgsProcessingParameterCrs(self.CRS, tr("CRS of the table (projected)")),
+            tr("The projected CRS of x, y; omega, phi, kappa are angles in this grid's frame."),
+        )
+        add(
+            QgsProcessingParameterEnum(
+                self.ANGLES,
+                tr("Angle convention"),
+                options=[
+                    tr("omega, phi, kappa (R = Rω·Rφ·Rκ, camera to ground)"),
+                    tr("yaw, pitch, roll (GNSS/IMU; image top forward)"),
+                ],
+                defaultValue=0,
+            ),
+            tr(
+                "omega, phi, kappa: the photogrammetric angles in the projected grid. yaw, pitch, roll: "
+                "aerospace angles of the aircraft (yaw clockwise from true north, pitch nose up, roll "
+                "right wing down), camera looking down with its image top forward; the meridian "
+                "convergence is applied. A row's convention column overrides this."
+            ),
+        )
+        add(
+            QgsProcessingParameterEnum(
+                self.HEIGHTS,
+                tr("Heights' datum"),
+                options=[tr("As given, the DEM's datum (consistent)"), tr("Ellipsoidal")],
+                defaultValue=0,
+            ),
+            tr(
+                "Consistent: z and the terrain heights are in the DEM's vertical datum (e.g. orthometric), "
+                "which the RPC heights carry. Ellipsoidal: they are ellipsoidal heights; Orthorectify "
+                "then gives GDAL ellipsoidal DEM heights."
+            ),
+        )
+        add(
+            QgsProcessingParameterNumber(
+                self.PIXEL_SIZE_UM,
+                tr("Pixel size of the digital camera (µm)"),
+                type=QgsProcessingParameterNumber.Double,
+                minValue=0.0,
+                optional=True,
+            ),
+            tr("The sensor's pixel pitch; leave empty when every row gives a fiducial CSV (film scans)."),
+        )
+        for key, label in (
+            (self.HEIGHT_MIN, tr("Lowest terrain height (m)")),
+            (self.HEIGHT_MAX, tr("Highest terrain height (m)")),
+        ):
+            add(
+                QgsProcessingParameterNumber(key, label, type=QgsProcessingParameterNumber.Double),
+                tr("The RPCs are fitted over the terrain's height range (in the heights' datum)."),
+            )
+        add(
+            QgsProcessingParameterEnum(self.ORDER, tr("RPC order"), options=["1", "2", "3"], defaultValue=2),
+            tr("Polynomial order of the RPC (3 = full RPC00B)."),
+        )
+        add(
+            QgsProcessingParameterBoolean(
+                self.USE_DISTORTION, tr("Include lens distortion"), defaultValue=True
+            ),
+            tr("Model the camera's calibrated radial distortion."),
+            advanced=True,
+        )
+        add(
+            QgsProcessingParameterBoolean(self.REFRACTION, tr("Atmospheric refraction"), defaultValue=True),
+            tr("The standard atmosphere's refraction (Bertram) at each photo's flying height."),
+            advanced=True,
+        )
+        add(
+            QgsProcessingParameterBoolean(self.OVERWRITE, tr("Overwrite existing VRTs"), defaultValue=False),
+            tr(
+                "Replace a VRT of the same name; if off, an existing VRT fails its row. Inputs are never "
+                "replaced."
+            ),
+        )
+        add(
+            QgsProcessingParameterFolderDestination(
+                self.OUTPUT_FOLDER, tr("Folder of the VRTs"), optional=True, createByDefault=False
+            ),
+            tr("Where the VRTs (<photo name>.vrt) go; empty: beside each photo."),
+        )
+        add(
+            QgsProcessingParameterFileDestination(
+                self.REPORT_HTML, tr("Summary report (HTML)"), fileFilter="HTML (*.html)", optional=True
+            ),
+            tr("Default: <table name>_batch_report.html beside the table."),
+        )
+        add(
+            QgsProcessingParameterFileDestination(
+                self.REPORT_JSON, tr("Summary report (JSON)"), fileFilter="JSON (*.json)", optional=True
+            ),
+            tr("Default: <table name>_batch_report.json beside the table."),
+        )
+        self.addOutput(QgsProcessingOutputNumber("SUCCEEDED", tr("Photos written")))
+        self.addOutput(QgsProcessingOutputNumber("FAILED", tr("Photos failed")))
+        self.addOutput(QgsProcessingOutputMultipleLayers("VRTS", tr("VRTs written")))
+
+    # ------------------------------------------------------------------ helpers
+    def _settings(self, parameters, context):
+        from ..core import project as pj
+
+        crs = self.parameterAsCrs(parameters, self.CRS, context)
+        if not crs.isValid():
+            raise QgsProcessingException(tr("Give the CRS of the photo table."))
+        pixel = parameters.get(self.PIXEL_SIZE_UM)
+        pixel = (
+            None if pixel in (None, "") else self.parameterAsDouble(parameters, self.PIXEL_SIZE_UM, context)
+        )
+        folder = None
+        if _folder_value(parameters, self.OUTPUT_FOLDER):
+            folder = self.parameterAsFileOutput(parameters, self.OUTPUT_FOLDER, context)
+            os.makedirs(folder, exist_ok=True)
+        return pj.BatchSettings(
+            crs=crs.authid() or crs.toWkt(),
+            height_range_m=(
+                self.parameterAsDouble(parameters, self.HEIGHT_MIN, context),
+                self.parameterAsDouble(parameters, self.HEIGHT_MAX, context),
+            ),
+            heights=HEIGHTS[self.parameterAsEnum(parameters, self.HEIGHTS, context)],
+            order=self.parameterAsEnum(parameters, self.ORDER, context) + 1,
+            use_distortion=self.parameterAsBool(parameters, self.USE_DISTORTION, context),
+            refraction=self.parameterAsBool(parameters, self.REFRACTION, context),
+            pixel_size_um=pixel if pixel else None,
+            output_folder=folder,
+            overwrite=self.parameterAsBool(parameters, self.OVERWRITE, context),
+        )
+
+    def _reports(self, parameters, context, table):
+        stem = os.path.splitext(table)[0] + "_batch_report"
+        html = self.parameterAsFileOutput(parameters, self.REPORT_HTML, context) or stem + ".html"
+        json_ = self.parameterAsFileOutput(parameters, self.REPORT_JSON, context) or stem + ".json"
+        return [("REPORT_HTML", html), ("REPORT_JSON", json_)]
+
+    def _check_reports(self, reports, rows, inputs):
+        """The reports against every input (the table, the camera, each photo and the files GDAL
+        reads for it, the fiducial CSVs) and each other, before anything is written."""
+        from ..core import files
+
+        photos = [(f"photo {r.photo}", r.path) for r in rows if os.path.exists(r.path)]
+        fids = [(f"fiducials of {r.photo}", r.fiducials) for r in rows if r.fiducials]
+        try:
+            files.check_outputs(reports, inputs + photos + fids, rasters=[label for label, _ in photos])
+        except OrientationError as exc:
+            raise QgsProcessingException(str(exc)) from exc
+
+    # ------------------------------------------------------------------ run
+    def processAlgorithm(self, parameters, context, feedback):
+        from ..core import project as pj
+
+        table = self.parameterAsFile(parameters, self.TABLE, context)
+        camera_path = self.parameterAsFile(parameters, self.CAMERA, context)
+        convention = CONVENTIONS[self.parameterAsEnum(parameters, self.ANGLES, context)]
+        try:
+            settings = self._settings(parameters, context)
+            settings.check()
+            rows, failures = pj.read_photo_table(table, convention)
+            camera = pj.camera_from_calibration(pj.read_camera_json(camera_path))
+        except OrientationError as exc:
+            raise QgsProcessingException(str(exc)) from exc
+        inputs = [("TABLE", table), ("CAMERA", camera_path)]
+        reports = self._reports(parameters, context, table)
+        self._check_reports(reports, rows, inputs)
+        total = len(rows) + len(failures)
+        feedback.pushInfo(
+            tr("Photo table: ")
+            + f"{total} "
+            + tr("rows, ")
+            + f"{len(failures)} "
+            + tr("refused by the reader")
+        )
+
+        def progress(done, n, photo):
+            feedback.setProgress(100.0 * done / max(n, 1))
+            if photo:
+                feedback.pushInfo(f"[{done + 1}/{n}] {photo}")
+            return not feedback.isCanceled()
+
+        try:
+            result = pj.run_batch(rows, camera, settings, failures, inputs, reports, progress)
+        except OrientationError as exc:
+            raise QgsProcessingException(str(exc)) from exc
+        for r in result.results:
+            feedback.pushInfo(f"{r.row.photo}: {r.output} (GDAL vs rigorous max {r.gdal_max_px:.5f} px)")
+        for f in result.failures:
+            feedback.pushWarning(f.message())
+        report = pj.summary_report(result, settings, table, camera_path, convention)
+        html, json_ = reports[0][1], reports[1][1]
+        try:
+            pj.write_batch_report(report, json_, html)
+        except OSError as exc:
+            raise QgsProcessingException(tr("Cannot write the summary report: ") + str(exc)) from exc
+        counts = report["counts"]
+        feedback.pushInfo(
+            f"{counts['succeeded']} "
+            + tr("succeeded, ")
+            + f"{counts['failed']} "
+            + tr("failed; report: ")
+            + html
+        )
+        if result.cancelled:
+            raise QgsProcessingException(
+                tr(
+                    "Cancelled: the VRTs written so far are complete; the summary report lists the rows "
+                    "not run: "
+                )
+                + html
+            )
+        if counts["succeeded"] == 0:
+            raise QgsProcessingException(tr("No photo succeeded; the summary report lists why: ") + html)
+        return {
+            self.OUTPUT_FOLDER: settings.output_folder,
+            self.REPORT_HTML: html,
+            self.REPORT_JSON: json_,
+            "SUCCEEDED": counts["succeeded"],
+            "FAILED": counts["failed"],
+            "VRTS": [r.output for r in result.results],
+        }
