@@ -102,25 +102,9 @@ def _check_paths(out: str, src_path: str, dem_path: str) -> None:
 
 def _project_of(raster_path: str) -> str | None:
     """The project file named by the raster's core.files.paths.PROJECT_KEY metadata, or None."""
-    from osgeo import gdal
-
     from ..core import files
 
-    ds = None
-    gdal.PushErrorHandler("CPLQuietErrorHandler")
-    try:
-        ds = gdal.Open(raster_path)
-        value = ds.GetMetadataItem(files.PROJECT_KEY) if ds is not None else None
-    except RuntimeError:
-        value = None
-    finally:
-        ds = None
-        gdal.PopErrorHandler()
-    if not value:
-        return None
-    return (
-        value if os.path.isabs(value) else os.path.join(os.path.dirname(os.path.abspath(raster_path)), value)
-    )
+    return files.marked_project(raster_path)
 
 
 def _load_project(path: str | None, feedback):

@@ -44,6 +44,7 @@ __all__ = [
     "check_outputs",
     "is_own_output",
     "keep_backup",
+    "marked_project",
     "project_marker",
     "raster_files",
     "same_file",
@@ -190,10 +191,17 @@ def is_own_output(path: str, project_path: str | None) -> bool:
     other file, a file GDAL cannot open, or no project."""
     if not project_path or not os.path.isfile(path):
         return False
+    marked = marked_project(path)
+    return marked is not None and os.path.isfile(marked) and same_file(marked, project_path)
+
+
+def marked_project(raster_path: str) -> str | None:
+    """The project file named by the raster's `PROJECT_KEY` metadata (a relative value is
+    relative to the raster's folder), or None: no such metadata, or GDAL cannot open it."""
     ds = None
     gdal.PushErrorHandler("CPLQuietErrorHandler")
     try:
-        ds = gdal.OpenEx(os.fspath(path), gdal.OF_RASTER | gdal.OF_READONLY)
+        ds = gdal.OpenEx(os.fspath(raster_path), gdal.OF_RASTER | gdal.OF_READONLY)
         value = ds.GetMetadataItem(PROJECT_KEY) if ds is not None else None
     except RuntimeError:
         value = None
@@ -201,9 +209,10 @@ def is_own_output(path: str, project_path: str | None) -> bool:
         ds = None
         gdal.PopErrorHandler()
     if not value:
-        return False
-    marked = value if os.path.isabs(value) else os.path.join(os.path.dirname(os.path.abspath(path)), value)
-    return os.path.isfile(marked) and same_file(marked, project_path)
+        return None
+    return (
+        value if os.path.isabs(value) else os.path.join(os.path.dirname(os.path.abspath(raster_path)), value)
+    )
 
 
 def keep_backup(path: str, inputs: Labelled = (), rasters: Iterable[str] = ()) -> str | None:

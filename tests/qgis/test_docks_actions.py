@@ -7,9 +7,9 @@ import time
 
 import pytest
 from osgeo import gdal
-from qgis.core import QgsApplication, QgsCoordinateReferenceSystem, QgsProject, QgsRasterLayer
+from qgis.core import QgsApplication, QgsProject
 
-from tests.qgis.test_docks_support import camera_state, close_docks, write_gcp_csv, write_scene_files
+from tests.qgis.test_docks_support import close_docks, docks_on_scene, write_gcp_csv
 
 
 def _wait(app, dock, timeout_s=180.0):
@@ -23,24 +23,12 @@ def _wait(app, dock, timeout_s=180.0):
 def test_generate_rpc_vrt_and_orthorectify_from_the_dock(
     qgis_app, qgis_iface, qgis_new_project, provider_loaded, tmp_path
 ):
-    from rpc_ortho.ui import create_docks
     from rpc_ortho.ui.gcp_dock import ALG_ORTHO, ALG_RPC
 
     if QgsApplication.processingRegistry().algorithmById(ALG_RPC) is None:
         pytest.skip("rpcortho:generaterpcvrt is not registered yet")
-    scene, scan, dem_path = write_scene_files(str(tmp_path))
-    session, stack, fid, gcp = create_docks(qgis_iface)
-    gcp.open_reports = False
+    scene, scan, session, stack, fid, gcp = docks_on_scene(qgis_iface, str(tmp_path))
     try:
-        fid.open_scan(scan)
-        fid._camera_edit("camera", lambda s: s.__setitem__("camera", camera_state(scene)))
-        fid._camera_edit(
-            "marks", lambda s: s.__setitem__("fiducials", {k: list(v) for k, v in scene.fiducials_px.items()})
-        )
-        dem = QgsRasterLayer(dem_path, "dem")
-        QgsProject.instance().addMapLayer(dem)
-        gcp.demCombo.setLayer(dem)
-        gcp.crsWidget.setCrs(QgsCoordinateReferenceSystem(scene.crs))
         csv = write_gcp_csv(os.path.join(str(tmp_path), "gcps.csv"), scene)
         assert gcp.import_points(csv) == len(scene.gcps)
         assert session.resection is not None

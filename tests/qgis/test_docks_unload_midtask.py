@@ -10,31 +10,19 @@ import time
 
 import pytest
 from osgeo import gdal
-from qgis.core import QgsApplication, QgsCoordinateReferenceSystem, QgsProject, QgsRasterLayer
+from qgis.core import QgsApplication, QgsProject
 from qgis.PyQt.QtCore import QCoreApplication, QEvent
 
-from tests.qgis.test_docks_support import camera_state, write_gcp_csv, write_scene_files
+from tests.qgis.test_docks_support import docks_on_scene, write_gcp_csv
 
 
 @pytest.mark.parametrize("when_s", [0.0, 0.3, 1.5])
 def test_docks_deleted_while_orthorectify_runs(
     qgis_app, qgis_iface, qgis_new_project, provider_loaded, tmp_path, when_s
 ):
-    from rpc_ortho.ui import create_docks
     from rpc_ortho.ui.gcp_dock import ALG_ORTHO, ALG_RPC
 
-    scene, scan, dem_path = write_scene_files(str(tmp_path))
-    session, stack, fid, gcp = create_docks(qgis_iface)
-    gcp.open_reports = False
-    fid.open_scan(scan)
-    fid._camera_edit("camera", lambda s: s.__setitem__("camera", camera_state(scene)))
-    fid._camera_edit(
-        "marks", lambda s: s.__setitem__("fiducials", {k: list(v) for k, v in scene.fiducials_px.items()})
-    )
-    dem = QgsRasterLayer(dem_path, "dem")
-    QgsProject.instance().addMapLayer(dem)
-    gcp.demCombo.setLayer(dem)
-    gcp.crsWidget.setCrs(QgsCoordinateReferenceSystem(scene.crs))
+    scene, scan, session, stack, fid, gcp = docks_on_scene(qgis_iface, str(tmp_path))
     gcp.import_points(write_gcp_csv(os.path.join(str(tmp_path), "g.csv"), scene))
     assert gcp.run_algorithm(ALG_RPC)
     while gcp._task is not None:

@@ -13,16 +13,6 @@ from tests.core.test_ortho import make_scene
 
 
 @pytest.fixture(scope="module")
-def provider_loaded(qgis_iface, qgis_processing):
-    import rpc_ortho
-
-    plugin = rpc_ortho.classFactory(qgis_iface)
-    plugin.initProcessing()
-    yield
-    plugin.unload()
-
-
-@pytest.fixture(scope="module")
 def scene(tmp_path_factory):
     return make_scene(str(tmp_path_factory.mktemp("alg_ortho")))
 

@@ -124,26 +124,14 @@ def test_the_dock_orthorectify_updates_the_report(
 ):
     """The Ground control dock: GCPs and check points, Generate RPC VRT, Orthorectify — the
     report beside the VRT gets its orthophoto row from the dock's own run."""
-    from qgis.core import QgsCoordinateReferenceSystem, QgsProject, QgsRasterLayer
-    from rpc_ortho.ui import create_docks
+    from qgis.core import QgsProject
     from rpc_ortho.ui.gcp_dock import ALG_ORTHO, ALG_RPC
 
     from tests.qgis.test_docks_actions import _wait
-    from tests.qgis.test_docks_support import camera_state, close_docks, write_scene_files
+    from tests.qgis.test_docks_support import close_docks, docks_on_scene
 
-    scene, scan, dem_path = write_scene_files(str(tmp_path))
-    session, stack, fid, gcp = create_docks(qgis_iface)
-    gcp.open_reports = False
+    scene, scan, session, stack, fid, gcp = docks_on_scene(qgis_iface, str(tmp_path))
     try:
-        fid.open_scan(scan)
-        fid._camera_edit("camera", lambda s: s.__setitem__("camera", camera_state(scene)))
-        fid._camera_edit(
-            "marks", lambda s: s.__setitem__("fiducials", {k: list(v) for k, v in scene.fiducials_px.items()})
-        )
-        dem = QgsRasterLayer(dem_path, "dem")
-        QgsProject.instance().addMapLayer(dem)
-        gcp.demCombo.setLayer(dem)
-        gcp.crsWidget.setCrs(QgsCoordinateReferenceSystem(scene.crs))
         csv = os.path.join(str(tmp_path), "gcps.csv")
         with open(csv, "w") as f:
             f.write("id,col,row,x,y,z,check\n")
