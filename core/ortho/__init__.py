@@ -13,7 +13,8 @@ In reading order:
 * demgrid.py — the DEM-grid method (exact nodes on the DEM's cell lines);
 * approx.py — GDAL's ``-et`` replayed and its threshold chosen;
 * warp.py — :func:`run_orthorectify`: the warp, overviews, the checks of the result;
-* dem_heights.py — orthometric DEM heights made ellipsoidal; accuracy.py — the check points.
+* dem_heights.py — orthometric DEM heights made ellipsoidal; accuracy.py — the check points;
+* mosaic.py — :func:`build_mosaic`, the VRT mosaic of orthophotos (gdalbuildvrt, checked).
 
 The names below are the package's public API (ui/ and provider/ import them from here).
 """
@@ -47,6 +48,7 @@ from .inputs import (
     rpc_metadata,
     transformer_options,
 )
+from .mosaic import build_mosaic
 from .plan import (
     DEFAULT_ERROR_THRESHOLD_PX,
     DEFAULT_WARP_MEMORY_MB,
@@ -86,6 +88,7 @@ __all__ = [
     "ProgressFn",
     "WarpCancelledError",
     "approximation_deviation",
+    "build_mosaic",
     "check_points_of",
     "check_source_readable",
     "check_target_crs",
