@@ -423,6 +423,18 @@ class GenerateRpcVrtAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
                     hi = rng[1] if hi is None else hi
                     source = "DEM " + os.path.basename(dem_path) + " over the footprint + 10 %"
         zs = [g.z for g in solution.gcps if g.z is not None]
+        known_range = solution.project.settings.height_range_m
+        if not zs and (lo is None or hi is None):  # a known orientation without GCPs
+            if not known_range:
+                raise QgsProcessingException(
+                    tr(
+                        "The project has no GCP heights to take the height range from: give a DEM, the "
+                        "minimum and maximum terrain heights, or the project's height range."
+                    )
+                )
+            lo = known_range[0] if lo is None else lo
+            hi = known_range[1] if hi is None else hi
+            source = "the project's height range"
         if lo is None:
             lo = min(zs) - 50.0
         if hi is None:
