@@ -54,8 +54,14 @@ from .orientation import (
     refraction_summary,
     solve_project,
 )
+from .rpc_refinement import HEIGHT_KINDS, GroundGcps, gcp_ground, refine_raster, refined_vrt_path
 
 __all__ = [
+    "HEIGHT_KINDS",
+    "GroundGcps",
+    "gcp_ground",
+    "refine_raster",
+    "refined_vrt_path",
     "ANGLE_CONVENTIONS",
     "BatchResult",
     "BatchSettings",

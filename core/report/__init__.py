@@ -55,6 +55,7 @@ from .contents import (
     write_report,
 )
 from .page import CSS, _get, render_html, residual_svg  # noqa: F401  (_get: the data-key lookup, for tests)
+from .refinement import refinement_html, refinement_svgs, write_refinement_report
 
 __all__ = [
     "ACCURACY_CAPTION",
@@ -76,5 +77,8 @@ __all__ = [
     "residual_svg",
     "sanitize",
     "set_ortho_accuracy",
+    "refinement_html",
+    "refinement_svgs",
+    "write_refinement_report",
     "write_report",
 ]

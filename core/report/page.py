@@ -11,12 +11,13 @@ from .accuracy import ACCURACY_CAPTION, ACCURACY_LABELS, ASPRS_R95_FORMULA, _fmt
 
 
 # ------------------------------------------------------------------------- SVG
-def residual_svg(report: dict, width_px: int = 640, which: str = "rigorous") -> str:
+def residual_svg(report: dict, width_px: int = 640, which: str = "rigorous", label: str | None = None) -> str:
     """Residual vectors over the image frame: GCPs (blue) and check points (orange).
 
     Vectors are the rigorous-model (or `which="rpc"`) image residuals in pixels,
     exaggerated so that the longest is 6 % of the picture width; the scale bar says how many
-    pixels an arrow of that length means.
+    pixels an arrow of that length means.  ``label``: the model named in the title (default
+    ``which``'s "rigorous model" / "rpc model").
     """
     img = report["image"]
     w_img = max(int(img.get("width_px") or 1), 1)
@@ -39,7 +40,7 @@ def residual_svg(report: dict, width_px: int = 640, which: str = "rigorous") -> 
         f'height="{h_px + 2 * pad + 30}" viewBox="0 0 {width_px + 2 * pad} {h_px + 2 * pad + 30}" '
         'font-family="sans-serif" font-size="11">',
         f'<rect x="{pad}" y="{pad}" width="{width_px}" height="{h_px}" fill="#f7f7f7" stroke="#555"/>',
-        f'<text x="{pad}" y="{pad - 10}">Image residuals ({html.escape(which)} model), '
+        f'<text x="{pad}" y="{pad - 10}">Image residuals ({html.escape(label or which + " model")}), '
         f"{w_img} × {h_img} px</text>",
     ]
     colours = {"gcp": "#1f5fbf", "check": "#e07000"}

@@ -130,9 +130,11 @@ class CorrectedRpc:
 
 @dataclass
 class RefineResult:
-    """What `refine_rpc` measured.  Residuals are measured − model (px; m on the ground:
-    east, north).  ``points``: one dict per GCP (role "fit", "check" or "excluded").
-    RMS figures are radial (√(mean(Δcol² + Δrow²))); NaN where undefined."""
+    """What `refine_rpc` measured.  Residuals are computed minus measured, as in every
+    report of the plugin (px; on the ground, m east and north: the surveyed point minus where
+    the model places the measured pixel, as the frame report's dX, dY).  ``points``: one dict
+    per GCP (role "fit", "check" or "excluded").  RMS figures are radial
+    (√(mean(Δcol² + Δrow²))); NaN where undefined."""
 
     model: str
     correction: ImageCorrection
@@ -396,12 +398,13 @@ def _result(rpc, corr, arrays, roles, ids, X, lsq, sig, threshold, sigma_px, msg
     sigma0, sigma, dof = sig
     model = corr.model
     ac, ar = corr.apply(c, r)
-    vc, vr = col - ac, row - ar  # after refinement
-    bc, br = col - c, row - r  # before
+    vc, vr = ac - col, ar - row  # after refinement: computed − measured
+    bc, br = c - col, r - row  # before
     M = _metres_per_px(rpc, lon, lat, h)
     after_m, before_m = _to_m(M, vc, vr), _to_m(M, bc, br)
     fi = np.flatnonzero(fit)
-    lc, lr = _leave_one_out(X[fit], bc[fit], br[fit], model, c[fit], r[fit], *size)
+    lc, lr = _leave_one_out(X[fit], -bc[fit], -br[fit], model, c[fit], r[fit], *size)
+    lc, lr = -lc, -lr  # computed − measured
     loo_m = _to_m(M[fit], lc, lr)
     qvv = np.full(lon.size, np.nan)
     qvv[fi] = np.maximum(1.0 - hat, 0.0)
