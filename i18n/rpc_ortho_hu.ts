@@ -820,6 +820,133 @@
     </message>
 </context>
 <context>
+    <name>GcpProposals</name>
+    <message>
+        <source>A georeferenced orthophoto in a projected CRS (any era) to match the scan against</source>
+        <translation>Georeferált ortofotó vetületi koordináta-rendszerben (bármely korból), amelyhez a képet illesztjük</translation>
+    </message>
+    <message>
+        <source>Accept</source>
+        <translation>Elfogadás</translation>
+    </message>
+    <message>
+        <source>Accept all</source>
+        <translation>Összes elfogadása</translation>
+    </message>
+    <message>
+        <source>Accept proposed GCPs</source>
+        <translation>Javasolt illesztőpontok elfogadása</translation>
+    </message>
+    <message>
+        <source>Cancel</source>
+        <translation>Mégse</translation>
+    </message>
+    <message>
+        <source>Choose the DEM (Z from DEM): the proposed GCPs take their Z from it.</source>
+        <translation>Válassza ki a domborzatmodellt (Z a domborzatmodellből): a javasolt illesztőpontok Z értéke onnan származik.</translation>
+    </message>
+    <message>
+        <source>Choose the reference orthophoto layer to match the scan against.</source>
+        <translation>Válassza ki a referencia-ortofotó réteget, amelyhez a képet illeszteni kell.</translation>
+    </message>
+    <message>
+        <source>Find more GCPs</source>
+        <translation>További illesztőpontok keresése</translation>
+    </message>
+    <message>
+        <source>Find more GCPs cancelled: nothing was proposed.</source>
+        <translation>A további illesztőpontok keresése megszakítva: nincs javaslat.</translation>
+    </message>
+    <message>
+        <source>Find more GCPs failed: {error}</source>
+        <translation>A további illesztőpontok keresése nem sikerült: {error}</translation>
+    </message>
+    <message>
+        <source>Find more GCPs is already running.</source>
+        <translation>A további illesztőpontok keresése már fut.</translation>
+    </message>
+    <message>
+        <source>Find more GCPs needs the orientation: place at least 3 GCPs (and the fiducials) first.</source>
+        <translation>A további illesztőpontok kereséséhez tájékozás kell: előbb helyezzen el legalább 3 illesztőpontot (és a keretjeleket).</translation>
+    </message>
+    <message>
+        <source>Find more GCPs stopped without a message.</source>
+        <translation>A további illesztőpontok keresése üzenet nélkül leállt.</translation>
+    </message>
+    <message>
+        <source>Find more GCPs: {n} proposals from {features} candidate points ({matched} matched, {n} consistent with the model, RMS {rms} px). Review them: accept or reject.</source>
+        <translation>További illesztőpontok: {n} javaslat {features} jelölt pontból ({matched} illesztve, {n} összhangban a modellel, RMS {rms} px). Nézze át őket: fogadja el vagy vesse el.</translation>
+    </message>
+    <message>
+        <source>Finding more GCPs</source>
+        <translation>További illesztőpontok keresése</translation>
+    </message>
+    <message>
+        <source>Id</source>
+        <translation>Azonosító</translation>
+    </message>
+    <message>
+        <source>Match the scan, orthorectified by the current orientation, with the reference orthophoto</source>
+        <translation>A jelenlegi tájékozással ortorektifikált kép illesztése a referencia-ortofotóhoz</translation>
+    </message>
+    <message>
+        <source>NCC</source>
+        <translation>NCC</translation>
+    </message>
+    <message>
+        <source>Open a scan first.</source>
+        <translation>Először nyisson meg egy szkennelt képet.</translation>
+    </message>
+    <message>
+        <source>Proposed GCPs</source>
+        <translation>Javasolt illesztőpontok</translation>
+    </message>
+    <message>
+        <source>Reference orthophoto</source>
+        <translation>Referencia-ortofotó</translation>
+    </message>
+    <message>
+        <source>Reject</source>
+        <translation>Elvetés</translation>
+    </message>
+    <message>
+        <source>Reject all</source>
+        <translation>Összes elvetése</translation>
+    </message>
+    <message>
+        <source>Reject proposed GCPs</source>
+        <translation>Javasolt illesztőpontok elvetése</translation>
+    </message>
+    <message>
+        <source>The reference orthophoto and the DEM are the same layer: choose the orthophoto.</source>
+        <translation>A referencia-ortofotó és a domborzatmodell ugyanaz a réteg: válassza ki az ortofotót.</translation>
+    </message>
+    <message>
+        <source>X (m)</source>
+        <translation>X (m)</translation>
+    </message>
+    <message>
+        <source>Y (m)</source>
+        <translation>Y (m)</translation>
+    </message>
+    <message>
+        <source>Z (m)</source>
+        <translation>Z (m)</translation>
+    </message>
+    <message>
+        <source>col (px)</source>
+        <translation>oszlop (px)</translation>
+    </message>
+    <message>
+        <source>row (px)</source>
+        <translation>sor (px)</translation>
+    </message>
+    <message>
+        <source>|v| (px)</source>
+        <translation>|v| (px)</translation>
+    </message>
+</context>
+<context>
     <name>RpcOrtho</name>
     <message>
         <source>Fiducials dock</source>

@@ -201,6 +201,10 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
         self.session.scan_changed.connect(self._on_scan_changed)
         self.session.saved.connect(self._on_saved)
         self._setup_status()
+        from .gcp_proposals import ProposalsPanel  # Find more GCPs: proposals to accept or reject
+
+        self.proposals_panel = ProposalsPanel(self)
+        self.lowerLayout.addWidget(self.proposals_panel)
         self._on_scan_changed()
 
     def _setup_table(self) -> None:
@@ -1051,6 +1055,7 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
     def cleanup(self) -> None:
         """Called by the plugin's unload: restore the map tool, remove markers, stop tasks."""
         self._cleanup_status()
+        self.proposals_panel.cleanup()
         disconnect_quietly(
             (self.session.changed, self.refresh),
             (self.session.scan_changed, self._on_scan_changed),

@@ -65,6 +65,9 @@ class OrientationSession(QObject):
         self.io_model = "affine"
         self.fiducials: dict[str, list[float]] = {}
         self.gcps: list[dict] = []
+        # GCPs proposed by "Find more GCPs" (ui/gcp_proposals.py): reviewed by the user, never
+        # part of the adjustment until accepted; autosaved in extensions["rpc_ortho_ui"]
+        self.proposals: list[dict] = []
         self.crs = ""
         self.dem_layer = ""  # layer id or path of the DEM used for Z
         self.settings = None  # core.project.document.Settings of a loaded project (kept as they were)
@@ -98,6 +101,7 @@ class OrientationSession(QObject):
         ppath = self.project_path
         self.autosave_enabled = True
         self.fiducials, self.gcps = {}, []
+        self.proposals = []
         self.settings, self.extensions = None, {}
         self.crs = default_crs or self.crs
         if os.path.exists(ppath):
@@ -125,6 +129,7 @@ class OrientationSession(QObject):
                 "gcps": self.gcps,
                 "crs": self.crs,
                 "dem_layer": self.dem_layer,
+                "proposals": self.proposals,
             }
         )
 
@@ -136,6 +141,7 @@ class OrientationSession(QObject):
         self.gcps = [_gcp_defaults(g) for g in state.get("gcps", [])]
         self.crs = state.get("crs", self.crs)
         self.dem_layer = state.get("dem_layer", "")
+        self.proposals = [dict(p) for p in state.get("proposals", [])]
         if emit:
             self.touch()
 
@@ -191,6 +197,8 @@ class OrientationSession(QObject):
             else:
                 pending.append(dict(g, index=i))
         ui = {"pending_gcps": pending, "orphan_fiducials": orphans, "dem_layer": self.dem_layer}
+        if self.proposals:
+            ui["proposed_gcps"] = copy.deepcopy(self.proposals)
         extensions = dict(self.extensions)
         extensions[UI_EXTENSION] = ui
         return cp.Project(
@@ -244,6 +252,7 @@ class OrientationSession(QObject):
             self.gcps.insert(min(int(g.get("index", len(self.gcps))), len(self.gcps)), _gcp_defaults(g))
         self.crs = project.object_crs
         self.dem_layer = ui.get("dem_layer", "")
+        self.proposals = [dict(p) for p in ui.get("proposed_gcps", []) if isinstance(p, dict)]
         self.settings = project.settings
         self.extensions = {k: v for k, v in (project.extensions or {}).items() if k != UI_EXTENSION}
 
