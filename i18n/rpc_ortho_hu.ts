@@ -8,6 +8,14 @@
         <translation> mm</translation>
     </message>
     <message>
+        <source> px</source>
+        <translation> px</translation>
+    </message>
+    <message>
+        <source> µm</source>
+        <translation> µm</translation>
+    </message>
+    <message>
         <source>(choose a raster layer or open a file)</source>
         <translation>(válasszon raszterréteget vagy nyisson meg egy fájlt)</translation>
     </message>
@@ -32,8 +40,24 @@
         <translation>Affin (6 paraméter)</translation>
     </message>
     <message>
+        <source>Angles</source>
+        <translation>Szögek</translation>
+    </message>
+    <message>
+        <source>Angles (°)</source>
+        <translation>Szögek (°)</translation>
+    </message>
+    <message>
         <source>Autosave off: move or repair the damaged project file.</source>
         <translation>Automatikus mentés kikapcsolva: helyezze át vagy javítsa a sérült projektfájlt.</translation>
+    </message>
+    <message>
+        <source>Brown–Conrady, OpenCV convention (normalized, y down)</source>
+        <translation>Brown–Conrady, OpenCV-konvenció (normalizált, y lefelé)</translation>
+    </message>
+    <message>
+        <source>Brown–Conrady, photogrammetric convention (mm, y up)</source>
+        <translation>Brown–Conrady, fotogrammetriai konvenció (mm, y felfelé)</translation>
     </message>
     <message>
         <source>Building overviews (the scan stays usable meanwhile)…</source>
@@ -84,8 +108,28 @@
         <translation>Elhelyezés kattintással</translation>
     </message>
     <message>
+        <source>Coefficients map</source>
+        <translation>Az együtthatók iránya</translation>
+    </message>
+    <message>
         <source>Delete</source>
         <translation>Törlés</translation>
+    </message>
+    <message>
+        <source>Digital / known EO</source>
+        <translation>Digitális / ismert KT</translation>
+    </message>
+    <message>
+        <source>Digital camera: known pixel pitch, no fiducials</source>
+        <translation>Digitális kamera: ismert pixelméret, keretjelek nélkül</translation>
+    </message>
+    <message>
+        <source>Digital camera: no fiducials (Digital / known EO tab).</source>
+        <translation>Digitális kamera: nincsenek keretjelek (Digitális / ismert KT lap).</translation>
+    </message>
+    <message>
+        <source>Digital camera: {w} × {h} px of {p:g} µm, no fiducials needed.</source>
+        <translation>Digitális kamera: {w} × {h} px, {p:g} µm-es pixelek, keretjelek nem kellenek.</translation>
     </message>
     <message>
         <source>Edit calibrated coordinates</source>
@@ -94,6 +138,10 @@
     <message>
         <source>Edit camera</source>
         <translation>Kamera szerkesztése</translation>
+    </message>
+    <message>
+        <source>Edit digital camera / known orientation</source>
+        <translation>Digitális kamera / ismert tájékozás szerkesztése</translation>
     </message>
     <message>
         <source>Edit distortion table</source>
@@ -108,8 +156,28 @@
         <translation>Teljes kép</translation>
     </message>
     <message>
+        <source>GDAL pixel column: 0 at the left edge of the image</source>
+        <translation>GDAL pixeloszlop: 0 a kép bal szélén</translation>
+    </message>
+    <message>
+        <source>GDAL pixel row: 0 at the top edge of the image, growing downwards</source>
+        <translation>GDAL pixelsor: 0 a kép felső szélén, lefelé nő</translation>
+    </message>
+    <message>
         <source>Go to next mark</source>
         <translation>Ugrás a következő keretjelre</translation>
+    </message>
+    <message>
+        <source>Image coordinates then have their origin at the centre of the pixel array, ξ to the right, η up</source>
+        <translation>A képkoordináták kezdőpontja ekkor a pixelmátrix közepe, ξ jobbra, η felfelé</translation>
+    </message>
+    <message>
+        <source>Known exterior orientation (initial value with GCPs; the orientation itself without)</source>
+        <translation>Ismert külső tájékozás (illesztőpontokkal kezdőérték, nélkülük maga a tájékozás)</translation>
+    </message>
+    <message>
+        <source>Lens distortion</source>
+        <translation>Objektívtorzítás</translation>
     </message>
     <message>
         <source>Library</source>
@@ -220,6 +288,10 @@
         <translation>{n} keretjel beillesztve: mért oszlop, sor (px).</translation>
     </message>
     <message>
+        <source>Pixel pitch</source>
+        <translation>Pixelméret</translation>
+    </message>
+    <message>
         <source>Place at least 3 fiducials.</source>
         <translation>Helyezzen el legalább 3 keretjelet.</translation>
     </message>
@@ -232,16 +304,32 @@
         <translation>Képfőpont (PPA) ξ0, η0</translation>
     </message>
     <message>
+        <source>Principal point col, row</source>
+        <translation>Főpont oszlop, sor</translation>
+    </message>
+    <message>
+        <source>Principal point in pixels (else the PPA of the Camera tab, mm from the image centre, η up)</source>
+        <translation>Főpont pixelben (különben a Kamera lap PPA-ja, mm a képközéptől, η felfelé)</translation>
+    </message>
+    <message>
+        <source>Projection centre X, Y, Z (m)</source>
+        <translation>Vetítési centrum X, Y, Z (m)</translation>
+    </message>
+    <message>
         <source>Projective (8 parameters)</source>
         <translation>Projektív (8 paraméter)</translation>
     </message>
     <message>
+        <source>RMS {rms_um:.1f} µm = {rms_px:.2f} px · {sigma0} · redundancy {red} · scan pixel {pix:.2f} µm</source>
+        <translation>RMS {rms_um:.1f} µm = {rms_px:.2f} px · {sigma0} · fölösmérés {red} · szkennelési pixel {pix:.2f} µm</translation>
+    </message>
+    <message>
         <source>RMS {rms_um:.1f} µm = {rms_px:.2f} px · σ0 {s0:.1f} µm · redundancy {red} · scan pixel {pix:.2f} µm</source>
-        <translation>RMS {rms_um:.1f} µm = {rms_px:.2f} px · σ0 {s0:.1f} µm · fölösmérés {red} · szkennelési pixel {pix:.2f} µm</translation>
+        <translation type="obsolete">RMS {rms_um:.1f} µm = {rms_px:.2f} px · σ0 {s0:.1f} µm · fölösmérés {red} · szkennelési pixel {pix:.2f} µm</translation>
     </message>
     <message>
         <source>RPC Ortho</source>
-        <translation>RPC Ortho</translation>
+        <translation type="obsolete">RPC Ortho</translation>
     </message>
     <message>
         <source>Radial distortion</source>
@@ -250,6 +338,10 @@
     <message>
         <source>Radial distortion from the calibration report: radius r (mm) and Δr (µm); paste with Ctrl+V</source>
         <translation>Radiális elrajzolás a kalibrálási jegyzőkönyvből: sugár r (mm) és Δr (µm); beillesztés Ctrl+V-vel</translation>
+    </message>
+    <message>
+        <source>Radial table (Camera tab)</source>
+        <translation>Radiális táblázat (Kamera lap)</translation>
     </message>
     <message>
         <source>Rasters (*.tif *.tiff *.jpg *.png *.vrt);;All files (*)</source>
@@ -316,6 +408,10 @@
         <translation>Hasonlósági (4 paraméter)</translation>
     </message>
     <message>
+        <source>Size of one pixel of the sensor (square pixels)</source>
+        <translation>Az érzékelő egy pixelének mérete (négyzetes pixelek)</translation>
+    </message>
+    <message>
         <source>Table is ideal − measured (inverted sign)</source>
         <translation>A táblázat ideális − mért (fordított előjel)</translation>
     </message>
@@ -325,7 +421,7 @@
     </message>
     <message>
         <source>The camera file cannot be read: {error}</source>
-        <translation>A kamerafájl nem olvasható: {error}</translation>
+        <translation type="obsolete">A kamerafájl nem olvasható: {error}</translation>
     </message>
     <message>
         <source>The camera file {file} was not loaded: {error}</source>
@@ -396,8 +492,36 @@
         <translation>Visszavonás (Ctrl+Z)</translation>
     </message>
     <message>
+        <source>X in the project CRS (m)</source>
+        <translation>X a projekt koordináta-rendszerében (m)</translation>
+    </message>
+    <message>
+        <source>Y in the project CRS (m)</source>
+        <translation>Y a projekt koordináta-rendszerében (m)</translation>
+    </message>
+    <message>
+        <source>Z: height in the GCPs' height system (m)</source>
+        <translation>Z: magasság az illesztőpontok magassági rendszerében (m)</translation>
+    </message>
+    <message>
         <source>Zoom to the predicted position of the next unplaced mark</source>
         <translation>Nagyítás a következő, még el nem helyezett keretjel várható helyére</translation>
+    </message>
+    <message>
+        <source>angle 1</source>
+        <translation>1. szög</translation>
+    </message>
+    <message>
+        <source>angle 2</source>
+        <translation>2. szög</translation>
+    </message>
+    <message>
+        <source>angle 3</source>
+        <translation>3. szög</translation>
+    </message>
+    <message>
+        <source>another mark</source>
+        <translation>még egy keretjelet</translation>
     </message>
     <message>
         <source>col (px)</source>
@@ -412,12 +536,56 @@
         <translation>illesztési eltérés (µm)</translation>
     </message>
     <message>
+        <source>ideal → observed (distortion: OpenCV, Agisoft)</source>
+        <translation>ideális → mért (torzítás: OpenCV, Agisoft)</translation>
+    </message>
+    <message>
+        <source>k1 (OpenCV: unitless; photogrammetric: mm⁻²)</source>
+        <translation>k1 (OpenCV: mértékegység nélkül; fotogrammetriai: mm⁻²)</translation>
+    </message>
+    <message>
+        <source>k1, k2, k3</source>
+        <translation>k1, k2, k3</translation>
+    </message>
+    <message>
+        <source>k2 (OpenCV: unitless; photogrammetric: mm⁻⁴)</source>
+        <translation>k2 (OpenCV: mértékegység nélkül; fotogrammetriai: mm⁻⁴)</translation>
+    </message>
+    <message>
+        <source>k3 (OpenCV: unitless; photogrammetric: mm⁻⁶)</source>
+        <translation>k3 (OpenCV: mértékegység nélkül; fotogrammetriai: mm⁻⁶)</translation>
+    </message>
+    <message>
+        <source>observed → ideal (correction: Australis)</source>
+        <translation>mért → ideális (javítás: Australis)</translation>
+    </message>
+    <message>
+        <source>p1 (OpenCV: unitless; photogrammetric P1: mm⁻¹)</source>
+        <translation>p1 (OpenCV: mértékegység nélkül; fotogrammetriai P1: mm⁻¹)</translation>
+    </message>
+    <message>
+        <source>p1, p2</source>
+        <translation>p1, p2</translation>
+    </message>
+    <message>
+        <source>p2 (OpenCV: unitless; photogrammetric P2: mm⁻¹)</source>
+        <translation>p2 (OpenCV: mértékegység nélkül; fotogrammetriai P2: mm⁻¹)</translation>
+    </message>
+    <message>
+        <source>pitch</source>
+        <translation>bólintás</translation>
+    </message>
+    <message>
         <source>r (mm)</source>
         <translation>r (mm)</translation>
     </message>
     <message>
         <source>r (mm) →  Δr (µm) ↑</source>
         <translation>r (mm) →  Δr (µm) ↑</translation>
+    </message>
+    <message>
+        <source>roll</source>
+        <translation>orsózás</translation>
     </message>
     <message>
         <source>row (px)</source>
@@ -430,6 +598,18 @@
     <message>
         <source>vξ (µm)</source>
         <translation>vξ (µm)</translation>
+    </message>
+    <message>
+        <source>yaw</source>
+        <translation>irányszög</translation>
+    </message>
+    <message>
+        <source>yaw, pitch, roll (GNSS/IMU, from true north)</source>
+        <translation>irányszög, bólintás, orsózás (GNSS/IMU, földrajzi északtól)</translation>
+    </message>
+    <message>
+        <source>{field} is not a number: {text}</source>
+        <translation>{field} nem szám: {text}</translation>
     </message>
     <message>
         <source>{what} must be a finite number, not {value!r}.</source>
@@ -452,36 +632,48 @@
         <translation>η (mm)</translation>
     </message>
     <message>
+        <source>κ</source>
+        <translation>κ</translation>
+    </message>
+    <message>
+        <source>κ (or roll) in degrees</source>
+        <translation>κ (vagy orsózás) fokban</translation>
+    </message>
+    <message>
         <source>ξ (mm)</source>
         <translation>ξ (mm)</translation>
+    </message>
+    <message>
+        <source>φ</source>
+        <translation>φ</translation>
+    </message>
+    <message>
+        <source>φ (or pitch) in degrees</source>
+        <translation>φ (vagy bólintás) fokban</translation>
+    </message>
+    <message>
+        <source>φ, ω, κ: R = Rφ·Rω·Rκ about the grid axes</source>
+        <translation>φ, ω, κ: R = Rφ·Rω·Rκ a vetületi tengelyek körül</translation>
+    </message>
+    <message>
+        <source>ω</source>
+        <translation>ω</translation>
+    </message>
+    <message>
+        <source>ω (or yaw) in degrees</source>
+        <translation>ω (vagy irányszög) fokban</translation>
+    </message>
+    <message>
+        <source>ω, φ, κ: R = Rω·Rφ·Rκ about the grid axes</source>
+        <translation>ω, φ, κ: R = Rω·Rφ·Rκ a vetületi tengelyek körül</translation>
     </message>
     <message>
         <source>…</source>
         <translation>…</translation>
     </message>
-    <message>
-        <source>RMS {rms_um:.1f} µm = {rms_px:.2f} px · {sigma0} · redundancy {red} · scan pixel {pix:.2f} µm</source>
-        <translation>RMS {rms_um:.1f} µm = {rms_px:.2f} px · {sigma0} · fölösmérés {red} · szkennelési pixel {pix:.2f} µm</translation>
-    </message>
-    <message>
-        <source>another mark</source>
-        <translation>még egy keretjelet</translation>
-    </message>
 </context>
 <context>
     <name>GcpDock</name>
-    <message>
-        <source>GCP {id} cannot be transformed from {src} to {dst}</source>
-        <translation>A(z) {id} illesztőpont nem transzformálható a(z) {src} rendszerből a(z) {dst} rendszerbe</translation>
-    </message>
-    <message>
-        <source>Kept in its own CRS {crs}: x {x}, y {y}; it cannot be transformed into the dock&apos;s CRS.</source>
-        <translation>Saját koordináta-rendszerében ({crs}) tárolva: x {x}, y {y}; nem transzformálható a panel koordináta-rendszerébe.</translation>
-    </message>
-    <message>
-        <source>Kept in its own CRS {crs}: x {x}, y {y}; shown here in the dock&apos;s CRS. Typing X or Y stores the point in the dock&apos;s CRS.</source>
-        <translation>Saját koordináta-rendszerében ({crs}) tárolva: x {x}, y {y}; itt a panel koordináta-rendszerében látható. Ha X-et vagy Y-t beírja, a pont a panel koordináta-rendszerében tárolódik.</translation>
-    </message>
     <message>
         <source>An RPC Ortho task is already running.</source>
         <translation>Már fut egy RPC Ortho feladat.</translation>
@@ -507,12 +699,20 @@
         <translation>Kattintson a képre új illesztőpont felvételéhez vagy a kijelölt elhelyezéséhez (S)</translation>
     </message>
     <message>
+        <source>DEM {name}</source>
+        <translation>DEM {name}</translation>
+    </message>
+    <message>
         <source>Delete</source>
         <translation>Törlés</translation>
     </message>
     <message>
         <source>Delete the selected GCP (Del)</source>
         <translation>A kijelölt illesztőpont törlése (Del)</translation>
+    </message>
+    <message>
+        <source>Delete {id}</source>
+        <translation>{id} törlése</translation>
     </message>
     <message>
         <source>Edit GCP</source>
@@ -539,8 +739,20 @@
         <translation>Illesztőpontok koordináta-rendszere</translation>
     </message>
     <message>
+        <source>GCP file</source>
+        <translation>pontfájl</translation>
+    </message>
+    <message>
         <source>GCP files (*.points *.csv);;All files (*)</source>
         <translation>Illesztőpont-fájlok (*.points *.csv);;Minden fájl (*)</translation>
+    </message>
+    <message>
+        <source>GCP id: double-click to rename</source>
+        <translation>Illesztőpont-azonosító: dupla kattintással átnevezhető</translation>
+    </message>
+    <message>
+        <source>GCP {id} cannot be transformed from {src} to {dst}</source>
+        <translation>A(z) {id} illesztőpont nem transzformálható a(z) {src} rendszerből a(z) {dst} rendszerbe</translation>
     </message>
     <message>
         <source>GCPs not exported: {error}</source>
@@ -583,6 +795,14 @@
         <translation>Importálás…</translation>
     </message>
     <message>
+        <source>Kept in its own CRS {crs}: x {x}, y {y}; it cannot be transformed into the dock's CRS.</source>
+        <translation>Saját koordináta-rendszerében ({crs}) tárolva: x {x}, y {y}; nem transzformálható a panel koordináta-rendszerébe.</translation>
+    </message>
+    <message>
+        <source>Kept in its own CRS {crs}: x {x}, y {y}; shown here in the dock's CRS. Typing X or Y stores the point in the dock's CRS.</source>
+        <translation>Saját koordináta-rendszerében ({crs}) tárolva: x {x}, y {y}; itt a panel koordináta-rendszerében látható. Ha X-et vagy Y-t beírja, a pont a panel koordináta-rendszerében tárolódik.</translation>
+    </message>
+    <message>
         <source>Loupe</source>
         <translation>Nagyító</translation>
     </message>
@@ -595,12 +815,24 @@
         <translation>Illesztőpont áthelyezése</translation>
     </message>
     <message>
+        <source>New id of {id}:</source>
+        <translation>{id} új azonosítója:</translation>
+    </message>
+    <message>
+        <source>Nothing to export: open a scan and place GCPs first.</source>
+        <translation>Nincs mit exportálni: előbb nyisson meg egy szkennelt képet, és helyezzen el illesztőpontokat.</translation>
+    </message>
+    <message>
         <source>Open a scan first.</source>
         <translation>Először nyisson meg egy szkennelt képet.</translation>
     </message>
     <message>
         <source>Open the scan in the Fiducials dock.</source>
         <translation>Nyissa meg a képet a Keretjelek panelen.</translation>
+    </message>
+    <message>
+        <source>Original order</source>
+        <translation>Eredeti sorrend</translation>
     </message>
     <message>
         <source>Orthorectify</source>
@@ -627,12 +859,20 @@
         <translation>Helyezzen el legalább 3 illesztőpontot.</translation>
     </message>
     <message>
+        <source>RMS {px:.2f} px · {um:.1f} µm · {m:.3f} m on {n} GCPs · scale 1:{scale:.0f} · {sigma0}</source>
+        <translation>RMS {px:.2f} px · {um:.1f} µm · {m:.3f} m, {n} illesztőponton · méretarány 1:{scale:.0f} · {sigma0}</translation>
+    </message>
+    <message>
         <source>RMS {px:.2f} px · {um:.1f} µm · {m:.3f} m on {n} GCPs · scale 1:{scale:.0f} · σ0 {s0:.1f} µm</source>
-        <translation>RMS {px:.2f} px · {um:.1f} µm · {m:.3f} m, {n} illesztőponton · méretarány 1:{scale:.0f} · σ0 {s0:.1f} µm</translation>
+        <translation type="obsolete">RMS {px:.2f} px · {um:.1f} µm · {m:.3f} m, {n} illesztőponton · méretarány 1:{scale:.0f} · σ0 {s0:.1f} µm</translation>
     </message>
     <message>
         <source>RPC Ortho</source>
-        <translation>RPC Ortho</translation>
+        <translation type="obsolete">RPC Ortho</translation>
+    </message>
+    <message>
+        <source>Recenter on {id}</source>
+        <translation>Középre: {id}</translation>
     </message>
     <message>
         <source>Redo</source>
@@ -645,6 +885,18 @@
     <message>
         <source>Rename GCP</source>
         <translation>Illesztőpont átnevezése</translation>
+    </message>
+    <message>
+        <source>Rename {id}…</source>
+        <translation>{id} átnevezése…</translation>
+    </message>
+    <message>
+        <source>Residual on the ground along X (east), m: computed − measured (as |v|)</source>
+        <translation>Terepi maradék ellentmondás X (kelet) irányban, m: számított − mért (mint |v|)</translation>
+    </message>
+    <message>
+        <source>Residual on the ground along Y (north), m: computed − measured (as |v|)</source>
+        <translation>Terepi maradék ellentmondás Y (észak) irányban, m: számított − mért (mint |v|)</translation>
     </message>
     <message>
         <source>Saved {file}</source>
@@ -663,6 +915,10 @@
         <translation>A(z) {id} Feldolgozás algoritmus nem érhető el; kapcsolja be az RPC Ortho szolgáltatót.</translation>
     </message>
     <message>
+        <source>The id {id} is taken by another GCP.</source>
+        <translation>A(z) {id} azonosítót már egy másik illesztőpont használja.</translation>
+    </message>
+    <message>
         <source>Undo</source>
         <translation>Visszavonás</translation>
     </message>
@@ -673,6 +929,10 @@
     <message>
         <source>Use</source>
         <translation>Használat</translation>
+    </message>
+    <message>
+        <source>WARNING: the flat frame misplaces this photo by up to {m:.2f} m = {gsd:.2f} GSD</source>
+        <translation>FIGYELEM: a sík vetületi rendszer ezt a képet legfeljebb {m:.2f} m = {gsd:.2f} GSD hibával helyezi el</translation>
     </message>
     <message>
         <source>X (m)</source>
@@ -695,16 +955,32 @@
         <translation>Z forrása</translation>
     </message>
     <message>
+        <source>Zoom to {id}</source>
+        <translation>Nagyítás ide: {id}</translation>
+    </message>
+    <message>
+        <source>a 4th GCP</source>
+        <translation>egy 4. illesztőpontot</translation>
+    </message>
+    <message>
+        <source>cancelled or stopped without a message (see the log)</source>
+        <translation>megszakítva vagy üzenet nélkül leállt (lásd a naplót)</translation>
+    </message>
+    <message>
         <source>check points RMS {m:.3f} m</source>
         <translation>ellenőrző pontok RMS {m:.3f} m</translation>
     </message>
     <message>
-        <source>WARNING: the flat frame misplaces this photo by up to {m:.2f} m = {gsd:.2f} GSD</source>
-        <translation>FIGYELEM: a sík vetületi rendszer ezt a képet legfeljebb {m:.2f} m = {gsd:.2f} GSD hibával helyezi el</translation>
-    </message>
-    <message>
         <source>col (px)</source>
         <translation>oszlop (px)</translation>
+    </message>
+    <message>
+        <source>dX (m)</source>
+        <translation>dX (m)</translation>
+    </message>
+    <message>
+        <source>dY (m)</source>
+        <translation>dY (m)</translation>
     </message>
     <message>
         <source>expected</source>
@@ -719,6 +995,10 @@
         <translation>gyanús: {ids}</translation>
     </message>
     <message>
+        <source>typed</source>
+        <translation>beírt</translation>
+    </message>
+    <message>
         <source>{id} cancelled: {reason}</source>
         <translation>{id} megszakítva: {reason}</translation>
     </message>
@@ -727,16 +1007,12 @@
         <translation>{id} sikertelen: {reason}</translation>
     </message>
     <message>
-        <source>cancelled or stopped without a message (see the log)</source>
-        <translation>megszakítva vagy üzenet nélkül leállt (lásd a naplót)</translation>
+        <source>{id} finished.</source>
+        <translation>{id} befejeződött.</translation>
     </message>
     <message>
         <source>{path} exists and was not written by RPC Ortho for this project: it was left untouched. Rename or move it, then press again.</source>
         <translation>{path} már létezik, és nem az RPC Ortho írta ehhez a projekthez: érintetlen maradt. Nevezze át vagy helyezze át, majd nyomja meg újra.</translation>
-    </message>
-    <message>
-        <source>{id} finished.</source>
-        <translation>{id} befejeződött.</translation>
     </message>
     <message>
         <source>|v| (m)</source>
@@ -745,78 +1021,6 @@
     <message>
         <source>|v| (px)</source>
         <translation>|v| (px)</translation>
-    </message>
-    <message>
-        <source>DEM {name}</source>
-        <translation>DEM {name}</translation>
-    </message>
-    <message>
-        <source>GCP file</source>
-        <translation>pontfájl</translation>
-    </message>
-    <message>
-        <source>Nothing to export: open a scan and place GCPs first.</source>
-        <translation>Nincs mit exportálni: előbb nyisson meg egy szkennelt képet, és helyezzen el illesztőpontokat.</translation>
-    </message>
-    <message>
-        <source>RMS {px:.2f} px · {um:.1f} µm · {m:.3f} m on {n} GCPs · scale 1:{scale:.0f} · {sigma0}</source>
-        <translation>RMS {px:.2f} px · {um:.1f} µm · {m:.3f} m, {n} illesztőponton · méretarány 1:{scale:.0f} · {sigma0}</translation>
-    </message>
-    <message>
-        <source>a 4th GCP</source>
-        <translation>egy 4. illesztőpontot</translation>
-    </message>
-    <message>
-        <source>typed</source>
-        <translation>beírt</translation>
-    </message>
-    <message>
-        <source>Delete {id}</source>
-        <translation>{id} törlése</translation>
-    </message>
-    <message>
-        <source>GCP id: double-click to rename</source>
-        <translation>Illesztőpont-azonosító: dupla kattintással átnevezhető</translation>
-    </message>
-    <message>
-        <source>New id of {id}:</source>
-        <translation>{id} új azonosítója:</translation>
-    </message>
-    <message>
-        <source>Original order</source>
-        <translation>Eredeti sorrend</translation>
-    </message>
-    <message>
-        <source>Recenter on {id}</source>
-        <translation>Középre: {id}</translation>
-    </message>
-    <message>
-        <source>Rename {id}…</source>
-        <translation>{id} átnevezése…</translation>
-    </message>
-    <message>
-        <source>Residual on the ground along X (east), m: computed − measured (as |v|)</source>
-        <translation>Terepi maradék ellentmondás X (kelet) irányban, m: számított − mért (mint |v|)</translation>
-    </message>
-    <message>
-        <source>Residual on the ground along Y (north), m: computed − measured (as |v|)</source>
-        <translation>Terepi maradék ellentmondás Y (észak) irányban, m: számított − mért (mint |v|)</translation>
-    </message>
-    <message>
-        <source>The id {id} is taken by another GCP.</source>
-        <translation>A(z) {id} azonosítót már egy másik illesztőpont használja.</translation>
-    </message>
-    <message>
-        <source>Zoom to {id}</source>
-        <translation>Nagyítás ide: {id}</translation>
-    </message>
-    <message>
-        <source>dX (m)</source>
-        <translation>dX (m)</translation>
-    </message>
-    <message>
-        <source>dY (m)</source>
-        <translation>dY (m)</translation>
     </message>
 </context>
 <context>
@@ -965,16 +1169,16 @@
         <translation>Ortorektifikálás…</translation>
     </message>
     <message>
+        <source>Project file: {file}</source>
+        <translation>Projektfájl: {file}</translation>
+    </message>
+    <message>
         <source>RPC Ortho</source>
         <translation>RPC Ortho</translation>
     </message>
     <message>
         <source>The position col {col:.1f}, row {row:.1f} px is outside the scan (0…{w} × 0…{h} px): nothing was placed.</source>
         <translation>Az oszlop {col:.1f}, sor {row:.1f} px pozíció a szkennelt képen kívül esik (0…{w} × 0…{h} px): semmi sem került elhelyezésre.</translation>
-    </message>
-    <message>
-        <source>Project file: {file}</source>
-        <translation>Projektfájl: {file}</translation>
     </message>
     <message>
         <source>σ0 not estimable without redundancy (add {needed})</source>

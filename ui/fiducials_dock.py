@@ -32,6 +32,7 @@ from .commands import PlaceFiducialCommand, SessionStateCommand
 from .dock_base import ScanDockMixin, disconnect_quietly, natural_key, nearest_id, sigma0_text
 from .dock_base import fmt_number as _fmt
 from .dock_base import parse_number as _number
+from .frame_tab import FrameTab
 from .scan_canvas import map_to_pixel, scan_layer, xy_to_pixel
 from .tasks import BuildOverviewsTask, has_overviews
 
@@ -317,6 +318,7 @@ class FiducialsDock(ScanDockMixin, QDockWidget, FORM_CLASS):
         self.loadCameraButton.clicked.connect(self.load_camera)
         self.saveCameraButton.clicked.connect(self.save_camera)
         self.deleteCameraButton.clicked.connect(self.delete_camera)
+        self.frame_tab = FrameTab(self)
         self._setup_undo(
             (
                 (QKeySequence.Paste, self._paste_focused),
@@ -855,6 +857,7 @@ class FiducialsDock(ScanDockMixin, QDockWidget, FORM_CLASS):
         try:
             self._fill_marks()
             self._fill_camera()
+            self.frame_tab.fill()
         finally:
             self._updating = False
         self._draw()
@@ -895,7 +898,10 @@ class FiducialsDock(ScanDockMixin, QDockWidget, FORM_CLASS):
             nxt = [k for k in ids if k not in s.fiducials]
             self.fiducialTable.selectRow(ids.index(nxt[0]) if nxt else 0)
         self.modelCombo.setCurrentIndex(MODELS.index(s.io_model) if s.io_model in MODELS else 0)
-        if io is not None:
+        if io is not None and getattr(io, "digital", False):
+            self.rmsLabel.setText(tr("Digital camera: no fiducials (Digital / known EO tab)."))
+            self.rotationLabel.setText("")
+        elif io is not None:
             self.rmsLabel.setText(
                 tr(
                     "RMS {rms_um:.1f} µm = {rms_px:.2f} px · {sigma0} · redundancy {red} · "

@@ -12,6 +12,7 @@ scan canvas draws the raster with `x = col`, `y = -row`.
 from __future__ import annotations
 
 import copy
+import dataclasses
 import math
 import os
 
@@ -41,6 +42,11 @@ def default_camera() -> dict:
         "fiducials_mm": {},
         "distortion_table": [],
         "distortion_sign": 1,
+        # a digital frame (no fiducials): pixel pitch (µm), principal point in GDAL pixels (or None:
+        # principal_point_mm), Brown–Conrady lens {"convention", "sense", "k1".."p2"} or None
+        "pixel_size_um": None,
+        "principal_point_px": None,
+        "lens": None,
     }
 
 
@@ -72,6 +78,8 @@ class OrientationSession(QObject):
         self.dem_layer = ""  # layer id or path of the DEM used for Z
         self.settings = None  # core.project.document.Settings of a loaded project (kept as they were)
         self.extensions: dict = {}  # other tools' Project.extensions, kept verbatim
+        # a known exterior orientation {"x", "y", "z", "angles_deg", "convention", "crs", "source"} or None
+        self.exterior: dict | None = None
         self.solution = None  # core.project.orientation.OrientationSolution of the live resection
         self.warnings: list[str] = []
         self.autosave_enabled = True
@@ -103,6 +111,7 @@ class OrientationSession(QObject):
         self.fiducials, self.gcps = {}, []
         self.proposals = []
         self.settings, self.extensions = None, {}
+        self.exterior = None
         self.crs = default_crs or self.crs
         if os.path.exists(ppath):
             try:
@@ -130,6 +139,7 @@ class OrientationSession(QObject):
                 "crs": self.crs,
                 "dem_layer": self.dem_layer,
                 "proposals": self.proposals,
+                "exterior": self.exterior,
             }
         )
 
@@ -142,6 +152,7 @@ class OrientationSession(QObject):
         self.crs = state.get("crs", self.crs)
         self.dem_layer = state.get("dem_layer", "")
         self.proposals = [dict(p) for p in state.get("proposals", [])]
+        self.exterior = state.get("exterior")
         if emit:
             self.touch()
 
@@ -163,13 +174,20 @@ class OrientationSession(QObject):
                 delta_r_um=[float(r[1]) for r in table],
                 sign=int(cam.get("distortion_sign", 1)),
             )
+        lens = cam.get("lens")
+        digital = cam.get("pixel_size_um") is not None
         camera = cp.CameraCalibration(
             focal_mm=float(cam["focal_mm"]),
             principal_point_mm=tuple(cam["principal_point_mm"]),
             symmetry_point_mm=tuple(cam["symmetry_point_mm"]) if cam.get("symmetry_point_mm") else None,
             fiducials_mm={k: tuple(v) for k, v in cam.get("fiducials_mm", {}).items()},
-            distortion=distortion,
+            distortion=None if lens else distortion,
             name=cam.get("name", ""),
+            pixel_size_um=float(cam["pixel_size_um"]) if digital else None,
+            principal_point_px=tuple(cam["principal_point_px"])
+            if digital and cam.get("principal_point_px")
+            else None,
+            lens=cp.LensModel(**lens) if lens else None,
         )
         fiducials, orphans = [], []
         for k, v in self.fiducials.items():
@@ -212,6 +230,7 @@ class OrientationSession(QObject):
             gcps=gcps,
             settings=copy.deepcopy(self.settings) if self.settings is not None else cp.Settings(),
             extensions=extensions,
+            exterior=None if not self.exterior else cp.KnownExterior(**self.exterior),
         )
 
     def from_project(self, project) -> None:
@@ -225,7 +244,11 @@ class OrientationSession(QObject):
             "fiducials_mm": {k: [float(v[0]), float(v[1])] for k, v in cam.fiducials_mm.items()},
             "distortion_table": [] if dist is None else [[r, d] for r, d in zip(dist.r_mm, dist.delta_r_um)],
             "distortion_sign": 1 if dist is None else int(dist.sign),
+            "pixel_size_um": cam.pixel_size_um,
+            "principal_point_px": None if cam.principal_point_px is None else list(cam.principal_point_px),
+            "lens": None if cam.lens is None else dataclasses.asdict(cam.lens),
         }
+        self.exterior = None if project.exterior is None else dataclasses.asdict(project.exterior)
         self.io_model = project.interior_model
         ui = (project.extensions or {}).get(UI_EXTENSION, {})
         self.fiducials = {f.id: [float(f.col), float(f.row)] for f in project.fiducials}
@@ -365,7 +388,14 @@ class OrientationSession(QObject):
         self.solution, self.warnings = None, []
         ids, pixel, image = self.fiducial_arrays()
         need = 4 if self.io_model == "projective" else 3
-        if len(ids) < need:
+        if self.camera.get("pixel_size_um") is not None:  # a digital frame: no fiducials
+            try:
+                from ..core.frame import digital_interior
+
+                self.interior = digital_interior(self.width, self.height, float(self.camera["pixel_size_um"]))
+            except Exception as e:  # InputError names the field
+                self.interior_error = str(e)
+        elif len(ids) < need:
             self.interior_error = tr("Place at least {n} fiducials.").format(n=need)
         else:
             try:
@@ -377,10 +407,10 @@ class OrientationSession(QObject):
             except Exception as e:  # core raises OrientationError subclasses; show, do not crash
                 self.interior_error = str(e)
         if self.interior is None:
-            if len(self.active_gcps()) >= 3:
+            if len(self.active_gcps()) >= 3 or self.exterior:
                 self.resection_error = tr("Place the fiducials first: the resection needs them.")
             return
-        if len(self.active_gcps()) < 3:
+        if len(self.active_gcps()) < 3 and not self.exterior:
             self.resection_error = tr("Place at least 3 GCPs with pixel and ground coordinates.")
             return
         try:

@@ -41,6 +41,7 @@ from .document import (
     write_gcp_csv,
     write_georeferencer_points,
 )
+from .frame_records import KnownExterior, LensModel
 from .orientation import (
     FRAME_LABELS,
     OrientationSolution,
@@ -82,6 +83,8 @@ __all__ = [
     "DistortionTable",
     "FiducialMeasurement",
     "ImageInfo",
+    "KnownExterior",
+    "LensModel",
     "OrientationSolution",
     "PointsFile",
     "Project",

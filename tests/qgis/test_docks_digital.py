@@ -1,0 +1,81 @@
+"""The Fiducials dock's "Digital / known EO" tab (issue 14): a digital frame camera with a Brown lens
+and a known exterior orientation entered in the dock gives the live orientation without fiducials
+or GCPs, autosaves the version-2 fields, undoes as one step, and names bad input."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+from osgeo import gdal
+
+from tests.core import test_digital_frame as df
+
+W, H = 768, 1382  # the synthetic DMC-like frame at 1/10 of its pixels: 120 µm
+
+
+@pytest.fixture
+def scan(tmp_path):
+    path = str(tmp_path / "dmc.tif")
+    ds = gdal.GetDriverByName("GTiff").Create(path, W, H, 1, gdal.GDT_Byte)
+    ds = None
+    return path
+
+
+def _enter(fid):
+    fid.digitalCheck.setChecked(True)
+    fid.pitchSpin.setValue(120.0)
+    fid.pitchSpin.editingFinished.emit()
+    fid.lensCombo.setCurrentIndex(1)  # Brown, OpenCV
+    for w, v in zip(fid.frame_tab.coefficient_edits, (df.K1, df.K2, df.K3, df.P1, df.P2)):
+        w.setText(repr(v))
+    fid.k1Edit.editingFinished.emit()
+    fid.knownCheck.setChecked(True)
+    eo = df.EO
+    values = (eo["x"], eo["y"], eo["z"], eo["omega_deg"], eo["phi_deg"], eo["kappa_deg"])
+    for w, v in zip(fid.frame_tab.eo_edits, values):
+        w.setText(str(v))
+    fid.eoXEdit.editingFinished.emit()
+
+
+def test_digital_camera_and_known_orientation_from_the_dock(make_docks, scan):
+    session, stack, fid, gcp = make_docks(shown=False)
+    assert fid.open_scan(scan) is not None
+    session.crs = df.CRS
+    _enter(fid)
+    assert session.camera["pixel_size_um"] == 120.0
+    assert session.camera["lens"]["k1"] == df.K1 and session.camera["lens"]["convention"] == "opencv"
+    assert session.interior is not None and session.interior_error == ""
+    assert session.resection_error == "", session.resection_error
+    assert session.solution.resection.initial_method == "known"
+    # the rigorous ENU frame (the default): κ about true north, the grid's ω-φ-κ turned by the
+    # meridian convergence at 19.9° E in UTM 34N (central meridian 21° E)
+    assert session.solution.exterior == session.solution.known_exterior
+    assert session.solution.exterior.angles_deg()[2] == pytest.approx(df.EO["kappa_deg"] + 0.78, abs=0.05)
+    assert "no fiducials" in fid.rmsLabel.text()
+    doc = json.loads(open(session.project_path, encoding="utf-8").read())
+    assert doc["version"] == 2 and doc["camera"]["pixel_size_um"] == 120.0
+    assert doc["camera"]["lens"]["p2"] == df.P2 and doc["exterior"]["kappa_deg"] == df.EO["kappa_deg"]
+    # the whole entry undoes step by step back to the film camera
+    while session.camera.get("pixel_size_um") is not None or session.exterior:
+        assert fid.undo_stack.canUndo()
+        fid.undo_stack.undo()
+    assert not fid.digitalCheck.isChecked() and not fid.knownCheck.isChecked()
+
+
+def test_bad_principal_point_and_numbers_are_named(make_docks, scan):
+    session, stack, fid, gcp = make_docks(shown=False)
+    fid.open_scan(scan)
+    session.crs = df.CRS
+    _enter(fid)
+    fid.ppPixelCheck.setChecked(True)
+    fid.ppColSpin.setValue(5000.0)
+    fid.ppColSpin.editingFinished.emit()
+    assert session.solution is None
+    assert "principal point" in session.resection_error and "outside" in session.resection_error
+    fid.ppColSpin.setValue(W / 2)
+    fid.ppColSpin.editingFinished.emit()
+    assert session.solution is not None
+    fid.k2Edit.setText("1e-4x")
+    fid.k2Edit.editingFinished.emit()
+    assert "k2 is not a number: 1e-4x" in fid.overviewLabel.text()
