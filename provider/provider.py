@@ -49,6 +49,9 @@ def algorithm_classes() -> list:
     from .orthorectify import OrthorectifyAlgorithm
 
     classes.append(OrthorectifyAlgorithm)
+    from .refine_rpc import RefineRpcAlgorithm
+
+    classes.append(RefineRpcAlgorithm)
     from .batch_rpc import BatchRpcAlgorithm
 
     classes.append(BatchRpcAlgorithm)

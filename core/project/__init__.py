@@ -55,12 +55,20 @@ from .orientation import (
     refraction_summary,
     solve_project,
 )
-from .rpc_refinement import HEIGHT_KINDS, GroundGcps, gcp_ground, refine_raster, refined_vrt_path
+from .rpc_refinement import (
+    HEIGHT_KINDS,
+    GroundGcps,
+    gcp_ground,
+    read_source_rpc,
+    refine_raster,
+    refined_vrt_path,
+)
 
 __all__ = [
     "HEIGHT_KINDS",
     "GroundGcps",
     "gcp_ground",
+    "read_source_rpc",
     "refine_raster",
     "refined_vrt_path",
     "ANGLE_CONVENTIONS",

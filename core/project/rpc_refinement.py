@@ -38,6 +38,7 @@ __all__ = [
     "REFINEMENT_FORMAT",
     "GroundGcps",
     "gcp_ground",
+    "read_source_rpc",
     "refine_raster",
     "refined_vrt_path",
 ]
@@ -167,6 +168,17 @@ def _heights(lon, lat, h, ids, heights, geoid, mode):
     return info, notes
 
 
+def read_source_rpc(raster_path: str):
+    """(RpcModel, HeightMode or None) of the raster; RpcError naming what is missing."""
+    try:
+        return rpc_io.read_rpc(raster_path), rpc_io.read_height_mode(raster_path)
+    except RpcError as exc:
+        raise RpcError(
+            f"{os.path.basename(raster_path)} has no RPCs GDAL reads (no RPC metadata, TIFF RPC tag, .RPB or "
+            f"_RPC.TXT): Refine RPC needs a raster with RPCs. ({exc})"
+        ) from None
+
+
 def _vendor_height_mode(ground: GroundGcps):
     """The height record of a refined vendor RPC (none recorded: ellipsoidal by GDAL's
     convention): ellipsoidal, with the geoid grid the GCP heights were converted with (the
@@ -194,14 +206,7 @@ def refine_raster(
     the VRT against the input, by file identity, before anything is written).  Returns the
     report payload; raises RpcError (no RPCs, GDAL check failed), InputError, GeometryError."""
     raster_path = os.path.abspath(raster_path)
-    try:
-        rpc = rpc_io.read_rpc(raster_path)
-        mode = rpc_io.read_height_mode(raster_path)
-    except RpcError as exc:
-        raise RpcError(
-            f"{os.path.basename(raster_path)} has no RPCs GDAL reads (no RPC metadata, TIFF RPC tag, .RPB or "
-            f"_RPC.TXT): Refine RPC needs a raster with RPCs. ({exc})"
-        ) from None
+    rpc, mode = read_source_rpc(raster_path)
     out = os.path.abspath(output_path) if output_path else refined_vrt_path(raster_path)
     check_outputs([("OUTPUT", out), *report_paths], [("INPUT", raster_path)], rasters=["INPUT"])
     w, hgt = int(rpc.width), int(rpc.height)

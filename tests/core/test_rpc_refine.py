@@ -1,15 +1,15 @@
 """core/rpc/refine.py: the bias-compensated RPC against a known truth.
 
-The "vendor" RPC is the RPC00B of our push-broom line-of-sight model (a synthetic LISS-III-like
-scene, 3000 × 2000 px); the true sensor is that RPC with a known image-space bias (shift,
-shift + drift, affine).  GCPs are true ground points measured with 0.3 px Gaussian noise.
+The scene (tests/synthetic/satellite.py): the "vendor" RPC is the RPC00B of our push-broom
+line-of-sight model (a synthetic LISS-III-like scene, 3000 × 2000 px); the true sensor is that
+RPC with a known image-space bias (shift, shift + drift, affine).  GCPs are true ground points
+measured with 0.3 px Gaussian noise.
 """
 
 from __future__ import annotations
 
 import math
 import os
-import warnings
 
 import numpy as np
 import pytest
@@ -17,44 +17,30 @@ from osgeo import gdal
 
 from core.errors import GeometryError, InputError, RpcError
 from core.rpc import io as rpc_io
-from core.rpc.fit import fit_rpc_terrain_independent
 from core.rpc.grids import check_grid_error
 from core.rpc.refine import CorrectedRpc, ImageCorrection, refine_rpc, refined_rpc00b
+from tests.synthetic.satellite import TRUE_BIAS as TRUE
+from tests.synthetic.satellite import measured_gcps, true_bias
+from tests.synthetic.satellite import vendor_rpc as _vendor_rpc
 
 NOISE_PX = 0.3
 W, H = 3000, 2000
-TRUE = {
-    "shift": ((3.0, 0.0, 0.0), (2.1, 0.0, 0.0)),
-    "shift_drift": ((3.0, 0.0, 0.6), (2.1, 0.0, -0.4)),
-    "affine": ((3.0, 0.4, -0.25), (2.1, 0.3, 0.5)),
-}
 N_PARAMS = {"shift": 2, "shift_drift": 4, "affine": 6}
 
 
 @pytest.fixture(scope="module")
 def vendor_rpc():
-    from tests.synthetic.pushbroom_scene import synthetic_liss3_model
-
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        fit = fit_rpc_terrain_independent(synthetic_liss3_model(lines=H, samples=W), (0.0, 1000.0), order=3)
-    assert fit.max_px < 1e-4
-    return fit.rpc
+    return _vendor_rpc(W, H)
 
 
 def truth(model: str) -> ImageCorrection:
-    a, b = TRUE[model]
-    return ImageCorrection(model, a, b, (W / 2, H / 2))
+    return true_bias(model, W, H)
 
 
 def gcps(rpc, corr: ImageCorrection, n: int, rng, noise=NOISE_PX, margin=50.0):
     """n ground points inside the image (true pixel uniform), heights 0…1000 m, and their
     measured pixels (true + noise)."""
-    col = rng.uniform(margin, W - margin, n)
-    row = rng.uniform(margin, H - margin, n)
-    h = rng.uniform(0.0, 1000.0, n)
-    lon, lat = rpc.pixel_to_ground(*corr.invert(col, row), h)
-    return lon, lat, h, col + rng.normal(0, noise, n), row + rng.normal(0, noise, n)
+    return measured_gcps(rpc, corr, n, rng, noise, margin)
 
 
 def estimated(res) -> np.ndarray:

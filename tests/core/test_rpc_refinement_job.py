@@ -19,6 +19,7 @@ from core.project.rpc_refinement import gcp_ground, refine_raster, refined_vrt_p
 from core.report.refinement import write_refinement_report
 from core.rpc import io as rpc_io
 from tests.core.test_rpc_refine import H, W, gcps, truth, vendor_rpc  # noqa: F401  (fixture)
+from tests.synthetic.satellite import write_rpc_raster
 
 GEOID = "egm96_15.gtx"
 
@@ -27,10 +28,7 @@ GEOID = "egm96_15.gtx"
 def scene(tmp_path, vendor_rpc):  # noqa: F811
     """scene.tif (RPC in its TIFF tag) and 10 GCPs: UTM 34N x/y, EGM96 orthometric heights,
     two check points; the truth is the affine bias of test_rpc_refine."""
-    path = str(tmp_path / "scene.tif")
-    ds = gdal.GetDriverByName("GTiff").Create(path, W, H, 1, gdal.GDT_Byte, ["TILED=YES", "SPARSE_OK=YES"])
-    ds.SetMetadata(vendor_rpc.to_gdal_metadata(), "RPC")
-    ds = None
+    path = write_rpc_raster(str(tmp_path / "scene.tif"), vendor_rpc)
     rng = np.random.default_rng(11)
     lon, lat, h, col, row = gcps(vendor_rpc, truth("affine"), 10, rng)
     x, y = transformer("EPSG:4326", "EPSG:32634").transform(lon, lat)

@@ -1,0 +1,196 @@
+"""`rpcortho:refinerpc` through processing.run: CSV, .points and a point layer; the refined VRT
+through Orthorectify; errors.  Scene: tests/synthetic/satellite.py (vendor RPC of the push-broom
+model, 1200 × 800 px, affine bias, 0.3 px noise)."""
+
+from __future__ import annotations
+
+import json
+import os
+
+import numpy as np
+import pytest
+from osgeo import gdal, osr
+
+from core.geodesy import transformer
+from tests.core.test_rpc_refine_ortho import _measured_shift
+from tests.synthetic.satellite import measured_gcps, true_bias, vendor_rpc, write_rpc_raster
+
+gdal.UseExceptions()
+W, H = 1200, 800
+UTM = "EPSG:32634"
+
+
+@pytest.fixture()
+def scene(tmp_path):
+    rpc = vendor_rpc(W, H)
+    raster = write_rpc_raster(str(tmp_path / "scene.tif"), rpc, texture=True)
+    rng = np.random.default_rng(21)
+    lon, lat, h, col, row = measured_gcps(rpc, true_bias("affine", W, H), 12, rng)
+    x, y = transformer("EPSG:4326", UTM).transform(lon, lat)
+    csv = str(tmp_path / "gcps.csv")
+    with open(csv, "w", encoding="utf-8") as f:
+        f.write("id,col,row,x,y,z,check\n")
+        for i in range(12):
+            f.write(
+                f"P{i},{col[i]!r},{row[i]!r},{x[i]!r},{y[i]!r},{h[i]!r},{'true' if i >= 9 else 'false'}\n"
+            )
+    return {"rpc": rpc, "raster": raster, "csv": csv, "x": x, "y": y, "h": h, "col": col, "row": row,
+            "folder": str(tmp_path)}  # fmt: skip
+
+
+def _run(params):
+    import processing
+
+    return processing.run("rpcortho:refinerpc", params)
+
+
+def test_algorithm_is_registered(provider_loaded):
+    from qgis.core import QgsApplication
+
+    alg = QgsApplication.processingRegistry().algorithmById("rpcortho:refinerpc")
+    assert alg is not None and alg.displayName() == "Refine RPC with GCPs"
+
+
+def test_csv_affine_then_orthorectify(provider_loaded, scene):
+    """The refined VRT beside the image; the report's numbers; Orthorectify runs on it unchanged
+    and its orthophoto differs from the vendor RPC's by the correction's ground shift."""
+    import processing
+
+    res = _run({"INPUT": scene["raster"], "GCPS": scene["csv"], "GCP_CRS": UTM, "HEIGHTS": 1, "MODEL": 2})
+    vrt = res["OUTPUT"]
+    assert vrt == os.path.join(scene["folder"], "scene_refined.vrt") and os.path.exists(vrt)
+    assert res["RMS_BEFORE_PX"] > 2.0 and res["RMS_AFTER_PX"] < 0.6 and res["CHECK_RMS_PX"] < 1.0
+    assert 0.1 < res["SIGMA0_PX"] < 0.6 and res["LOO_RMS_PX"] > 0 and res["LOO_RMS_M"] > 0
+    doc = json.load(open(res["REPORT_JSON"]))
+    assert doc["refinement"]["n_fit"] == 9 and doc["refinement"]["n_check"] == 3
+    assert doc["refined_rpc"]["gdal_max_px"] <= 1e-3
+    assert os.path.exists(res["REPORT_HTML"]) and res["REPORT_HTML"].endswith("scene_refined_report.html")
+    # the check points through GDAL's RPC transformer on the refined VRT: within the noise
+    for i in range(9, 12):
+        lon, lat = transformer(UTM, "EPSG:4326").transform(scene["x"][i], scene["y"][i])
+        tr = gdal.Transformer(gdal.Open(vrt), None, ["METHOD=RPC", f"RPC_HEIGHT={scene['h'][i]!r}"])
+        (pt,), _ = tr.TransformPoints(1, [(lon, lat)])
+        assert np.hypot(pt[0] - scene["col"][i], pt[1] - scene["row"][i]) < 1.5
+    # Orthorectify on both (flat DEM at 500 m, ellipsoidal heights declared)
+    dem = os.path.join(scene["folder"], "dem.tif")
+    ds = gdal.GetDriverByName("GTiff").Create(dem, 400, 300, 1, gdal.GDT_Float32)
+    cx, cy = transformer("EPSG:4326", UTM).transform(scene["rpc"].long_off, scene["rpc"].lat_off)
+    ds.SetGeoTransform((cx - 20000.0, 100.0, 0.0, cy + 15000.0, 0.0, -100.0))
+    srs = osr.SpatialReference()
+    srs.SetFromUserInput(UTM)
+    ds.SetProjection(srs.ExportToWkt())
+    ds.GetRasterBand(1).Fill(500.0)
+    ds = None
+    outs = {}
+    for name, src in (("vendor", scene["raster"]), ("refined", vrt)):
+        out = os.path.join(scene["folder"], f"ortho_{name}.tif")
+        processing.run("rpcortho:orthorectify", {
+            "INPUT": src, "DEM": dem, "TARGET_CRS": UTM, "RESOLUTION": 25.0, "RESAMPLING": 1,
+            "DEM_HEIGHTS": 1, "OUTPUT": out,
+        })  # fmt: skip
+        o = gdal.Open(out)
+        outs[name] = (o.GetGeoTransform(), o.GetRasterBand(1).ReadAsArray().astype(float))
+        o = None
+    # measured: the shift between the two orthophotos in a window at the image centre (where the
+    # affine correction is its shift); expected: RPC⁻¹(A⁻¹(p)) − RPC⁻¹(p) at the centre p, h 500 m
+    rpc = scene["rpc"]
+    corr = true_bias("affine", W, H)
+    lon0, lat0 = rpc.pixel_to_ground(W / 2, H / 2, 500.0)
+    lon1, lat1 = rpc.pixel_to_ground(*corr.invert(W / 2, H / 2), 500.0)
+    to_utm = transformer("EPSG:4326", UTM)
+    x0, y0 = to_utm.transform(lon0, lat0)
+    x1, y1 = to_utm.transform(lon1, lat1)
+    windows = []
+    for gt, arr in outs.values():
+        i0, j0 = int(round((x0 - gt[0]) / gt[1])), int(round((y0 - gt[3]) / gt[5]))
+        windows.append(arr[j0 - 100 : j0 + 100, i0 - 100 : i0 + 100])
+    dx, dy = _measured_shift(*windows)
+    ex, ey = (x1 - x0) / 25.0, (y1 - y0) / -25.0
+    assert np.hypot(ex, ey) > 2.0
+    assert abs(dx - ex) < 0.1 and abs(dy - ey) < 0.1, (dx, dy, ex, ey)
+
+
+def test_points_file_and_point_layer(provider_loaded, scene):
+    from qgis.core import QgsFeature, QgsField, QgsGeometry, QgsPointXY, QgsVectorLayer
+    from qgis.PyQt.QtCore import QVariant
+
+    from core.project.document import ControlPoint, write_georeferencer_points
+
+    c, r, x, y = scene["col"], scene["row"], scene["x"], scene["y"]
+    gcps = [ControlPoint(id=str(i + 1), col=c[i], row=r[i], x=x[i], y=y[i]) for i in range(8)]
+    pts = os.path.join(scene["folder"], "scene.points")
+    write_georeferencer_points(pts, gcps, UTM)
+    dem = os.path.join(scene["folder"], "flat.tif")  # the .points file has no heights: from a DEM
+    ds = gdal.GetDriverByName("GTiff").Create(dem, 50, 50, 1, gdal.GDT_Float32)
+    cx, cy = transformer("EPSG:4326", UTM).transform(scene["rpc"].long_off, scene["rpc"].lat_off)
+    ds.SetGeoTransform((cx - 25000.0, 1000.0, 0.0, cy + 25000.0, 0.0, -1000.0))
+    srs = osr.SpatialReference()
+    srs.SetFromUserInput(UTM)
+    ds.SetProjection(srs.ExportToWkt())
+    ds.GetRasterBand(1).Fill(500.0)
+    ds = None
+    res = _run({"INPUT": scene["raster"], "GCPS": pts, "DEM": dem, "HEIGHTS": 1, "MODEL": 0,
+                "OUTPUT": os.path.join(scene["folder"], "from_points.vrt")})  # fmt: skip
+    doc = json.load(open(res["REPORT_JSON"]))
+    assert doc["refinement"]["n_fit"] == 8 and os.path.exists(res["OUTPUT"])
+    assert res["RMS_BEFORE_PX"] > 2.0  # heights wrong by up to 500 m, a shift still removes most
+    # a point layer with a height field
+    layer = QgsVectorLayer(f"Point?crs={UTM}", "gcps", "memory")
+    pr = layer.dataProvider()
+    pr.addAttributes([QgsField("name", QVariant.String), QgsField("col", QVariant.Double),
+                      QgsField("row", QVariant.Double), QgsField("hgt", QVariant.Double)])  # fmt: skip
+    layer.updateFields()
+    for i in range(12):
+        f = QgsFeature(layer.fields())
+        f.setGeometry(QgsGeometry.fromPointXY(QgsPointXY(scene["x"][i], scene["y"][i])))
+        f.setAttributes([f"L{i}", float(scene["col"][i]), float(scene["row"][i]), float(scene["h"][i])])
+        pr.addFeature(f)
+    res = _run({"INPUT": scene["raster"], "GCP_LAYER": layer, "HEIGHT_FIELD": "hgt", "ID_FIELD": "name",
+                "HEIGHTS": 1, "MODEL": 2, "CHECK_IDS": "L9, L10,L11",
+                "OUTPUT": os.path.join(scene["folder"], "from_layer.vrt")})  # fmt: skip
+    doc = json.load(open(res["REPORT_JSON"]))
+    assert doc["refinement"]["n_check"] == 3 and res["CHECK_RMS_PX"] < 1.0
+    assert [p["id"] for p in doc["refinement"]["points"]][:2] == ["L0", "L1"]
+
+
+def test_clear_errors(provider_loaded, scene, tmp_path):
+    from qgis.core import QgsProcessingException
+
+    plain = str(tmp_path / "plain.tif")
+    gdal.GetDriverByName("GTiff").Create(plain, 100, 100, 1, gdal.GDT_Byte)
+    with pytest.raises(QgsProcessingException, match="has no RPCs GDAL reads"):
+        _run({"INPUT": plain, "GCPS": scene["csv"], "GCP_CRS": UTM, "HEIGHTS": 1})
+    two = str(tmp_path / "two.csv")
+    with open(scene["csv"]) as f:
+        lines = f.read().splitlines()
+    with open(two, "w") as f:
+        f.write("\n".join(lines[:3]) + "\n")
+    with pytest.raises(QgsProcessingException, match="needs at least 3"):
+        _run({"INPUT": scene["raster"], "GCPS": two, "GCP_CRS": UTM, "HEIGHTS": 1, "MODEL": 2})
+    with pytest.raises(QgsProcessingException, match="name the geoid"):
+        _run({"INPUT": scene["raster"], "GCPS": scene["csv"], "GCP_CRS": UTM, "HEIGHTS": 0, "GEOID": ""})
+    with pytest.raises(QgsProcessingException, match="No GCPs"):
+        _run({"INPUT": scene["raster"], "HEIGHTS": 1})
+    base = {"INPUT": scene["raster"], "GCPS": scene["csv"], "GCP_CRS": UTM, "HEIGHTS": 1}
+    with pytest.raises(QgsProcessingException, match="same file as the GCPS input"):
+        _run({**base, "REPORT_HTML": scene["csv"]})
+    with pytest.raises(QgsProcessingException, match="same file as the INPUT"):
+        _run({**base, "REPORT_JSON": scene["raster"]})
+    assert os.path.getsize(scene["csv"]) > 100 and gdal.Open(scene["raster"]).GetMetadata("RPC")
+    assert not os.path.exists(os.path.join(scene["folder"], "scene_refined.vrt"))  # nothing written
+
+
+def test_qgis_process_runs_it(scene, tmp_path):
+    """From a shell: `qgis_process run rpcortho:refinerpc` (the plugin in a temporary profile)."""
+    from scripts.demo import QGIS_PROCESS, qgis_process_env, run_qgis_process
+
+    if not os.path.exists(QGIS_PROCESS):
+        pytest.skip("qgis_process.bin is not installed")
+    env = qgis_process_env(str(tmp_path / "qp"))
+    out = run_qgis_process(
+        env, "rpcortho:refinerpc",
+        {"INPUT": scene["raster"], "GCPS": scene["csv"], "GCP_CRS": UTM, "HEIGHTS": 1, "MODEL": 0},
+    )  # fmt: skip
+    res = out["results"]
+    assert os.path.exists(res["OUTPUT"]) and res["OUTPUT"].endswith("scene_refined.vrt")
+    assert res["RMS_AFTER_PX"] < res["RMS_BEFORE_PX"]
