@@ -107,14 +107,25 @@ def principal_point_pixels_from_mm(
 
 
 def check_principal_point(
-    principal_point_mm, width_px: int, height_px: int, pitch_um: tuple[float, float], photo: str = ""
+    principal_point_mm,
+    width_px: int,
+    height_px: int,
+    pitch_um: tuple[float, float],
+    photo: str = "",
+    given_px: tuple[float, float] | None = None,
 ) -> None:
-    """InputError when the principal point lies outside the image (names the field and the photo)."""
+    """InputError when the principal point lies outside the image (names the field and the photo;
+    `given_px`: it was given in pixels, as principal_point_px)."""
     col, row = principal_point_pixels_from_mm(*principal_point_mm, width_px, height_px, pitch_um)
+    given = (
+        f"principal_point_px col {given_px[0]:g}, row {given_px[1]:g} px"
+        if given_px is not None
+        else f"principal_point_mm ξ0 {principal_point_mm[0]:g} mm, η0 {principal_point_mm[1]:g} mm "
+        f"= pixel col {col:.1f}, row {row:.1f}"
+    )
     if not (0.0 <= col <= width_px and 0.0 <= row <= height_px):
         raise InputError(
-            f"The principal point{_of(photo)} (principal_point_mm ξ0 {principal_point_mm[0]:g} mm, "
-            f"η0 {principal_point_mm[1]:g} mm = pixel col {col:.1f}, row {row:.1f}) lies outside the "
+            f"The principal point{_of(photo)} ({given}) lies outside the "
             f"{width_px} × {height_px} px image. Give it as an offset from the image centre in mm "
             "(η up) or as pixel col, row from the top-left corner (row down)."
         )

@@ -117,7 +117,7 @@ def build_camera(project: Project, distortion: RadialDistortion | BrownDistortio
         pitch = digital.pixel_pitch_um(w, h, cam.pixel_size_um, cam.sensor_size_mm, photo)
         if cam.principal_point_px is not None:
             pp = digital.principal_point_mm_from_pixels(*cam.principal_point_px, w, h, pitch)
-        digital.check_principal_point(pp, w, h, pitch, photo)
+        digital.check_principal_point(pp, w, h, pitch, photo, cam.principal_point_px)
     return FrameCamera(
         focal_mm=cam.focal_mm,
         principal_point_mm=pp,

@@ -17,8 +17,7 @@ W, H = 768, 1382  # the synthetic DMC-like frame at 1/10 of its pixels: 120 µm
 @pytest.fixture
 def scan(tmp_path):
     path = str(tmp_path / "dmc.tif")
-    ds = gdal.GetDriverByName("GTiff").Create(path, W, H, 1, gdal.GDT_Byte)
-    ds = None
+    gdal.GetDriverByName("GTiff").Create(path, W, H, 1, gdal.GDT_Byte).FlushCache()  # closed when freed
     return path
 
 
@@ -72,7 +71,8 @@ def test_bad_principal_point_and_numbers_are_named(make_docks, scan):
     fid.ppColSpin.setValue(5000.0)
     fid.ppColSpin.editingFinished.emit()
     assert session.solution is None
-    assert "principal point" in session.resection_error and "outside" in session.resection_error
+    assert "principal point of photo dmc.tif (principal_point_px col 5000" in session.resection_error
+    assert "outside" in session.resection_error
     fid.ppColSpin.setValue(W / 2)
     fid.ppColSpin.editingFinished.emit()
     assert session.solution is not None
