@@ -112,6 +112,7 @@ def _exterior_from(eo: dict) -> dict:
         redundancy=eo.get("redundancy"),
         rotation_matrix=eo.get("rotation_matrix"),
         centre_in_object_crs=eo.get("centre_in_object_crs"),
+        known=eo.get("known"),  # a known exterior orientation and resected − known (or None)
     )
     return exterior
 

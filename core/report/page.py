@@ -320,6 +320,40 @@ def _exterior_html(report: dict) -> list[str]:
             f'<p>σ0 = <span data-key="exterior.sigma0_um">{_fmt(eo.get("sigma0_um"))}</span> µm, '
             f"redundancy {eo.get('redundancy')}, {eo.get('iterations')} iterations.</p>"
         )
+        parts += _known_html(report)
+    return parts
+
+
+def _known_html(report: dict) -> list[str]:
+    """The known exterior orientation (in the frame) and resected − known, when there is one."""
+    known = (report.get("exterior") or {}).get("known")
+    if not known:
+        return []
+    esc = html.escape
+    given = known.get("as_given") or {}
+    diff = known.get("resected_minus_known")
+    parts = [
+        '<table id="known"><caption>Known exterior orientation '
+        f"({esc(str(given.get('convention')))}, {esc(str(given.get('crs')))}; used as the "
+        f"{esc(str(known.get('used_as')))})</caption>",
+        "<tr><th>parameter</th><th>known (frame)</th><th>resected − known</th><th>unit</th></tr>",
+    ]
+    for k, d, label, unit, digits in (
+        ("x0_m", "dx0_m", "X0", "m", 3),
+        ("y0_m", "dy0_m", "Y0", "m", 3),
+        ("z0_m", "dz0_m", "Z0", "m", 3),
+        ("omega_deg", "domega_deg", "ω", "°", 5),
+        ("phi_deg", "dphi_deg", "φ", "°", 5),
+        ("kappa_deg", "dkappa_deg", "κ", "°", 5),
+    ):
+        second = _cell(report, f"exterior.known.resected_minus_known.{d}", digits) if diff else "<td>—</td>"
+        parts.append(
+            f"<tr><th>{label}</th>"
+            + _cell(report, f"exterior.known.in_frame.{k}", digits)
+            + second
+            + f"<td>{unit}</td></tr>"
+        )
+    parts.append("</table>")
     return parts
 
 

@@ -362,3 +362,15 @@ def test_bad_input_in_core_names_the_field_and_the_photo(tmp_path):
     project.camera.pixel_size_um = -1.0
     with pytest.raises(InputError, match=r"pixel_size_um of photo dmc\.tif"):
         solve_project(project)
+
+
+def test_accuracy_report_carries_the_known_comparison(tmp_path):
+    from core.report import render_html, report_from_orientation
+
+    given = KnownExterior(EO["x"] + 3.0, EO["y"], EO["z"], (0.9, -1.3, 37.0), "omega-phi-kappa")
+    project = digital_project(tmp_path, gcps=noise_free_gcps())
+    project.exterior = given
+    rep = report_from_orientation(orientation_report(solve_project(project)), project)
+    assert rep["exterior"]["known"]["resected_minus_known"]["dx0_m"] == pytest.approx(-3.0, abs=1e-4)
+    page = render_html(rep)
+    assert 'data-key="exterior.known.resected_minus_known.dx0_m">-3.000<' in page
