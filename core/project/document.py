@@ -34,10 +34,12 @@ from ..files.tempfiles import BackupNotUpdatedError, write_atomically
 from . import frame_records
 from .exchange import (
     CAMERA_JSON_FIELDS,
+    FIDUCIAL_EXTENSION,
     GCP_CSV_COLUMNS,
     POINTS_HEADER,
     PointsFile,
     camera_from_json_dict,
+    fiducial_mark_from_json,
     gcp_csv_text,
     georeferencer_points_text,
     read_camera_json,
@@ -76,6 +78,7 @@ from .validation import UI_EXTENSION, check_header, project_from_dict
 
 __all__ = [
     "CAMERA_JSON_FIELDS",
+    "FIDUCIAL_EXTENSION",
     "DEM_HEIGHTS",
     "FORMAT_NAME",
     "FORMAT_VERSION",
@@ -102,6 +105,7 @@ __all__ = [
     "Project",
     "Settings",
     "camera_from_json_dict",
+    "fiducial_mark_from_json",
     "check",
     "check_header",
     "default_project_path",

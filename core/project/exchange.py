@@ -39,7 +39,26 @@ CAMERA_JSON_FIELDS = (
     "distortion",
     "distortion_table",
     "distortion_sign",
+    "fiducial_mark",
 ) + frame_records.CAMERA_FIELDS
+FIDUCIAL_EXTENSION = "rpc_ortho_fiducials"
+"""A project's extension for the fiducial search: ``{"mark": <camera fiducial_mark>,
+"detection": <the last automatic detection: per mark score, flag, suggested position>}``."""
+
+
+def fiducial_mark_from_json(doc):
+    """The `MarkSpec` of a camera file's ``fiducial_mark`` (None when absent); ProjectFileError
+    naming the field."""
+    from ..errors import InputError
+    from ..frame.fiducials.marks import MarkSpec
+
+    value = doc.get("fiducial_mark") if isinstance(doc, dict) else None
+    if value is None:
+        return None
+    try:
+        return MarkSpec.from_dict(value)
+    except InputError as exc:
+        raise _fail("camera.fiducial_mark", str(exc)) from None
 
 
 def _table_sign(value, where: str) -> int:
@@ -68,6 +87,7 @@ def camera_from_json_dict(doc) -> CameraCalibration:
     doc = _obj(doc, "the camera file")
     _keys(doc, "camera", ("focal_mm",), CAMERA_JSON_FIELDS[:1] + CAMERA_JSON_FIELDS[2:])
     c = {k: doc[k] for k in CAMERA_JSON_FIELDS[:6] + frame_records.CAMERA_FIELDS if k in doc}
+    fiducial_mark_from_json(doc)  # validated here; read by fiducial_mark_from_json
     table = doc.get("distortion_table")
     if "distortion_sign" in doc and not isinstance(table, list):
         raise _fail(
