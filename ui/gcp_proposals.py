@@ -107,6 +107,11 @@ def _unique_id(base: str, used: set) -> str:
     return gid
 
 
+def _finite(v) -> float | None:
+    """A JSON-safe number for the autosaved project: None for NaN/inf."""
+    return float(v) if v is not None and math.isfinite(v) else None
+
+
 def proposal_dicts(result, used_ids: set, z_source: str) -> list[dict]:
     """The session's proposal records from a `MatchResult` (ids unique against `used_ids`)."""
     out = []
@@ -123,9 +128,9 @@ def proposal_dicts(result, used_ids: set, z_source: str) -> list[dict]:
                 "y": p.y,
                 "z": p.z,
                 "z_source": z_source,
-                "score": p.score,
-                "residual_px": p.residual_px,
-                "model_shift_px": p.model_shift_px,
+                "score": _finite(p.score),
+                "residual_px": _finite(p.residual_px),
+                "model_shift_px": _finite(p.model_shift_px),
             }
         )
     return out

@@ -21,7 +21,7 @@ from core.matching.proposals import MatchCancelledError, MatchOptions, propose_g
 from core.project import document as cpd
 from core.project.orientation import solve_project
 from tests.synthetic.frame_scene import scene_project, write_geotiff
-from tests.synthetic.matching_scene import textured_scene, write_matching_scene
+from tests.synthetic.matching_scene import cached_matching_scene
 
 MANUAL3 = ("G1", "G4", "G12")  # three corners of the scene's 4 × 3 GCP grid
 
@@ -80,8 +80,7 @@ def test_consistency_needs_six_matches():
 @pytest.fixture(scope="module")
 def matching_scene(tmp_path_factory):
     folder = str(tmp_path_factory.mktemp("matching"))
-    scene = textured_scene(200.0)
-    paths = write_matching_scene(scene, folder)
+    scene, paths = cached_matching_scene(folder)
     project = scene_project(scene, paths["scan"], paths["dem"])
     manual = [g for g in project.gcps if g.id in MANUAL3]
     checks = [g for g in project.gcps if g.check]
@@ -205,3 +204,19 @@ def test_options_grid_bounds_the_candidates(matching_scene):
     res = propose_gcps(sensor, paths["scan"], paths["reference"], paths["dem"], options=MatchOptions(grid=4))
     assert res.counts["features"] <= 16
     assert len(res.proposals) >= 6
+
+
+def test_a_reference_in_another_projected_crs_gives_proposals_in_the_object_crs(matching_scene, tmp_path):
+    """The reference warped to UTM 34N (EPSG:32634, 1 m, bilinear): matching runs on its grid and
+    the proposals' x, y come back in the object CRS (EOV), as accurate as before."""
+    scene, paths, _, three, manual, _ = matching_scene
+    utm = str(tmp_path / "reference_utm.tif")
+    ds = gdal.Warp(utm, paths["reference"], dstSRS="EPSG:32634", xRes=1.0, yRes=1.0, resampleAlg="bilinear")
+    assert ds is not None
+    ds = None
+    sensor = solve_project(three).sensor()
+    res = propose_gcps(sensor, paths["scan"], utm, paths["dem"], ground_crs=scene.crs)
+    err_px, err_m = _errors(scene, res.proposals)
+    assert len(res.proposals) >= 20
+    assert float(np.sqrt(np.mean(err_m**2))) / scene.gsd_m <= 0.5
+    assert err_px.max() < 1.0

@@ -22,11 +22,9 @@ MANUAL3 = ("G1", "G4", "G12")
 
 @pytest.fixture(scope="module")
 def scene_files(tmp_path_factory):
-    from tests.synthetic.matching_scene import textured_scene, write_matching_scene
+    from tests.synthetic.matching_scene import cached_matching_scene
 
-    folder = str(tmp_path_factory.mktemp("proposals_scene"))
-    scene = textured_scene(200.0)
-    return scene, write_matching_scene(scene, folder)
+    return cached_matching_scene(str(tmp_path_factory.mktemp("proposals_scene")))
 
 
 @pytest.fixture
@@ -72,6 +70,7 @@ def _wait(panel, limit_s: float = 300.0) -> None:
 
 def test_find_more_gcps_review_and_undo(qgis_app, docks):
     from rpc_ortho.core.project.document import load
+    from rpc_ortho.ui.session import OrientationSession
 
     scene, session, stack, gcp, ref = docks
     panel = gcp.proposals_panel
@@ -91,6 +90,9 @@ def test_find_more_gcps_review_and_undo(qgis_app, docks):
     saved = load(session.project_path)
     assert len([g for g in saved.gcps if not g.check]) == 3
     assert len(saved.extensions["rpc_ortho_ui"]["proposed_gcps"]) == n
+    reopened = OrientationSession()
+    reopened.from_project(saved)
+    assert reopened.proposals == session.proposals  # autosaved: a crash loses no proposal
     for p in session.proposals:  # ground truth of the scene: the proposal is where the scan shows it
         tc, tr = scene.ground_to_pixel(p["x"], p["y"], p["z"])
         assert abs(p["col"] - tc) < 1.0 and abs(p["row"] - tr) < 1.0

@@ -190,3 +190,35 @@ def write_matching_scene(
     arr, gt = render_reference_ortho(scene, ortho_gsd_m, radiometry, **kw)
     write_geotiff(paths["reference"], arr, gt, scene.crs)
     return paths
+
+
+def cached_matching_scene(folder: str, pixel_size_um: float = 200.0, ortho_gsd_m: float = 1.0) -> tuple:
+    """`(scene, paths)`: the textured scene's files (`write_matching_scene`, default radiometry)
+    copied into `folder` from a per-user cache, rendered once per content of the generators
+    (the cache key hashes this file, frame_scene.py, the shipped DEM and the parameters)."""
+    import hashlib
+    import shutil
+    import tempfile
+
+    from tests.synthetic import frame_scene
+
+    key = hashlib.sha1(repr((pixel_size_um, ortho_gsd_m)).encode())
+    for src in (__file__, frame_scene.__file__, frame_scene.SHIPPED_DEM, frame_scene.JACKSBORO_NPZ):
+        if os.path.exists(src):  # the DEM: the shipped one, else rebuilt from matplotlib's sample
+            with open(src, "rb") as f:
+                key.update(f.read())
+    cache = os.path.join(tempfile.gettempdir(), f"rpc_ortho_matching_{os.getuid()}", key.hexdigest()[:16])
+    scene = textured_scene(pixel_size_um)
+    if not os.path.isdir(cache):
+        os.makedirs(os.path.dirname(cache), exist_ok=True)
+        tmp = tempfile.mkdtemp(dir=os.path.dirname(cache))
+        write_matching_scene(scene, tmp, ortho_gsd_m)
+        try:
+            os.rename(tmp, cache)  # atomic: a concurrent run may have won, then its copy is used
+        except OSError:
+            shutil.rmtree(tmp, ignore_errors=True)
+    os.makedirs(folder, exist_ok=True)
+    paths = {}
+    for k, name in (("scan", "scan.tif"), ("dem", "dem.tif"), ("reference", "reference_ortho.tif")):
+        paths[k] = shutil.copy(os.path.join(cache, name), os.path.join(folder, name))
+    return scene, paths
