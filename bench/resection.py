@@ -4,7 +4,7 @@ Run:  .venv/bin/python bench/resection.py [--runs 200]
 
 Times `core.frame.resection.resect_photo` (pixels → image mm → ideal, automatic initial values,
 LM adjustment, full statistics) and the low-level `resect`, on synthetic photos from
-tests/synthetic.py with 0.5 px noise. As a baseline in the same run it times
+tests/synthetic/__init__.py with 0.5 px noise. As a baseline in the same run it times
 scipy.optimize.least_squares (MINPACK LM, finite-difference Jacobian) on the same
 problem from the same initial values, and checks both reach the same centre.
 """

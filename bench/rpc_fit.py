@@ -16,7 +16,7 @@ cubic-form curve and with the ±7 µm RC-10-like r⁵ curve, prints:
   least-squares solve of the 16 000 × 39 system; the target (< 0.2 s for the 3rd-order
   fit) and the ratio time / target.
 
-``--sweep`` adds the distortion-curve survey behind core/rpc_fit.py's docstring: inside-image
+``--sweep`` adds the distortion-curve survey behind core/rpc/fit.py's docstring: inside-image
 max error at 3rd order, linearized and refined, for the r⁵ shape at several amplitudes, for
 ±7 µm curves with more or less r⁵ content, and for tests.synthetic.frame_scene's camera, with the size of the
 r⁵ term (|k3|·150⁵ µm) and whether the 0.01 px bar is met.

@@ -7,10 +7,10 @@ A sensor model maps RPC-ground coordinates to GDAL pixel coordinates and back:
   (ellipsoidal, or the user's vertical datum in consistent-datum mode, method.md §6);
 * pixel: GDAL convention, col → right, row → down, origin at the top-left *corner*
   of the top-left pixel (pixel centres at i + 0.5).  The RPC's half-pixel shift
-  (samp = col − 0.5) is applied only in core/rpc.py.
+  (samp = col − 0.5) is applied only in core/rpc/model.py.
 
-The frame camera (core/camera.py `FramePhoto` + a ground frame from core/geodesy.py)
-and the push-broom line-of-sight model (core/pushbroom.py) both implement it.
+The frame camera (core/frame/camera.py `FramePhoto` + a ground frame from core/geodesy.py)
+and the push-broom line-of-sight model (core/pushbroom/model.py) both implement it.
 """
 
 from __future__ import annotations

@@ -500,7 +500,7 @@ class GenerateRpcVrtAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
 
     def _warn_own_georeference(self, fmt, scan_path, feedback):
         """A sidecar cannot hide the scan's own georeference (a world file, GeoTIFF tags): say so.
-        (The VRT and the GeoTIFF drop it, core/raster.py.)"""
+        (The VRT and the GeoTIFF drop it, core/files/raster.py.)"""
         from ..core.files import georeference
 
         own = [g for g in georeference(scan_path) if g != "RPCs"] if fmt in ("rpb", "rpctxt") else []

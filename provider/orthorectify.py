@@ -9,7 +9,7 @@ DEM                 DEM raster, any CRS (heights in metres)
 HEIGHT_MODE         enum: 0 = auto (the mode recorded in the RPC VRT, else consistent),
                     1 = consistent datum (DEM heights as they are), 2 = ellipsoidal (the
                     RPC heights are ellipsoidal; the DEM's heights are made ellipsoidal by
-                    the plugin, core/dem_heights.py)
+                    the plugin, core/ortho/dem_heights.py)
 DEM_HEIGHTS         enum, ellipsoidal mode: 0 = auto (the DEM's compound CRS, else the
                     project's settings.dem_heights/dem_geoid, else the geoid grid the RPC
                     raster records, else unknown: a warning), 1 = ellipsoidal,

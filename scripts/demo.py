@@ -2,7 +2,7 @@
 
     python -m scripts.demo OUT_DIR [--pixel-size-um 100] [--scale 10000]
 
-1. builds the example scene (core/scene.py): a 230 mm film scanned at 100 µm (2300 px),
+1. builds the example scene (tests/synthetic/frame_scene.py): a 230 mm film scanned at 100 µm (2300 px),
    photo scale 1:10 000, over a DEM with 200 m of relief; fiducials and GCPs measured
    with noise; check points kept out of the adjustment;
 2. writes the orientation project beside the raw scan;

@@ -1,7 +1,7 @@
 """Screenshots of the docks for docs/user-guide.md, made from the real widgets, offscreen.
 
 Run: `QT_QPA_PLATFORM=offscreen .venv/bin/python scripts/screenshots.py [out_dir]`
-(default out_dir: docs/img). The data are real: core/scene.py's synthetic archive
+(default out_dir: docs/img). The data are real: tests/synthetic/frame_scene.py's synthetic archive
 photo (a rendered 2300 × 2300 px scan, rotated 90° in the scanner, with its camera
 calibration, fiducial measurements, GCPs and check points and the DEM). The script
 drives the docks the way a user does (camera loaded, fiducials placed, GCPs imported)

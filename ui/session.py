@@ -27,7 +27,7 @@ UI_EXTENSION = "rpc_ortho_ui"  # Project.extensions key for what the core format
 
 
 def project_path_for(scan_path: str) -> str:
-    """`<scan base>.rpcortho.json` beside the scan (core/project.py's default name)."""
+    """`<scan base>.rpcortho.json` beside the scan (core/project/document.py's default name)."""
     from ..core.project import default_project_path
 
     return default_project_path(scan_path)
@@ -156,7 +156,7 @@ class OrientationSession(QObject):
         if emit:
             self.touch()
 
-    # --- project file (core/project.py) ------------------------------------------
+    # --- project file (core/project/document.py) ------------------------------------------
     def to_project(self):
         """The session as a `core.project.document.Project`.
 

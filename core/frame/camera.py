@@ -311,7 +311,7 @@ class FramePhoto:
     ground → pixel: collinearity (ideal ξ, η) → distort → interior image_to_pixel;
     pixel + Z → ground: interior pixel_to_image → undistort → intersect with the plane Z.
     ``use_distortion=False`` ignores the camera's distortion (or there is none).
-    ``refraction`` (core/refraction.py, None = none): the atmosphere bends the ray; the
+    ``refraction`` (core/frame/refraction.py, None = none): the atmosphere bends the ray; the
     collinearity is applied to the *apparent* direction (θ' = θ + K·tan θ from the frame's
     vertical, +z up), in both directions.
     """

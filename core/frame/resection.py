@@ -1,6 +1,6 @@
 """Space resection of a frame photo from ground control points (method.md §4).
 
-Collinearity exactly as core/exterior.py: R = Rω·Rφ·Rκ, camera vector u = Rᵀ·(X − X0),
+Collinearity exactly as core/frame/exterior.py: R = Rω·Rφ·Rκ, camera vector u = Rᵀ·(X − X0),
 ξ = ξ0 − c·u_x/u_z, η = η0 − c·u_y/u_z (ξ, η ideal image coordinates in mm; ground in
 metres in a Cartesian-like object frame: a projected CRS with heights, or local ENU).
 
@@ -356,7 +356,7 @@ def resect_photo(
     `result.photo` is the oriented `FramePhoto` (exterior in the frame),
     `result.frame` the frame and `result.centre_crs` the projection centre in `crs`.
 
-    `refraction=True` models atmospheric refraction (core/refraction.py, standard
+    `refraction=True` models atmospheric refraction (core/frame/refraction.py, standard
     atmosphere, K from the camera's height and the mean GCP height, both as given in
     `crs`): the ideal image coordinates are corrected for refraction before the
     collinearity, with the rotation of the current solution, and the resection is repeated

@@ -3,7 +3,7 @@
 Each check point's *measured scan pixel* goes through the written RPC and the DEM exactly
 as the orthophoto places it — GDAL's RPC transformer with the plan's ``RPC_DEM`` options
 (pixel → ground, intersecting the DEM; with ellipsoidal RPCs the plan's own ellipsoidal
-DEM, core/dem_heights.py) — and is compared with its surveyed position, in the
+DEM, core/ortho/dem_heights.py) — and is compared with its surveyed position, in the
 orthophoto's CRS (metres; east/north geodesic metres when that CRS is geographic).
 
 The result is the ``measurement`` of :func:`core.report.set_ortho_accuracy`:

@@ -70,7 +70,7 @@ def rpc_metadata(ds: gdal.Dataset) -> dict:
 
 
 def height_mode_from_metadata(ds: gdal.Dataset) -> str | None:
-    """The height mode recorded in the raster's metadata by core/rpc_io.py, if any."""
+    """The height mode recorded in the raster's metadata by core/rpc/io.py, if any."""
     for domain in ("RPC_ORTHO", ""):
         md = ds.GetMetadata(domain) or {}
         for key in HEIGHT_MODE_METADATA_KEYS:
@@ -138,7 +138,7 @@ def transformer_options(
     """The ``-to`` options of the RPC transformer for the height mode (method.md §6).
 
     In ``"ellipsoidal"`` mode `dem_path` must hold ellipsoidal heights (the raster made by
-    core/dem_heights.py for an orthometric DEM): GDAL is told to apply no vertical shift."""
+    core/ortho/dem_heights.py for an orthometric DEM): GDAL is told to apply no vertical shift."""
     if height_mode not in HEIGHT_MODES:
         raise InputError(f"unknown height mode {height_mode!r}: use one of {', '.join(HEIGHT_MODES)}")
     opts = [f"RPC_DEM={dem_path}", "RPC_DEMINTERPOLATION=bilinear"]
@@ -146,7 +146,7 @@ def transformer_options(
         if dem_srs.IsCompound():
             opts.append("RPC_DEM_APPLY_VDATUM_SHIFT=FALSE")
     else:
-        # the DEM holds ellipsoidal heights already (core/dem_heights.py made them): no shift by GDAL
+        # the DEM holds ellipsoidal heights already (core/ortho/dem_heights.py made them): no shift by GDAL
         opts.append("RPC_DEM_APPLY_VDATUM_SHIFT=FALSE")
     if dem_missing_height_m is not None:
         opts.append(f"RPC_DEM_MISSING_VALUE={float(dem_missing_height_m):.3f}")

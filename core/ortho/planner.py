@@ -162,7 +162,7 @@ def _plan_orthorectify(
 ) -> OrthoPlan:
     """The warp plan.  ``dem_heights`` ("auto", "ellipsoidal", "orthometric") and ``geoid``
     (a grid file name/path or a vertical CRS) say what the DEM's heights are when the RPCs
-    are ellipsoidal (core/dem_heights.py; "auto": the DEM's compound CRS, else the grid the
+    are ellipsoidal (core/ortho/dem_heights.py; "auto": the DEM's compound CRS, else the grid the
     RPC raster records, else unknown).  ``error_threshold_px=None`` chooses and
     verifies the threshold (:func:`choose_error_threshold`); an explicit value is verified
     too when ``verify`` (the measured deviation is stored in ``plan.deviation``).  Long because

@@ -98,8 +98,8 @@ def run_orthorectify(
     (it opens, every block is in the file, it is not empty) and renamed onto
     ``plan.output_path`` only then: a failure, a cancel or a kill never leaves a partial file
     there, and an existing file there is only replaced by a complete result.  Temporary files
-    of earlier killed runs for the same output are removed first (core.tempfiles).  Works the
-    same whatever ``gdal.GetUseExceptions()`` (core.gdal_errors)."""
+    of earlier killed runs for the same output are removed first (core.files.tempfiles).  Works the
+    same whatever ``gdal.GetUseExceptions()`` (core.files.gdal_errors)."""
     log = log or (lambda _m: None)
     log("equivalent command: " + plan.gdalwarp_command())
     for p in remove_stale(plan.output_path):

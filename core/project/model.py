@@ -20,7 +20,7 @@ FORMAT_VERSION = 2  # 2: digital cameras, lens models, known exterior orientatio
 
 INTERIOR_MODELS = ("affine", "similarity", "projective")
 FRAMES = ("projected", "enu")
-DEM_HEIGHTS = ("auto", "ellipsoidal", "orthometric")  # = core.dem_heights.DEM_HEIGHTS
+DEM_HEIGHTS = ("auto", "ellipsoidal", "orthometric")  # = core.ortho.dem_heights.DEM_HEIGHTS
 HEIGHT_MODES = ("consistent", "ellipsoidal")
 RPC_ORDERS = (1, 2, 3)
 Z_SOURCES_FIXED = ("manual", "gcp file")
@@ -121,7 +121,7 @@ class Settings:
     height_margin_m: float = 0.0
     dem: str | None = None  # absolute path in memory, relative to the project on disk
     refraction: bool = True  # atmospheric refraction (standard atmosphere) in the camera model
-    # what the DEM's heights are for Orthorectify with ellipsoidal RPCs (core/dem_heights.py):
+    # what the DEM's heights are for Orthorectify with ellipsoidal RPCs (core/ortho/dem_heights.py):
     dem_heights: str = "auto"  # "auto" (its compound CRS, else geoid_grid) | "ellipsoidal" | "orthometric"
     dem_geoid: str | None = None  # the DEM's geoid: a grid file name/path or a vertical CRS (EPSG:3855)
 

@@ -2,7 +2,7 @@
 distortion, GCPs → space resection, and the sensor model the RPC engine needs.
 
 This is the glue the Processing provider and the docks call; the photogrammetry lives
-in core/interior.py, core/camera.py, core/resection.py and core/geodesy.py.
+in core/frame/interior.py, core/frame/camera.py, core/frame/resection.py and core/geodesy.py.
 
 Steps of `solve_project` (method.md §2–4, §6):
 
@@ -15,7 +15,7 @@ Steps of `solve_project` (method.md §2–4, §6):
    with a geoid grid the heights are converted orthometric → ellipsoidal (h = H + N);
 4. the object frame: `ProjectedFrame(object_crs)` (x, y projected, z the height) or, with
    `settings.frame = "enu"`, a `LocalEnuFrame` at the GCPs' centroid;
-5. space resection (`core.resection.resect_photo`); check points are excluded and
+5. space resection (`core.frame.resection.resect_photo`); check points are excluded and
    reported separately.
 
 Every failure raises a subclass of `core.OrientationError` whose message names the

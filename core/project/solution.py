@@ -59,7 +59,7 @@ class OrientationSolution:
         return np.asarray(self.resection.centre_crs, float)
 
     def sensor(self, **kwargs):
-        """The rigorous `FrameSensor` (core/framesensor.py) of the oriented photo for the RPC engine:
+        """The rigorous `FrameSensor` (core/frame/sensor.py) of the oriented photo for the RPC engine:
         ground (lon°, lat°, h m in this solution's height system) ↔ GDAL pixel."""
         from ..frame.sensor import FrameSensor
 

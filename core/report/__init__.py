@@ -23,7 +23,7 @@ Report layout (all plain JSON types; units in the key names):
   {rms_px, max_px, points}, err_bias_m, err_rand_m
 * ``accuracy``: the rows rigorous and rpc (at the GCPs), rigorous_checks and rpc_checks
   (at the check points) and ortho (check points placed as the orthophoto places them,
-  core/ortho_accuracy.py) — each {count, rms_px, rms_m, rms_gsd, rmse_col_px, rmse_row_px,
+  core/ortho/accuracy.py) — each {count, rms_px, rms_m, rms_gsd, rmse_col_px, rmse_row_px,
   rmse_x_m, rmse_y_m, rmse_r_m, accuracy_r95_m, accuracy_r95_applicable} (`accuracy_row`:
   ASPRS per-axis RMSE and Accuracy_r = 1.7308 × RMSE_r); null when there are no such points
   (ortho: until Orthorectify has run); ``accuracy_formula`` states the 95 % formula.

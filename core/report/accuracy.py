@@ -94,7 +94,7 @@ def set_ortho_accuracy(report: dict, measurement: dict, source: str) -> dict:
     """Fill the third row from check points measured on the orthophoto (in place).
 
     `measurement`: {points: [{id, dx_m, dy_m}], ...} as returned by
-    `core.scene.measure_ortho_check_points` or any other ortho measurement, dx/dy being
+    `tests.synthetic.frame_scene.measure_ortho_check_points` or any other ortho measurement, dx/dy being
     the position on the ortho minus the surveyed one; the per-point columns store the
     opposite (surveyed − ortho) so that they read like the rigorous ground residuals.
     """

@@ -146,7 +146,7 @@ def _points_from(eo: dict, project) -> dict:
 
 
 def report_from_orientation(orientation: dict, project=None) -> dict:
-    """A report from `core.orientation.orientation_report(solution)` (the rigorous part).
+    """A report from `core.project.orientation.orientation_report(solution)` (the rigorous part).
 
     `project` (core.project.Project) adds each point's measured pixel position, which
     the residual picture needs.
@@ -194,7 +194,7 @@ def report_from_orientation(orientation: dict, project=None) -> dict:
 def add_rpc_residuals(report: dict, rpc, frame, points, gsd_m: float | None = None, crs=None) -> dict:
     """Per-point residuals through the RPC (in place), like the rigorous ones.
 
-    `points`: objects with id, col, row, x, y, z (core.resection.GroundControlPoint, as
+    `points`: objects with id, col, row, x, y, z (core.frame.resection.GroundControlPoint, as
     `OrientationSolution.gcps` holds them), in `crs` (the object CRS) — or, with
     ``crs=None``, already in the frame's coordinates.  The ground goes through the same
     chain as the RPC's own ground: ``frame.from_crs`` then ``frame.to_geodetic`` (so an ENU
@@ -234,7 +234,7 @@ def add_rpc_residuals(report: dict, rpc, frame, points, gsd_m: float | None = No
 def add_rpc_fit(
     report: dict, fit, height_range, use_distortion: bool, method_label: str | None = None
 ) -> dict:
-    """Record the RPC fit (core.rpc_fit.RpcFit) and its check-grid fidelity (in place)."""
+    """Record the RPC fit (core.rpc.fit.RpcFit) and its check-grid fidelity (in place)."""
     rpc = fit.rpc
     report["rpc"] = {
         "method": method_label or fit.method,

@@ -58,7 +58,7 @@ def fit_rpc_closed_form(
 ) -> RpcFit:
     """The published closed-form RPC (method.md §5a), first order, scales 1.
 
-    photo: a `core.camera.FramePhoto` (uses ``exterior``, ``camera.focal_mm``,
+    photo: a `core.frame.camera.FramePhoto` (uses ``exterior``, ``camera.focal_mm``,
     ``camera.principal_point_mm``, ``interior.image_to_pixel``, ``width``/``height``);
     frame: its ground frame (``from_geodetic``/``to_geodetic``, e.g. ProjectedFrame).
     The map geodetic → frame is linearized at the projection centre with two-sided

@@ -28,9 +28,9 @@ included, refined):
   up to 0.0094) — the bar 0.01 px is met for T5 ≲ 1.5 µm (measured: ±7 µm curves
   t − 1.1 t³ + 0.075 t⁵, T5 = 1.4 µm: 0.0084 px; t − 1.05 t³ + 0.05 t⁵, T5 = 0.9 µm: 0.0052 px), not above it
   (t − 1.15 t³ + 0.1 t⁵, T5 = 1.9 µm: 0.0110 px; the RC-10-like t − 1.9 t³ + 0.6 t⁵ of
-  tests/synthetic.py: ±3 µm 0.044 px, ±5 µm 0.071 px, ±7 µm 0.094–0.095 px (linearized
+  tests/synthetic/__init__.py: ±3 µm 0.044 px, ±5 µm 0.071 px, ±7 µm 0.094–0.095 px (linearized
   0.13), ±10 µm 0.132 px; only ±0.5 µm of that shape meets the bar).  The error is in image µm, so in
-  pixels it halves at 40 µm (±7 µm: 0.048 px); core.scene's camera (±4 µm, T5 = 13 µm):
+  pixels it halves at 40 µm (±7 µm: 0.048 px); tests.synthetic.frame_scene's camera (±4 µm, T5 = 13 µm):
   0.016 px at 100 µm (linearized 0.022), 0.079 px at 20 µm.
 * Why: RPC00B is cubic/cubic in (lon, lat, h).  A division-type (Padé) distortion
   x·(1 + a r²)/(1 + b r²) composed with the projective camera is cubic/cubic too, so a

@@ -35,7 +35,7 @@ class HeightMode:
     ECEF): ``HeightMode("ellipsoidal", native=True)``; only with "ellipsoidal".
     vertical_datum: free text, e.g. "Baltic 1977", "EGM96" or "WGS84 ellipsoid".
     The Orthorectify step reads the mode (`HEIGHT_MODE_KEY`): "ellipsoidal" — native or
-    converted — makes it give GDAL ellipsoidal DEM heights (core/dem_heights.py); a converted
+    converted — makes it give GDAL ellipsoidal DEM heights (core/ortho/dem_heights.py); a converted
     record's `geoid_grid` is the DEM's assumed geoid when nothing else declares it.
     """
 

@@ -1,7 +1,7 @@
 """Write and read RPCs the ways GDAL reads them (method.md §6–7), through the GDAL API.
 
 Writers (every one writes to a temporary file in the target folder —
-``.<name>.<pid>-<random>…``, core.tempfiles — checks it by reopening it with GDAL and renames
+``.<name>.<pid>-<random>…``, core.files.tempfiles — checks it by reopening it with GDAL and renames
 it only then, so a failure (a full disk) or a kill never leaves a partial file at the final
 path and an existing file there is only ever replaced by a complete one; temporary files of an
 earlier killed run are removed first; none overwrites an existing file unless
@@ -20,7 +20,7 @@ earlier killed run are removed first; none overwrites an existing file unless
   (``photo_rpc.tif`` by default) and the height mode in its GDAL metadata.
 
 The VRT and the GeoTIFF carry no geotransform, SRS, GCPs or geolocation arrays, whatever
-the scan has (a world file, GeoTIFF tags, an ``.aux.xml``: core/raster.py): with both RPCs
+the scan has (a world file, GeoTIFF tags, an ``.aux.xml``: core/files/raster.py): with both RPCs
 and a geotransform, GDAL's transformer, ``gdalwarp`` without ``-rpc`` and QGIS would use the
 geotransform.  The sidecars cannot change that: a scan with its own georeference keeps it
 beside an .RPB or _RPC.TXT (``gdalwarp -rpc`` still uses the RPCs).
@@ -148,7 +148,7 @@ def _prepare_target(target: str, overwrite: bool, scan_path: str, what: str, pro
 
 
 def _tempdir(target: str, scan_path: str, what: str, project_path=None) -> str:
-    """A temporary folder beside ``target`` (core.tempfiles name), for GDAL writers that put
+    """A temporary folder beside ``target`` (core.files.tempfiles name), for GDAL writers that put
     side files next to what they write."""
     directory = os.path.dirname(target)
     path = temp_path(target, ".d")

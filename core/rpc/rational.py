@@ -64,7 +64,7 @@ def solve_rational(
     return num, dnm, it
 
 
-_solve_rational = solve_rational  # the old private name (core/rpc_reverse.py imports it)
+_solve_rational = solve_rational  # the old private name (core/rpc/reverse.py imports it)
 
 
 def _unknowns_to_coeffs(x: np.ndarray, nt: int) -> tuple[np.ndarray, np.ndarray]:

@@ -234,7 +234,7 @@ def fit_and_validate(
     grid: tuple[int, int, int] = (40, 40, 10),
     regularization: float = 0.0,
 ) -> dict:
-    """Forward RPC (core.rpc_fit terrain-independent, image-side grid) and reverse RPC of a rigorous
+    """Forward RPC (core.rpc.fit terrain-independent, image-side grid) and reverse RPC of a rigorous
     sensor, both validated at the same independent check points. Returns
     {"rpc_fit": RpcFit, "reverse": ReverseRpc, "report": JSON-ready dict}."""
     from .fit import fit_rpc_terrain_independent

@@ -1,7 +1,7 @@
 """Fixtures shared by the core tests.
 
 `doc` and `model`: the synthetic IRS-1C LISS-III-like push-broom scene of
-core/pushbroom_synth.py (default parameters), as its metadata document and as the
+tests/synthetic/pushbroom_scene.py (default parameters), as its metadata document and as the
 PushbroomModel read from it; one of each per test module. A module that needs another
 scene defines its own `doc` (tests/core/test_pushbroom_io.py does); it wins.
 """

@@ -1,4 +1,4 @@
-"""Frame camera, radial distortion and FramePhoto (core/camera.py) against independent truth."""
+"""Frame camera, radial distortion and FramePhoto (core/frame/camera.py) against independent truth."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Heights done by us (core/dem_heights.py): ellipsoidal RPCs on orthometric DEMs.
+"""Heights done by us (core/ortho/dem_heights.py): ellipsoidal RPCs on orthometric DEMs.
 
 The truth is an independent per-pixel computation: for each output pixel centre, its
 longitude/latitude (PROJ), the DEM height H there (bilinear on the DEM cell centres, as

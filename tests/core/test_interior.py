@@ -1,4 +1,4 @@
-"""Interior orientation from fiducial marks (core/interior.py) against independent truth."""
+"""Interior orientation from fiducial marks (core/frame/interior.py) against independent truth."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""solve_project against synthetic truth (tests/synthetic.py), the reports, and the errors
+"""solve_project against synthetic truth (tests/synthetic/__init__.py), the reports, and the errors
 each step raises. Run as a module to regenerate the shipped example project:
 
     .venv/bin/python -m tests.core.test_orientation
@@ -38,7 +38,7 @@ def synthetic_project(
 ):
     """(truth FramePhoto, Project) — the project a user would build for the synthetic photo.
 
-    The truth photo (tests/synthetic.py) is a flat-frame camera in vacuum: collinearity in
+    The truth photo (tests/synthetic/__init__.py) is a flat-frame camera in vacuum: collinearity in
     the projected CRS, no atmosphere. So the project solves in that model (the flat
     projected frame, refraction off); the rigorous defaults are tested against a physical
     ECEF truth in tests/core/test_rigorous_truth.py."""

@@ -1,4 +1,4 @@
-"""core/ortho.py against GDAL itself: synthetic frame-photo RPCs over a DEM with relief.
+"""core/ortho/ against GDAL itself: synthetic frame-photo RPCs over a DEM with relief.
 
 The truth is GDAL: the exact GenImgProjTransformer (what the plain ``gdalwarp -rpc -to
 RPC_DEM=…`` uses for every pixel), and the real warper run on a "coordinate image" whose
@@ -210,7 +210,7 @@ def test_transformer_options_for_each_height_mode():
         "RPC_DEM=d.tif",
         "RPC_DEMINTERPOLATION=bilinear",
     ]
-    # ellipsoidal: the DEM given holds ellipsoidal heights (core/dem_heights.py made them), so
+    # ellipsoidal: the DEM given holds ellipsoidal heights (core/ortho/dem_heights.py made them), so
     # GDAL is told to shift nothing — its own vertical shift is never used (GDAL 3.6.2 threads)
     ell = ortho.transformer_options("d.tif", srs, "ellipsoidal")
     assert "RPC_DEM_APPLY_VDATUM_SHIFT=FALSE" in ell and not any("RPC_DEM_SRS" in o for o in ell)
@@ -402,7 +402,7 @@ def test_real_grid_warper_matches_the_exact_warp_everywhere(coord_scene):
 def test_real_approximate_warper_stays_within_the_bound(coord_scene):
     """The fallback: with the threshold chosen on sampled rows, 99.9 % of the whole output
     is within 0.05 px of the exact warp and none beyond 0.1 px, and the replay of
-    GDALApproxTransform in core/ortho.py is what the warper does, pixel for pixel."""
+    GDALApproxTransform in core/ortho/ is what the warper does, pixel for pixel."""
     plan = _plan(coord_scene, error_threshold_px=0.05, verify=False)
     et, sampled = ortho.choose_error_threshold(plan)
     assert 0 < et and sampled["max_px"] <= ortho.MAX_DEVIATION_PX
@@ -439,7 +439,7 @@ def test_real_approximate_warper_stays_within_the_bound(coord_scene):
     assert np.abs(out[:, 0] - c0[rows[pick], cols[pick]]).max() < 1e-3
     assert np.abs(out[:, 1] - r0[rows[pick], cols[pick]]).max() < 1e-3
     # a coarse threshold is visibly worse (the measurement can fail), and the replay of
-    # GDAL's algorithm in core/ortho.py sees the same deviations as the real warper
+    # GDAL's algorithm in core/ortho/ sees the same deviations as the real warper
     for et in (0.5, 0.05):
         c2, r2 = _warp_coordinates(coord_scene, plan, et)
         real = np.hypot(c2 - c0, r2 - r0)[valid & (c2 > 0)].max()
@@ -643,9 +643,9 @@ def test_unknown_crs_and_out_of_range_parameters(scene):
 
 
 def test_height_mode_recorded_by_rpc_io_is_used(scene, tmp_path):
-    """A raster whose metadata says its RPCs are ellipsoidal (core/rpc_io.HeightMode) is
+    """A raster whose metadata says its RPCs are ellipsoidal (core/rpc/io.HeightMode) is
     orthorectified with the DEM taken as orthometric on the recorded geoid grid (made
-    ellipsoidal by core/dem_heights.py), unless the caller says otherwise."""
+    ellipsoidal by core/ortho/dem_heights.py), unless the caller says otherwise."""
     from core.rpc.io import HeightMode
 
     vrt = str(tmp_path / "ellipsoidal.vrt")

@@ -1,4 +1,4 @@
-"""The orthophoto row of the accuracy table (core/ortho_accuracy.py) against an independent
+"""The orthophoto row of the accuracy table (core/ortho/accuracy.py) against an independent
 computation: each check point's measured scan pixel intersected with the DEM by iterating
 the RPC's own inverse (core.rpc.model.RpcModel.pixel_to_ground) on the DEM's analytic surface (a
 plane, which GDAL's bilinear DEM interpolation reproduces exactly), then EOV through PROJ —

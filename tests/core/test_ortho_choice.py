@@ -1,4 +1,4 @@
-"""core/ortho.py: which geometry method the plan chooses, why (the logged reason must be the
+"""core/ortho/: which geometry method the plan chooses, why (the logged reason must be the
 true cause), one acceptance threshold (MAX_DEVIATION_PX) everywhere, and a bounded search
 (issue 12).  Branches are forced by replacing the measured deviation with a given one; what is
 asserted is the choice, the reason and how many candidates were computed and measured."""

@@ -1,4 +1,4 @@
-"""Atmospheric refraction (core/refraction.py) against independent physics and the textbook form."""
+"""Atmospheric refraction (core/frame/refraction.py) against independent physics and the textbook form."""
 
 from __future__ import annotations
 

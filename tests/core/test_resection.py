@@ -1,4 +1,4 @@
-"""Space resection against synthetic truth (tests/synthetic.py: known camera, scan, EO)."""
+"""Space resection against synthetic truth (tests/synthetic/__init__.py: known camera, scan, EO)."""
 
 from __future__ import annotations
 

@@ -200,7 +200,7 @@ class Scene:
         return path, float(err.max())
 
     def orthophoto_displacements(self, **settings) -> dict:
-        """The real orthophoto (core/ortho.py, bilinear) of the coordinate scan with the RPCs of
+        """The real orthophoto (core/ortho/, bilinear) of the coordinate scan with the RPCs of
         `settings`: max/RMS displacement over every orthophoto pixel away from the scan edge."""
         import core.ortho as ortho
 
@@ -349,7 +349,7 @@ def test_reports_state_the_flat_frame_cost_and_the_refraction(scenes):
 
 
 def test_the_orthophoto_itself_is_within_a_tenth_of_a_gsd(tmp_path):
-    """core/ortho.py's real orthophoto (bilinear) of a scan whose pixels hold their true ground
+    """core/ortho/'s real orthophoto (bilinear) of a scan whose pixels hold their true ground
     coordinates: at every orthophoto pixel the default is within 0.1 GSD, with the atmosphere
     traced; the flat frame is off by its reported cost."""
     s = Scene("c88_1:30000_eov_coarse", True, str(tmp_path))

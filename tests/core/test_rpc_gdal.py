@@ -6,7 +6,7 @@ Bars at 3rd order: max ≤ 0.001 px without distortion, ≤ 0.01 px with a reali
 radial distortion curve that RPC00B can follow: the cubic-form curve and a curve with a
 small r⁵ term (``weak_r5``: t − 1.05 t³ + 0.05 t⁵, r⁵ term 0.9 µm at 150 mm).  Curves with
 a strong r⁵ term (the RC-10-like t − 1.9 t³ + 0.6 t⁵, 14 µm) stay above the bar even after
-the nonlinear refinement: measured and bounded below, limits in core/rpc_fit.py's docstring.
+the nonlinear refinement: measured and bounded below, limits in core/rpc/fit.py's docstring.
 Forward = ground → pixel (TransformPoints(1, …)), the direction gdalwarp uses; the inverse
 (pixel + height → ground) is checked too.
 """

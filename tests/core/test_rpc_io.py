@@ -147,7 +147,7 @@ def test_height_mode_validation():
 def test_native_ellipsoidal_heights_recorded_and_seen_by_orthorectify(scan, rpc):
     """Push-broom LOS heights are ellipsoidal by construction (no geoid grid): recorded as
     such, read back, and the Orthorectify step (core.ortho.warp) treats them as ellipsoidal: GDAL
-    reads the DEM heights (made ellipsoidal by core/dem_heights.py) with no vertical shift, and
+    reads the DEM heights (made ellipsoidal by core/ortho/dem_heights.py) with no vertical shift, and
     no geoid grid is assumed for a DEM of unknown datum (native heights record none)."""
     from osgeo import osr
 

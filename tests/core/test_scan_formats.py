@@ -1,4 +1,4 @@
-"""Scans as archives ship them, through the core writers (core/rpc_io.py, core/raster.py).
+"""Scans as archives ship them, through the core writers (core/rpc/io.py, core/files/raster.py).
 
 A scan's own georeference — a world file, GeoTIFF geotransform tags, a PAM .aux.xml,
 GCPs, RPCs of an earlier run — must not reach the written VRT/GeoTIFF: with RPCs and a

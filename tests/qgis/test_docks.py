@@ -1,6 +1,6 @@
 """The Fiducials and Ground control docks in a real QGIS (offscreen), driven by simulated clicks.
 
-Truth comes from core/scene.py's synthetic photo (fiducial and GCP pixels, ground
+Truth comes from tests/synthetic/frame_scene.py's synthetic photo (fiducial and GCP pixels, ground
 coordinates, DEM) and from pyproj for the canvas CRS; the live solutions are compared
 with direct calls of the core.
 """

@@ -1,6 +1,6 @@
 """End to end: synthetic raw scan → project → Generate RPC VRT → Orthorectify → check points.
 
-The scene (core/scene.py) renders the raw scan from a known camera over a DEM with
+The scene (tests/synthetic/frame_scene.py) renders the raw scan from a known camera over a DEM with
 200 m of relief; fiducials and GCPs are measured with 0.3/0.4 px noise; 20 check points
 never enter the adjustment. The orthophoto's check points are *measured* on the ortho
 by least-squares matching against the known ground texture and must be within 0.5 GSD

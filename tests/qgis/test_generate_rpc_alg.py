@@ -1,4 +1,4 @@
-"""`rpcortho:generaterpcvrt` through processing.run on the synthetic scene (core/scene.py).
+"""`rpcortho:generaterpcvrt` through processing.run on the synthetic scene (tests/synthetic/frame_scene.py).
 
 Truth is the scene's own camera (its scan affine, distortion and collinearity), not the
 orientation code under test: the written RPC, read back by GDAL's RPC transformer, must

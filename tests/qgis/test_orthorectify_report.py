@@ -1,5 +1,5 @@
 """Orthorectify fills the accuracy report's orthophoto row (processing.run on the synthetic
-scene of core/scene.py): Generate RPC VRT writes the VRT and its report, Orthorectify finds
+scene of tests/synthetic/frame_scene.py): Generate RPC VRT writes the VRT and its report, Orthorectify finds
 the project through the VRT's RPCORTHO_PROJECT, places each check point's measured scan pixel
 through the RPC and the DEM, and updates the JSON and the HTML.  The truth is independent of
 GDAL's RPC_DEM transformer: the RPC's own inverse iterated on the DEM (bilinear on the cell

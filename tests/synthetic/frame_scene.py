@@ -2,7 +2,7 @@
 
 The scene is built from first principles, independently of the orientation and RPC
 code it is used to test: its own scan affine (pixel ↔ film mm, scan rotated 90°),
-its own radial distortion (method.md §3) and the collinearity of `core.exterior`
+its own radial distortion (method.md §3) and the collinearity of `core.frame.exterior`
 (method.md §4). A procedural, band-limited ground texture (a road grid, field
 patches and fine detail) is draped over a DEM with real relief (matplotlib's
 Jacksboro fault sample, rescaled to ≈ 200 m of relief on a 10 m grid), and the raw

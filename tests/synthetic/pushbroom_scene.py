@@ -5,7 +5,7 @@ node placed so the scene centre passes over the chosen point at ≈ 10:30 local 
 a 6000-detector line with a 23.5 m GSD (IFOV = GSD / altitude), a line period matching the
 ground-track speed, and a smooth attitude (bias + linear drift + small quadratic term).
 The output is a document in the format of docs/pushbroom-format.md; read it with
-`core.pushbroom_io.pushbroom_from_dict`.
+`core.pushbroom.metadata.pushbroom_from_dict`.
 """
 
 from __future__ import annotations
