@@ -41,6 +41,9 @@ def tr(text: str) -> str:
     return QCoreApplication.translate("GcpProposals", text)
 
 
+_RUNNING: set = set()  # the running tasks' Python objects, alive until finished() (run() is Python)
+
+
 def _header_labels() -> list[str]:
     return [
         tr("Id"),
@@ -96,6 +99,7 @@ class FindGcpsTask(QgsTask):
     def finished(self, result: bool) -> None:
         if not result and self.isCanceled():
             self.cancelled = True
+        _RUNNING.discard(self)
         self.done.emit()
 
 
@@ -249,6 +253,7 @@ class ProposalsPanel(QGroupBox):
         self.progress.show()
         self.cancelButton.setEnabled(True)
         self.findButton.setEnabled(False)
+        _RUNNING.add(task)
         QgsApplication.taskManager().addTask(task)
         return True
 
@@ -391,6 +396,9 @@ class ProposalsPanel(QGroupBox):
             disconnect_quietly(
                 (self._task.done, self._on_done), (self._task.progressChanged, self._on_progress)
             )
-            self._task.cancel()
+            try:
+                self._task.cancel()
+            except RuntimeError:  # the task manager has deleted it meanwhile
+                pass
             self._task = None
         self.dock.canvas.clear_marks("proposals")

@@ -8,11 +8,14 @@ with gamma 0.7, contrast 0.8, noise 4 DN); the user has 3 manual GCPs and 20 che
 
 from __future__ import annotations
 
+import gc
 import os
 import shutil
+import time
 
 import pytest
-from qgis.core import QgsCoordinateReferenceSystem, QgsProject, QgsRasterLayer
+from qgis.core import QgsApplication, QgsCoordinateReferenceSystem, QgsProject, QgsRasterLayer
+from qgis.PyQt.QtCore import QCoreApplication, QEvent
 from qgis.PyQt.QtTest import QTest
 
 from tests.qgis.test_docks_support import camera_state, close_docks
@@ -27,10 +30,9 @@ def scene_files(tmp_path_factory):
     return cached_matching_scene(str(tmp_path_factory.mktemp("proposals_scene")))
 
 
-@pytest.fixture
-def docks(qgis_iface, qgis_new_project, scene_files, tmp_path):
-    """Docks on a fresh copy of the scene: camera, marks, DEM and reference layers, CRS, 3 manual
-    GCPs and the check points imported."""
+def make_docks(qgis_iface, scene_files, tmp_path):
+    """`(scene, session, stack, fid, gcp, ref)`: docks on a fresh copy of the scene: camera, marks,
+    DEM and reference layers, CRS, 3 manual GCPs and the check points imported."""
     from rpc_ortho.ui import create_docks
 
     scene, files = scene_files
@@ -55,6 +57,12 @@ def docks(qgis_iface, qgis_new_project, scene_files, tmp_path):
             f.write(f"{p.id},{p.col},{p.row},{p.x},{p.y},{p.z},{int(p.check)}\n")
     gcp.import_points(str(csv))
     stack.clear()
+    return scene, session, stack, fid, gcp, ref
+
+
+@pytest.fixture
+def docks(qgis_iface, qgis_new_project, scene_files, tmp_path):
+    scene, session, stack, fid, gcp, ref = make_docks(qgis_iface, scene_files, tmp_path)
     yield scene, session, stack, gcp, ref
     close_docks(fid, gcp)
 
@@ -148,3 +156,35 @@ def test_find_more_gcps_needs_the_orientation(qgis_app, docks):
     assert session.solution is None
     assert not panel.find_more()
     assert "at least 3 GCPs" in gcp.saveLabel.text()
+
+
+@pytest.mark.parametrize("when_s", [0.0, 0.3])
+def test_docks_deleted_while_find_more_gcps_runs(
+    qgis_app, qgis_iface, qgis_new_project, scene_files, tmp_path, when_s
+):
+    """Unload mid-run: the task is cancelled, ends, nothing crashes; the autosaved project keeps
+    what it had (no proposals arrive after the docks are gone)."""
+    from rpc_ortho.core.project.document import load
+
+    scene, session, stack, fid, gcp, ref = make_docks(qgis_iface, scene_files, tmp_path)
+    gcp.proposals_panel.referenceCombo.setLayer(ref)
+    project = session.project_path
+    assert gcp.proposals_panel.find_more()
+    t0 = time.time()
+    while time.time() - t0 < when_s:
+        qgis_app.processEvents()
+        time.sleep(0.01)
+    for d in (fid, gcp):
+        d.cleanup()
+        d.deleteLater()
+    QCoreApplication.sendPostedEvents(None, QEvent.DeferredDelete)
+    del fid, gcp, session, stack
+    gc.collect()
+    t0 = time.time()
+    while QgsApplication.taskManager().countActiveTasks() and time.time() - t0 < 300:
+        qgis_app.processEvents()
+        time.sleep(0.01)
+    assert QgsApplication.taskManager().countActiveTasks() == 0
+    for _ in range(10):
+        qgis_app.processEvents()
+    assert "proposed_gcps" not in load(project).extensions["rpc_ortho_ui"]
