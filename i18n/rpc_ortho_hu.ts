@@ -675,6 +675,74 @@
 <context>
     <name>GcpDock</name>
     <message>
+        <source>Correction of the RPC: shift (≥ 1 GCP), shift and drift (≥ 2), affine (≥ 3)</source>
+        <translation>Az RPC javítása: eltolás (≥ 1 illesztőpont), eltolás és sodródás (≥ 2), affin (≥ 3)</translation>
+    </message>
+    <message>
+        <source>Geoid of orthometric heights: a grid (egm96_15.gtx) or a vertical CRS</source>
+        <translation>Az ortometrikus magasságok geoidja: rácsfájl (egm96_15.gtx) vagy magassági koordináta-rendszer</translation>
+    </message>
+    <message>
+        <source>Place GCPs (pixel, ground and height): the RPC's residuals show from the first one.</source>
+        <translation>Helyezzen el illesztőpontokat (képpont, terep és magasság): az RPC maradék ellentmondásai már az elsőtől látszanak.</translation>
+    </message>
+    <message>
+        <source>RPC as given: RMS {px:.2f} px ({m:.2f} m) on {n} GCPs</source>
+        <translation>Az eredeti RPC: RMS {px:.2f} px ({m:.2f} m) {n} illesztőponton</translation>
+    </message>
+    <message>
+        <source>Refine RPC</source>
+        <translation>RPC pontosítása</translation>
+    </message>
+    <message>
+        <source>What the GCP heights are; RPC heights are ellipsoidal</source>
+        <translation>Milyen magasságok az illesztőpontokéi; az RPC magasságai ellipszoidiak</translation>
+    </message>
+    <message>
+        <source>Write the refined RPC as &lt;scene&gt;_refined.vrt with its report</source>
+        <translation>A pontosított RPC kiírása &lt;kép&gt;_refined.vrt néven, jelentéssel</translation>
+    </message>
+    <message>
+        <source>affine</source>
+        <translation>affin</translation>
+    </message>
+    <message>
+        <source>check points RMS {px:.2f} px ({m:.2f} m)</source>
+        <translation>ellenőrző pontok RMS {px:.2f} px ({m:.2f} m)</translation>
+    </message>
+    <message>
+        <source>ellipsoidal heights</source>
+        <translation>ellipszoidi magasságok</translation>
+    </message>
+    <message>
+        <source>leave-one-out RMS {px:.2f} px ({m:.2f} m)</source>
+        <translation>egy-pont-kihagyásos RMS {px:.2f} px ({m:.2f} m)</translation>
+    </message>
+    <message>
+        <source>not refined: {error}</source>
+        <translation>nincs pontosítva: {error}</translation>
+    </message>
+    <message>
+        <source>orthometric heights</source>
+        <translation>ortometrikus magasságok</translation>
+    </message>
+    <message>
+        <source>refined ({model}): RMS {px:.2f} px</source>
+        <translation>pontosítva ({model}): RMS {px:.2f} px</translation>
+    </message>
+    <message>
+        <source>shift</source>
+        <translation>eltolás</translation>
+    </message>
+    <message>
+        <source>shift and drift</source>
+        <translation>eltolás és sodródás</translation>
+    </message>
+    <message>
+        <source>σ0 {s0:.2f} px</source>
+        <translation>σ0 {s0:.2f} px</translation>
+    </message>
+    <message>
         <source>An RPC Ortho task is already running.</source>
         <translation>Már fut egy RPC Ortho feladat.</translation>
     </message>

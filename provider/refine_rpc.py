@@ -113,6 +113,7 @@ class RefineRpcAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
     OUTPUT = "OUTPUT"
     REPORT_HTML = "REPORT_HTML"
     REPORT_JSON = "REPORT_JSON"
+    OWNER_PROJECT = "OWNER_PROJECT"
     RASTER_PARAMETERS = ("INPUT", "DEM")
 
     def name(self) -> str:
@@ -265,6 +266,16 @@ class RefineRpcAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
             ),
             tr("Default: beside the refined VRT."),
         )
+        add(
+            QgsProcessingParameterFile(
+                self.OWNER_PROJECT,
+                tr("Orientation project the VRT belongs to"),
+                optional=True,
+                extension="json",
+            ),
+            tr("Recorded in the refined VRT, so that the Ground control dock may replace its own output."),
+            True,
+        )
         for key, label in (
             ("SIGMA0_PX", tr("σ0 (px)")), ("RMS_BEFORE_PX", tr("RMS at GCPs before (px)")),
             ("RMS_AFTER_PX", tr("RMS at GCPs after (px)")), ("CHECK_RMS_PX", tr("RMS at check points (px)")),
@@ -363,6 +374,7 @@ class RefineRpcAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
                 overwrite=self.parameterAsBool(parameters, self.OVERWRITE, context),
                 blunder_threshold=self.parameterAsDouble(parameters, self.BLUNDER_THRESHOLD, context),
                 report_paths=reports,
+                project_path=self.parameterAsFile(parameters, self.OWNER_PROJECT, context) or None,
             )  # fmt: skip
         except OrientationError as exc:
             raise QgsProcessingException(str(exc)) from exc

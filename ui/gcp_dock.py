@@ -38,11 +38,14 @@ from qgis.PyQt import uic
 from qgis.PyQt.QtCore import QCoreApplication, Qt, QUrl
 from qgis.PyQt.QtGui import QColor, QDesktopServices, QKeySequence
 from qgis.PyQt.QtWidgets import (
+    QComboBox,
     QDockWidget,
     QFileDialog,
     QHeaderView,
     QInputDialog,
+    QLineEdit,
     QMenu,
+    QPushButton,
     QTableWidgetItem,
 )
 
@@ -64,6 +67,7 @@ ID_ROLE = Qt.UserRole + 1  # the GCP id on every cell: rows stay tied to their G
 SORT_ROLE = Qt.UserRole + 2  # the number a numeric column sorts by
 ALG_RPC = "rpcortho:generaterpcvrt"
 ALG_ORTHO = "rpcortho:orthorectify"
+ALG_REFINE = "rpcortho:refinerpc"
 
 
 def tr(text: str) -> str:
@@ -189,6 +193,7 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
         self.rpcButton.clicked.connect(lambda: self.run_algorithm(ALG_RPC))
         self.orthoButton.clicked.connect(lambda: self.run_algorithm(ALG_ORTHO))
         self.cancelButton.clicked.connect(self.cancel_task)
+        self._setup_rpc_widgets()
         self._setup_undo(
             (
                 (QKeySequence(Qt.Key_Delete), self.delete_selected),
@@ -206,6 +211,65 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
         self.proposals_panel = ProposalsPanel(self)
         self.lowerLayout.addWidget(self.proposals_panel)
         self._on_scan_changed()
+
+    def _setup_rpc_widgets(self) -> None:
+        """A raster with RPCs (a satellite scene): the correction model, what the GCP heights are
+        and the geoid, and Refine RPC — shown instead of Generate RPC VRT (ui/rpc_scene.py)."""
+        self.refineModelCombo = QComboBox(self)
+        for key, label in zip(
+            ("shift", "shift_drift", "affine"), (tr("shift"), tr("shift and drift"), tr("affine"))
+        ):
+            self.refineModelCombo.addItem(label, key)
+        self.refineModelCombo.setToolTip(
+            tr("Correction of the RPC: shift (≥ 1 GCP), shift and drift (≥ 2), affine (≥ 3)")
+        )
+        self.heightsCombo = QComboBox(self)
+        self.heightsCombo.addItem(tr("orthometric heights"), "orthometric")
+        self.heightsCombo.addItem(tr("ellipsoidal heights"), "ellipsoidal")
+        self.heightsCombo.setToolTip(tr("What the GCP heights are; RPC heights are ellipsoidal"))
+        self.geoidEdit = QLineEdit(self)
+        self.geoidEdit.setToolTip(tr("Geoid of orthometric heights: a grid (egm96_15.gtx) or a vertical CRS"))
+        self.refineButton = QPushButton(tr("Refine RPC"), self)
+        self.refineButton.setToolTip(tr("Write the refined RPC as <scene>_refined.vrt with its report"))
+        for i, w in enumerate((self.refineModelCombo, self.heightsCombo, self.geoidEdit, self.refineButton)):
+            self.actionLayout.insertWidget(i, w)
+        self.refineModelCombo.currentIndexChanged.connect(self._on_rpc_choice)
+        self.heightsCombo.currentIndexChanged.connect(self._on_rpc_choice)
+        self.geoidEdit.editingFinished.connect(self._on_rpc_choice)
+        self.refineButton.clicked.connect(lambda: self.run_algorithm(ALG_REFINE))
+
+    def _on_rpc_choice(self, *_args) -> None:
+        if self._updating:
+            return
+        s = self.session
+        s.refine_model = self.refineModelCombo.currentData()
+        s.rpc_heights = self.heightsCombo.currentData()
+        s.rpc_geoid = self.geoidEdit.text().strip()
+        s.touch()
+
+    def _show_rpc_widgets(self) -> None:
+        s = self.session
+        rpc = bool(getattr(s, "rpc_active", False))
+        for w in (self.refineModelCombo, self.heightsCombo, self.geoidEdit, self.refineButton):
+            w.setVisible(rpc)
+        self.rpcButton.setVisible(not rpc)
+        if rpc:
+            self.refineModelCombo.setCurrentIndex(max(0, self.refineModelCombo.findData(s.refine_model)))
+            self.heightsCombo.setCurrentIndex(max(0, self.heightsCombo.findData(s.rpc_heights)))
+            self.geoidEdit.setText(s.rpc_geoid or "")
+            self.geoidEdit.setEnabled(s.rpc_heights == "orthometric")
+
+    def residual_records(self) -> dict:
+        """GCP id → residual (length_px, length_m, dx_m, dy_m, dcol_px, drow_px, blunder): the live
+        resection's, or on an RPC scene the refined RPC's (the RPC as given before it can be)."""
+        s = self.session
+        if getattr(s, "rpc_live", None) is not None:
+            return dict(s.rpc_live.residuals)
+        res = {}
+        if s.resection is not None:
+            for r in s.resection.residuals + s.resection.checks:
+                res[r.id] = r
+        return res
 
     def _setup_table(self) -> None:
         """Sortable by any column (numbers as numbers); the GCP ids in the row header, which stays
@@ -666,9 +730,13 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
 
     # --- processing actions ---------------------------------------------------------------
     def rpc_raster(self) -> str:
-        """The raster with RPCs made by "Generate RPC VRT" for this scan ('' if none yet)."""
+        """The raster with RPCs made by "Generate RPC VRT" for this scan ('' if none yet); on an
+        RPC scene the refined VRT (Refine RPC), else the scene itself."""
         if self._rpc_raster and os.path.exists(self._rpc_raster):
             return self._rpc_raster
+        if getattr(self.session, "rpc_active", False):
+            refined = self.default_refined_vrt()
+            return refined if os.path.exists(refined) else self.session.scan_path
         guess = self.default_rpc_vrt()
         if guess and os.path.exists(guess):
             return guess
@@ -681,6 +749,35 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
             return ""
         folder = os.path.dirname(os.path.abspath(self.session.project_path))
         return os.path.join(folder, os.path.splitext(os.path.basename(self.session.scan_path))[0] + ".vrt")
+
+    def default_refined_vrt(self) -> str:
+        """Where Refine RPC writes for this scene: ``<scene>_refined.vrt`` beside it."""
+        return os.path.splitext(self.session.scan_path)[0] + "_refined.vrt" if self.session.scan_path else ""
+
+    def refine_parameters(self) -> dict:
+        """Refine RPC's parameters from the session: the scene, its GCPs (a CSV of the enabled
+        GCPs in the system temporary folder, each in its own CRS), the dock's CRS, DEM, heights,
+        geoid and model, the dock's own output (marked with the project)."""
+        import tempfile
+
+        from ..core import project as pj
+
+        s = self.session
+        gcps = [g for g in s.to_project().gcps if g.enabled]
+        fd, csv = tempfile.mkstemp(prefix="rpcortho_gcps_", suffix=".csv")
+        os.close(fd)
+        pj.write_gcp_csv(csv, gcps)
+        self._temp_csv = csv
+        params = {
+            "INPUT": s.scan_path, "GCPS": csv, "GCP_CRS": QgsCoordinateReferenceSystem(s.crs),
+            "HEIGHTS": 0 if s.rpc_heights == "orthometric" else 1, "GEOID": s.rpc_geoid or "",
+            "MODEL": ("shift", "shift_drift", "affine").index(s.refine_model),
+            "OUTPUT": self.default_refined_vrt(), "OWNER_PROJECT": s.project_path,
+        }  # fmt: skip
+        dem = self.dem_layer()
+        if dem is not None:
+            params["DEM"] = dem.source()
+        return params
 
     def default_ortho(self) -> str:
         """Where Orthorectify writes for this scan: ``<scan>_ortho.tif`` beside it."""
@@ -762,7 +859,7 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
             self._message(tr("An RPC Ortho task is already running."), error=True)
             return False
         self.session.autosave()
-        params = self.algorithm_parameters(alg)
+        params = self.refine_parameters() if algorithm_id == ALG_REFINE else self.algorithm_parameters(alg)
         if "INPUT" in params and not params["INPUT"]:
             self._message(
                 tr("Generate the RPC VRT first: Orthorectify needs the raster with RPCs."), error=True
@@ -805,6 +902,12 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
 
     def _on_executed(self, algorithm_id: str, ok: bool, results: dict) -> None:
         self._task = None
+        if getattr(self, "_temp_csv", None):  # Refine RPC's GCP file (refine_parameters)
+            try:
+                os.remove(self._temp_csv)
+            except OSError:
+                pass
+            self._temp_csv = None
         self.cancelButton.setEnabled(False)
         self.taskProgress.hide()
         if not ok:
@@ -824,7 +927,7 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
                 continue
             low = value.lower()
             if low.endswith((".tif", ".tiff", ".vrt")) and "REPORT" not in key.upper():
-                if algorithm_id == ALG_RPC and key == "OUTPUT":
+                if algorithm_id in (ALG_RPC, ALG_REFINE) and key == "OUTPUT":
                     self._rpc_raster = value
                 loaded = [
                     lyr
@@ -878,10 +981,8 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
         try:
             if s.crs and self.crsWidget.crs().authid() != s.crs:
                 self.crsWidget.setCrs(QgsCoordinateReferenceSystem(s.crs))
-            res = {}
-            if s.resection is not None:
-                for r in s.resection.residuals + s.resection.checks:
-                    res[r.id] = r
+            self._show_rpc_widgets()
+            res = self.residual_records()
             sorting = self.gcpTable.isSortingEnabled()
             self.gcpTable.setSortingEnabled(False)  # rows are filled in session order, then sorted
             self.gcpTable.setRowCount(len(s.gcps))
@@ -928,7 +1029,10 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
                 self.select_gcp(keep)
         finally:
             self._updating = False
-        if s.resection is not None:
+        if getattr(s, "rpc_live", None) is not None:
+            self.rmsLabel.setText(s.rpc_live.text or s.rpc_live.error)
+            self.rmsLabel.setToolTip("")
+        elif s.resection is not None:
             rr = s.resection
             text = tr(
                 "RMS {px:.2f} px · {um:.1f} µm · {m:.3f} m on {n} GCPs · scale 1:{scale:.0f} · {sigma0}"
@@ -978,10 +1082,7 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
         c = self.canvas
         for group in ("gcps", "residuals", "predicted"):
             c.clear_marks(group)
-        res = {}
-        if s.resection is not None:
-            for r in s.resection.residuals + s.resection.checks:
-                res[r.id] = r
+        res = self.residual_records()
         exaggeration = 0.05 * max(s.width, s.height, 1) / max(_rms_px(s), 1.0)
         for g in s.gcps:
             if g.get("col") is None:

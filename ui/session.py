@@ -87,6 +87,14 @@ class OrientationSession(QObject):
         self.interior_error = ""
         self.resection = None
         self.resection_error = ""
+        # a raster that carries RPCs (a satellite scene, ui/rpc_scene.py): its RPC, height record,
+        # the correction model and the GCP heights' kind and geoid; `rpc_live` the live refinement
+        self.rpc = None
+        self.rpc_mode = None
+        self.refine_model = "shift"
+        self.rpc_heights = "orthometric"
+        self.rpc_geoid = "egm96_15.gtx"
+        self.rpc_live = None
         self._suspend = 0
 
     # --- scan ------------------------------------------------------------------
@@ -113,6 +121,10 @@ class OrientationSession(QObject):
         self.settings, self.extensions = None, {}
         self.exterior = None
         self.crs = default_crs or self.crs
+        from .rpc_scene import scene_rpc
+
+        found = scene_rpc(self.scan_path)
+        self.rpc, self.rpc_mode = found if found is not None else (None, None)
         if os.path.exists(ppath):
             try:
                 self.from_project(core_project.load(ppath))
@@ -215,6 +227,12 @@ class OrientationSession(QObject):
             else:
                 pending.append(dict(g, index=i))
         ui = {"pending_gcps": pending, "orphan_fiducials": orphans, "dem_layer": self.dem_layer}
+        if self.rpc is not None:
+            ui["rpc_refinement"] = {
+                "model": self.refine_model,
+                "heights": self.rpc_heights,
+                "geoid": self.rpc_geoid,
+            }
         if self.proposals:
             ui["proposed_gcps"] = copy.deepcopy(self.proposals)
         extensions = dict(self.extensions)
@@ -275,6 +293,14 @@ class OrientationSession(QObject):
             self.gcps.insert(min(int(g.get("index", len(self.gcps))), len(self.gcps)), _gcp_defaults(g))
         self.crs = project.object_crs
         self.dem_layer = ui.get("dem_layer", "")
+        ref = ui.get("rpc_refinement") if isinstance(ui.get("rpc_refinement"), dict) else {}
+        self.refine_model = (
+            ref.get("model") if ref.get("model") in ("shift", "shift_drift", "affine") else "shift"
+        )
+        self.rpc_heights = (
+            ref.get("heights") if ref.get("heights") in ("orthometric", "ellipsoidal") else "orthometric"
+        )
+        self.rpc_geoid = str(ref.get("geoid", "egm96_15.gtx") or "")
         self.proposals = [dict(p) for p in ui.get("proposed_gcps", []) if isinstance(p, dict)]
         self.settings = project.settings
         self.extensions = {k: v for k, v in (project.extensions or {}).items() if k != UI_EXTENSION}
@@ -382,10 +408,26 @@ class OrientationSession(QObject):
         image = [self.camera["fiducials_mm"][k] for k in ids]
         return ids, pixel, image
 
+    @property
+    def rpc_active(self) -> bool:
+        """The scan carries RPCs and no frame-camera work (fiducials, camera marks, digital camera,
+        known EO): the dock measures and refines its RPC instead of resecting a camera."""
+        cam = self.camera
+        return self.rpc is not None and not (
+            self.fiducials or cam.get("fiducials_mm") or cam.get("pixel_size_um") is not None or self.exterior
+        )
+
     def recompute(self) -> None:
         self.interior, self.interior_error = None, ""
         self.resection, self.resection_error = None, ""
         self.solution, self.warnings = None, []
+        self.rpc_live = None
+        if self.rpc_active:
+            from .rpc_scene import live
+
+            self.rpc_live = live(self)
+            self.resection_error = self.rpc_live.error
+            return
         ids, pixel, image = self.fiducial_arrays()
         need = 4 if self.io_model == "projective" else 3
         if self.camera.get("pixel_size_um") is not None:  # a digital frame: no fiducials
@@ -461,7 +503,12 @@ class OrientationSession(QObject):
         return out
 
     def predict_gcp_pixel(self, x: float, y: float, z: float):
-        """Predicted (col, row) of a ground point from the live resection, or None."""
+        """Predicted (col, row) of a ground point from the live resection (an RPC scene: through
+        the current RPC, refined when it can be), or None."""
+        if self.rpc_active:
+            from .rpc_scene import predict
+
+            return predict(self, x, y, z)
         if self.solution is None:
             return None
         try:

@@ -26,7 +26,7 @@ from datetime import datetime, timezone
 import numpy as np
 
 from ..errors import InputError, RpcError
-from ..files.paths import check_outputs
+from ..files.paths import PROJECT_KEY, check_outputs, project_marker
 from ..geodesy import HeightConverter, check_geoid, is_grid_name, transformer, vertical_crs
 from ..rpc import io as rpc_io
 from ..rpc.grids import check_grid_error
@@ -199,11 +199,14 @@ def refine_raster(
     sigma_px: float | None = None,
     blunder_threshold: float = 3.0,
     report_paths: tuple = (),
+    project_path: str | None = None,
 ) -> dict:
     """Refine the raster's RPC with ``ground`` and write the refined VRT (module docstring).
 
     ``report_paths``: (label, path) of the report files the caller will write (checked with
-    the VRT against the input, by file identity, before anything is written).  Returns the
+    the VRT against the input, by file identity, before anything is written).  ``project_path``:
+    the orientation project the VRT is made for (recorded in it, core.files.paths.PROJECT_KEY, so
+    that the docks recognise their own output).  Returns the
     report payload; raises RpcError (no RPCs, GDAL check failed), InputError, GeometryError."""
     raster_path = os.path.abspath(raster_path)
     rpc, mode = read_source_rpc(raster_path)
@@ -228,7 +231,10 @@ def refine_raster(
             f"(max {image_grid['max_px']:.4f} px over the image): use a simpler correction model."
         )
     out_mode = mode if mode is not None else _vendor_height_mode(ground)
-    vrt = rpc_io.write_vrt(raster_path, fit.rpc, out_path=out, height_mode=out_mode, overwrite=overwrite)
+    extra = {PROJECT_KEY: project_marker(out, project_path)} if project_path else None
+    vrt = rpc_io.write_vrt(
+        raster_path, fit.rpc, out_path=out, height_mode=out_mode, overwrite=overwrite, extra_metadata=extra
+    )
     gdal_check = rpc_io.verify_with_gdal(vrt, composed, h_range, n_points=1000, n_layers=10)
     if not gdal_check["max_px"] <= GDAL_TOLERANCE_PX:
         os.remove(vrt)

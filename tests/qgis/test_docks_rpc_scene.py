@@ -1,0 +1,127 @@
+"""The Ground control dock on a satellite scene (a raster with RPCs, no fiducials, no camera):
+open it, pick 6 GCPs (scan and map, guided through the current RPC), watch the residuals of the
+RPC as given and after refinement, Refine RPC, Orthorectify.  Scene: tests/synthetic/satellite.py
+(vendor RPC of the push-broom model, 1200 × 800 px, a known shift of (3.0, 2.1) px)."""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+
+import numpy as np
+from osgeo import gdal, osr
+from qgis.core import QgsCoordinateReferenceSystem, QgsProject, QgsRasterLayer
+
+from core.geodesy import transformer
+from tests.qgis.test_docks_support import close_docks
+from tests.synthetic.satellite import measured_gcps, true_bias, vendor_rpc, write_rpc_raster
+
+W, H = 1200, 800
+UTM = "EPSG:32634"
+
+
+def _wait(app, dock, timeout_s=180.0):
+    t0 = time.time()
+    while dock._task is not None and time.time() - t0 < timeout_s:
+        app.processEvents()
+        time.sleep(0.01)
+    assert dock._task is None, "the task did not finish"
+
+
+def _flat_dem(path, rpc, height_m=500.0):
+    cx, cy = transformer("EPSG:4326", UTM).transform(rpc.long_off, rpc.lat_off)
+    ds = gdal.GetDriverByName("GTiff").Create(path, 400, 300, 1, gdal.GDT_Float32)
+    ds.SetGeoTransform((cx - 20000.0, 100.0, 0.0, cy + 15000.0, 0.0, -100.0))
+    srs = osr.SpatialReference()
+    srs.SetFromUserInput(UTM)
+    ds.SetProjection(srs.ExportToWkt())
+    ds.GetRasterBand(1).Fill(height_m)
+    ds = None
+    return path
+
+
+def test_rpc_scene_six_gcps_refine_orthorectify(
+    qgis_app, qgis_iface, qgis_new_project, provider_loaded, tmp_path
+):
+    from rpc_ortho.ui import create_docks
+    from rpc_ortho.ui.gcp_dock import ALG_ORTHO, ALG_REFINE
+
+    rpc = vendor_rpc(W, H)
+    scan = write_rpc_raster(str(tmp_path / "scene.tif"), rpc, texture=True)
+    dem_path = _flat_dem(str(tmp_path / "dem.tif"), rpc)
+    rng = np.random.default_rng(5)
+    corr = true_bias("shift", W, H)
+    lon, lat, _h, col, row = measured_gcps(rpc, corr, 6, rng, noise_px=0.3)
+    h = np.full(6, 500.0)  # on the flat DEM: the true ground points at 500 m
+    lon, lat = rpc.pixel_to_ground(*corr.invert(col, row), h)
+    x, y = transformer("EPSG:4326", UTM).transform(lon, lat)
+
+    session, stack, fid, gcp = create_docks(qgis_iface)
+    gcp.open_reports = False
+    try:
+        fid.open_scan(scan)
+        assert session.rpc_active and session.rpc is not None  # no fiducials, no camera needed
+        assert gcp.refineButton.isVisibleTo(gcp) and not gcp.rpcButton.isVisibleTo(gcp)
+        dem = QgsRasterLayer(dem_path, "dem")
+        QgsProject.instance().addMapLayer(dem)
+        gcp.demCombo.setLayer(dem)
+        gcp.crsWidget.setCrs(QgsCoordinateReferenceSystem(UTM))
+        gcp.heightsCombo.setCurrentIndex(gcp.heightsCombo.findData("ellipsoidal"))  # the DEM's are
+        for i in range(6):
+            if i == 0:  # scan first, then map
+                gid = gcp.place_on_scan(col[i], row[i])
+                gcp.place_on_ground(x[i], y[i])
+            else:  # map first: guided picking predicts the scan position through the RPC
+                gid = gcp.place_on_ground(x[i], y[i])
+                pred = gcp._predicted_pixel
+                assert pred is not None
+                # after the first GCP the shift is already estimated: the prediction is within noise
+                assert np.hypot(pred[0] - col[i], pred[1] - row[i]) < 2.0, (i, pred, col[i], row[i])
+                gcp.place_on_scan(col[i], row[i])
+            assert session.gcp(gid)["z"] == 500.0  # Z from the DEM
+        live = session.rpc_live
+        assert live is not None and live.result is not None
+        vendor_rms = np.sqrt(np.mean([v.length_px**2 for v in live.vendor.values()]))
+        assert 3.0 < vendor_rms < 4.5  # the shift (3.0, 2.1) px before refinement
+        assert live.result.fit_rms_after_px < 0.8
+        text = gcp.rmsLabel.text()
+        assert "RPC as given: RMS" in text and "refined (shift)" in text and "leave-one-out" in text
+        # the table shows the refined residuals
+        r = gcp.residual_records()
+        assert max(v.length_px for v in r.values()) < 1.2
+
+        assert gcp.run_algorithm(ALG_REFINE)
+        _wait(qgis_app, gcp)
+        vrt = gcp.last_results.get("OUTPUT")
+        assert vrt == os.path.join(str(tmp_path), "scene_refined.vrt") and os.path.exists(vrt), (
+            gcp.saveLabel.text()
+        )
+        doc = json.load(open(gcp.last_results["REPORT_JSON"]))
+        est = (
+            doc["refinement"]["correction"]["col"]["shift_px"],
+            doc["refinement"]["correction"]["row"]["shift_px"],
+        )
+        assert abs(est[0] - 3.0) < 0.5 and abs(est[1] - 2.1) < 0.5
+        assert doc["refinement"]["n_fit"] == 6 and doc["refined_rpc"]["gdal_max_px"] <= 1e-3
+        assert gcp.rpc_raster() == vrt
+        # pressing Refine again replaces the dock's own output (kept as .bak), no refusal
+        assert gcp.run_algorithm(ALG_REFINE)
+        _wait(qgis_app, gcp)
+        assert gcp.last_results.get("OUTPUT") == vrt, gcp.saveLabel.text()
+
+        assert gcp.run_algorithm(ALG_ORTHO)
+        _wait(qgis_app, gcp)
+        ortho = gcp.last_results.get("OUTPUT")
+        assert ortho == os.path.join(str(tmp_path), "scene_ortho.tif") and os.path.exists(ortho), (
+            gcp.saveLabel.text()
+        )
+        ds = gdal.Open(ortho)
+        assert ds.GetRasterBand(1).ReadAsArray().max() > 0
+        ds = None
+        # the project beside the scene keeps the GCPs and the refinement choices
+        proj = json.load(open(session.project_path))
+        assert len(proj["gcps"]) == 6
+    finally:
+        close_docks(fid, gcp)
+        QgsProject.instance().removeAllMapLayers()
