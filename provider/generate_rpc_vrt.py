@@ -206,7 +206,10 @@ class GenerateRpcVrtAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
         )
         add(
             QgsProcessingParameterFile(self.FIDUCIALS, tr("Fiducial measurements (CSV)"), optional=True),
-            tr("CSV with id,col,row: measured fiducial marks in GDAL pixel coordinates (row down)."),
+            tr(
+                "CSV with id,col,row: measured fiducial marks in GDAL pixel coordinates (row down). "
+                "Not needed for a digital camera (pixel_size_um or sensor_size_mm in the camera JSON)."
+            ),
         )
         add(
             QgsProcessingParameterFile(
@@ -360,14 +363,18 @@ class GenerateRpcVrtAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
         cam_path = self.parameterAsFile(parameters, self.CAMERA, context)
         fid_path = self.parameterAsFile(parameters, self.FIDUCIALS, context)
         gcp_path = self.parameterAsFile(parameters, self.GCPS, context)
-        if raw is None or not (cam_path and fid_path and gcp_path):
-            raise QgsProcessingException(
-                tr(
-                    "Give either an orientation project, or the raw scan together with the camera "
-                    "JSON, the fiducial CSV and the GCP file."
-                )
+        missing = QgsProcessingException(
+            tr(
+                "Give either an orientation project, or the raw scan together with the camera "
+                "JSON, the fiducial CSV and the GCP file."
             )
+        )
+        if raw is None or not (cam_path and gcp_path):
+            raise missing
         camera = pj.read_camera_json(cam_path)
+        digital = camera.pixel_size_um is not None or camera.sensor_size_mm is not None
+        if not fid_path and not digital:  # a digital camera (pixel pitch) has no fiducials
+            raise missing
         crs = self.parameterAsCrs(parameters, self.GCP_CRS, context)
         object_crs = crs.authid() or crs.toWkt() if crs.isValid() else None
         if gcp_path.lower().endswith(".points"):
@@ -394,7 +401,7 @@ class GenerateRpcVrtAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
             image=pj.ImageInfo(raw_path, *raster_size(raw_path)),
             camera=camera,
             object_crs=object_crs,
-            fiducials=pj.read_fiducial_csv(fid_path),
+            fiducials=pj.read_fiducial_csv(fid_path) if fid_path else [],
             gcps=gcps,
         )
         feedback.pushInfo(tr("Project built from files; save it from the dock to keep it."))
