@@ -675,6 +675,10 @@
 <context>
     <name>GcpDock</name>
     <message>
+        <source>not used (outside the image or the RPC's validity box): {ids}</source>
+        <translation>nincs felhasználva (a képen vagy az RPC érvényességi tartományán kívül): {ids}</translation>
+    </message>
+    <message>
         <source>Correction of the RPC: shift (≥ 1 GCP), shift and drift (≥ 2), affine (≥ 3)</source>
         <translation>Az RPC javítása: eltolás (≥ 1 illesztőpont), eltolás és sodródás (≥ 2), affin (≥ 3)</translation>
     </message>

@@ -163,6 +163,11 @@ def live(session) -> RpcLive:
         )
     if math.isfinite(res.sigma0_px):
         text += " · " + tr("σ0 {s0:.2f} px").format(s0=res.sigma0_px)
+    unused = [p["id"] for p in res.points if p["role"] == "excluded"]
+    if unused:
+        text += " · " + tr("not used (outside the image or the RPC's validity box): {ids}").format(
+            ids=", ".join(unused)
+        )
     blunders = [p["id"] for p in res.points if p["blunder"]]
     if blunders:
         text += " · " + tr("suspect: {ids}").format(ids=", ".join(blunders))

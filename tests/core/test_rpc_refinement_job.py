@@ -111,3 +111,21 @@ def test_output_never_replaces_the_input(scene):
     with pytest.raises(InputError, match="same file as the INPUT"):
         refine_raster(vrt, ground, "shift", output_path=vrt)
     assert os.path.getsize(scene["path"]) > 0
+
+
+def test_ground_coordinates_in_any_crs_per_point(scene):
+    """GCPs each in their own CRS (a CSV's crs column): the same lon/lat as all in one CRS."""
+    one = gcp_ground(scene["gcps"], "EPSG:32634", "orthometric", GEOID)
+    to_wgs = transformer("EPSG:32634", "EPSG:4326")
+    to_eov = transformer("EPSG:32634", "EPSG:23700")
+    for i, g in enumerate(scene["gcps"]):
+        if i % 3 == 1:
+            g.x, g.y = to_wgs.transform(g.x, g.y)
+            g.crs = "EPSG:4326"
+        elif i % 3 == 2:
+            g.x, g.y = to_eov.transform(g.x, g.y)
+            g.crs = "EPSG:23700"
+    mixed = gcp_ground(scene["gcps"], "EPSG:32634", "orthometric", GEOID)
+    np.testing.assert_allclose(mixed.lon, one.lon, atol=1e-9)
+    np.testing.assert_allclose(mixed.lat, one.lat, atol=1e-9)
+    np.testing.assert_allclose(mixed.h, one.h, atol=1e-6)

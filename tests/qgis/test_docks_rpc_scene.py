@@ -125,3 +125,39 @@ def test_rpc_scene_six_gcps_refine_orthorectify(
     finally:
         close_docks(fid, gcp)
         QgsProject.instance().removeAllMapLayers()
+
+
+def test_session_on_an_rpc_scene_live_residuals_and_unused_gcps(qgis_app, tmp_path):
+    """The session alone: the RPC's residuals from the first GCP, the refinement from enough GCPs,
+    a GCP outside the image named as not used; a frame scan (no RPC) stays a frame scan."""
+    from rpc_ortho.ui.session import OrientationSession
+
+    rpc = vendor_rpc(W, H)
+    scan = write_rpc_raster(str(tmp_path / "scene.tif"), rpc)
+    rng = np.random.default_rng(9)
+    corr = true_bias("shift_drift", W, H)
+    lon, lat, h, col, row = measured_gcps(rpc, corr, 8, rng)
+    x, y = transformer("EPSG:4326", UTM).transform(lon, lat)
+    s = OrientationSession()
+    s.autosave_enabled = False
+    s.open_scan(scan, W, H, default_crs=UTM)
+    assert s.rpc_active
+    s.autosave_enabled = False
+    s.rpc_heights, s.refine_model = "ellipsoidal", "shift_drift"
+    s.insert_gcp({"id": "A", "col": col[0], "row": row[0], "x": x[0], "y": y[0], "z": h[0]})
+    assert s.rpc_live.result is None and "RPC as given: RMS" in s.rpc_live.text  # 1 GCP: drift needs 2
+    assert "not refined" in s.rpc_live.text and s.rpc_live.vendor["A"].length_px > 2.0
+    for i in range(1, 8):
+        s.insert_gcp({"id": f"G{i}", "col": col[i], "row": row[i], "x": x[i], "y": y[i], "z": h[i]})
+    s.insert_gcp({"id": "OUT", "col": W + 30.0, "row": 10.0, "x": x[0], "y": y[0], "z": h[0]})
+    live = s.rpc_live
+    assert live.result is not None and live.result.n_fit == 8 and live.result.n_excluded == 1
+    assert "not used (outside the image or the RPC's validity box): OUT" in live.text
+    assert max(v.length_px for k, v in live.residuals.items() if k != "OUT") < 1.5
+    # the prediction for a ground point goes through the refined model
+    pred = s.predict_gcp_pixel(x[3], y[3], h[3])
+    assert np.hypot(pred[0] - col[3], pred[1] - row[3]) < 1.5
+    plain = str(tmp_path / "frame.tif")
+    gdal.GetDriverByName("GTiff").Create(plain, 100, 100, 1, gdal.GDT_Byte)
+    s.open_scan(plain, 100, 100)
+    assert not s.rpc_active and s.rpc is None and s.rpc_live is None
