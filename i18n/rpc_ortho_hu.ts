@@ -592,6 +592,10 @@
         <translation>sor (px)</translation>
     </message>
     <message>
+        <source>sensor_size_mm: the dock takes the pixel pitch; give pixel_size_um (µm) instead.</source>
+        <translation>sensor_size_mm: a panel a pixelméretet kéri; adja meg helyette a pixel_size_um értéket (µm).</translation>
+    </message>
+    <message>
         <source>vη (µm)</source>
         <translation>vη (µm)</translation>
     </message>
@@ -675,78 +679,6 @@
 <context>
     <name>GcpDock</name>
     <message>
-        <source>not used (outside the image or the RPC's validity box): {ids}</source>
-        <translation>nincs felhasználva (a képen vagy az RPC érvényességi tartományán kívül): {ids}</translation>
-    </message>
-    <message>
-        <source>Correction of the RPC: shift (≥ 1 GCP), shift and drift (≥ 2), affine (≥ 3)</source>
-        <translation>Az RPC javítása: eltolás (≥ 1 illesztőpont), eltolás és sodródás (≥ 2), affin (≥ 3)</translation>
-    </message>
-    <message>
-        <source>Geoid of orthometric heights: a grid (egm96_15.gtx) or a vertical CRS</source>
-        <translation>Az ortometrikus magasságok geoidja: rácsfájl (egm96_15.gtx) vagy magassági koordináta-rendszer</translation>
-    </message>
-    <message>
-        <source>Place GCPs (pixel, ground and height): the RPC's residuals show from the first one.</source>
-        <translation>Helyezzen el illesztőpontokat (képpont, terep és magasság): az RPC maradék ellentmondásai már az elsőtől látszanak.</translation>
-    </message>
-    <message>
-        <source>RPC as given: RMS {px:.2f} px ({m:.2f} m) on {n} GCPs</source>
-        <translation>Az eredeti RPC: RMS {px:.2f} px ({m:.2f} m) {n} illesztőponton</translation>
-    </message>
-    <message>
-        <source>Refine RPC</source>
-        <translation>RPC pontosítása</translation>
-    </message>
-    <message>
-        <source>What the GCP heights are; RPC heights are ellipsoidal</source>
-        <translation>Milyen magasságok az illesztőpontokéi; az RPC magasságai ellipszoidiak</translation>
-    </message>
-    <message>
-        <source>Write the refined RPC as &lt;scene&gt;_refined.vrt with its report</source>
-        <translation>A pontosított RPC kiírása &lt;kép&gt;_refined.vrt néven, jelentéssel</translation>
-    </message>
-    <message>
-        <source>affine</source>
-        <translation>affin</translation>
-    </message>
-    <message>
-        <source>check points RMS {px:.2f} px ({m:.2f} m)</source>
-        <translation>ellenőrző pontok RMS {px:.2f} px ({m:.2f} m)</translation>
-    </message>
-    <message>
-        <source>ellipsoidal heights</source>
-        <translation>ellipszoidi magasságok</translation>
-    </message>
-    <message>
-        <source>leave-one-out RMS {px:.2f} px ({m:.2f} m)</source>
-        <translation>egy-pont-kihagyásos RMS {px:.2f} px ({m:.2f} m)</translation>
-    </message>
-    <message>
-        <source>not refined: {error}</source>
-        <translation>nincs pontosítva: {error}</translation>
-    </message>
-    <message>
-        <source>orthometric heights</source>
-        <translation>ortometrikus magasságok</translation>
-    </message>
-    <message>
-        <source>refined ({model}): RMS {px:.2f} px</source>
-        <translation>pontosítva ({model}): RMS {px:.2f} px</translation>
-    </message>
-    <message>
-        <source>shift</source>
-        <translation>eltolás</translation>
-    </message>
-    <message>
-        <source>shift and drift</source>
-        <translation>eltolás és sodródás</translation>
-    </message>
-    <message>
-        <source>σ0 {s0:.2f} px</source>
-        <translation>σ0 {s0:.2f} px</translation>
-    </message>
-    <message>
         <source>An RPC Ortho task is already running.</source>
         <translation>Már fut egy RPC Ortho feladat.</translation>
     </message>
@@ -769,6 +701,10 @@
     <message>
         <source>Click on the scan to add a GCP or place the selected one (S)</source>
         <translation>Kattintson a képre új illesztőpont felvételéhez vagy a kijelölt elhelyezéséhez (S)</translation>
+    </message>
+    <message>
+        <source>Correction of the RPC: shift (≥ 1 GCP), shift and drift (≥ 2), affine (≥ 3)</source>
+        <translation>Az RPC javítása: eltolás (≥ 1 illesztőpont), eltolás és sodródás (≥ 2), affin (≥ 3)</translation>
     </message>
     <message>
         <source>DEM {name}</source>
@@ -841,6 +777,10 @@
     <message>
         <source>Generate the RPC VRT first: Orthorectify needs the raster with RPCs.</source>
         <translation>Először készítse el az RPC VRT-t: az ortorektifikáláshoz RPC-s raszter kell.</translation>
+    </message>
+    <message>
+        <source>Geoid of orthometric heights: a grid (egm96_15.gtx) or a vertical CRS</source>
+        <translation>Az ortometrikus magasságok geoidja: rácsfájl (egm96_15.gtx) vagy magassági koordináta-rendszer</translation>
     </message>
     <message>
         <source>Georeferencer points (*.points);;CSV (*.csv)</source>
@@ -927,6 +867,10 @@
         <translation>Illesztőpont elhelyezése a képen</translation>
     </message>
     <message>
+        <source>Place GCPs (pixel, ground and height): the RPC's residuals show from the first one.</source>
+        <translation>Helyezzen el illesztőpontokat (képpont, terep és magasság): az RPC maradék ellentmondásai már az elsőtől látszanak.</translation>
+    </message>
+    <message>
         <source>Place at least 3 GCPs.</source>
         <translation>Helyezzen el legalább 3 illesztőpontot.</translation>
     </message>
@@ -943,6 +887,10 @@
         <translation type="obsolete">RPC Ortho</translation>
     </message>
     <message>
+        <source>RPC as given: RMS {px:.2f} px ({m:.2f} m) on {n} GCPs</source>
+        <translation>Az eredeti RPC: RMS {px:.2f} px ({m:.2f} m) {n} illesztőponton</translation>
+    </message>
+    <message>
         <source>Recenter on {id}</source>
         <translation>Középre: {id}</translation>
     </message>
@@ -953,6 +901,10 @@
     <message>
         <source>Redo (Ctrl+Shift+Z)</source>
         <translation>Újra (Ctrl+Shift+Z)</translation>
+    </message>
+    <message>
+        <source>Refine RPC</source>
+        <translation>RPC pontosítása</translation>
     </message>
     <message>
         <source>Rename GCP</source>
@@ -1007,6 +959,14 @@
         <translation>FIGYELEM: a sík vetületi rendszer ezt a képet legfeljebb {m:.2f} m = {gsd:.2f} GSD hibával helyezi el</translation>
     </message>
     <message>
+        <source>What the GCP heights are; RPC heights are ellipsoidal</source>
+        <translation>Milyen magasságok az illesztőpontokéi; az RPC magasságai ellipszoidiak</translation>
+    </message>
+    <message>
+        <source>Write the refined RPC as &lt;scene&gt;_refined.vrt with its report</source>
+        <translation>A pontosított RPC kiírása &lt;kép&gt;_refined.vrt néven, jelentéssel</translation>
+    </message>
+    <message>
         <source>X (m)</source>
         <translation>X (m)</translation>
     </message>
@@ -1035,12 +995,20 @@
         <translation>egy 4. illesztőpontot</translation>
     </message>
     <message>
+        <source>affine</source>
+        <translation>affin</translation>
+    </message>
+    <message>
         <source>cancelled or stopped without a message (see the log)</source>
         <translation>megszakítva vagy üzenet nélkül leállt (lásd a naplót)</translation>
     </message>
     <message>
         <source>check points RMS {m:.3f} m</source>
         <translation>ellenőrző pontok RMS {m:.3f} m</translation>
+    </message>
+    <message>
+        <source>check points RMS {px:.2f} px ({m:.2f} m)</source>
+        <translation>ellenőrző pontok RMS {px:.2f} px ({m:.2f} m)</translation>
     </message>
     <message>
         <source>col (px)</source>
@@ -1055,12 +1023,44 @@
         <translation>dY (m)</translation>
     </message>
     <message>
+        <source>ellipsoidal heights</source>
+        <translation>ellipszoidi magasságok</translation>
+    </message>
+    <message>
         <source>expected</source>
         <translation>várható</translation>
     </message>
     <message>
+        <source>leave-one-out RMS {px:.2f} px ({m:.2f} m)</source>
+        <translation>egy-pont-kihagyásos RMS {px:.2f} px ({m:.2f} m)</translation>
+    </message>
+    <message>
+        <source>not refined: {error}</source>
+        <translation>nincs pontosítva: {error}</translation>
+    </message>
+    <message>
+        <source>not used (outside the image or the RPC's validity box): {ids}</source>
+        <translation>nincs felhasználva (a képen vagy az RPC érvényességi tartományán kívül): {ids}</translation>
+    </message>
+    <message>
+        <source>orthometric heights</source>
+        <translation>ortometrikus magasságok</translation>
+    </message>
+    <message>
+        <source>refined ({model}): RMS {px:.2f} px</source>
+        <translation>pontosítva ({model}): RMS {px:.2f} px</translation>
+    </message>
+    <message>
         <source>row (px)</source>
         <translation>sor (px)</translation>
+    </message>
+    <message>
+        <source>shift</source>
+        <translation>eltolás</translation>
+    </message>
+    <message>
+        <source>shift and drift</source>
+        <translation>eltolás és sodródás</translation>
     </message>
     <message>
         <source>suspect: {ids}</source>
@@ -1093,6 +1093,10 @@
     <message>
         <source>|v| (px)</source>
         <translation>|v| (px)</translation>
+    </message>
+    <message>
+        <source>σ0 {s0:.2f} px</source>
+        <translation>σ0 {s0:.2f} px</translation>
     </message>
 </context>
 <context>

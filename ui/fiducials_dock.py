@@ -10,6 +10,7 @@ project beside the scan.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import os
@@ -79,6 +80,9 @@ def check_film_mm(xi: float, eta: float, what: str) -> None:
         )
 
 
+DIGITAL_KEYS = ("pixel_size_um", "principal_point_px", "lens")  # the camera state's version-2 fields
+
+
 def camera_state_from_json(doc) -> dict:
     """The dock's camera state from a parsed camera file, read by the same rules as the CAMERA
     file of Generate RPC VRT (``core.project.document.camera_from_json_dict``): the dock's camera library
@@ -104,8 +108,15 @@ def camera_state_from_json(doc) -> dict:
         raise CameraFileError(str(e)) from None
     for k, (xi, eta) in cam.fiducials_mm.items():
         check_film_mm(xi, eta, tr("Mark {id}").format(id=k))
+    if cam.sensor_size_mm is not None:
+        raise CameraFileError(
+            tr("sensor_size_mm: the dock takes the pixel pitch; give pixel_size_um (µm) instead.")
+        )
     dist = cam.distortion
     return {
+        "pixel_size_um": cam.pixel_size_um,
+        "principal_point_px": None if cam.principal_point_px is None else list(cam.principal_point_px),
+        "lens": None if cam.lens is None else dataclasses.asdict(cam.lens),
         "name": cam.name,
         "focal_mm": float(cam.focal_mm),
         "principal_point_mm": [float(v) for v in cam.principal_point_mm],
@@ -793,7 +804,10 @@ class FiducialsDock(ScanDockMixin, QDockWidget, FORM_CLASS):
         os.makedirs(camera_library_dir(), exist_ok=True)
         safe = "".join(c if c.isalnum() or c in "-_. " else "_" for c in name).strip()
         path = os.path.join(camera_library_dir(), safe + ".json")
-        text = json.dumps(dict(cam, name=name), indent=1, ensure_ascii=False)
+        data = {k: v for k, v in dict(cam, name=name).items() if v is not None or k not in DIGITAL_KEYS}
+        if data.get("principal_point_px") is not None:  # a digital camera's principal point in pixels
+            data.pop("principal_point_mm", None)
+        text = json.dumps(data, indent=1, ensure_ascii=False)
         tmp = os.path.join(camera_library_dir(), f".{safe}.json.{os.getpid()}.tmp")
         try:
             with open(tmp, "w", encoding="utf-8") as f:

@@ -79,3 +79,34 @@ def test_bad_principal_point_and_numbers_are_named(make_docks, scan):
     fid.k2Edit.setText("1e-4x")
     fid.k2Edit.editingFinished.emit()
     assert "k2 is not a number: 1e-4x" in fid.overviewLabel.text()
+
+
+def test_digital_camera_in_the_camera_library(make_docks, scan, tmp_path, monkeypatch):
+    monkeypatch.setenv("RPC_ORTHO_CAMERA_LIBRARY", str(tmp_path / "cameras"))
+    session, stack, fid, gcp = make_docks(shown=False)
+    fid.open_scan(scan)
+    session.crs = df.CRS
+    _enter(fid)
+    fid.ppPixelCheck.setChecked(True)
+    fid.ppColSpin.setValue(390.5)
+    fid.ppRowSpin.setValue(690.25)
+    fid.ppColSpin.editingFinished.emit()
+    fid.cameraNameEdit.setText("DMC-like")
+    fid._on_camera_field()
+    saved = dict(session.camera)
+    path = fid.save_camera()
+    doc = json.loads(open(path, encoding="utf-8").read())
+    assert doc["pixel_size_um"] == 120.0 and doc["principal_point_px"] == [390.5, 690.25]
+    assert "principal_point_mm" not in doc and doc["lens"]["k1"] == df.K1
+    fid._camera_edit("reset", lambda s: s.__setitem__("camera", {"focal_mm": 152.0, "fiducials_mm": {}}))
+    assert fid.load_camera(path)
+    for k in ("pixel_size_um", "principal_point_px", "lens", "focal_mm"):
+        assert session.camera[k] == saved[k], k
+    # a film camera's library file has none of the digital keys (older plugins read it)
+    fid._camera_edit(
+        "film", lambda s: s["camera"].update(pixel_size_um=None, principal_point_px=None, lens=None)
+    )
+    fid.cameraNameEdit.setText("film")
+    fid._on_camera_field()
+    film = json.loads(open(fid.save_camera(), encoding="utf-8").read())
+    assert not {"pixel_size_um", "principal_point_px", "lens"} & set(film)
