@@ -194,3 +194,70 @@ def test_qgis_process_runs_it(scene, tmp_path):
     res = out["results"]
     assert os.path.exists(res["OUTPUT"]) and res["OUTPUT"].endswith("scene_refined.vrt")
     assert res["RMS_AFTER_PX"] < res["RMS_BEFORE_PX"]
+
+
+def test_in_a_model_refine_then_orthorectify(provider_loaded, scene):
+    """A Processing model: Refine RPC's OUTPUT feeds Orthorectify's INPUT unchanged."""
+    import processing
+    from qgis.core import (
+        QgsApplication,
+        QgsProcessingModelAlgorithm,
+        QgsProcessingModelChildAlgorithm,
+        QgsProcessingModelOutput,
+        QgsProcessingModelParameter,
+        QgsProcessingParameterFile,
+        QgsProcessingParameterRasterLayer,
+    )
+    from qgis.core import QgsProcessingModelChildParameterSource as Src
+
+    m = QgsProcessingModelAlgorithm("refine and ortho", "test")
+    for p in (
+        QgsProcessingParameterRasterLayer("RASTER", "RPC raster"),
+        QgsProcessingParameterFile("GCPS", "GCPs"),
+        QgsProcessingParameterRasterLayer("DEM", "DEM"),
+    ):
+        m.addModelParameter(p, QgsProcessingModelParameter(p.name()))
+    refine = QgsProcessingModelChildAlgorithm("rpcortho:refinerpc")
+    refine.setChildId("refine")
+    refine.addParameterSources("INPUT", [Src.fromModelParameter("RASTER")])
+    refine.addParameterSources("GCPS", [Src.fromModelParameter("GCPS")])
+    refine.addParameterSources("GCP_CRS", [Src.fromStaticValue(UTM)])
+    refine.addParameterSources("HEIGHTS", [Src.fromStaticValue(1)])
+    refine.addParameterSources("MODEL", [Src.fromStaticValue(2)])
+    ortho = QgsProcessingModelChildAlgorithm("rpcortho:orthorectify")
+    ortho.setChildId("ortho")
+    ortho.addParameterSources("INPUT", [Src.fromChildOutput("refine", "OUTPUT")])
+    ortho.addParameterSources("DEM", [Src.fromModelParameter("DEM")])
+    ortho.addParameterSources("TARGET_CRS", [Src.fromStaticValue(UTM)])
+    ortho.addParameterSources("RESOLUTION", [Src.fromStaticValue(50.0)])
+    ortho.addParameterSources("DEM_HEIGHTS", [Src.fromStaticValue(1)])
+    out = QgsProcessingModelOutput("ortho_out", "Orthophoto")
+    out.setChildOutputName("OUTPUT")
+    ortho.setModelOutputs({"ortho_out": out})
+    for child in (refine, ortho):  # every other parameter at its default, as the modeler sets them
+        alg = QgsApplication.processingRegistry().algorithmById(child.algorithmId())
+        for p in alg.parameterDefinitions():
+            if not p.isDestination() and p.name() not in child.parameterSources():
+                child.addParameterSources(p.name(), [Src.fromStaticValue(p.defaultValue())])
+    m.addChildAlgorithm(refine)
+    m.addChildAlgorithm(ortho)
+    m.updateDestinationParameters()
+    ok, errors = m.validate()
+    assert ok, errors
+    dem = os.path.join(scene["folder"], "dem_model.tif")
+    ds = gdal.GetDriverByName("GTiff").Create(dem, 400, 300, 1, gdal.GDT_Float32)
+    cx, cy = transformer("EPSG:4326", UTM).transform(scene["rpc"].long_off, scene["rpc"].lat_off)
+    ds.SetGeoTransform((cx - 20000.0, 100.0, 0.0, cy + 15000.0, 0.0, -100.0))
+    srs = osr.SpatialReference()
+    srs.SetFromUserInput(UTM)
+    ds.SetProjection(srs.ExportToWkt())
+    ds.GetRasterBand(1).Fill(500.0)
+    ds = None
+    target = os.path.join(scene["folder"], "model_ortho.tif")
+    res = processing.run(
+        m, {"RASTER": scene["raster"], "GCPS": scene["csv"], "DEM": dem, "ortho:ortho_out": target}
+    )
+    assert os.path.exists(target) and res["ortho:ortho_out"] == target
+    o = gdal.Open(target)  # the intermediate refined VRT went to Processing's temporary folder
+    assert o.GetRasterBand(1).ReadAsArray().max() > 0
+    o = None
