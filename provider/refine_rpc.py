@@ -142,6 +142,8 @@ class RefineRpcAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
         return RefineRpcAlgorithm()
 
     def initAlgorithm(self, config=None):
+        """Long because it declares the 20 parameters and 7 outputs one after the other."""
+
         def add(param, help_text, advanced=False):
             param.setHelp(help_text)
             if advanced:
@@ -330,6 +332,7 @@ class RefineRpcAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
 
     # ------------------------------------------------------------------ run
     def processAlgorithm(self, parameters, context, feedback):
+        """Long because it reads the parameters, runs the refinement and reports, in that order."""
         from ..core import files
         from ..core import project as pj
         from ..core import report as rp
