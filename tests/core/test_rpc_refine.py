@@ -60,7 +60,7 @@ def test_correction_recovered_within_3_sigma_and_check_points_at_noise_level(ven
     ≤ 1.2 × the noise; σ0 and the leave-one-out RMS at the noise level too."""
     rng = np.random.default_rng(17)
     corr = truth(model)
-    inside, n_par = 0, 0
+    inside, n_par, joint = 0, 0, 0
     chk2, loo2, s02, before2 = [], [], [], []
     for _ in range(200):
         lon, lat, h, col, row = gcps(vendor_rpc, corr, 32, rng)
@@ -68,7 +68,9 @@ def test_correction_recovered_within_3_sigma_and_check_points_at_noise_level(ven
         res = refine_rpc(vendor_rpc, lon, lat, h, col, row, model, check_mask=check, width=W, height=H)
         val, std = estimated(res)
         assert len(val) == N_PARAMS[model] and np.all(std > 0)
-        inside += int(np.sum(np.abs(val - true_values(model)) <= 3 * std))
+        ok = np.abs(val - true_values(model)) <= 3 * std
+        inside += int(np.sum(ok))
+        joint += bool(np.all(ok))
         n_par += len(val)
         chk2.append(res.check_rms_after_px**2 / 2)  # per coordinate
         before2.append(res.check_rms_before_px**2 / 2)
@@ -76,9 +78,11 @@ def test_correction_recovered_within_3_sigma_and_check_points_at_noise_level(ven
         s02.append(res.sigma0_px**2)
     frac = inside / n_par
     chk = math.sqrt(np.mean(chk2))
-    print(f"{model}: {100 * frac:.1f} % of parameters within 3σ; check RMS {chk:.3f} px/coord "
-          f"(before {math.sqrt(np.mean(before2)):.2f}), LOO {math.sqrt(np.mean(loo2)):.3f}, "
-          f"σ0 {math.sqrt(np.mean(s02)):.3f} px")  # fmt: skip
+    print(
+        f"{model}: {100 * frac:.1f} % of parameters within 3σ ({joint / 2:.1f} % of trials with all of "
+        f"them); check RMS {chk:.3f} px/coord (before {math.sqrt(np.mean(before2)):.2f}), "
+        f"LOO {math.sqrt(np.mean(loo2)):.3f}, σ0 {math.sqrt(np.mean(s02)):.3f} px"
+    )
     assert frac >= 0.98
     assert chk <= 1.2 * NOISE_PX
     assert math.sqrt(np.mean(before2)) > 5 * NOISE_PX  # the bias was there to remove
