@@ -30,22 +30,43 @@ MIN_MATCHES = 6  # below this a consensus of 4-parameter fields is no test at al
 @dataclass
 class Consistency:
     """inliers: bool (N,); residual_px: (N,) distance from the consensus field (scan px);
-    rms_px: RMS residual of the inliers; field_px: (N, 2) the fitted model error at each match."""
+    rms_px: RMS residual of the inliers; field_px: (N, 2) the fitted model error at each match;
+    coef (4, 2) and norm (the (mean, scale) of col, row, h) give the field anywhere (`predict`)."""
 
     inliers: np.ndarray
     residual_px: np.ndarray
     rms_px: float
     field_px: np.ndarray
     tested: bool
+    coef: np.ndarray | None = None
+    norm: tuple | None = None
+
+    def predict(self, col, row, h) -> tuple[np.ndarray, np.ndarray]:
+        """The consensus model error (dcol, drow) px at (col, row, h); zero without a consensus."""
+        col, row, h = np.broadcast_arrays(
+            np.asarray(col, float), np.asarray(row, float), np.asarray(h, float)
+        )
+        if self.coef is None:
+            return np.zeros(col.shape), np.zeros(col.shape)
+        a = _apply_norm(self.norm, col.ravel(), row.ravel(), h.ravel())
+        d = a @ self.coef
+        return d[:, 0].reshape(col.shape), d[:, 1].reshape(col.shape)
 
 
-def _design(col, row, h) -> np.ndarray:
-    def norm(v):
+def _norm_of(col, row, h) -> tuple:
+    out = []
+    for v in (col, row, h):
         v = np.asarray(v, float)
         s = v.std()
-        return (v - v.mean()) / (s if s > 0 else 1.0)
+        out.append((float(v.mean()), float(s) if s > 0 else 1.0))
+    return tuple(out)
 
-    return np.column_stack([np.ones(len(col)), norm(col), norm(row), norm(h)])
+
+def _apply_norm(norm, col, row, h) -> np.ndarray:
+    cols = [np.ones(len(col))]
+    for v, (m, s) in zip((col, row, h), norm):
+        cols.append((np.asarray(v, float) - m) / s)
+    return np.column_stack(cols)
 
 
 def _fit(a: np.ndarray, d: np.ndarray, idx: np.ndarray) -> np.ndarray | None:
@@ -75,7 +96,8 @@ def consistent_matches(
     if n < MIN_MATCHES:
         return Consistency(np.zeros(n, bool), np.full(n, np.nan), float("nan"), np.zeros((n, 2)), False)
     d = matched_px - model_px
-    a = _design(model_px[:, 0], model_px[:, 1], h)
+    norm = _norm_of(model_px[:, 0], model_px[:, 1], h)
+    a = _apply_norm(norm, model_px[:, 0], model_px[:, 1], h)
     rng = np.random.default_rng(seed)
     best = np.zeros(n, bool)
     best_cost = np.inf
@@ -103,4 +125,4 @@ def consistent_matches(
     field = a @ coef
     r = np.hypot(*(d - field).T)
     rms = float(np.sqrt(np.mean(r[best] ** 2))) if best.any() else float("nan")
-    return Consistency(best, r, rms, field, True)
+    return Consistency(best, r, rms, field, True, coef, norm)

@@ -62,6 +62,8 @@ class MatchOptions:
     edge_margin_px: float | None = None
     max_refinements: int = 6
     min_strength_fraction: float = 0.1  # of the candidates' median corner strength
+    coarse_factor: float = 4.0  # a first pass at this × the GSD corrects a rough model (1: none)
+    min_coarse_matches: int = 10  # consistent coarse matches needed to apply its correction
 
 
 @dataclass
@@ -100,6 +102,9 @@ class MatchResult:
     scan_gsd_m: float = float("nan")
     reference_pixel_m: float = float("nan")
     consistency_rms_px: float = float("nan")
+    coarse: dict = field(
+        default_factory=dict
+    )  # the coarse pass: gsd_m, matched, consistent, applied, median_shift_px
 
     def summary(self) -> str:
         """One line with units: what was tried, what passed, why the others did not."""
@@ -115,6 +120,12 @@ class MatchResult:
             f"; matching at {self.gsd_m:.2f} m GSD (scan {self.scan_gsd_m:.2f} m, "
             f"reference {self.reference_pixel_m:.2f} m)"
         )
+        k = self.coarse
+        if k.get("applied"):
+            text += (
+                f"; a coarse pass at {k['gsd_m']:.1f} m corrected the model by "
+                f"{k['median_shift_px']:.1f} px (median of {k['consistent']} matches)"
+            )
         return text + (f"; rejected: {why}" if why else "")
 
 
@@ -135,6 +146,7 @@ class _Geometry:
         self.to_geo, self.from_geo, self.to_dem = mk(ref, geo), mk(geo, ref), mk(ref, demc)
         self.dem = dem
         self.dem_sampler: GridSampler | None = None
+        self.scan_gsd = 1.0  # m per scan pixel (set once known): the sampling step of _render
 
     def load_dem(self, bounds) -> None:
         x0, y0, x1, y1 = bounds
@@ -153,13 +165,15 @@ class _Geometry:
         dx, dy = self.to_dem.transform(np.asarray(x, float), np.asarray(y, float))
         return self.dem_sampler(dx, dy)
 
-    def to_pixel(self, x, y, z=None):
-        """(col, row, z) of ground (x, y) at the DEM height (or `z`); NaN off the DEM."""
+    def to_pixel(self, x, y, z=None, original: bool = False):
+        """(col, row, z) of ground (x, y) at the DEM height (or `z`); NaN off the DEM. original:
+        through the caller's model, without the coarse pass's correction."""
         x, y = np.asarray(x, float), np.asarray(y, float)
         z = self.height(x, y) if z is None else np.asarray(z, float)
         lon, lat = self.to_geo.transform(x, y)
         h = z if self.geoid is None else self.geoid.orthometric_to_ellipsoidal(lon, lat, z)
-        col, row = self.sensor.ground_to_pixel(lon, lat, h)
+        sensor = getattr(self.sensor, "base", self.sensor) if original else self.sensor
+        col, row = sensor.ground_to_pixel(lon, lat, h)
         return np.asarray(col, float), np.asarray(row, float), z
 
     def to_ground(self, col, row, h):
@@ -207,7 +221,7 @@ class _Feature:
     strength: float
 
 
-def _cell_features(ref: GeoRaster, bounds, opt: MatchOptions, gsd: float, progress) -> list[_Feature]:
+def _cell_features(ref: GeoRaster, bounds, opt: MatchOptions, gsd: float, progress, span) -> list[_Feature]:
     """The strongest two-directional feature of each grid cell (with its template), or none."""
     from scipy import ndimage
 
@@ -217,7 +231,7 @@ def _cell_features(ref: GeoRaster, bounds, opt: MatchOptions, gsd: float, progre
     out = []
     for j in range(n):
         for i in range(n):
-            _tick(progress, 0.05 + 0.25 * (j * n + i) / n**2, "Choosing feature points")
+            _tick(progress, span[0] + (span[1] - span[0]) * (j * n + i) / n**2, "Choosing feature points")
             cx0, cx1 = x0 + (x1 - x0) * i / n, x0 + (x1 - x0) * (i + 1) / n
             cy0, cy1 = y0 + (y1 - y0) * j / n, y0 + (y1 - y0) * (j + 1) / n
             m = (h + 2) * gsd
@@ -258,7 +272,7 @@ def _render(scan: ScanReader, geom: _Geometry, x, y, half: int, gsd: float, shif
     o = np.arange(-half, half + 1, dtype=float)
     gx, gy = np.meshgrid(x + (o + shift[0]) * gsd, y - (o + shift[1]) * gsd)
     col, row, _ = geom.to_pixel(gx, gy)
-    return scan.sample(col, row)
+    return scan.sample(col, row, step=gsd / geom.scan_gsd)
 
 
 def _match_one(scan, geom, f: _Feature, opt: MatchOptions, gsd: float):
@@ -331,6 +345,83 @@ def _candidates(geom, scan, feats, opt, gsd, scan_gsd, existing):
     return keep, rej
 
 
+def _match_pass(geom, scan, ref, bounds, opt, gsd, existing_px, result, progress, span):
+    """Features, their candidates and matches at one GSD: (features, matched [(proposal, model
+    col, model row)], rejected counts); rejected points appended to `result.rejected`."""
+    a, b = span
+    feats = _cell_features(ref, bounds, opt, gsd, progress, (a, a + 0.3 * (b - a)))
+    cands, rejected = _candidates(geom, scan, feats, opt, gsd, geom.scan_gsd, existing_px)
+    matched = []
+    for n, (f, col, row, z) in enumerate(cands):
+        _tick(progress, a + (b - a) * (0.3 + 0.7 * n / max(len(cands), 1)), "Matching")
+        m, reason = _match_one(scan, geom, f, opt, gsd)
+        if m is None:
+            rejected[reason] = rejected.get(reason, 0) + 1
+            result.rejected.append(ProposedGcp("", col, row, f.x, f.y, z, strength=f.strength, reason=reason))
+            continue
+        d, score, margin = m
+        mc, mr, _ = geom.to_pixel(f.x + d[0] * gsd, f.y - d[1] * gsd)
+        p = ProposedGcp("", float(mc), float(mr), f.x, f.y, z, score, margin, strength=f.strength)
+        c0, r0, _ = geom.to_pixel(f.x, f.y, z, original=True)
+        p.model_shift_px = math.hypot(float(mc) - float(c0), float(mr) - float(r0))
+        matched.append((p, col, row))
+    return feats, matched, rejected
+
+
+class _CorrectedSensor:
+    """A sensor model plus a smooth pixel correction (the coarse pass's consensus field)."""
+
+    def __init__(self, base, field):
+        self.base, self.field = base, field
+
+    @property
+    def width(self) -> int:
+        return self.base.width
+
+    @property
+    def height(self) -> int:
+        return self.base.height
+
+    def ground_to_pixel(self, lon, lat, h):
+        col, row = self.base.ground_to_pixel(lon, lat, h)
+        dc, dr = self.field.predict(col, row, h)
+        return np.asarray(col) + dc, np.asarray(row) + dr
+
+    def pixel_to_ground(self, col, row, h):
+        c, r = np.asarray(col, float), np.asarray(row, float)
+        for _ in range(4):  # col = c + field(c): a fixed point (the field's slopes are ≪ 1)
+            dc, dr = self.field.predict(c, r, h)
+            c, r = np.asarray(col, float) - dc, np.asarray(row, float) - dr
+        return self.base.pixel_to_ground(c, r, h)
+
+
+def _coarse_correction(geom, scan, ref, bounds, opt, gsd, result, progress) -> None:
+    """A first pass at `gsd` (coarser: its search covers `coarse_factor` × more ground); if at
+    least `min_coarse_matches` of its matches agree on a model-error field, the model is
+    corrected by it for the fine pass (`result.coarse` records what happened)."""
+    scratch = MatchResult()
+    _, matched, _ = _match_pass(geom, scan, ref, bounds, opt, gsd, (), scratch, progress, (0.02, 0.35))
+    tol = opt.consistency_tol_px * gsd / geom.scan_gsd
+    cons = consistent_matches(
+        [(c, r) for _, c, r in matched],
+        [(p.col, p.row) for p, _, _ in matched],
+        [p.z for p, _, _ in matched],
+        tol,
+    )
+    n = int(cons.inliers.sum())
+    shift = float(np.median(np.hypot(*cons.field_px[cons.inliers].T))) if n else 0.0
+    applied = cons.tested and n >= opt.min_coarse_matches
+    if applied:
+        geom.sensor = _CorrectedSensor(geom.sensor, cons)
+    result.coarse = {
+        "gsd_m": gsd,
+        "matched": len(matched),
+        "consistent": n,
+        "applied": applied,
+        "median_shift_px": shift,
+    }
+
+
 def _sort_out(result: MatchResult, matched, rejected: dict, tol_px: float) -> None:
     """The RANSAC test over the matches: inliers become the proposals (ids M1, M2, …), the rest
     rejected with their reason."""
@@ -385,22 +476,13 @@ def propose_gcps(
     scan_gsd = _scan_gsd(geom, 0.5 * (hmin + hmax))
     ref_px = math.sqrt(ref.pixel[0] * ref.pixel[1])
     gsd = opt.gsd_m or max(scan_gsd, ref_px)
-    feats = _cell_features(ref, bounds, opt, gsd, progress)
-    cands, rejected = _candidates(geom, scan, feats, opt, gsd, scan_gsd, existing_px)
+    geom.scan_gsd = scan_gsd
     result = MatchResult(gsd_m=gsd, scan_gsd_m=scan_gsd, reference_pixel_m=ref_px)
-    matched = []
-    for n, (f, col, row, z) in enumerate(cands):
-        _tick(progress, 0.3 + 0.65 * n / max(len(cands), 1), "Matching")
-        m, reason = _match_one(scan, geom, f, opt, gsd)
-        if m is None:
-            rejected[reason] = rejected.get(reason, 0) + 1
-            result.rejected.append(ProposedGcp("", col, row, f.x, f.y, z, strength=f.strength, reason=reason))
-            continue
-        d, score, margin = m
-        mc, mr, _ = geom.to_pixel(f.x + d[0] * gsd, f.y - d[1] * gsd)
-        p = ProposedGcp("", float(mc), float(mr), f.x, f.y, z, score, margin, strength=f.strength)
-        p.model_shift_px = math.hypot(float(mc) - col, float(mr) - row)
-        matched.append((p, col, row))
+    if opt.coarse_factor > 1:
+        _coarse_correction(geom, scan, ref, bounds, opt, gsd * opt.coarse_factor, result, progress)
+    feats, matched, rejected = _match_pass(
+        geom, scan, ref, bounds, opt, gsd, existing_px, result, progress, (0.35, 0.95)
+    )
     _tick(progress, 0.95, "Testing consistency")
     _sort_out(result, matched, rejected, opt.consistency_tol_px * max(1.0, gsd / scan_gsd))
     _to_ground = pyproj.Transformer.from_crs(

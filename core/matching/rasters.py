@@ -114,19 +114,28 @@ class ScanReader:
         self.ds = _open(path, "scan")
         self.width, self.height = self.ds.RasterXSize, self.ds.RasterYSize
 
-    def sample(self, col, row) -> np.ndarray:
-        """Grey values at GDAL pixel coordinates; NaN off the scan or for NaN coordinates."""
+    def sample(self, col, row, step: float = 1.0) -> np.ndarray:
+        """Grey values at GDAL pixel coordinates; NaN off the scan or for NaN coordinates.
+
+        step: the spacing of the points in scan pixels; from 2 on, the window is first averaged
+        over blocks of int(step)² pixels (GDAL average), so that coarse sampling does not alias."""
         col = np.asarray(col, float)
         row = np.asarray(row, float)
         ok = np.isfinite(col) & np.isfinite(row)
         out = np.full(col.shape, np.nan)
         if not ok.any():
             return out
-        c0 = max(0, int(np.floor(col[ok].min() - 1)))
-        r0 = max(0, int(np.floor(row[ok].min() - 1)))
-        c1 = min(self.width, int(np.ceil(col[ok].max() + 1)))
-        r1 = min(self.height, int(np.ceil(row[ok].max() + 1)))
-        if c1 - c0 < 2 or r1 - r0 < 2:
+        f = max(1, int(step))
+        c0 = max(0, int(np.floor(col[ok].min() - f)))
+        r0 = max(0, int(np.floor(row[ok].min() - f)))
+        c1 = min(self.width, int(np.ceil(col[ok].max() + f)))
+        r1 = min(self.height, int(np.ceil(row[ok].max() + f)))
+        if c1 - c0 < 2 * f or r1 - r0 < 2 * f:
             return out
-        arr = _read_grey(self.ds, "scan", self.path, c0, r0, c1 - c0, r1 - r0)
-        return bilinear(arr, col, row, c0, r0)
+        if f == 1:
+            arr = _read_grey(self.ds, "scan", self.path, c0, r0, c1 - c0, r1 - r0)
+            return bilinear(arr, col, row, c0, r0)
+        bx, by = max(2, (c1 - c0) // f), max(2, (r1 - r0) // f)
+        arr = _read_grey(self.ds, "scan", self.path, c0, r0, c1 - c0, r1 - r0, bx, by)
+        sx, sy = (c1 - c0) / bx, (r1 - r0) / by
+        return bilinear(arr, (col - c0) / sx, (row - r0) / sy)

@@ -220,3 +220,36 @@ def test_a_reference_in_another_projected_crs_gives_proposals_in_the_object_crs(
     assert len(res.proposals) >= 20
     assert float(np.sqrt(np.mean(err_m**2))) / scene.gsd_m <= 0.5
     assert err_px.max() < 1.0
+
+
+@pytest.mark.parametrize(("shift_m", "kappa_deg"), [(25.0, 0.2), (50.0, 0.5)])
+def test_a_rough_orientation_is_corrected_by_the_coarse_pass(matching_scene, shift_m, kappa_deg):
+    """An approximate orientation (projection centre off by `shift_m` east, half of it south and
+    `shift_m` up, κ by `kappa_deg`: the model misplaces points by ≈ 15–30 px, beyond the fine
+    search): the coarse pass finds the model's error field, the fine pass then matches as well
+    as from the resection. Without the coarse pass (coarse_factor=1) it fails."""
+    from core.frame.exterior import ExteriorOrientation
+    from core.frame.sensor import FrameSensor
+
+    scene, paths, _, three, _, _ = matching_scene
+    sol = solve_project(three)
+    photo = copy.deepcopy(sol.photo)
+    e = photo.exterior
+    photo.exterior = ExteriorOrientation(
+        e.x0 + shift_m, e.y0 - shift_m / 2, e.z0 + shift_m, e.omega, e.phi, e.kappa + math.radians(kappa_deg)
+    )
+    rough = FrameSensor(photo, sol.frame)
+    res = propose_gcps(rough, paths["scan"], paths["reference"], paths["dem"], ground_crs=scene.crs)
+    err_px, err_m = _errors(scene, res.proposals)
+    shift = np.median([p.model_shift_px for p in res.proposals])
+    print(
+        f"\n{shift_m} m, {kappa_deg}°: model off by {shift:.1f} px (median); {res.summary()}; "
+        f"ground error RMS {np.sqrt(np.mean(err_m**2)) / scene.gsd_m:.3f} GSD"
+    )
+    assert res.coarse["applied"] and shift > 12
+    assert len(res.proposals) >= 20
+    assert float(np.sqrt(np.mean(err_m**2))) / scene.gsd_m <= 0.5 and err_px.max() < 1.0
+    fine_only = propose_gcps(
+        rough, paths["scan"], paths["reference"], paths["dem"], options=MatchOptions(coarse_factor=1)
+    )
+    assert len(fine_only.proposals) < 20
