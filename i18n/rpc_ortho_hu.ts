@@ -404,6 +404,18 @@
         <translation>A kép {deg}°-kal elforgatva és tükrözve</translation>
     </message>
     <message>
+        <source>Sensor height (mm): the pitch is height / image rows</source>
+        <translation>Érzékelő magassága (mm): a pixelméret = magasság / képsorok száma</translation>
+    </message>
+    <message>
+        <source>Sensor size</source>
+        <translation>Érzékelőméret</translation>
+    </message>
+    <message>
+        <source>Sensor width (mm): the pitch is width / image columns</source>
+        <translation>Érzékelő szélessége (mm): a pixelméret = szélesség / képoszlopok száma</translation>
+    </message>
+    <message>
         <source>Similarity (4 parameters)</source>
         <translation>Hasonlósági (4 paraméter)</translation>
     </message>
@@ -593,7 +605,7 @@
     </message>
     <message>
         <source>sensor_size_mm: the dock takes the pixel pitch; give pixel_size_um (µm) instead.</source>
-        <translation>sensor_size_mm: a panel a pixelméretet kéri; adja meg helyette a pixel_size_um értéket (µm).</translation>
+        <translation type="obsolete">sensor_size_mm: a panel a pixelméretet kéri; adja meg helyette a pixel_size_um értéket (µm).</translation>
     </message>
     <message>
         <source>vη (µm)</source>

@@ -80,7 +80,12 @@ def check_film_mm(xi: float, eta: float, what: str) -> None:
         )
 
 
-DIGITAL_KEYS = ("pixel_size_um", "principal_point_px", "lens")  # the camera state's version-2 fields
+DIGITAL_KEYS = (
+    "pixel_size_um",
+    "sensor_size_mm",
+    "principal_point_px",
+    "lens",
+)  # the camera state's version-2 fields
 
 
 def camera_state_from_json(doc) -> dict:
@@ -108,13 +113,10 @@ def camera_state_from_json(doc) -> dict:
         raise CameraFileError(str(e)) from None
     for k, (xi, eta) in cam.fiducials_mm.items():
         check_film_mm(xi, eta, tr("Mark {id}").format(id=k))
-    if cam.sensor_size_mm is not None:
-        raise CameraFileError(
-            tr("sensor_size_mm: the dock takes the pixel pitch; give pixel_size_um (µm) instead.")
-        )
     dist = cam.distortion
     return {
         "pixel_size_um": cam.pixel_size_um,
+        "sensor_size_mm": None if cam.sensor_size_mm is None else list(cam.sensor_size_mm),
         "principal_point_px": None if cam.principal_point_px is None else list(cam.principal_point_px),
         "lens": None if cam.lens is None else dataclasses.asdict(cam.lens),
         "name": cam.name,

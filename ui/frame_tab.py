@@ -3,7 +3,8 @@ frame camera (pixel pitch, principal point in pixels, no fiducials), a Brown–C
 the OpenCV or photogrammetric convention, and a known exterior orientation.
 
 Every edit goes through the dock's undoable camera edit (`FiducialsDock._camera_edit`) on the
-session state: `camera["pixel_size_um"]`, `camera["principal_point_px"]`, `camera["lens"]`
+session state: `camera["pixel_size_um"]` or `camera["sensor_size_mm"]`, `camera["principal_point_px"]`,
+`camera["lens"]`
 and `exterior` (ui/session.py), which the session turns into the project file's version-2
 fields (core/project/frame_records.py).
 """
@@ -15,6 +16,7 @@ import math
 from qgis.PyQt.QtCore import QCoreApplication
 
 from .dock_base import parse_number
+from .session import is_digital
 
 
 def tr(text: str) -> str:
@@ -41,9 +43,10 @@ class FrameTab:
         self.eo_edits = (d.eoXEdit, d.eoYEdit, d.eoZEdit, d.angle1Edit, d.angle2Edit, d.angle3Edit)
         for w in (d.digitalCheck, d.ppPixelCheck, d.knownCheck):
             w.toggled.connect(self.on_edit)
-        for w in (d.lensCombo, d.senseCombo, d.conventionCombo):
+        for w in (d.sizeModeCombo, d.lensCombo, d.senseCombo, d.conventionCombo):
             w.currentIndexChanged.connect(self.on_edit)
-        for w in (d.pitchSpin, d.ppColSpin, d.ppRowSpin, *self.coefficient_edits, *self.eo_edits):
+        spins = (d.pitchSpin, d.sensorWSpin, d.sensorHSpin, d.ppColSpin, d.ppRowSpin)
+        for w in (*spins, *self.coefficient_edits, *self.eo_edits):
             w.editingFinished.connect(self.on_edit)
 
     # --- session → widgets -------------------------------------------------------
@@ -51,10 +54,14 @@ class FrameTab:
         """Show the session's values (the dock's `_updating` guard is set by the caller)."""
         d, s = self.dock, self.dock.session
         cam = s.camera
-        pitch = cam.get("pixel_size_um")
-        d.digitalCheck.setChecked(pitch is not None)
+        pitch, sensor = cam.get("pixel_size_um"), cam.get("sensor_size_mm")
+        d.digitalCheck.setChecked(is_digital(cam))
+        d.sizeModeCombo.setCurrentIndex(1 if pitch is None and sensor is not None else 0)
         if pitch is not None:
             d.pitchSpin.setValue(float(pitch))
+        if sensor is not None:
+            d.sensorWSpin.setValue(float(sensor[0]))
+            d.sensorHSpin.setValue(float(sensor[1]))
         pp = cam.get("principal_point_px")
         d.ppPixelCheck.setChecked(pp is not None)
         if pp is not None:
@@ -80,7 +87,13 @@ class FrameTab:
     def _enable(self) -> None:
         d = self.dock
         digital = d.digitalCheck.isChecked()
-        for w in (d.pitchSpin, d.ppPixelCheck):
+        by_size = d.sizeModeCombo.currentIndex() == 1
+        for w in (d.sizeModeCombo, d.ppPixelCheck):
+            w.setEnabled(digital)
+        d.pitchSpin.setVisible(not by_size)
+        d.pitchSpin.setEnabled(digital)
+        for w in (d.sensorWSpin, d.sensorHSpin):
+            w.setVisible(by_size)
             w.setEnabled(digital)
         for w in (d.ppColSpin, d.ppRowSpin):
             w.setEnabled(digital and d.ppPixelCheck.isChecked())
@@ -97,12 +110,12 @@ class FrameTab:
 
     def _status(self) -> str:
         s = self.dock.session
-        if s.camera.get("pixel_size_um") is None:
+        if not is_digital(s.camera):
             return ""
         if s.interior is None:
             return s.interior_error
         return tr("Digital camera: {w} × {h} px of {p:g} µm, no fiducials needed.").format(
-            w=s.width, h=s.height, p=float(s.camera["pixel_size_um"])
+            w=s.width, h=s.height, p=float(s.interior.pixel_size_um)
         )
 
     # --- widgets → session -------------------------------------------------------
@@ -123,9 +136,12 @@ class FrameTab:
         if d._updating:
             return
         self._enable()
-        camera = {"pixel_size_um": None, "principal_point_px": None, "lens": None}
+        camera = {"pixel_size_um": None, "sensor_size_mm": None, "principal_point_px": None, "lens": None}
         if d.digitalCheck.isChecked():
-            camera["pixel_size_um"] = d.pitchSpin.value()
+            if d.sizeModeCombo.currentIndex() == 1:
+                camera["sensor_size_mm"] = [d.sensorWSpin.value(), d.sensorHSpin.value()]
+            else:
+                camera["pixel_size_um"] = d.pitchSpin.value()
             if d.ppPixelCheck.isChecked():
                 camera["principal_point_px"] = [d.ppColSpin.value(), d.ppRowSpin.value()]
         convention = LENS_CONVENTIONS[d.lensCombo.currentIndex()]

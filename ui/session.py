@@ -45,9 +45,15 @@ def default_camera() -> dict:
         # a digital frame (no fiducials): pixel pitch (µm), principal point in GDAL pixels (or None:
         # principal_point_mm), Brown–Conrady lens {"convention", "sense", "k1".."p2"} or None
         "pixel_size_um": None,
+        "sensor_size_mm": None,  # instead of pixel_size_um: [width, height] mm
         "principal_point_px": None,
         "lens": None,
     }
+
+
+def is_digital(camera: dict) -> bool:
+    """A digital frame camera (pixel pitch or sensor size given): no fiducials."""
+    return camera.get("pixel_size_um") is not None or camera.get("sensor_size_mm") is not None
 
 
 class OrientationSession(QObject):
@@ -187,7 +193,8 @@ class OrientationSession(QObject):
                 sign=int(cam.get("distortion_sign", 1)),
             )
         lens = cam.get("lens")
-        digital = cam.get("pixel_size_um") is not None
+        digital = is_digital(cam)
+        sensor = cam.get("sensor_size_mm") if cam.get("pixel_size_um") is None else None
         camera = cp.CameraCalibration(
             focal_mm=float(cam["focal_mm"]),
             principal_point_mm=tuple(cam["principal_point_mm"]),
@@ -195,7 +202,8 @@ class OrientationSession(QObject):
             fiducials_mm={k: tuple(v) for k, v in cam.get("fiducials_mm", {}).items()},
             distortion=None if lens else distortion,
             name=cam.get("name", ""),
-            pixel_size_um=float(cam["pixel_size_um"]) if digital else None,
+            pixel_size_um=float(cam["pixel_size_um"]) if digital and not sensor else None,
+            sensor_size_mm=tuple(float(v) for v in sensor) if digital and sensor else None,
             principal_point_px=tuple(cam["principal_point_px"])
             if digital and cam.get("principal_point_px")
             else None,
@@ -263,6 +271,7 @@ class OrientationSession(QObject):
             "distortion_table": [] if dist is None else [[r, d] for r, d in zip(dist.r_mm, dist.delta_r_um)],
             "distortion_sign": 1 if dist is None else int(dist.sign),
             "pixel_size_um": cam.pixel_size_um,
+            "sensor_size_mm": None if cam.sensor_size_mm is None else list(cam.sensor_size_mm),
             "principal_point_px": None if cam.principal_point_px is None else list(cam.principal_point_px),
             "lens": None if cam.lens is None else dataclasses.asdict(cam.lens),
         }
@@ -414,7 +423,7 @@ class OrientationSession(QObject):
         known EO): the dock measures and refines its RPC instead of resecting a camera."""
         cam = self.camera
         return self.rpc is not None and not (
-            self.fiducials or cam.get("fiducials_mm") or cam.get("pixel_size_um") is not None or self.exterior
+            self.fiducials or cam.get("fiducials_mm") or is_digital(cam) or self.exterior
         )
 
     def recompute(self) -> None:
@@ -430,11 +439,14 @@ class OrientationSession(QObject):
             return
         ids, pixel, image = self.fiducial_arrays()
         need = 4 if self.io_model == "projective" else 3
-        if self.camera.get("pixel_size_um") is not None:  # a digital frame: no fiducials
+        if is_digital(self.camera):  # a digital frame: no fiducials
             try:
                 from ..core.frame import digital_interior
 
-                self.interior = digital_interior(self.width, self.height, float(self.camera["pixel_size_um"]))
+                pitch, sensor = self.camera.get("pixel_size_um"), self.camera.get("sensor_size_mm")
+                self.interior = digital_interior(
+                    self.width, self.height, pitch, None if pitch is not None else sensor
+                )
             except Exception as e:  # InputError names the field
                 self.interior_error = str(e)
         elif len(ids) < need:

@@ -110,3 +110,21 @@ def test_digital_camera_in_the_camera_library(make_docks, scan, tmp_path, monkey
     fid._on_camera_field()
     film = json.loads(open(fid.save_camera(), encoding="utf-8").read())
     assert not {"pixel_size_um", "principal_point_px", "lens"} & set(film)
+
+
+def test_sensor_size_instead_of_the_pixel_pitch(make_docks, scan):
+    session, stack, fid, gcp = make_docks(shown=False)
+    fid.open_scan(scan)
+    session.crs = df.CRS
+    _enter(fid)
+    fid.sizeModeCombo.setCurrentIndex(1)
+    fid.sensorWSpin.setValue(92.16)
+    fid.sensorHSpin.setValue(165.888)
+    fid.sensorHSpin.editingFinished.emit()
+    assert session.camera["pixel_size_um"] is None and session.camera["sensor_size_mm"] == [92.16, 165.888]
+    px, py = session.interior.pixel_size_um_xy
+    assert px == pytest.approx(120.0, abs=1e-9) and py == pytest.approx(165888.0 / H, abs=1e-9)
+    assert session.solution is not None
+    doc = json.loads(open(session.project_path, encoding="utf-8").read())
+    assert doc["camera"]["sensor_size_mm"] == [92.16, 165.888] and "pixel_size_um" not in doc["camera"]
+    assert not fid.sensorWSpin.isHidden() and fid.pitchSpin.isHidden()
