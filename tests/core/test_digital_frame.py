@@ -374,3 +374,29 @@ def test_accuracy_report_carries_the_known_comparison(tmp_path):
     assert rep["exterior"]["known"]["resected_minus_known"]["dx0_m"] == pytest.approx(-3.0, abs=1e-4)
     page = render_html(rep)
     assert 'data-key="exterior.known.resected_minus_known.dx0_m">-3.000<' in page
+
+
+def test_known_orientation_in_the_rigorous_enu_frame_equals_its_resection(tmp_path):
+    """In the ENU frame the known ω-φ-κ (about the UTM grid) is carried into the local frame at the
+    camera's nadir; GCPs projected through that model and resected in the ENU frame at their own
+    centroid (another origin) give the same sensor — the frame handling is rigorous."""
+    project = digital_project(tmp_path)
+    project.settings.frame = "enu"
+    known = solve_project(project)
+    sensor = known.sensor()
+    lon, lat, h = truth_ground_points(12, seed=5)
+    col, row = sensor.ground_to_pixel(lon, lat, h)
+    x, y = _TO_MAP.transform(lon, lat)
+    gcps = [pj.ControlPoint(f"E{i}", col[i], row[i], x[i], y[i], h[i]) for i in range(12)]
+    other = digital_project(tmp_path, exterior=False, gcps=gcps)
+    other.settings.frame = "enu"
+    resected = solve_project(other)
+    glon, glat, gh = truth_ground_points(3000, seed=6)
+    ca, ra = sensor.ground_to_pixel(glon, glat, gh)
+    cb, rb = resected.sensor().ground_to_pixel(glon, glat, gh)
+    diff = float(np.max(np.hypot(ca - cb, ra - rb)))
+    print(f"known EO (ENU at the nadir) vs resection (ENU at the GCPs): max {diff:.2e} px")
+    assert diff < 1e-5
+    # and the ENU frame is not the flat one: the two known-EO models differ by Earth curvature
+    cf, rf = solve_project(digital_project(tmp_path)).sensor().ground_to_pixel(glon, glat, gh)
+    assert float(np.max(np.hypot(ca - cf, ra - rf))) > 0.05
