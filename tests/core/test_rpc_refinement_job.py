@@ -129,3 +129,37 @@ def test_ground_coordinates_in_any_crs_per_point(scene):
     np.testing.assert_allclose(mixed.lon, one.lon, atol=1e-9)
     np.testing.assert_allclose(mixed.lat, one.lat, atol=1e-9)
     np.testing.assert_allclose(mixed.h, one.h, atol=1e-6)
+
+
+@pytest.mark.parametrize("kind", ["rpb", "rpc_txt", "vrt"])
+def test_any_rpc_raster_gdal_reads(kind, tmp_path, vendor_rpc):  # noqa: F811
+    """The RPC in an .RPB or _RPC.TXT sidecar (plain GeoTIFF), or in a VRT: the refined VRT's
+    RPC is the refined one through GDAL, not the sidecar's."""
+    tif = str(tmp_path / "plain.tif")
+    ds = gdal.GetDriverByName("GTiff").Create(tif, W, H, 1, gdal.GDT_Byte, ["TILED=YES", "SPARSE_OK=YES"])
+    ds = None  # noqa: F841
+    if kind == "rpb":
+        rpc_io.write_rpb(tif, vendor_rpc)
+        src = tif
+    elif kind == "rpc_txt":
+        rpc_io.write_rpc_txt(tif, vendor_rpc)
+        src = tif
+    else:
+        src = rpc_io.write_vrt(tif, vendor_rpc, out_path=str(tmp_path / "vendor.vrt"))
+    rng = np.random.default_rng(2)
+    lon, lat, h, col, row = gcps(vendor_rpc, truth("shift"), 6, rng)
+    pts = [ControlPoint(id=str(i), col=col[i], row=row[i], x=lon[i], y=lat[i], z=h[i]) for i in range(6)]
+    ground = gcp_ground(pts, "EPSG:4326", "ellipsoidal")
+    payload = refine_raster(src, ground, "shift")
+    vrt = payload["outputs"]["refined_vrt"]
+    assert payload["refined_rpc"]["gdal_max_px"] <= 1e-3
+    ds = gdal.Open(vrt)
+    tr = gdal.Transformer(ds, None, ["METHOD=RPC", "RPC_HEIGHT=500"])
+    (pt,), _ = tr.TransformPoints(1, [(lon[0], lat[0])])
+    c0, r0 = vendor_rpc.ground_to_pixel(lon[0], lat[0], 500.0)
+    assert pt[0] - float(c0) == pytest.approx(
+        payload["refinement"]["correction"]["col"]["shift_px"], abs=1e-3
+    )
+    assert pt[1] - float(r0) == pytest.approx(
+        payload["refinement"]["correction"]["row"]["shift_px"], abs=1e-3
+    )
