@@ -253,3 +253,37 @@ def test_a_rough_orientation_is_corrected_by_the_coarse_pass(matching_scene, shi
         rough, paths["scan"], paths["reference"], paths["dem"], options=MatchOptions(coarse_factor=1)
     )
     assert len(fine_only.proposals) < 20
+
+
+class _EllipsoidalSensor:
+    """The scene's model taking ellipsoidal heights h = H + 40 m (a constant geoid undulation)."""
+
+    def __init__(self, sensor):
+        self.sensor = sensor
+        self.width, self.height = sensor.width, sensor.height
+
+    def ground_to_pixel(self, lon, lat, h):
+        return self.sensor.ground_to_pixel(lon, lat, np.asarray(h) - 40.0)
+
+    def pixel_to_ground(self, col, row, h):
+        return self.sensor.pixel_to_ground(col, row, np.asarray(h) - 40.0)
+
+
+class _ConstantGeoid:
+    def orthometric_to_ellipsoidal(self, lon, lat, height):
+        return np.asarray(height, float) + 40.0
+
+
+def test_the_geoid_turns_dem_heights_into_the_models_heights(matching_scene):
+    scene, paths, _, three, _, _ = matching_scene
+    sensor = _EllipsoidalSensor(solve_project(three).sensor())
+    res = propose_gcps(
+        sensor, paths["scan"], paths["reference"], paths["dem"], ground_crs=scene.crs, geoid=_ConstantGeoid()
+    )
+    err_px, _ = _errors(scene, res.proposals)
+    assert len(res.proposals) >= 20 and err_px.max() < 1.0
+    assert all(120.0 <= p.z <= 320.0 for p in res.proposals)  # z stays the DEM's height
+    # the model got H + N: it put the points where the scan shows them (as the plain model does)
+    assert np.median([p.model_shift_px for p in res.proposals]) < 1.0
+    without = propose_gcps(sensor, paths["scan"], paths["reference"], paths["dem"], ground_crs=scene.crs)
+    assert np.median([p.model_shift_px for p in without.proposals]) > 3.0  # 40 m too low
