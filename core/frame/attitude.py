@@ -120,12 +120,12 @@ def _nearest_rotation(m: np.ndarray) -> np.ndarray:
 
 
 def _same_crs(frame, crs) -> bool:
-    own = getattr(frame, "crs", None)
-    if own is None or type(frame).__name__ != "ProjectedFrame":
-        return False
-    from ..geodesy import crs_from_user
+    """True for the projected frame of `crs` itself (its grid axes are the frame's axes)."""
+    from ..geodesy import ProjectedFrame, crs_from_user
 
-    return bool(own.equals(crs_from_user(crs), ignore_axis_order=True))
+    return isinstance(frame, ProjectedFrame) and bool(
+        frame.crs.equals(crs_from_user(crs), ignore_axis_order=True)
+    )
 
 
 def grid_axes(frame, crs, x: float, y: float, z: float, step_m: float = 0.1) -> np.ndarray:
