@@ -103,6 +103,10 @@ class RpcOrthoPlugin:
             except (TypeError, RuntimeError):
                 pass
         self._connections.clear()
+        if self.docks:
+            from .ui import save_dock_layout
+
+            save_dock_layout(self)
         for dock in self.docks:
             if hasattr(dock, "cleanup"):
                 dock.cleanup()

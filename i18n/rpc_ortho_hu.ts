@@ -29,7 +29,7 @@
     </message>
     <message>
         <source>Add mark</source>
-        <translation>Keretjel hozzáadása</translation>
+        <translation>Új keretjel</translation>
     </message>
     <message>
         <source>Add row</source>
@@ -105,7 +105,7 @@
     </message>
     <message>
         <source>Click to place</source>
-        <translation>Elhelyezés kattintással</translation>
+        <translation>Helyezés kattintásra</translation>
     </message>
     <message>
         <source>Coefficients map</source>
@@ -165,7 +165,7 @@
     </message>
     <message>
         <source>Go to next mark</source>
-        <translation>Ugrás a következő keretjelre</translation>
+        <translation>Következő jel</translation>
     </message>
     <message>
         <source>Image coordinates then have their origin at the centre of the pixel array, ξ to the right, η up</source>
@@ -225,7 +225,7 @@
     </message>
     <message>
         <source>Mirror ids</source>
-        <translation>Azonosítók tükrözése</translation>
+        <translation>Jelek tükrözése</translation>
     </message>
     <message>
         <source>Mirror mark ids</source>
@@ -489,7 +489,7 @@
     </message>
     <message>
         <source>Turn ids 90°</source>
-        <translation>Azonosítók forgatása 90°-kal</translation>
+        <translation>Jelek forgatása 90°</translation>
     </message>
     <message>
         <source>Turn mark ids</source>
@@ -686,6 +686,50 @@
     <message>
         <source>…</source>
         <translation>…</translation>
+    </message>
+    <message>
+        <source>PBS ξs, ηs</source>
+        <translation>PBS ξs, ηs</translation>
+    </message>
+    <message>
+        <source>PPA ξ0, η0</source>
+        <translation>PPA ξ0, η0</translation>
+    </message>
+    <message>
+        <source>Principal point of autocollimation (PPA) ξ0, η0 from the calibration report, mm</source>
+        <translation>Az autokollimációs képfőpont (PPA) ξ0, η0 a kalibrálási jegyzőkönyvből, mm</translation>
+    </message>
+    <message>
+        <source>Principal point of best symmetry (PBS) ξs, ηs from the calibration report, mm: the centre of the radial distortion</source>
+        <translation>A legjobb szimmetria pontja (PBS) ξs, ηs a kalibrálási jegyzőkönyvből, mm: a radiális elrajzolás középpontja</translation>
+    </message>
+    <message>
+        <source>Δr = ideal − measured (inverted)</source>
+        <translation>Δr = ideális − mért (fordított)</translation>
+    </message>
+    <message>
+        <source>Δr = measured − ideal (+ outward)</source>
+        <translation>Δr = mért − ideális (+ kifelé)</translation>
+    </message>
+    <message>
+        <source>measured − ideal (+ outward)</source>
+        <translation>mért − ideális (+ kifelé)</translation>
+    </message>
+    <message>
+        <source>ideal − measured (inverted)</source>
+        <translation>ideális − mért (fordított)</translation>
+    </message>
+    <message>
+        <source>Δr table</source>
+        <translation>Δr táblázat</translation>
+    </message>
+    <message>
+        <source>Radial distortion table from the calibration report: which difference its Δr gives</source>
+        <translation>A kalibrálási jegyzőkönyv radiális elrajzolási táblázata: melyik különbséget adja meg a Δr</translation>
+    </message>
+    <message>
+        <source>Transform from scan pixels to the camera's film coordinates (interior orientation)</source>
+        <translation>Transzformáció a szkennelt kép pixeleiből a kamera filmkoordinátáiba (belső tájékozás)</translation>
     </message>
 </context>
 <context>
@@ -992,7 +1036,7 @@
     </message>
     <message>
         <source>Z from DEM</source>
-        <translation>Z a domborzatmodellből</translation>
+        <translation>Z a DEM-ből</translation>
     </message>
     <message>
         <source>Z source</source>
@@ -1237,6 +1281,14 @@
         <source>|v| (px)</source>
         <translation>|v| (px)</translation>
     </message>
+    <message>
+        <source>GCP CRS</source>
+        <translation>Pontok KR</translation>
+    </message>
+    <message>
+        <source>The coordinate reference system of the GCPs' X, Y (the project's object CRS)</source>
+        <translation>Az illesztőpontok X, Y koordinátáinak vonatkozási rendszere (a projekt tárgykoordináta-rendszere)</translation>
+    </message>
 </context>
 <context>
     <name>RpcOrtho</name>
@@ -1336,6 +1388,37 @@
     <message>
         <source>GDAL cannot open the scan: </source>
         <translation>A GDAL nem tudja megnyitni a képet: </translation>
+    </message>
+</context>
+<context>
+    <name>ScanWindow</name>
+    <message>
+        <source>Full scan</source>
+        <translation>Teljes kép</translation>
+    </message>
+    <message>
+        <source>Pan (drag the scan)</source>
+        <translation>Mozgatás (a kép húzása)</translation>
+    </message>
+    <message>
+        <source>Pop out: the scan in a large window</source>
+        <translation>Kiemelés: a kép nagy ablakban</translation>
+    </message>
+    <message>
+        <source>RPC Ortho — scan</source>
+        <translation>RPC Ortho — kép</translation>
+    </message>
+    <message>
+        <source>Zoom in</source>
+        <translation>Nagyítás</translation>
+    </message>
+    <message>
+        <source>Zoom out</source>
+        <translation>Kicsinyítés</translation>
+    </message>
+    <message>
+        <source>Zoom to the selected point</source>
+        <translation>Nagyítás a kijelölt pontra</translation>
     </message>
 </context>
 </TS>

@@ -8,8 +8,8 @@ per dock through `plugin.add_action`, so that unload removes everything again.
 
 from __future__ import annotations
 
-from qgis.PyQt.QtCore import QCoreApplication, Qt
-from qgis.PyQt.QtWidgets import QUndoStack
+from qgis.PyQt.QtCore import QCoreApplication, QSettings, Qt
+from qgis.PyQt.QtWidgets import QMainWindow, QUndoStack
 
 
 def tr(text: str) -> str:
@@ -32,7 +32,14 @@ def create_docks(iface, parent=None):
     return session, undo_stack, fid, gcp
 
 
+TABIFIED_KEY = "rpc_ortho/docks_tabified"  # QSettings: the two docks share one place, as tabs
+DOCK_WIDTH_PX = 480  # the dock area on a 1366 px screen: 35 %, the map keeps the rest
+
+
 def docks_for_plugin(plugin) -> list:
+    """The docks in the right dock area, tabified (the default: on a laptop screen two docks one
+    above the other leave each too little height) unless the user had them apart when the plugin
+    was last unloaded (`save_dock_layout`); so a plugin reload brings back the same layout."""
     iface = plugin.iface
     session, undo_stack, fid, gcp = create_docks(iface, iface.mainWindow())
     plugin.session = session
@@ -47,4 +54,22 @@ def docks_for_plugin(plugin) -> list:
         action.setChecked(dock.isVisible())
         plugin._connect(dock.visibilityChanged, action.setChecked)
         dock.hide()
+    window = iface.mainWindow()
+    if isinstance(window, QMainWindow) and fid.parent() is window:
+        if QSettings().value(TABIFIED_KEY, True, type=bool):
+            window.tabifyDockWidget(fid, gcp)
+        window.resizeDocks([fid, gcp], [DOCK_WIDTH_PX, DOCK_WIDTH_PX], Qt.Horizontal)
     return [fid, gcp]
+
+
+def save_dock_layout(plugin) -> None:
+    """Remember whether the docks are tabified (called by the plugin's unload)."""
+    window = plugin.iface.mainWindow() if plugin.iface is not None else None
+    if len(plugin.docks) != 2 or not isinstance(window, QMainWindow):
+        return
+    fid, gcp = plugin.docks
+    try:
+        if fid.parent() is window and not fid.isFloating() and not gcp.isFloating():
+            QSettings().setValue(TABIFIED_KEY, gcp in window.tabifiedDockWidgets(fid))
+    except RuntimeError:  # a dock already deleted by QGIS: nothing to remember
+        pass

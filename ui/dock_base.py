@@ -11,11 +11,13 @@ from __future__ import annotations
 import math
 import os
 
+from qgis.core import QgsApplication
 from qgis.PyQt.QtCore import QCoreApplication, Qt
 from qgis.PyQt.QtGui import QKeySequence
-from qgis.PyQt.QtWidgets import QShortcut
+from qgis.PyQt.QtWidgets import QFrame, QScrollArea, QShortcut, QSizePolicy
 
 from .scan_canvas import PointPickTool, ScanCanvas
+from .scan_window import ScanToolBar
 
 
 def tr(text: str) -> str:
@@ -81,10 +83,15 @@ class ScanDockMixin:
     `self.session`, `self.undo_stack` and `self.iface`."""
 
     def _setup_scan_canvas(self, hit_test, on_pick, on_moved) -> None:
-        """The embedded scan canvas (`self.canvas`) with its pick/drag tool (`self.tool`)."""
+        """The embedded scan canvas (`self.canvas`) with its pick/drag tool (`self.tool`); the
+        dock's contents go into a scroll area first (`_wrap_in_scroll_area`)."""
+        self._wrap_in_scroll_area()
         self.canvas = ScanCanvas(self)
         self.canvasLayout.addWidget(self.canvas)
-        self.canvas.setMinimumHeight(260)
+        self.canvas.setMinimumHeight(100)
+        # its height comes from the splitter, not from a preferred size (which would make the
+        # dock's scroll area scroll instead of sharing the height)
+        self.canvas.setSizePolicy(QSizePolicy.Expanding, QSizePolicy.Ignored)
         self.loupeCheck.toggled.connect(self.canvas.set_loupe_enabled)
         self.splitter.setStretchFactor(0, 3)
         self.splitter.setStretchFactor(1, 2)
@@ -92,6 +99,39 @@ class ScanDockMixin:
         self.tool.picked.connect(on_pick)
         self.tool.moved.connect(on_moved)
         self.canvas.setMapTool(self.tool)
+        self.scanBar = ScanToolBar(self.canvas, self.tool, self.zoom_to_selection, self.canvas.parentWidget())
+        self.canvasLayout.insertWidget(0, self.scanBar)
+        self.scanBar.addSeparator()
+        self.scanBar.addWidget(self.loupeCheck)  # the loupe is part of the canvas's navigation
+        self.scanBar.addSeparator()
+        for button, icon in ((self.undoButton, "/mActionUndo.svg"), (self.redoButton, "/mActionRedo.svg")):
+            button.setAutoRaise(True)  # in the bar: one row less in the dock
+            button.setIcon(QgsApplication.getThemeIcon(icon))
+            button.setToolButtonStyle(Qt.ToolButtonIconOnly)
+            self.scanBar.addWidget(button)
+
+    def selected_pixel(self):
+        """(col, row) of the point selected in the dock's table (measured, else predicted), or None."""
+        return None
+
+    def zoom_to_selection(self) -> None:
+        """Zoom the scan canvas to the selected point (200 px of the scan around it)."""
+        pixel = self.selected_pixel()
+        if pixel is not None:
+            self.canvas.zoom_to_pixel(*pixel, half_width_px=100.0)
+
+    def _wrap_in_scroll_area(self) -> None:
+        """The form's contents inside a borderless scroll area, so that the dock's minimum height
+        is a few lines, not the sum of its widgets': two docks stacked on a 768 px screen then
+        share its height (each scrolls) instead of growing the main window past the screen and
+        pushing its status bar and buttons out of sight."""
+        content = self.widget()
+        scroll = QScrollArea(self)
+        scroll.setObjectName("dockScroll")
+        scroll.setWidgetResizable(True)
+        scroll.setFrameShape(QFrame.NoFrame)
+        self.setWidget(scroll)
+        scroll.setWidget(content)
 
     def _setup_undo(self, shortcuts) -> None:
         """Undo/redo buttons and Ctrl+Z/Ctrl+Y, plus the dock's own (keys, slot) `shortcuts`,
@@ -137,6 +177,9 @@ class ScanDockMixin:
         """Status lines that never go stale: the last message is cleared by the next edit of the
         session (a message reports the step before it), and when another scan is opened the save
         line names that scan's project file instead of the previous scan's."""
+        # the RMS line wraps to two lines on a 460 px dock: its room is kept in the layout's
+        # minimum, so that a full dock squeezes the canvas, never the buttons
+        self.rmsLabel.setMinimumHeight(2 * self.rmsLabel.fontMetrics().lineSpacing() + 2)
         self.session.changed.connect(self._clear_stale_message)
         self.session.scan_changed.connect(self._show_project_file)
         self._show_project_file()

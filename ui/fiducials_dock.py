@@ -300,14 +300,20 @@ class FiducialsDock(ScanDockMixin, QDockWidget, FORM_CLASS):
         self._scan_layer = None
 
         self._setup_scan_canvas(self._hit_mark, self._on_pick, self._on_moved)
+        self.scanBar.insertWidget(self.scanBar.actions()[0], self.placeCheck)  # clicks on the canvas
         self.fiducialTable.verticalHeader().hide()
         self.curve = DistortionCurve(self.curveHost)
         self.curveLayout.addWidget(self.curve)
         self.overviewProgress.hide()
+        # the message line keeps its height whether empty, showing text or progress: the canvas
+        # below never jumps under the cursor
+        self.overviewLabel.setMinimumHeight(self.overviewProgress.sizeHint().height())
         self.fiducialTable.horizontalHeader().setStretchLastSection(True)
         self.distortionTable.horizontalHeader().setStretchLastSection(True)
 
         self.browseButton.clicked.connect(self.browse_scan)
+        self._marks_sizes = None
+        self.tabs.currentChanged.connect(self._on_tab)
         self.scanCombo.activated.connect(self._on_scan_combo)
         self.modelCombo.currentIndexChanged.connect(self._on_model)
         self.addMarkButton.clicked.connect(self.add_mark)
@@ -349,6 +355,18 @@ class FiducialsDock(ScanDockMixin, QDockWidget, FORM_CLASS):
         self.refresh_scan_list()
         self.refresh_library()
         self.refresh()
+
+    def _on_tab(self, _index: int) -> None:
+        """The Camera tab is data entry: while it is shown the scan canvas is hidden and the tab
+        gets the dock's whole height (no scrolling on a 768 px screen); back on Marks, the canvas
+        is shown again at the height it had."""
+        on_camera = self.tabs.currentWidget() is self.cameraTab
+        if on_camera and self.canvasHost.isVisibleTo(self):
+            self._marks_sizes = self.splitter.sizes()
+        self.canvasHost.setVisible(not on_camera)
+        if not on_camera and self._marks_sizes is not None:
+            self.splitter.setSizes(self._marks_sizes)
+            self._marks_sizes = None
 
     # --- scan --------------------------------------------------------------------
     def refresh_scan_list(self) -> None:
@@ -463,6 +481,14 @@ class FiducialsDock(ScanDockMixin, QDockWidget, FORM_CLASS):
             return ""
         item = self.fiducialTable.item(rows[0].row(), COL_ID)
         return item.text() if item else ""
+
+    def selected_pixel(self):
+        fid = self.selected_mark()
+        if not fid:
+            return None
+        if fid in self.session.fiducials:
+            return tuple(self.session.fiducials[fid])
+        return self.session.predict_fiducials().get(fid)
 
     def select_mark(self, fid: str) -> None:
         ids = self.mark_ids()
@@ -1036,6 +1062,7 @@ class FiducialsDock(ScanDockMixin, QDockWidget, FORM_CLASS):
                 task.cancel()
             except RuntimeError:
                 pass
+        self.scanBar.cleanup()
         self.canvas.cleanup()
         self._scan_layer = None
         self.session.scan_layer = None

@@ -461,6 +461,12 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
                 return row
         return -1
 
+    def selected_pixel(self):
+        g = self.session.gcp(self.selected_gcp()) if self.selected_gcp() else None
+        if g is not None and g.get("col") is not None:
+            return g["col"], g["row"]
+        return self._predicted_pixel
+
     def select_gcp(self, gid: str) -> None:
         row = self.gcp_row(gid)
         if row >= 0:
@@ -1175,6 +1181,7 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
         if self._task is not None:
             disconnect_quietly((self._task.executed, self._on_task_executed))
             self._task = None
+        self.scanBar.cleanup()
         self.canvas.cleanup()
 
 
