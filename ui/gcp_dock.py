@@ -61,6 +61,7 @@ GCP_COLOR = QColor(0, 200, 255)
 CHECK_COLOR = QColor(255, 140, 0)
 RESIDUAL_COLOR = QColor(255, 40, 40)
 PREDICTED = QColor(255, 230, 0)
+VENDOR_COLOR = QColor(150, 150, 150)  # residuals of an RPC as given, before refinement
 (C_ID, C_COL, C_ROW, C_X, C_Y, C_Z, C_ZSRC, C_USE, C_CHECK, C_VPX, C_VM, C_DX, C_DY) = range(13)
 N_COLUMNS = 13
 ID_ROLE = Qt.UserRole + 1  # the GCP id on every cell: rows stay tied to their GCP when sorted
@@ -1095,6 +1096,11 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
                 continue
             color = CHECK_COLOR if g.get("check") else GCP_COLOR
             c.add_mark("gcps", g["col"], g["row"], g["id"], color)
+            v = s.rpc_live.vendor.get(g["id"]) if getattr(s, "rpc_live", None) is not None else None
+            if v is not None and s.rpc_live.result is not None and math.isfinite(v.dcol_px):
+                # an RPC scene: the RPC as given (grey) beside the refined residual (red)
+                c.add_vector("residuals", g["col"], g["row"], v.dcol_px * exaggeration,
+                             v.drow_px * exaggeration, VENDOR_COLOR)  # fmt: skip
             r = res.get(g["id"])
             if r is not None and math.isfinite(r.dcol_px) and math.isfinite(r.drow_px):
                 c.add_vector(
@@ -1186,6 +1192,10 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
 
 
 def _rms_px(session) -> float:
+    live = getattr(session, "rpc_live", None)
+    if live is not None and live.vendor:  # an RPC scene: both sets of vectors on the RPC's scale
+        v = math.sqrt(sum(r.length_px**2 for r in live.vendor.values()) / len(live.vendor))
+        return v if math.isfinite(v) and v > 0 else 1.0
     r = session.resection
     if r is None:
         return 1.0

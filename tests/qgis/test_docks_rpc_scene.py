@@ -87,6 +87,10 @@ def test_rpc_scene_six_gcps_refine_orthorectify(
         assert live.result.fit_rms_after_px < 0.8
         text = gcp.rmsLabel.text()
         assert "RPC as given: RMS" in text and "refined (shift)" in text and "leave-one-out" in text
+        # on the scan: the RPC as given (grey) and the refined residual (red) at every GCP
+        bands = gcp.canvas._items.get("residuals", [])
+        assert len(bands) == 12
+        assert sum(b.strokeColor().name() == "#969696" for b in bands) == 6
         # the table shows the refined residuals
         r = gcp.residual_records()
         assert max(v.length_px for v in r.values()) < 1.2
