@@ -621,7 +621,7 @@
     </message>
     <message>
         <source>yaw, pitch, roll (GNSS/IMU, from true north)</source>
-        <translation>irányszög, bólintás, orsózás (GNSS/IMU, földrajzi északtól)</translation>
+        <translation>irányszög, bólintás, orsózás (GNSS/IMU)</translation>
     </message>
     <message>
         <source>{field} is not a number: {text}</source>
@@ -669,7 +669,7 @@
     </message>
     <message>
         <source>φ, ω, κ: R = Rφ·Rω·Rκ about the grid axes</source>
-        <translation>φ, ω, κ: R = Rφ·Rω·Rκ a vetületi tengelyek körül</translation>
+        <translation>φ, ω, κ: R = Rφ·Rω·Rκ (vetületi tengelyek)</translation>
     </message>
     <message>
         <source>ω</source>
@@ -681,7 +681,7 @@
     </message>
     <message>
         <source>ω, φ, κ: R = Rω·Rφ·Rκ about the grid axes</source>
-        <translation>ω, φ, κ: R = Rω·Rφ·Rκ a vetületi tengelyek körül</translation>
+        <translation>ω, φ, κ: R = Rω·Rφ·Rκ (vetületi tengelyek)</translation>
     </message>
     <message>
         <source>…</source>
@@ -730,6 +730,22 @@
     <message>
         <source>Transform from scan pixels to the camera's film coordinates (interior orientation)</source>
         <translation>Transzformáció a szkennelt kép pixeleiből a kamera filmkoordinátáiba (belső tájékozás)</translation>
+    </message>
+    <message>
+        <source>Digital camera (no fiducials)</source>
+        <translation>Digitális kamera (keretjelek nélkül)</translation>
+    </message>
+    <message>
+        <source>Digital camera: known pixel pitch, no fiducials. Image coordinates then have their origin at the centre of the pixel array, ξ to the right, η up</source>
+        <translation>Digitális kamera: ismert pixelméret, keretjelek nélkül. A képkoordináták kezdőpontja ekkor a pixelmátrix közepe, ξ jobbra, η felfelé</translation>
+    </message>
+    <message>
+        <source>Known exterior orientation</source>
+        <translation>Ismert külső tájékozás</translation>
+    </message>
+    <message>
+        <source>Principal point in pixels</source>
+        <translation>Képfőpont pixelben</translation>
     </message>
 </context>
 <context>
@@ -1153,6 +1169,22 @@
     <message>
         <source>σ0 {s0:.2f} px</source>
         <translation>σ0 {s0:.2f} px</translation>
+    </message>
+    <message>
+        <source>The coordinate reference system of the GCPs' X, Y (the project's object CRS)</source>
+        <translation>Az illesztőpontok X, Y koordinátáinak vonatkozási rendszere (a projekt tárgykoordináta-rendszere)</translation>
+    </message>
+    <message>
+        <source>GCPs</source>
+        <translation>Illesztőpontok</translation>
+    </message>
+    <message>
+        <source>Proposed GCPs</source>
+        <translation>Javasolt pontok</translation>
+    </message>
+    <message>
+        <source>GCP CRS</source>
+        <translation>Pontok KR</translation>
     </message>
 </context>
 <context>

@@ -357,10 +357,10 @@ class FiducialsDock(ScanDockMixin, QDockWidget, FORM_CLASS):
         self.refresh()
 
     def _on_tab(self, _index: int) -> None:
-        """The Camera tab is data entry: while it is shown the scan canvas is hidden and the tab
+        """The Camera tabs are data entry: while one is shown the scan canvas is hidden and the tab
         gets the dock's whole height (no scrolling on a 768 px screen); back on Marks, the canvas
         is shown again at the height it had."""
-        on_camera = self.tabs.currentWidget() is self.cameraTab
+        on_camera = self.tabs.currentWidget() is not self.marksTab  # Camera, Digital / known EO
         if on_camera and self.canvasHost.isVisibleTo(self):
             self._marks_sizes = self.splitter.sizes()
         self.canvasHost.setVisible(not on_camera)

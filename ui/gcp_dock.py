@@ -41,11 +41,13 @@ from qgis.PyQt.QtWidgets import (
     QComboBox,
     QDockWidget,
     QFileDialog,
+    QFrame,
     QHeaderView,
     QInputDialog,
     QLineEdit,
     QMenu,
     QPushButton,
+    QScrollArea,
     QTableWidgetItem,
 )
 
@@ -210,7 +212,13 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
         from .gcp_proposals import ProposalsPanel  # Find more GCPs: proposals to accept or reject
 
         self.proposals_panel = ProposalsPanel(self)
-        self.lowerLayout.addWidget(self.proposals_panel)
+        # a tab of its own, scrolling: the dock keeps fitting a 768 px screen
+        proposals_scroll = QScrollArea(self.lowerTabs)
+        proposals_scroll.setObjectName("proposalsScroll")
+        proposals_scroll.setWidgetResizable(True)
+        proposals_scroll.setFrameShape(QFrame.NoFrame)
+        proposals_scroll.setWidget(self.proposals_panel)
+        self.lowerTabs.addTab(proposals_scroll, tr("Proposed GCPs"))
         self._on_scan_changed()
 
     def _setup_rpc_widgets(self) -> None:

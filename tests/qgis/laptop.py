@@ -97,14 +97,17 @@ def window_rect(widget) -> QRect:
     return QRect(top_left, widget.size())
 
 
-def visible_in_viewport(widget) -> bool:
-    """True when `widget` is not scrolled out of view by an enclosing scroll area."""
+def visible_in_viewport(widget, scrollable=()) -> bool:
+    """True when `widget` is not scrolled out of view by an enclosing scroll area — or only by
+    one of `scrollable` (a long form that scrolls on purpose) whose scroll bar is shown."""
     r = window_rect(widget)
     p = widget.parentWidget()
     while p is not None:
         if isinstance(p, QAbstractScrollArea):
             if not window_rect(p.viewport()).contains(r):
-                return False
+                if not (p in scrollable and p.verticalScrollBar().isVisible()):
+                    return False
+                r = window_rect(p)  # reachable by scrolling: from here on, the area counts
         p = p.parentWidget()
     return True
 
@@ -134,16 +137,18 @@ def clipped_texts(root) -> list[str]:
     return out
 
 
-def outside_window(root) -> list[str]:
+def outside_window(root, scrollable=()) -> list[str]:
     """Visible buttons under `root` whose rectangle lies outside the main window or is scrolled
-    out of view."""
+    out of view (other than in one of `scrollable`, see `visible_in_viewport`)."""
     win = root.window()
     out = []
     for w in root.findChildren(QAbstractButton):
         if not w.isVisible() or _in_item_view(w):
             continue
         r = window_rect(w)
-        if not win.rect().contains(r) or not visible_in_viewport(w):
+        if not visible_in_viewport(w, scrollable):
+            out.append(f"{w.objectName() or type(w).__name__} {w.text()!r} at {r.getRect()}")
+        elif not win.rect().contains(r) and not any(a.isAncestorOf(w) for a in scrollable):
             out.append(f"{w.objectName() or type(w).__name__} {w.text()!r} at {r.getRect()}")
     return out
 

@@ -108,7 +108,7 @@ def test_both_docks_fit_a_laptop_screen_and_no_text_is_clipped(
         _with_scene(plugin, str(tmp_path))
         assert tabified(iface.window, fid, gcp)
         _window_fits(iface)
-        views = [(fid, fid.marksTab), (fid, fid.cameraTab), (gcp, None)]
+        views = [(fid, fid.tabs.widget(i)) for i in range(fid.tabs.count())] + [(gcp, None)]
         for dock, tab in views:
             dock.raise_()
             if tab is not None:
@@ -117,14 +117,9 @@ def test_both_docks_fit_a_laptop_screen_and_no_text_is_clipped(
             assert dock.isVisible() and not dock.visibleRegion().isEmpty()
             assert dock.width() <= 0.4 * SCREEN[0], "the dock takes more than 40 % of the screen's width"
             where = f"{dock.objectName()} {tab.objectName() if tab else ''} ({locale})"
-            assert outside_window(dock) == [], (
-                where,
-                outside_window(dock),
-                fid.cameraContents.minimumSizeHint(),
-                fid.cameraScroll.size(),
-                fid.canvasHost.isVisible(),
-                fid.splitter.sizes(),
-            )
+            # the Digital / known EO form is longer than a laptop dock: it scrolls (bar shown)
+            forms = [fid.digitalScroll] if tab is getattr(fid, "digitalTab", None) else []
+            assert outside_window(dock, forms) == [], (where, outside_window(dock, forms))
             assert clipped_texts(dock) == [], where
             scroll = dock.widget()
             assert scroll.horizontalScrollBar().maximum() == 0, f"{where}: the dock scrolls sideways"
