@@ -55,5 +55,8 @@ def algorithm_classes() -> list:
     from .batch_rpc import BatchRpcAlgorithm
 
     classes.append(BatchRpcAlgorithm)
+    from .detect_fiducials import DetectFiducialsAlgorithm
+
+    classes.append(DetectFiducialsAlgorithm)
     # Algorithms register here as they land (see provider/*.py).
     return classes

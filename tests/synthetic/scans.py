@@ -211,31 +211,53 @@ class SyntheticScan:
     def read(self, col0: int, row0: int, w: int, h: int, factor: float = 1.0) -> np.ndarray:
         return self.render(col0, row0, w, h, factor).astype(np.float32)
 
-    def write_geotiff(self, path: str, overviews: bool = True, strip: int = 512) -> str:
-        """A tiled, DEFLATE-compressed 8-bit GeoTIFF (no georeference), overviews by GDAL (AVERAGE)."""
+    def write_geotiff(self, path: str, overviews: bool = True, strip: int = 512, coarse: int = 8) -> str:
+        """A tiled, DEFLATE-compressed 8-bit GeoTIFF (no georeference), overviews by GDAL
+        (AVERAGE). For speed the scene away from the marks is rendered at 1/`coarse` of the
+        resolution (then film grain at full resolution); windows of 2.5 × the mark's size
+        around every mark are rendered at full resolution (``coarse=1``: everything)."""
         from osgeo import gdal
 
         drv = gdal.GetDriverByName("GTiff")
-        ds = drv.Create(
-            path,
-            self.width,
-            self.height,
-            1,
-            gdal.GDT_Byte,
-            ["TILED=YES", "BLOCKXSIZE=512", "BLOCKYSIZE=512", "COMPRESS=DEFLATE", "BIGTIFF=IF_SAFER"],
-        )
+        opts = ["TILED=YES", "BLOCKXSIZE=512", "BLOCKYSIZE=512", "COMPRESS=DEFLATE", "BIGTIFF=IF_SAFER"]
+        ds = drv.Create(path, self.width, self.height, 1, gdal.GDT_Byte, opts)
         band = ds.GetRasterBand(1)
+        boxes = []
+        for k, shape in self.marks.items():
+            c, r = self.truth[k]
+            half = int(2.5 * shape[1] * 1000 / self.pixel_size_um) + 8
+            c0, r0 = int(c) - half, int(r) - half
+            boxes.append((c0, r0, self.render(c0, r0, 2 * half + 1, 2 * half + 1)))
+        strip = strip // coarse * coarse
+        rng = np.random.default_rng(self.seed + 11)
         for r0 in range(0, self.height, strip):
             h = min(strip, self.height - r0)
-            band.WriteArray(
-                np.round(np.nan_to_num(self.render(0, r0, self.width, h))).astype(np.uint8), 0, r0
-            )
+            if coarse == 1:
+                img = self.render(0, r0, self.width, h)
+            else:
+                low = self.render(0, r0 // coarse, -(-self.width // coarse), -(-h // coarse), float(coarse))
+                img = np.repeat(np.repeat(low, coarse, axis=0), coarse, axis=1)[:h, : self.width]
+                img = img + rng.normal(0, self.grain, img.shape).astype(np.float32)
+            for c0, b0, box in boxes:
+                self._paste(img, r0, c0, b0, box)
+            band.WriteArray(np.round(np.clip(np.nan_to_num(img), 0, 255)).astype(np.uint8), 0, r0)
         if overviews:
             levels = [int(f) for f in self.overview_factors()[1:]]
             ds.BuildOverviews("AVERAGE", levels)
         ds.FlushCache()
         ds = None
         return path
+
+    @staticmethod
+    def _paste(img: np.ndarray, r0: int, c0: int, b0: int, box: np.ndarray) -> None:
+        """Copy `box` (top-left at full-resolution c0, b0) into the strip `img` starting at row r0."""
+        top, bottom = max(b0, r0), min(b0 + box.shape[0], r0 + img.shape[0])
+        left, right = max(c0, 0), min(c0 + box.shape[1], img.shape[1])
+        if top >= bottom or left >= right:
+            return
+        part = box[top - b0 : bottom - b0, left - c0 : right - c0]
+        dst = img[top - r0 : bottom - r0, left:right]
+        dst[np.isfinite(part)] = part[np.isfinite(part)]
 
 
 def random_scan(
