@@ -13,7 +13,16 @@ from __future__ import annotations
 
 import math
 
-from qgis.core import QgsApplication, QgsMapLayerProxyModel, QgsRasterLayer, QgsTask
+from qgis.core import (
+    QgsApplication,
+    QgsCoordinateTransform,
+    QgsMapLayerProxyModel,
+    QgsPointXY,
+    QgsProject,
+    QgsRasterLayer,
+    QgsRectangle,
+    QgsTask,
+)
 from qgis.gui import QgsMapLayerComboBox, QgsVertexMarker
 from qgis.PyQt.QtCore import QCoreApplication, Qt, pyqtSignal
 from qgis.PyQt.QtGui import QColor
@@ -152,6 +161,7 @@ class ProposalsPanel(QGroupBox):
         self._task = None
         self._updating = False
         self.last_result = None
+        self._main_items: list = []  # the proposals' markers on the main map
         grid = QGridLayout(self)
         grid.addWidget(QLabel(tr("Reference orthophoto")), 0, 0)
         self.referenceCombo = QgsMapLayerComboBox(self)
@@ -354,10 +364,37 @@ class ProposalsPanel(QGroupBox):
 
     def _zoom_to_row(self, row: int, _column: int = 0) -> None:
         if row < len(self.session.proposals):
-            p = self.session.proposals[row]
-            self.dock.canvas.zoom_to_pixel(
-                p["col"], p["row"], half_width_px=max(60.0, 0.02 * self.session.width)
-            )
+            self.zoom_to_proposal(self.session.proposals[row]["id"])
+
+    def _map_point(self, p: dict):
+        """The proposal's ground point on the main map (its CRS), or None."""
+        canvas = self.dock.map_canvas
+        if canvas is None:
+            return None
+        xf = QgsCoordinateTransform(
+            self.dock.gcp_crs(), canvas.mapSettings().destinationCrs(), QgsProject.instance()
+        )
+        try:
+            return xf.transform(QgsPointXY(float(p["x"]), float(p["y"])))
+        except Exception:  # noqa: BLE001 - outside the map CRS's area: the scan view is enough
+            return None
+
+    def zoom_to_proposal(self, pid: str) -> None:
+        """Show proposal `pid` on the scan canvas (200 px around it) and in the middle of the main
+        map (1:5000 or closer), to compare the scan with the reference there."""
+        p = next((q for q in self.session.proposals if q["id"] == pid), None)
+        if p is None:
+            return
+        self.dock.canvas.zoom_to_pixel(p["col"], p["row"], half_width_px=100.0)
+        canvas, point = self.dock.map_canvas, self._map_point(p)
+        if point is None:
+            return
+        if canvas.extent().isEmpty():
+            canvas.setExtent(QgsRectangle(point.x() - 1, point.y() - 1, point.x() + 1, point.y() + 1))
+        canvas.setCenter(point)
+        if canvas.scale() > 5000.0:
+            canvas.zoomScale(5000.0)
+        canvas.refresh()
 
     # --- display -------------------------------------------------------------------------------
     def refresh(self) -> None:
@@ -388,6 +425,32 @@ class ProposalsPanel(QGroupBox):
             canvas.add_mark(
                 "proposals", p["col"], p["row"], "", PROPOSAL_COLOR, icon=QgsVertexMarker.ICON_BOX
             )
+        self._draw_main()
+
+    def _draw_main(self) -> None:
+        """The proposals as boxes on the main map, over the reference orthophoto."""
+        self._clear_main()
+        canvas = self.dock.map_canvas
+        if canvas is None:
+            return
+        for p in self.session.proposals:
+            point = self._map_point(p)
+            if point is None:
+                continue
+            m = QgsVertexMarker(canvas)
+            m.setCenter(point)
+            m.setColor(PROPOSAL_COLOR)
+            m.setIconType(QgsVertexMarker.ICON_BOX)
+            m.setIconSize(10)
+            m.setPenWidth(2)
+            self._main_items.append(m)
+
+    def _clear_main(self) -> None:
+        canvas = self.dock.map_canvas
+        for item in self._main_items:
+            if canvas is not None:
+                canvas.scene().removeItem(item)
+        self._main_items = []
 
     def cleanup(self) -> None:
         """The dock's cleanup: disconnect, cancel a running task (its result is dropped)."""
@@ -402,3 +465,4 @@ class ProposalsPanel(QGroupBox):
                 pass
             self._task = None
         self.dock.canvas.clear_marks("proposals")
+        self._clear_main()

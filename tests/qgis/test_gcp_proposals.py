@@ -95,6 +95,13 @@ def test_find_more_gcps_review_and_undo(qgis_app, docks):
     # proposals are shown, not adjusted: still 3 GCPs in the resection, and on disk
     assert len(session.gcps) == 23 and len(session.resection.residuals) == 3
     assert panel.table.rowCount() == n and len(gcp.canvas.marks("proposals")) == n
+    assert len(panel._main_items) == n  # and on the main map
+    panel._zoom_to_row(0)  # double-click: the scan canvas and the main map go to the proposal
+    centre = gcp.map_canvas.center()
+    first_p = session.proposals[0]
+    assert abs(centre.x() - first_p["x"]) < 1.0 and abs(centre.y() - first_p["y"]) < 1.0
+    scan_centre = gcp.canvas.extent().center()
+    assert abs(scan_centre.x() - first_p["col"]) < 1.0 and abs(scan_centre.y() + first_p["row"]) < 1.0
     saved = load(session.project_path)
     assert len([g for g in saved.gcps if not g.check]) == 3
     assert len(saved.extensions["rpc_ortho_ui"]["proposed_gcps"]) == n
