@@ -794,6 +794,15 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
             params["DEM"] = dem.source()
         return params
 
+    def _drop_temp_csv(self) -> None:
+        """Remove Refine RPC's temporary GCP file (`refine_parameters`), if any."""
+        if getattr(self, "_temp_csv", None):
+            try:
+                os.remove(self._temp_csv)
+            except OSError:
+                pass
+            self._temp_csv = None
+
     def default_ortho(self) -> str:
         """Where Orthorectify writes for this scan: ``<scan>_ortho.tif`` beside it."""
         return os.path.splitext(self.session.scan_path)[0] + "_ortho.tif" if self.session.scan_path else ""
@@ -881,6 +890,7 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
             )
             return False
         if not self._replace_own_output(alg, params):
+            self._drop_temp_csv()
             return False
         # The task runs the algorithm in a worker thread (prepareAlgorithm in this thread) and uses
         # the context and the feedback until the task manager deletes it; they are kept alive by the
@@ -917,12 +927,7 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
 
     def _on_executed(self, algorithm_id: str, ok: bool, results: dict) -> None:
         self._task = None
-        if getattr(self, "_temp_csv", None):  # Refine RPC's GCP file (refine_parameters)
-            try:
-                os.remove(self._temp_csv)
-            except OSError:
-                pass
-            self._temp_csv = None
+        self._drop_temp_csv()
         self.cancelButton.setEnabled(False)
         self.taskProgress.hide()
         if not ok:

@@ -96,7 +96,10 @@ def test_rpc_scene_six_gcps_refine_orthorectify(
         assert max(v.length_px for v in r.values()) < 1.2
 
         assert gcp.run_algorithm(ALG_REFINE)
+        csv = gcp._temp_csv
+        assert csv and os.path.exists(csv)  # the session's GCPs for the algorithm
         _wait(qgis_app, gcp)
+        assert not os.path.exists(csv) and gcp._temp_csv is None  # removed when the task ends
         vrt = gcp.last_results.get("OUTPUT")
         assert vrt == os.path.join(str(tmp_path), "scene_refined.vrt") and os.path.exists(vrt), (
             gcp.saveLabel.text()
