@@ -19,7 +19,7 @@ export DEBIAN_FRONTEND := noninteractive
 PROFILE  ?= default
 QGIS_PLUGINS := $(HOME)/.local/share/QGIS/QGIS3/profiles/$(PROFILE)/python/plugins
 
-.PHONY: help deps venv test test-core test-qgis demo lint format install uninstall bench translations screenshots zip clean
+.PHONY: help deps venv test test-core test-qgis demo lint format install uninstall bench translations screenshots help-pages zip clean
 
 help:
 	@echo "make demo     - install what is missing and run the bundled example"
@@ -28,6 +28,7 @@ help:
 	@echo "make install  - link this checkout into the QGIS profile '$(PROFILE)' as rpc_ortho and enable it"
 	@echo "make bench    - run the benchmarks in bench/"
 	@echo "make screenshots / make translations - docs/img and i18n/*.qm"
+	@echo "make help-pages - the Processing algorithms' bundled help, help/en and help/hu"
 
 deps: $(VENV)/.stamp
 
@@ -89,6 +90,10 @@ uninstall:
 translations: .deps-apt
 	@echo ">> building i18n/*.qm from i18n/*.ts"
 	lrelease i18n/*.ts
+
+help-pages: deps $(RUNTIME)
+	@echo ">> the Processing algorithms' help pages from the algorithms (en, hu) → help/"
+	$(PY) -m scripts.help_pages
 
 screenshots: deps $(RUNTIME)
 	@echo ">> screenshots of the docks from the real widgets (offscreen) → docs/img"

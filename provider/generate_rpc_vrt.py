@@ -270,8 +270,13 @@ class GenerateRpcVrtAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
             advanced=True,
         )
         add(
-            QgsProcessingParameterRasterLayer(self.DEM, tr("DEM for the height range"), optional=True),
-            tr("Terrain model whose minimum/maximum over the footprint set the RPC height range (m)."),
+            QgsProcessingParameterRasterLayer(self.DEM, tr("DEM (GCP heights, height range)"), optional=True),
+            tr(
+                "Terrain model (m) whose minimum/maximum over the footprint set the RPC height range. "
+                "Needed only when the GCPs have no heights (a Georeferencer .points file without a "
+                "project): their Z is then sampled from it. Without it the height range is the GCP "
+                "heights ± 50 m."
+            ),
         )
         add(
             QgsProcessingParameterNumber(

@@ -408,6 +408,9 @@ class OrthorectifyAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
         )
         self.addOutput(QgsProcessingOutputString(self.REPORT_JSON, tr("Updated accuracy report")))
         self.addOutput(QgsProcessingOutputString(self.REPORT_HTML, tr("Updated accuracy report (HTML)")))
+        from .dialog_defaults import apply_orthorectify_defaults
+
+        apply_orthorectify_defaults(self)  # the RPC raster, a DEM, the GCPs' CRS: not the active layer
 
     def _ortho_row(self, plan, project, report_json, report_html, feedback):
         """The accuracy table's orthophoto row from the project's check points (their scan

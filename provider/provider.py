@@ -59,4 +59,8 @@ def algorithm_classes() -> list:
 
     classes.append(DetectFiducialsAlgorithm)
     # Algorithms register here as they land (see provider/*.py).
+    from .help import install
+
+    for cls in classes:
+        install(cls)  # its own icon and its bundled help page (provider/help.py)
     return classes

@@ -1,0 +1,102 @@
+"""Defaults of the Processing dialogs taken from the open QGIS project, instead of the active layer.
+
+Without a default, QGIS pre-selects the active layer for every raster parameter: Orthorectify then
+offered the last orthophoto as both its input and its DEM. `apply_orthorectify_defaults(alg)`
+(called at the end of Orthorectify's initAlgorithm, in the QGIS desktop only — never under
+qgis_process, so a script or model never gets a guessed layer) sets
+- INPUT: the most recently added raster layer with RPC metadata;
+- DEM: the most recently added single-band, georeferenced, non-Byte raster without RPCs (a DEM:
+  Float32/Int16…; an 8-bit orthophoto or scan is never taken for one);
+- TARGET_CRS: the object CRS of the project the chosen RPC raster was made for (its
+  RPCORTHO_PROJECT metadata) — the GCPs' CRS —, else the QGIS project's CRS when projected.
+"""
+
+from __future__ import annotations
+
+import os
+
+from osgeo import gdal
+from qgis.core import QgsProject, QgsRasterLayer
+
+
+def in_desktop() -> bool:
+    """True inside the QGIS desktop (an iface), False under qgis_process or a bare QgsApplication."""
+    try:
+        from qgis.utils import iface
+    except ImportError:
+        return False
+    return iface is not None and hasattr(iface, "mainWindow")
+
+
+def _open(path: str):
+    gdal.PushErrorHandler("CPLQuietErrorHandler")
+    try:
+        return gdal.OpenEx(path, gdal.OF_RASTER | gdal.OF_READONLY)
+    except RuntimeError:
+        return None
+    finally:
+        gdal.PopErrorHandler()
+
+
+def _raster_layers() -> list[QgsRasterLayer]:
+    """The project's GDAL raster layers on files, the most recently added first."""
+    layers = [
+        lyr
+        for lyr in QgsProject.instance().mapLayers().values()
+        if isinstance(lyr, QgsRasterLayer) and lyr.providerType() == "gdal" and os.path.exists(lyr.source())
+    ]
+    return list(reversed(layers))
+
+
+def rpc_raster_layer() -> QgsRasterLayer | None:
+    for lyr in _raster_layers():
+        ds = _open(lyr.source())
+        if ds is not None and ds.GetMetadata("RPC"):
+            return lyr
+    return None
+
+
+def dem_layer() -> QgsRasterLayer | None:
+    for lyr in _raster_layers():
+        ds = _open(lyr.source())
+        if ds is None or ds.RasterCount != 1 or ds.GetMetadata("RPC"):
+            continue
+        gt = ds.GetGeoTransform(can_return_null=True)
+        if gt is None or ds.GetRasterBand(1).DataType == gdal.GDT_Byte:
+            continue
+        return lyr
+    return None
+
+
+def gcp_crs_of(rpc_layer: QgsRasterLayer | None) -> str:
+    """The object CRS (the GCPs' CRS) of the project `rpc_layer` was made for, or ''."""
+    if rpc_layer is None:
+        return ""
+    from ..core.files import paths
+
+    project_path = paths.marked_project(rpc_layer.source())
+    if not project_path or not os.path.isfile(project_path):
+        return ""
+    try:
+        from ..core.project import document
+
+        return document.load(project_path).object_crs or ""
+    except Exception:  # noqa: BLE001 - a project that cannot be read gives no default, no error
+        return ""
+
+
+def apply_orthorectify_defaults(alg) -> None:
+    if not in_desktop():
+        return
+    rpc = rpc_raster_layer()
+    if rpc is not None:
+        alg.parameterDefinition("INPUT").setDefaultValue(rpc.id())
+    dem = dem_layer()
+    if dem is not None:
+        alg.parameterDefinition("DEM").setDefaultValue(dem.id())
+    crs = gcp_crs_of(rpc)
+    if not crs:
+        project_crs = QgsProject.instance().crs()
+        crs = project_crs.authid() if project_crs.isValid() and not project_crs.isGeographic() else ""
+    if crs:
+        alg.parameterDefinition("TARGET_CRS").setDefaultValue(crs)
