@@ -146,6 +146,19 @@ def test_refined_rpc00b_through_gdal_equals_the_composed_model(vendor_rpc, tmp_p
           f"grid with corners max {grid['max_px']:.2e} px")  # fmt: skip
     assert v["max_px"] <= 1e-3 and v["inverse_max_px"] <= 1e-3
     assert grid["max_px"] <= 1e-3
+    # GDAL itself on a grid with the image corners and edges, at the ends of the height range
+    ds = gdal.Open(vrt)
+    worst = 0.0
+    for hh in np.linspace(*h_range, 5):
+        cc, rr = np.meshgrid(np.linspace(0, W, 11), np.linspace(0, H, 11))
+        lon, lat = composed.pixel_to_ground(cc.ravel(), rr.ravel(), np.full(cc.size, hh))
+        tr = gdal.Transformer(ds, None, ["METHOD=RPC", f"RPC_HEIGHT={hh!r}"])
+        pts, _ = tr.TransformPoints(1, list(zip(lon, lat)))
+        pts = np.array(pts)
+        worst = max(worst, float(np.max(np.hypot(pts[:, 0] - cc.ravel(), pts[:, 1] - rr.ravel()))))
+    print(f"GDAL on the corner grid: max {worst:.2e} px")
+    assert worst <= 1e-3
+    ds = None
     # and it is not the vendor RPC: GDAL's pixel differs from the vendor's by the correction
     lon, lat = vendor_rpc.pixel_to_ground(
         np.array([100.0, 2900.0]), np.array([100.0, 1900.0]), np.array([500.0] * 2)
