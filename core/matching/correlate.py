@@ -73,17 +73,19 @@ def second_peak(surface: np.ndarray, k: int, l: int, exclude: int = 2) -> float:
     return float(s.max()) if s.size else -1.0
 
 
-def corner_strength(image: np.ndarray, sigma: float) -> np.ndarray:
+def corner_strength(image: np.ndarray, sigma: float, scale: float | None = None) -> np.ndarray:
     """Shi–Tomasi strength: the smaller eigenvalue of the structure tensor (Sobel gradients
-    of the image normalised by its own standard deviation, Gaussian window `sigma` px).
+    of the image divided by `scale`, Gaussian window `sigma` px).
 
     Large where the patch has gradients in two directions (corners, blobs): a match there is
-    fixed in both axes, unlike along a straight road. Dimensionless (per unit image std).
+    fixed in both axes, unlike along a straight road. Units: (image units / scale)² per px²;
+    scale None = the image's own standard deviation (dimensionless). Windows of one raster
+    compared with each other need one common scale (e.g. 1).
     """
     from scipy import ndimage
 
     img = np.asarray(image, float)
-    sd = img.std()
+    sd = img.std() if scale is None else float(scale)
     img = (img - img.mean()) / (sd if sd > 0 else 1.0)
     gx = ndimage.sobel(img, axis=1) / 8.0
     gy = ndimage.sobel(img, axis=0) / 8.0

@@ -242,7 +242,8 @@ def _cell_features(ref: GeoRaster, bounds, opt: MatchOptions, gsd: float, progre
             if min(arr.shape) < 2 * h + 3:
                 continue
             nan = ~np.isfinite(arr)
-            strength = corner_strength(np.where(nan, np.nanmean(arr) if (~nan).any() else 0.0, arr), h / 2)
+            filled = np.where(nan, np.nanmean(arr) if (~nan).any() else 0.0, arr)
+            strength = corner_strength(filled, h / 2, scale=1.0)  # DN²/px²: comparable between cells
             bad = ndimage.binary_dilation(nan, iterations=h + 1) if nan.any() else nan
             strength[bad] = -np.inf
             strength[: h + 1], strength[-h - 1 :], strength[:, : h + 1], strength[:, -h - 1 :] = (

@@ -287,3 +287,29 @@ def test_the_geoid_turns_dem_heights_into_the_models_heights(matching_scene):
     assert np.median([p.model_shift_px for p in res.proposals]) < 1.0
     without = propose_gcps(sensor, paths["scan"], paths["reference"], paths["dem"], ground_crs=scene.crs)
     assert np.median([p.model_shift_px for p in without.proposals]) > 3.0  # 40 m too low
+
+
+def test_a_textureless_area_gives_no_proposals(matching_scene, tmp_path):
+    """A lake (flat DN 120 with the reference's noise) over the central ninth of the reference:
+    its cells are dropped for lack of texture (Shi–Tomasi strength < 0.1 × the median), none is
+    proposed there."""
+    scene, paths, _, three, manual, _ = matching_scene
+    ds = gdal.Open(paths["reference"])
+    arr = ds.ReadAsArray()
+    gt = ds.GetGeoTransform()
+    h, w = arr.shape
+    r0, r1, c0, c1 = h // 3, 2 * h // 3, w // 3, 2 * w // 3
+    rng = np.random.default_rng(3)
+    arr[r0:r1, c0:c1] = np.clip(np.round(120 + rng.normal(0, 4, (r1 - r0, c1 - c0))), 0, 255).astype(np.uint8)
+    ref = str(tmp_path / "lake.tif")
+    write_geotiff(ref, arr, gt, scene.crs)
+    res = propose_gcps(solve_project(three).sensor(), paths["scan"], ref, paths["dem"], ground_crs=scene.crs)
+
+    def in_lake(p):
+        c = (p.x - gt[0]) / gt[1]
+        r = (p.y - gt[3]) / gt[5]
+        return c0 + 15 < c < c1 - 15 and r0 + 15 < r < r1 - 15
+
+    assert not any(in_lake(p) for p in res.proposals)
+    assert res.counts["rejected"].get("no texture", 0) >= 4
+    assert len(res.proposals) >= 20
