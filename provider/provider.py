@@ -58,6 +58,9 @@ def algorithm_classes() -> list:
     from .detect_fiducials import DetectFiducialsAlgorithm
 
     classes.append(DetectFiducialsAlgorithm)
+    from .mosaic_orthophotos import MosaicOrthophotosAlgorithm
+
+    classes.append(MosaicOrthophotosAlgorithm)
     # Algorithms register here as they land (see provider/*.py).
     from .help import install
 
