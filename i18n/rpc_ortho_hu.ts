@@ -1453,4 +1453,254 @@
         <translation>Nagyítás a kijelölt pontra</translation>
     </message>
 </context>
+<context>
+    <name>BatchRpc</name>
+    <message>
+        <source>Angle convention</source>
+        <translation>Szögkonvenció</translation>
+    </message>
+    <message>
+        <source>As given, the DEM's datum (consistent)</source>
+        <translation>Ahogy megadták, a DTM alapfelülete (konzisztens)</translation>
+    </message>
+    <message>
+        <source>Atmospheric refraction</source>
+        <translation>Légköri refrakció</translation>
+    </message>
+    <message>
+        <source>Batch RPC VRTs from known orientations</source>
+        <translation>RPC VRT-k kötegben ismert tájékozásokból</translation>
+    </message>
+    <message>
+        <source>CRS of the table (projected)</source>
+        <translation>A táblázat koordináta-rendszere (vetületi)</translation>
+    </message>
+    <message>
+        <source>Camera calibration JSON</source>
+        <translation>Kamerakalibráció (JSON)</translation>
+    </message>
+    <message>
+        <source>Cancelled: the VRTs written so far are complete; the summary report lists the rows not run: </source>
+        <translation>Megszakítva: az eddig írt VRT-k teljesek; az összesítő jelentés felsorolja a le nem futott sorokat: </translation>
+    </message>
+    <message>
+        <source>Cannot write the summary report: </source>
+        <translation>Az összesítő jelentés nem írható: </translation>
+    </message>
+    <message>
+        <source>Consistent: z and the terrain heights are in the DEM's vertical datum (e.g. orthometric), which the RPC heights carry. Ellipsoidal: they are ellipsoidal heights; Orthorectify then gives GDAL ellipsoidal DEM heights.</source>
+        <translation>Konzisztens: a z és a terepmagasságok a DTM magassági alapfelületén értendők (pl. ortometrikus), ezt hordozzák az RPC magasságai. Ellipszoidi: ellipszoidi magasságok; az Ortorektifikálás ekkor ellipszoidi DTM-magasságokat ad a GDAL-nak.</translation>
+    </message>
+    <message>
+        <source>Default: &lt;table name&gt;_batch_report.html beside the table.</source>
+        <translation>Alapértelmezés: &lt;táblázat neve&gt;_batch_report.html a táblázat mellett.</translation>
+    </message>
+    <message>
+        <source>Default: &lt;table name&gt;_batch_report.json beside the table.</source>
+        <translation>Alapértelmezés: &lt;táblázat neve&gt;_batch_report.json a táblázat mellett.</translation>
+    </message>
+    <message>
+        <source>Ellipsoidal</source>
+        <translation>Ellipszoidi</translation>
+    </message>
+    <message>
+        <source>Folder of the VRTs</source>
+        <translation>A VRT-k mappája</translation>
+    </message>
+    <message>
+        <source>Frame photos</source>
+        <translation>Keretkamerás képek</translation>
+    </message>
+    <message>
+        <source>Give the CRS of the photo table.</source>
+        <translation>Adja meg a képtáblázat koordináta-rendszerét.</translation>
+    </message>
+    <message>
+        <source>Heights' datum</source>
+        <translation>Magassági alapfelület</translation>
+    </message>
+    <message>
+        <source>Highest terrain height (m)</source>
+        <translation>Legnagyobb terepmagasság (m)</translation>
+    </message>
+    <message>
+        <source>Include lens distortion</source>
+        <translation>Objektívtorzítás figyelembevétele</translation>
+    </message>
+    <message>
+        <source>Lowest terrain height (m)</source>
+        <translation>Legkisebb terepmagasság (m)</translation>
+    </message>
+    <message>
+        <source>Model the camera's calibrated radial distortion.</source>
+        <translation>A kamera kalibrált radiális elrajzolásának modellezése.</translation>
+    </message>
+    <message>
+        <source>No photo succeeded; the summary report lists why: </source>
+        <translation>Egyetlen kép sem sikerült; az összesítő jelentés felsorolja, miért: </translation>
+    </message>
+    <message>
+        <source>One row per photo. Columns: photo (the image file, relative to the CSV's folder or absolute), x, y, z (projection centre, metres), omega, phi, kappa or yaw, pitch, roll (degrees); optional: convention (opk or ypr, for this row), fiducials (a fiducial CSV id,col,row of a film scan).</source>
+        <translation>Képenként egy sor. Oszlopok: photo (a képfájl, a CSV mappájához képest vagy abszolút úttal), x, y, z (vetítési centrum, méter), omega, phi, kappa vagy yaw, pitch, roll (fok); nem kötelező: convention (opk vagy ypr, erre a sorra), fiducials (filmszkennelés keretjel-CSV-je: id,col,row).</translation>
+    </message>
+    <message>
+        <source>Overwrite existing VRTs</source>
+        <translation>Meglévő VRT-k felülírása</translation>
+    </message>
+    <message>
+        <source>Photo table (CSV)</source>
+        <translation>Képtáblázat (CSV)</translation>
+    </message>
+    <message>
+        <source>Photo table: </source>
+        <translation>Képtáblázat: </translation>
+    </message>
+    <message>
+        <source>Photos failed</source>
+        <translation>Sikertelen képek</translation>
+    </message>
+    <message>
+        <source>Photos written</source>
+        <translation>Megírt képek</translation>
+    </message>
+    <message>
+        <source>Pixel size of the digital camera (µm)</source>
+        <translation>A digitális kamera pixelmérete (µm)</translation>
+    </message>
+    <message>
+        <source>Polynomial order of the RPC (3 = full RPC00B).</source>
+        <translation>Az RPC polinomfoka (3 = teljes RPC00B).</translation>
+    </message>
+    <message>
+        <source>RPC order</source>
+        <translation>RPC fokszáma</translation>
+    </message>
+    <message>
+        <source>Replace a VRT of the same name; if off, an existing VRT fails its row. Inputs are never replaced.</source>
+        <translation>Az azonos nevű VRT cseréje; kikapcsolva egy meglévő VRT miatt a sora sikertelen. Bemenetet soha nem ír felül.</translation>
+    </message>
+    <message>
+        <source>Summary report (HTML)</source>
+        <translation>Összesítő jelentés (HTML)</translation>
+    </message>
+    <message>
+        <source>Summary report (JSON)</source>
+        <translation>Összesítő jelentés (JSON)</translation>
+    </message>
+    <message>
+        <source>The RPCs are fitted over the terrain's height range (in the heights' datum).</source>
+        <translation>Az RPC-ket a terep magasságtartományára illeszti (a magassági alapfelületen).</translation>
+    </message>
+    <message>
+        <source>The one camera of all photos: focal_mm, principal_point_mm (from the image centre for a digital camera, ξ right, η up), the distortion table; fiducials_mm for film scans.</source>
+        <translation>Az összes kép egyetlen kamerája: focal_mm, principal_point_mm (digitális kameránál a képközépponttól, ξ jobbra, η felfelé), az elrajzolási táblázat; filmszkenneléshez fiducials_mm.</translation>
+    </message>
+    <message>
+        <source>The projected CRS of x, y; omega, phi, kappa are angles in this grid's frame.</source>
+        <translation>Az x, y vetületi koordináta-rendszere; az omega, phi, kappa e vetületi rendszer tengelyeihez mért szögek.</translation>
+    </message>
+    <message>
+        <source>The sensor's pixel pitch; leave empty when every row gives a fiducial CSV (film scans).</source>
+        <translation>Az érzékelő pixeltávolsága; hagyja üresen, ha minden sor keretjel-CSV-t ad meg (filmszkennelések).</translation>
+    </message>
+    <message>
+        <source>The standard atmosphere's refraction (Bertram) at each photo's flying height.</source>
+        <translation>A normállégkör refrakciója (Bertram) minden kép repülési magasságán.</translation>
+    </message>
+    <message>
+        <source>VRTs written</source>
+        <translation>Megírt VRT-k</translation>
+    </message>
+    <message>
+        <source>Where the VRTs (&lt;photo name&gt;.vrt) go; empty: beside each photo.</source>
+        <translation>Ide kerülnek a VRT-k (&lt;kép neve&gt;.vrt); üresen: minden kép mellé.</translation>
+    </message>
+    <message>
+        <source>Writes an RPC VRT for every photo of a CSV table of known exterior orientations (one row per photo: photo, x, y, z and omega, phi, kappa or yaw, pitch, roll in degrees), all taken with one camera, and one summary report (HTML and JSON) with the status of every row. A row that cannot be done (a missing or non-numeric field, an unknown angle convention, a missing photo, an output that would replace an input) is listed as failed with its reason; the other photos go on. Each RPC is checked through GDAL's RPC transformer against the rigorous camera model.</source>
+        <translation>RPC VRT-t ír egy ismert külső tájékozásokat tartalmazó CSV-táblázat minden képéhez (képenként egy sor: photo, x, y, z és omega, phi, kappa vagy yaw, pitch, roll fokban), amelyeket egyetlen kamerával készítettek, valamint egy összesítő jelentést (HTML és JSON) minden sor állapotával. A nem elvégezhető sor (hiányzó vagy nem számszerű mező, ismeretlen szögkonvenció, hiányzó kép, bemenetet felülíró kimenet) sikertelenként szerepel az okával; a többi kép folytatódik. Minden RPC-t a GDAL RPC-transzformátorán át ellenőriz a szigorú kameramodellel szemben.</translation>
+    </message>
+    <message>
+        <source>failed; report: </source>
+        <translation>sikertelen; jelentés: </translation>
+    </message>
+    <message>
+        <source>omega, phi, kappa (R = Rω·Rφ·Rκ, camera to ground)</source>
+        <translation>omega, phi, kappa (R = Rω·Rφ·Rκ, kamerából terepre)</translation>
+    </message>
+    <message>
+        <source>omega, phi, kappa: the photogrammetric angles in the projected grid. yaw, pitch, roll: aerospace angles of the aircraft (yaw clockwise from true north, pitch nose up, roll right wing down), camera looking down with its image top forward; the meridian convergence is applied. A row's convention column overrides this.</source>
+        <translation>omega, phi, kappa: fotogrammetriai szögek a vetületi rendszerben. yaw, pitch, roll: a repülőgép repüléstechnikai szögei (yaw a földrajzi északtól az óramutató irányában, pitch orr fel, roll jobb szárny le), a kamera lefelé néz, képének teteje előre; a meridiánkonvergenciát figyelembe veszi. Egy sor convention oszlopa felülírja.</translation>
+    </message>
+    <message>
+        <source>refused by the reader</source>
+        <translation>az olvasó elutasította</translation>
+    </message>
+    <message>
+        <source>rows, </source>
+        <translation>sor, </translation>
+    </message>
+    <message>
+        <source>succeeded, </source>
+        <translation>sikeres, </translation>
+    </message>
+    <message>
+        <source>yaw, pitch, roll (GNSS/IMU; image top forward)</source>
+        <translation>yaw, pitch, roll (GNSS/IMU; a kép teteje előre)</translation>
+    </message>
+</context>
+<context>
+    <name>MosaicOrthophotos</name>
+    <message>
+        <source>(CRS units) per pixel, </source>
+        <translation>(koordináta-rendszer egység) pixelenként, </translation>
+    </message>
+    <message>
+        <source>Joins orthophotos into one VRT mosaic (what gdalbuildvrt makes), e.g. the results of Orthorectify in batch mode. All orthophotos must share the CRS and the bands; the mosaic takes the finest pixel size; where they overlap the later one in the list is on top, except where it has no data (nodata or alpha). Nothing is copied: the VRT refers to the orthophotos.</source>
+        <translation>Ortofotókat egyesít egy VRT-mozaikba (amit a gdalbuildvrt készít), pl. a kötegben futtatott Ortorektifikálás eredményeit. Minden ortofotónak azonos koordináta-rendszerben és sávokkal kell lennie; a mozaik a legfinomabb pixelméretet veszi; átfedésben a listában későbbi van felül, kivéve ahol nincs adata (nodata vagy alfa). Semmit sem másol: a VRT az ortofotókra hivatkozik.</translation>
+    </message>
+    <message>
+        <source>Mosaic VRT</source>
+        <translation>Mozaik VRT</translation>
+    </message>
+    <message>
+        <source>Mosaic orthophotos (VRT)</source>
+        <translation>Ortofotók mozaikolása (VRT)</translation>
+    </message>
+    <message>
+        <source>Orthophotos</source>
+        <translation>Ortofotók</translation>
+    </message>
+    <message>
+        <source>Orthophotos in the mosaic</source>
+        <translation>Ortofotók a mozaikban</translation>
+    </message>
+    <message>
+        <source>Orthorectification</source>
+        <translation>Ortorektifikálás</translation>
+    </message>
+    <message>
+        <source>Overwrite an existing mosaic</source>
+        <translation>Meglévő mozaik felülírása</translation>
+    </message>
+    <message>
+        <source>Replace an existing file of that name; an orthophoto is never replaced.</source>
+        <translation>Az azonos nevű meglévő fájl cseréje; ortofotót soha nem ír felül.</translation>
+    </message>
+    <message>
+        <source>The VRT written (its paths to the orthophotos relative to it where possible).</source>
+        <translation>A megírt VRT (az ortofotók útvonalai lehetőleg hozzá képest relatívak).</translation>
+    </message>
+    <message>
+        <source>The mosaic is a VRT: give a file name ending in .vrt, not </source>
+        <translation>A mozaik VRT: .vrt végű fájlnevet adjon meg, nem ezt: </translation>
+    </message>
+    <message>
+        <source>The orthophotos, in drawing order (the last one on top).</source>
+        <translation>Az ortofotók rajzolási sorrendben (az utolsó felül).</translation>
+    </message>
+    <message>
+        <source>orthophotos → </source>
+        <translation>ortofotó → </translation>
+    </message>
+</context>
 </TS>

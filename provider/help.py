@@ -28,6 +28,7 @@ ICONS = {
     "refinerpc": "refine_rpc.svg",
     "batchrpc": "batch_rpc.svg",
     "detectfiducials": "detect_fiducials.svg",
+    "mosaicorthophotos": "mosaic_orthophotos.svg",
 }
 LANGUAGES = ("en", "hu")
 
