@@ -7,62 +7,51 @@ adjustment in collinearity) and sensor; digital (digital frames: pixel pitch, no
 (Brown–Conrady) and attitude (known exterior orientations and their angle conventions).
 """
 
-from .attitude import (
-    ANGLE_CONVENTIONS,
-    angle_convention,
-    angles_from_rotation_deg,
-    known_exterior,
-    rotation_from_angles,
-)
-from .camera import FrameCamera, FramePhoto, RadialDistortion
-from .digital import (
-    check_principal_point,
-    digital_interior,
-    pixel_pitch_um,
-    principal_point_mm_from_pixels,
-    principal_point_pixels_from_mm,
-)
-from .exterior import (
-    ExteriorOrientation,
-    angles_from_rotation,
-    ground_to_image,
-    image_to_ground,
-    rotation_matrix,
-)
-from .interior import InteriorOrientation
-from .lens import BrownDistortion
-from .refraction import AtmosphericRefraction, bertram_k_urad
-from .resection import GroundControlPoint, PointResidual, ResectionResult, orient_known, resect, resect_photo
-from .sensor import FrameSensor
+from .._lazy import lazy_exports
 
-__all__ = [
-    "ANGLE_CONVENTIONS",
-    "AtmosphericRefraction",
-    "BrownDistortion",
-    "ExteriorOrientation",
-    "FrameCamera",
-    "FramePhoto",
-    "FrameSensor",
-    "GroundControlPoint",
-    "InteriorOrientation",
-    "PointResidual",
-    "RadialDistortion",
-    "ResectionResult",
-    "angle_convention",
-    "angles_from_rotation",
-    "angles_from_rotation_deg",
-    "bertram_k_urad",
-    "check_principal_point",
-    "digital_interior",
-    "ground_to_image",
-    "image_to_ground",
-    "known_exterior",
-    "orient_known",
-    "pixel_pitch_um",
-    "principal_point_mm_from_pixels",
-    "principal_point_pixels_from_mm",
-    "resect",
-    "resect_photo",
-    "rotation_from_angles",
-    "rotation_matrix",
-]
+__all__, __getattr__, __dir__ = lazy_exports(
+    __name__,
+    {
+        "attitude": (
+            "ANGLE_CONVENTIONS",
+            "angle_convention",
+            "angles_from_rotation_deg",
+            "known_exterior",
+            "rotation_from_angles",
+        ),
+        "camera": (
+            "FrameCamera",
+            "FramePhoto",
+            "RadialDistortion",
+        ),
+        "digital": (
+            "check_principal_point",
+            "digital_interior",
+            "pixel_pitch_um",
+            "principal_point_mm_from_pixels",
+            "principal_point_pixels_from_mm",
+        ),
+        "exterior": (
+            "ExteriorOrientation",
+            "angles_from_rotation",
+            "ground_to_image",
+            "image_to_ground",
+            "rotation_matrix",
+        ),
+        "interior": ("InteriorOrientation",),
+        "lens": ("BrownDistortion",),
+        "refraction": (
+            "AtmosphericRefraction",
+            "bertram_k_urad",
+        ),
+        "resection": (
+            "GroundControlPoint",
+            "PointResidual",
+            "ResectionResult",
+            "orient_known",
+            "resect",
+            "resect_photo",
+        ),
+        "sensor": ("FrameSensor",),
+    },
+)

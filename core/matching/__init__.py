@@ -7,15 +7,21 @@ model), correlate (NCC, sub-pixel peaks, corner strength) and rasters (windowed 
 Sensors reach it only through core.sensor's protocol.
 """
 
-from .consistency import Consistency, consistent_matches
-from .proposals import MatchCancelledError, MatchOptions, MatchResult, ProposedGcp, propose_gcps
+from .._lazy import lazy_exports
 
-__all__ = [
-    "Consistency",
-    "MatchCancelledError",
-    "MatchOptions",
-    "MatchResult",
-    "ProposedGcp",
-    "consistent_matches",
-    "propose_gcps",
-]
+__all__, __getattr__, __dir__ = lazy_exports(
+    __name__,
+    {
+        "consistency": (
+            "Consistency",
+            "consistent_matches",
+        ),
+        "proposals": (
+            "MatchCancelledError",
+            "MatchOptions",
+            "MatchResult",
+            "ProposedGcp",
+            "propose_gcps",
+        ),
+    },
+)

@@ -19,100 +19,76 @@ In reading order:
 The names below are the package's public API (ui/ and provider/ import them from here).
 """
 
-from .accuracy import check_points_of, ortho_check_points, ortho_row_source
-from .approx import (
-    ERROR_THRESHOLD_LADDER_PX,
-    ET_MAX_VERIFICATIONS,
-    approximation_deviation,
-    choose_error_threshold,
-    chunk_widths,
-)
-from .dem_heights import DEM_HEIGHTS, DemHeights, geoid_error_estimate, geoid_label, resolve_dem_heights
-from .demgrid import (
-    GRID_STEP_LADDER_PX,
-    choose_dem_grid,
-    compute_dem_grid,
-    dem_grid_candidates,
-    dem_grid_layout,
-    grid_deviation,
-)
-from .inputs import (
-    HEIGHT_MODES,
-    DemCoverage,
-    check_target_crs,
-    dem_coverage,
-    estimate_gsd_m,
-    footprint_bounds,
-    height_mode_from_metadata,
-    open_raster,
-    rpc_metadata,
-    transformer_options,
-)
-from .mosaic import build_mosaic
-from .plan import (
-    DEFAULT_ERROR_THRESHOLD_PX,
-    DEFAULT_WARP_MEMORY_MB,
-    HEIGHT_RANGE_M,
-    MAX_DEVIATION_PX,
-    MAX_ERROR_THRESHOLD_PX,
-    RESAMPLING_METHODS,
-    WARP_MEMORY_RANGE_MB,
-    DemGrid,
-    GridLayout,
-    OrthoPlan,
-)
-from .planner import plan_orthorectify
-from .progress import ProgressFn, WarpCancelledError
-from .verify import deviation_acceptable, sample_rows
-from .warp import OrthoResult, check_source_readable, run_orthorectify
+from .._lazy import lazy_exports
 
-__all__ = [
-    "DEFAULT_ERROR_THRESHOLD_PX",
-    "DEFAULT_WARP_MEMORY_MB",
-    "DEM_HEIGHTS",
-    "ERROR_THRESHOLD_LADDER_PX",
-    "ET_MAX_VERIFICATIONS",
-    "GRID_STEP_LADDER_PX",
-    "HEIGHT_MODES",
-    "HEIGHT_RANGE_M",
-    "MAX_DEVIATION_PX",
-    "MAX_ERROR_THRESHOLD_PX",
-    "RESAMPLING_METHODS",
-    "WARP_MEMORY_RANGE_MB",
-    "DemCoverage",
-    "DemGrid",
-    "DemHeights",
-    "GridLayout",
-    "OrthoPlan",
-    "OrthoResult",
-    "ProgressFn",
-    "WarpCancelledError",
-    "approximation_deviation",
-    "build_mosaic",
-    "check_points_of",
-    "check_source_readable",
-    "check_target_crs",
-    "choose_dem_grid",
-    "choose_error_threshold",
-    "chunk_widths",
-    "compute_dem_grid",
-    "dem_coverage",
-    "dem_grid_candidates",
-    "dem_grid_layout",
-    "deviation_acceptable",
-    "estimate_gsd_m",
-    "footprint_bounds",
-    "geoid_error_estimate",
-    "geoid_label",
-    "grid_deviation",
-    "height_mode_from_metadata",
-    "open_raster",
-    "ortho_check_points",
-    "ortho_row_source",
-    "plan_orthorectify",
-    "resolve_dem_heights",
-    "rpc_metadata",
-    "run_orthorectify",
-    "sample_rows",
-    "transformer_options",
-]
+__all__, __getattr__, __dir__ = lazy_exports(
+    __name__,
+    {
+        "accuracy": (
+            "check_points_of",
+            "ortho_check_points",
+            "ortho_row_source",
+        ),
+        "approx": (
+            "ERROR_THRESHOLD_LADDER_PX",
+            "ET_MAX_VERIFICATIONS",
+            "approximation_deviation",
+            "choose_error_threshold",
+            "chunk_widths",
+        ),
+        "dem_heights": (
+            "DEM_HEIGHTS",
+            "DemHeights",
+            "geoid_error_estimate",
+            "geoid_label",
+            "resolve_dem_heights",
+        ),
+        "demgrid": (
+            "GRID_STEP_LADDER_PX",
+            "choose_dem_grid",
+            "compute_dem_grid",
+            "dem_grid_candidates",
+            "dem_grid_layout",
+            "grid_deviation",
+        ),
+        "inputs": (
+            "DemCoverage",
+            "HEIGHT_MODES",
+            "check_target_crs",
+            "dem_coverage",
+            "estimate_gsd_m",
+            "footprint_bounds",
+            "height_mode_from_metadata",
+            "open_raster",
+            "rpc_metadata",
+            "transformer_options",
+        ),
+        "mosaic": ("build_mosaic",),
+        "plan": (
+            "DEFAULT_ERROR_THRESHOLD_PX",
+            "DEFAULT_WARP_MEMORY_MB",
+            "DemGrid",
+            "GridLayout",
+            "HEIGHT_RANGE_M",
+            "MAX_DEVIATION_PX",
+            "MAX_ERROR_THRESHOLD_PX",
+            "OrthoPlan",
+            "RESAMPLING_METHODS",
+            "WARP_MEMORY_RANGE_MB",
+        ),
+        "planner": ("plan_orthorectify",),
+        "progress": (
+            "ProgressFn",
+            "WarpCancelledError",
+        ),
+        "verify": (
+            "deviation_acceptable",
+            "sample_rows",
+        ),
+        "warp": (
+            "OrthoResult",
+            "check_source_readable",
+            "run_orthorectify",
+        ),
+    },
+)

@@ -4,16 +4,22 @@ The public names below are the package's API (ui/ and provider/ import only thes
 modules are model (the line-of-sight model, time and orbit) and metadata (the JSON reader/writer).
 """
 
-from .metadata import pushbroom_from_dict, read_pushbroom, write_pushbroom
-from .model import Attitude, Ephemeris, LinearArray, PushbroomModel, parse_utc
+from .._lazy import lazy_exports
 
-__all__ = [
-    "Attitude",
-    "Ephemeris",
-    "LinearArray",
-    "PushbroomModel",
-    "parse_utc",
-    "pushbroom_from_dict",
-    "read_pushbroom",
-    "write_pushbroom",
-]
+__all__, __getattr__, __dir__ = lazy_exports(
+    __name__,
+    {
+        "metadata": (
+            "pushbroom_from_dict",
+            "read_pushbroom",
+            "write_pushbroom",
+        ),
+        "model": (
+            "Attitude",
+            "Ephemeris",
+            "LinearArray",
+            "PushbroomModel",
+            "parse_utc",
+        ),
+    },
+)

@@ -33,52 +33,42 @@ Report layout (all plain JSON types; units in the key names):
   dem_heights, dem_geoid, dem_heights_source, geoid_error, warnings.
 """
 
-from .accuracy import (
-    ACCURACY_CAPTION,
-    ACCURACY_LABELS,
-    ACCURACY_ROWS,
-    ASPRS_R95_FACTOR,
-    ASPRS_R95_FORMULA,
-    accuracy_row,
-    fill_accuracy,
-    format_accuracy_table,
-    set_ortho_accuracy,
-)
-from .contents import (
-    REPORT_FORMAT,
-    REPORT_VERSION,
-    add_rpc_fit,
-    add_rpc_residuals,
-    new_report,
-    report_from_orientation,
-    sanitize,
-    write_report,
-)
-from .page import CSS, _get, render_html, residual_svg  # noqa: F401  (_get: the data-key lookup, for tests)
-from .refinement import refinement_html, refinement_svgs, write_refinement_report
+from .._lazy import lazy_exports
 
-__all__ = [
-    "ACCURACY_CAPTION",
-    "ACCURACY_LABELS",
-    "ACCURACY_ROWS",
-    "ASPRS_R95_FACTOR",
-    "ASPRS_R95_FORMULA",
-    "CSS",
-    "REPORT_FORMAT",
-    "REPORT_VERSION",
-    "accuracy_row",
-    "add_rpc_fit",
-    "add_rpc_residuals",
-    "fill_accuracy",
-    "format_accuracy_table",
-    "new_report",
-    "render_html",
-    "report_from_orientation",
-    "residual_svg",
-    "sanitize",
-    "set_ortho_accuracy",
-    "refinement_html",
-    "refinement_svgs",
-    "write_refinement_report",
-    "write_report",
-]
+__all__, __getattr__, __dir__ = lazy_exports(
+    __name__,
+    {
+        "accuracy": (
+            "ACCURACY_CAPTION",
+            "ACCURACY_LABELS",
+            "ACCURACY_ROWS",
+            "ASPRS_R95_FACTOR",
+            "ASPRS_R95_FORMULA",
+            "accuracy_row",
+            "fill_accuracy",
+            "format_accuracy_table",
+            "set_ortho_accuracy",
+        ),
+        "contents": (
+            "REPORT_FORMAT",
+            "REPORT_VERSION",
+            "add_rpc_fit",
+            "add_rpc_residuals",
+            "new_report",
+            "report_from_orientation",
+            "sanitize",
+            "write_report",
+        ),
+        "page": (
+            "CSS",
+            "render_html",
+            "residual_svg",
+            "_get",
+        ),
+        "refinement": (
+            "refinement_html",
+            "refinement_svgs",
+            "write_refinement_report",
+        ),
+    },
+)

@@ -22,6 +22,8 @@ import ast
 import fnmatch
 import importlib
 import os
+import subprocess
+import sys
 
 import pytest
 
@@ -29,7 +31,7 @@ ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)
 
 LAYERS: tuple[tuple[str, ...], ...] = (
     ("core",),  # the package itself: OrientationError, the base of every error
-    ("core.errors", "core._blas"),
+    ("core.errors", "core._blas", "core._lazy"),
     ("core.files",),  # text files, temporary files and atomic writes, GDAL errors, output paths
     ("core.geodesy",),  # CRSs, ground frames, ECEF, geoid heights
     ("core.sensor",),  # the SensorModel protocol
@@ -324,6 +326,21 @@ def test_ui_and_provider_import_core_only_through_public_names():
 def test_the_public_name_check_reports_a_private_import(source, expected):
     problems = consumer_import_problems("provider.some_algorithm", source)
     assert any(expected in p for p in problems), problems
+
+
+def test_every_public_name_resolves_and_the_packages_import_lazily():
+    """Each name of a subpackage's ``__all__`` is there; importing a package imports none of its
+    modules (a fresh interpreter: `import core.project` pulls in no core.frame, core.rpc, pyproj)."""
+    for unit in SUBPACKAGES:
+        mod = importlib.import_module(unit)
+        assert [n for n in mod.__all__ if getattr(mod, n, None) is None] == [], unit
+    code = (
+        "import sys, core.project, core.rpc, core.ortho, core.frame, core.files, core.report; "
+        "print(sorted(m for m in sys.modules if m.startswith('core.') and m.count('.') > 1 "
+        "or m in ('pyproj', 'scipy')))"
+    )
+    out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]", out.stdout
 
 
 def test_the_public_name_check_lets_public_names_through():
