@@ -118,7 +118,7 @@ class DetectFiducialsAlgorithm(QgsProcessingAlgorithm):
         self.addOutput(QgsProcessingOutputNumber("SECONDS_PER_SCAN", tr("Seconds per scan")))
 
     def _camera(self, path: str):
-        from ..core.project import document as cp
+        from ..core import project as cp
 
         try:
             with open(path, encoding="utf-8-sig") as f:
@@ -144,10 +144,8 @@ class DetectFiducialsAlgorithm(QgsProcessingAlgorithm):
         return camera, mark
 
     def processAlgorithm(self, parameters, context, feedback):
-        from ..core.files import paths
-        from ..core.files.tempfiles import write_atomically
-        from ..core.project import document as cp
-        from ..core.project import fiducial_batch as fb
+        from ..core import project as cp
+        from ..core.files import check_outputs, write_atomically
 
         folder = self.parameterAsFile(parameters, self.FOLDER, context)
         camera, mark = self._camera(self.parameterAsFile(parameters, self.CAMERA, context))
@@ -157,7 +155,7 @@ class DetectFiducialsAlgorithm(QgsProcessingAlgorithm):
             else 0.0
         )
         try:
-            scans = fb.scans_in(folder, self.parameterAsString(parameters, self.PATTERN, context))
+            scans = cp.scans_in(folder, self.parameterAsString(parameters, self.PATTERN, context))
         except OrientationError as exc:
             raise QgsProcessingException(str(exc)) from exc
         if not scans:
@@ -168,7 +166,7 @@ class DetectFiducialsAlgorithm(QgsProcessingAlgorithm):
         inputs = [(f"scan {os.path.basename(s)}", s) for s in scans]
         inputs += [(f"project of {os.path.basename(s)}", cp.default_project_path(s)) for s in scans]
         try:
-            paths.check_outputs(
+            check_outputs(
                 [("SUMMARY", summary)], inputs, rasters=[label for label, _ in inputs[: len(scans)]]
             )
         except OrientationError as exc:
@@ -178,7 +176,7 @@ class DetectFiducialsAlgorithm(QgsProcessingAlgorithm):
             feedback.setProgress(100.0 * fraction)
             return not feedback.isCanceled()
 
-        rows = fb.batch_interior_orientation(
+        rows = cp.batch_interior_orientation(
             scans,
             camera,
             mark,
@@ -194,7 +192,7 @@ class DetectFiducialsAlgorithm(QgsProcessingAlgorithm):
             if r.get("flagged"):
                 feedback.pushWarning(f"{r['scan']}: {r['flagged']}")
         try:
-            write_atomically(summary, fb.summary_csv(rows).encode("utf-8"))
+            write_atomically(summary, cp.summary_csv(rows).encode("utf-8"))
         except OSError as exc:
             raise QgsProcessingException(tr("Cannot write the summary table: ") + str(exc)) from exc
         written = sum(

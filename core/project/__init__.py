@@ -28,6 +28,14 @@ __all__, __getattr__, __dir__ = lazy_exports(
             "RowFailure",
             "read_photo_table",
         ),
+        "exchange": ("fiducial_mark_from_json",),
+        "fiducial_batch": (
+            "SUMMARY_COLUMNS",
+            "batch_interior_orientation",
+            "process_scan",
+            "scans_in",
+            "summary_csv",
+        ),
         "document": (
             "CameraCalibration",
             "ControlPoint",
