@@ -72,15 +72,15 @@ def gcp_crs_of(rpc_layer: QgsRasterLayer | None) -> str:
     """The object CRS (the GCPs' CRS) of the project `rpc_layer` was made for, or ''."""
     if rpc_layer is None:
         return ""
-    from ..core.files import paths
+    from ..core.files import marked_project
 
-    project_path = paths.marked_project(rpc_layer.source())
+    project_path = marked_project(rpc_layer.source())
     if not project_path or not os.path.isfile(project_path):
         return ""
     try:
-        from ..core.project import document
+        from ..core.project import load
 
-        return document.load(project_path).object_crs or ""
+        return load(project_path).object_crs or ""
     except Exception:  # noqa: BLE001 - a project that cannot be read gives no default, no error
         return ""
 

@@ -292,7 +292,7 @@ def consumer_import_problems(module: str, source: str, is_package: bool = False)
         else:
             problems.append(
                 f"{module}:{line} imports {target}: import core through its subpackages' public names "
-                "or core.errors/geodesy/report/sensor"
+                "or core.errors/geodesy/sensor (docs/architecture.md, Layers and rules)"
             )
     for node in ast.walk(ast.parse(source)):
         if isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name) and node.value.id in aliases:
