@@ -10,12 +10,12 @@ import os
 import time
 
 import numpy as np
-from osgeo import gdal, osr
+from osgeo import gdal
 from qgis.core import QgsCoordinateReferenceSystem, QgsProject, QgsRasterLayer
 
 from core.geodesy import transformer
 from tests.qgis.test_docks_support import close_docks
-from tests.synthetic.satellite import measured_gcps, true_bias, vendor_rpc, write_rpc_raster
+from tests.synthetic.satellite import measured_gcps, true_bias, vendor_rpc, write_flat_dem, write_rpc_raster
 
 W, H = 1200, 800
 UTM = "EPSG:32634"
@@ -29,18 +29,6 @@ def _wait(app, dock, timeout_s=180.0):
     assert dock._task is None, "the task did not finish"
 
 
-def _flat_dem(path, rpc, height_m=500.0):
-    cx, cy = transformer("EPSG:4326", UTM).transform(rpc.long_off, rpc.lat_off)
-    ds = gdal.GetDriverByName("GTiff").Create(path, 400, 300, 1, gdal.GDT_Float32)
-    ds.SetGeoTransform((cx - 20000.0, 100.0, 0.0, cy + 15000.0, 0.0, -100.0))
-    srs = osr.SpatialReference()
-    srs.SetFromUserInput(UTM)
-    ds.SetProjection(srs.ExportToWkt())
-    ds.GetRasterBand(1).Fill(height_m)
-    ds = None
-    return path
-
-
 def test_rpc_scene_six_gcps_refine_orthorectify(
     qgis_app, qgis_iface, qgis_new_project, provider_loaded, tmp_path
 ):
@@ -49,7 +37,7 @@ def test_rpc_scene_six_gcps_refine_orthorectify(
 
     rpc = vendor_rpc(W, H)
     scan = write_rpc_raster(str(tmp_path / "scene.tif"), rpc, texture=True)
-    dem_path = _flat_dem(str(tmp_path / "dem.tif"), rpc)
+    dem_path = write_flat_dem(str(tmp_path / "dem.tif"), rpc, 500.0, UTM)
     rng = np.random.default_rng(5)
     corr = true_bias("shift", W, H)
     lon, lat, _h, col, row = measured_gcps(rpc, corr, 6, rng, noise_px=0.3)

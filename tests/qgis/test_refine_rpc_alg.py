@@ -9,11 +9,11 @@ import os
 
 import numpy as np
 import pytest
-from osgeo import gdal, osr
+from osgeo import gdal
 
 from core.geodesy import transformer
 from tests.core.test_rpc_refine_ortho import _measured_shift
-from tests.synthetic.satellite import measured_gcps, true_bias, vendor_rpc, write_rpc_raster
+from tests.synthetic.satellite import measured_gcps, true_bias, vendor_rpc, write_flat_dem, write_rpc_raster
 
 gdal.UseExceptions()
 W, H = 1200, 800
@@ -72,15 +72,7 @@ def test_csv_affine_then_orthorectify(provider_loaded, scene):
         (pt,), _ = tr.TransformPoints(1, [(lon, lat)])
         assert np.hypot(pt[0] - scene["col"][i], pt[1] - scene["row"][i]) < 1.5
     # Orthorectify on both (flat DEM at 500 m, ellipsoidal heights declared)
-    dem = os.path.join(scene["folder"], "dem.tif")
-    ds = gdal.GetDriverByName("GTiff").Create(dem, 400, 300, 1, gdal.GDT_Float32)
-    cx, cy = transformer("EPSG:4326", UTM).transform(scene["rpc"].long_off, scene["rpc"].lat_off)
-    ds.SetGeoTransform((cx - 20000.0, 100.0, 0.0, cy + 15000.0, 0.0, -100.0))
-    srs = osr.SpatialReference()
-    srs.SetFromUserInput(UTM)
-    ds.SetProjection(srs.ExportToWkt())
-    ds.GetRasterBand(1).Fill(500.0)
-    ds = None
+    dem = write_flat_dem(os.path.join(scene["folder"], "dem.tif"), scene["rpc"], 500.0, UTM)
     outs = {}
     for name, src in (("vendor", scene["raster"]), ("refined", vrt)):
         out = os.path.join(scene["folder"], f"ortho_{name}.tif")
@@ -120,15 +112,8 @@ def test_points_file_and_point_layer(provider_loaded, scene):
     gcps = [ControlPoint(id=str(i + 1), col=c[i], row=r[i], x=x[i], y=y[i]) for i in range(8)]
     pts = os.path.join(scene["folder"], "scene.points")
     write_georeferencer_points(pts, gcps, UTM)
-    dem = os.path.join(scene["folder"], "flat.tif")  # the .points file has no heights: from a DEM
-    ds = gdal.GetDriverByName("GTiff").Create(dem, 50, 50, 1, gdal.GDT_Float32)
-    cx, cy = transformer("EPSG:4326", UTM).transform(scene["rpc"].long_off, scene["rpc"].lat_off)
-    ds.SetGeoTransform((cx - 25000.0, 1000.0, 0.0, cy + 25000.0, 0.0, -1000.0))
-    srs = osr.SpatialReference()
-    srs.SetFromUserInput(UTM)
-    ds.SetProjection(srs.ExportToWkt())
-    ds.GetRasterBand(1).Fill(500.0)
-    ds = None
+    # the .points file has no heights: from a DEM
+    dem = write_flat_dem(os.path.join(scene["folder"], "flat.tif"), scene["rpc"], 500.0, UTM, cell_m=1000.0)
     res = _run({"INPUT": scene["raster"], "GCPS": pts, "DEM": dem, "HEIGHTS": 1, "MODEL": 0,
                 "OUTPUT": os.path.join(scene["folder"], "from_points.vrt")})  # fmt: skip
     doc = json.load(open(res["REPORT_JSON"]))
@@ -244,15 +229,7 @@ def test_in_a_model_refine_then_orthorectify(provider_loaded, scene):
     m.updateDestinationParameters()
     ok, errors = m.validate()
     assert ok, errors
-    dem = os.path.join(scene["folder"], "dem_model.tif")
-    ds = gdal.GetDriverByName("GTiff").Create(dem, 400, 300, 1, gdal.GDT_Float32)
-    cx, cy = transformer("EPSG:4326", UTM).transform(scene["rpc"].long_off, scene["rpc"].lat_off)
-    ds.SetGeoTransform((cx - 20000.0, 100.0, 0.0, cy + 15000.0, 0.0, -100.0))
-    srs = osr.SpatialReference()
-    srs.SetFromUserInput(UTM)
-    ds.SetProjection(srs.ExportToWkt())
-    ds.GetRasterBand(1).Fill(500.0)
-    ds = None
+    dem = write_flat_dem(os.path.join(scene["folder"], "dem_model.tif"), scene["rpc"], 500.0, UTM)
     target = os.path.join(scene["folder"], "model_ortho.tif")
     res = processing.run(
         m, {"RASTER": scene["raster"], "GCPS": scene["csv"], "DEM": dem, "ortho:ortho_out": target}

@@ -66,3 +66,23 @@ def write_rpc_raster(path: str, rpc, texture: bool = False) -> str:
     ds.SetMetadata(rpc.to_gdal_metadata(), "RPC")
     ds = None
     return path
+
+
+def write_flat_dem(
+    path: str, rpc, height_m: float = 500.0, crs: str = "EPSG:32634", cell_m: float = 100.0
+) -> str:
+    """A flat DEM (``height_m``) in ``crs`` covering the scene (40 km × 30 km about the RPC's centre)."""
+    from osgeo import osr
+
+    from core.geodesy import transformer
+
+    cx, cy = transformer("EPSG:4326", crs).transform(rpc.long_off, rpc.lat_off)
+    nx, ny = int(40000 / cell_m), int(30000 / cell_m)
+    ds = gdal.GetDriverByName("GTiff").Create(path, nx, ny, 1, gdal.GDT_Float32)
+    ds.SetGeoTransform((cx - 20000.0, cell_m, 0.0, cy + 15000.0, 0.0, -cell_m))
+    srs = osr.SpatialReference()
+    srs.SetFromUserInput(crs)
+    ds.SetProjection(srs.ExportToWkt())
+    ds.GetRasterBand(1).Fill(height_m)
+    ds = None
+    return path
