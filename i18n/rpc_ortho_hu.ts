@@ -1703,4 +1703,271 @@
         <translation>ortofotó → </translation>
     </message>
 </context>
+<context>
+    <name>RefineRpc</name>
+    <message>
+        <source> has no number in its column, row or height field.</source>
+        <translation> oszlop-, sor- vagy magasságmezőjében nincs szám.</translation>
+    </message>
+    <message>
+        <source>: choose its pixel column and row fields.</source>
+        <translation>: válassza ki a képoszlop és a képsor mezőjét.</translation>
+    </message>
+    <message>
+        <source>A raster with RPCs GDAL reads: VRT, GeoTIFF with the RPC tag, an .RPB or _RPC.TXT beside it.</source>
+        <translation>Raszter RPC-vel, amelyet a GDAL olvas: VRT, RPC címkés GeoTIFF, mellette .RPB vagy _RPC.TXT fájllal.</translation>
+    </message>
+    <message>
+        <source>Blunder threshold (standardized residual)</source>
+        <translation>Durva hiba küszöbe (standardizált maradék ellentmondás)</translation>
+    </message>
+    <message>
+        <source>CRS of the GCP coordinates when the file does not name one (a CSV crs column wins).</source>
+        <translation>Az illesztőpont-koordináták koordináta-rendszere, ha a fájl nem nevez meg egyet (a CSV crs oszlopa elsőbbséget élvez).</translation>
+    </message>
+    <message>
+        <source>CSV id,col,row,x,y[,z,check,crs] (GDAL pixels) or a QGIS Georeferencer .points file.</source>
+        <translation>CSV id,col,row,x,y[,z,check,crs] (GDAL képpontok) vagy QGIS Georeferáló .points fájl.</translation>
+    </message>
+    <message>
+        <source>Cannot write the report: </source>
+        <translation>A jelentés nem írható: </translation>
+    </message>
+    <message>
+        <source>Check-point field</source>
+        <translation>Ellenőrző pont mező</translation>
+    </message>
+    <message>
+        <source>Check-point ids</source>
+        <translation>Ellenőrző pontok azonosítói</translation>
+    </message>
+    <message>
+        <source>Comma-separated ids of GCPs kept out of the fit and used as check points.</source>
+        <translation>Vesszővel elválasztott azonosítók: ezek az illesztőpontok kimaradnak az illesztésből, ellenőrző pontok lesznek.</translation>
+    </message>
+    <message>
+        <source>Correction model</source>
+        <translation>Javítási modell</translation>
+    </message>
+    <message>
+        <source>DEM for missing heights</source>
+        <translation>DTM a hiányzó magasságokhoz</translation>
+    </message>
+    <message>
+        <source>Default: &lt;name&gt;_refined.vrt beside the image.</source>
+        <translation>Alapértelmezés: &lt;név&gt;_refined.vrt a kép mellett.</translation>
+    </message>
+    <message>
+        <source>Default: beside the refined VRT.</source>
+        <translation>Alapértelmezés: a pontosított VRT mellett.</translation>
+    </message>
+    <message>
+        <source>Field with the GCP's height (m).</source>
+        <translation>Az illesztőpont magasságát (m) tartalmazó mező.</translation>
+    </message>
+    <message>
+        <source>Field with the GCP's id (default: its number).</source>
+        <translation>Az illesztőpont azonosítóját tartalmazó mező (alapértelmezés: a sorszáma).</translation>
+    </message>
+    <message>
+        <source>Field with the GCP's image column (px).</source>
+        <translation>Az illesztőpont képoszlopát (px) tartalmazó mező.</translation>
+    </message>
+    <message>
+        <source>Field with the GCP's image row (px).</source>
+        <translation>Az illesztőpont képsorát (px) tartalmazó mező.</translation>
+    </message>
+    <message>
+        <source>Fitting the correction and refitting the RPC…</source>
+        <translation>A javítás illesztése és az RPC újraillesztése…</translation>
+    </message>
+    <message>
+        <source>For orthometric heights: a PROJ geoid grid (egm96_15.gtx) or a vertical CRS (EPSG:3855).</source>
+        <translation>Ortometrikus magasságokhoz: PROJ geoidrács (egm96_15.gtx) vagy magassági koordináta-rendszer (EPSG:3855).</translation>
+    </message>
+    <message>
+        <source>GCP CRS</source>
+        <translation>Illesztőpontok koordináta-rendszere</translation>
+    </message>
+    <message>
+        <source>GCP feature </source>
+        <translation>Illesztőpont objektum: </translation>
+    </message>
+    <message>
+        <source>GCP file (.csv or .points)</source>
+        <translation>Illesztőpont-fájl (.csv vagy .points)</translation>
+    </message>
+    <message>
+        <source>GCP heights are</source>
+        <translation>Az illesztőpontok magasságai</translation>
+    </message>
+    <message>
+        <source>GCP point layer</source>
+        <translation>Illesztőpont réteg</translation>
+    </message>
+    <message>
+        <source>GCPs whose standardized residual exceeds it are flagged.</source>
+        <translation>Az ennél nagyobb standardizált maradék ellentmondású illesztőpontok meg lesznek jelölve.</translation>
+    </message>
+    <message>
+        <source>GCPs without a height take it from this DEM (bilinear); its heights are of the kind below.</source>
+        <translation>A magasság nélküli illesztőpontok ebből a DTM-ből kapják (bilineárisan); magasságai az alább megadott fajtájúak.</translation>
+    </message>
+    <message>
+        <source>Geoid (grid or vertical CRS)</source>
+        <translation>Geoid (rácsfájl vagy magassági koordináta-rendszer)</translation>
+    </message>
+    <message>
+        <source>Give the GCPs either as a file or as a layer, not both.</source>
+        <translation>Az illesztőpontokat fájlként vagy rétegként adja meg, ne mindkettőként.</translation>
+    </message>
+    <message>
+        <source>HTML report</source>
+        <translation>HTML jelentés</translation>
+    </message>
+    <message>
+        <source>Height field</source>
+        <translation>Magasság mező</translation>
+    </message>
+    <message>
+        <source>Heights from the DEM for </source>
+        <translation>Magasság a DTM-ből: </translation>
+    </message>
+    <message>
+        <source>Id field</source>
+        <translation>Azonosító mező</translation>
+    </message>
+    <message>
+        <source>JSON report</source>
+        <translation>JSON jelentés</translation>
+    </message>
+    <message>
+        <source>Leave-one-out RMS (m)</source>
+        <translation>Egy-pont-kihagyásos RMS (m)</translation>
+    </message>
+    <message>
+        <source>Leave-one-out RMS (px)</source>
+        <translation>Egy-pont-kihagyásos RMS (px)</translation>
+    </message>
+    <message>
+        <source>Measures and removes the bias of an existing RPC (vendor RPCs of QuickBird, WorldView, Pleiades, SPOT, or any RPC raster) with GCPs: an image-space correction (shift, shift and drift along the rows, or affine) fitted by least squares, with σ0, parameter standard deviations, residuals before and after in pixels and metres, blunder flags, check points and leave-one-out residuals. The refined RPC is written as a plain RPC00B in a VRT beside the image (checked through GDAL's RPC transformer), which Orthorectify reads as it is.</source>
+        <translation>Egy meglévő RPC (QuickBird, WorldView, Pléiades, SPOT szállítói RPC-je vagy bármely RPC-s raszter) szabályos hibáját méri és távolítja el illesztőpontokkal: képtérbeli javítás (eltolás, eltolás és a sorok mentén sodródás, vagy affin) legkisebb négyzetes illesztéssel, σ0-lal, a paraméterek középhibáival, a maradék ellentmondásokkal előtte és utána képpontban és méterben, durva hiba jelzéssel, ellenőrző pontokkal és egy-pont-kihagyásos maradékokkal. A pontosított RPC egyszerű RPC00B-ként egy VRT-be kerül a kép mellé (a GDAL RPC transzformátorával ellenőrizve), amelyet az Ortorektifikálás változatlanul olvas.</translation>
+    </message>
+    <message>
+        <source>No GCPs: give a GCP file (.csv or .points) or a GCP point layer.</source>
+        <translation>Nincsenek illesztőpontok: adjon meg illesztőpont-fájlt (.csv vagy .points) vagy illesztőpont réteget.</translation>
+    </message>
+    <message>
+        <source>Orientation project the VRT belongs to</source>
+        <translation>A tájékozási projekt, amelyhez a VRT tartozik</translation>
+    </message>
+    <message>
+        <source>Overwrite an existing refined VRT</source>
+        <translation>Meglévő pontosított VRT felülírása</translation>
+    </message>
+    <message>
+        <source>Pixel column field</source>
+        <translation>Képoszlop mező</translation>
+    </message>
+    <message>
+        <source>Pixel row field</source>
+        <translation>Képsor mező</translation>
+    </message>
+    <message>
+        <source>Points at the GCPs' ground positions, with their pixel column and row in fields.</source>
+        <translation>Pontok az illesztőpontok terepi helyén, képoszlopukkal és képsorukkal mezőkben.</translation>
+    </message>
+    <message>
+        <source>RMS at GCPs after (px)</source>
+        <translation>RMS az illesztőpontokon utána (px)</translation>
+    </message>
+    <message>
+        <source>RMS at GCPs before (px)</source>
+        <translation>RMS az illesztőpontokon előtte (px)</translation>
+    </message>
+    <message>
+        <source>RMS at check points (px)</source>
+        <translation>RMS az ellenőrző pontokon (px)</translation>
+    </message>
+    <message>
+        <source>RPC heights are ellipsoidal: orthometric heights are converted with the geoid below.</source>
+        <translation>Az RPC magasságai ellipszoidiak: az ortometrikus magasságok az alábbi geoiddal lesznek átszámítva.</translation>
+    </message>
+    <message>
+        <source>RPC raster</source>
+        <translation>RPC-s raszter</translation>
+    </message>
+    <message>
+        <source>Recorded in the refined VRT, so that the Ground control dock may replace its own output.</source>
+        <translation>A pontosított VRT-be kerül, hogy az Illesztőpontok panel lecserélhesse a saját kimenetét.</translation>
+    </message>
+    <message>
+        <source>Refine RPC with GCPs</source>
+        <translation>RPC pontosítása illesztőpontokkal</translation>
+    </message>
+    <message>
+        <source>Refined RPC raster (VRT)</source>
+        <translation>Pontosított RPC-s raszter (VRT)</translation>
+    </message>
+    <message>
+        <source>Replace &lt;name&gt;_refined.vrt if it exists (never the input).</source>
+        <translation>A &lt;név&gt;_refined.vrt cseréje, ha létezik (a bemenetet soha).</translation>
+    </message>
+    <message>
+        <source>Satellite images</source>
+        <translation>Űrfelvételek</translation>
+    </message>
+    <message>
+        <source>Shift: 2 parameters; shift and drift: a shift drifting along the rows (time); affine: 6.</source>
+        <translation>Eltolás: 2 paraméter; eltolás és sodródás: a sorok (az idő) mentén változó eltolás; affin: 6.</translation>
+    </message>
+    <message>
+        <source>Suspected blunders</source>
+        <translation>Durva hibára gyanús pontok</translation>
+    </message>
+    <message>
+        <source>The GCP layer has no field </source>
+        <translation>Az illesztőpont rétegnek nincs ilyen mezője: </translation>
+    </message>
+    <message>
+        <source>The GCPs' CRS is not known: give the GCP CRS.</source>
+        <translation>Az illesztőpontok koordináta-rendszere ismeretlen: adja meg.</translation>
+    </message>
+    <message>
+        <source>The RPC raster cannot be opened.</source>
+        <translation>Az RPC-s raszter nem nyitható meg.</translation>
+    </message>
+    <message>
+        <source>True for check points (not fitted).</source>
+        <translation>Igaz az ellenőrző pontoknál (nem illesztett).</translation>
+    </message>
+    <message>
+        <source>affine (≥ 3 GCPs)</source>
+        <translation>affin (≥ 3 illesztőpont)</translation>
+    </message>
+    <message>
+        <source>ellipsoidal</source>
+        <translation>ellipszoidi</translation>
+    </message>
+    <message>
+        <source>orthometric (above the geoid)</source>
+        <translation>ortometrikus (a geoid felett)</translation>
+    </message>
+    <message>
+        <source>shift (≥ 1 GCP)</source>
+        <translation>eltolás (≥ 1 illesztőpont)</translation>
+    </message>
+    <message>
+        <source>shift and drift (≥ 2 GCPs)</source>
+        <translation>eltolás és sodródás (≥ 2 illesztőpont)</translation>
+    </message>
+    <message>
+        <source>{model}: σ0 {s0} px; GCP RMS {before} → {after} px; check RMS {check} px; leave-one-out {loo} px ({loo_m} m); the refined RPC through GDAL is {gdal} px from the refined model</source>
+        <translation>{model}: σ0 {s0} px; illesztőpontok RMS {before} → {after} px; ellenőrző pontok RMS {check} px; egy-pont-kihagyásos {loo} px ({loo_m} m); a pontosított RPC a GDAL-on át {gdal} px-re van a pontosított modelltől</translation>
+    </message>
+    <message>
+        <source>σ0 (px)</source>
+        <translation>σ0 (px)</translation>
+    </message>
+</context>
 </TS>
