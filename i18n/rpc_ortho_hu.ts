@@ -1461,7 +1461,7 @@
     </message>
     <message>
         <source>As given, the DEM's datum (consistent)</source>
-        <translation>Ahogy megadták, a DTM alapfelülete (konzisztens)</translation>
+        <translation>Ahogy megadták, a DEM dátumában (konzisztens)</translation>
     </message>
     <message>
         <source>Atmospheric refraction</source>
@@ -1469,7 +1469,7 @@
     </message>
     <message>
         <source>Batch RPC VRTs from known orientations</source>
-        <translation>RPC VRT-k kötegben ismert tájékozásokból</translation>
+        <translation>RPC VRT-k kötegben, ismert tájékozásokból</translation>
     </message>
     <message>
         <source>CRS of the table (projected)</source>
@@ -1481,7 +1481,7 @@
     </message>
     <message>
         <source>Cancelled: the VRTs written so far are complete; the summary report lists the rows not run: </source>
-        <translation>Megszakítva: az eddig írt VRT-k teljesek; az összesítő jelentés felsorolja a le nem futott sorokat: </translation>
+        <translation>Megszakítva: az eddig megírt VRT-k teljesek; az összesítő jelentés felsorolja a fel nem dolgozott sorokat: </translation>
     </message>
     <message>
         <source>Cannot write the summary report: </source>
@@ -1489,7 +1489,7 @@
     </message>
     <message>
         <source>Consistent: z and the terrain heights are in the DEM's vertical datum (e.g. orthometric), which the RPC heights carry. Ellipsoidal: they are ellipsoidal heights; Orthorectify then gives GDAL ellipsoidal DEM heights.</source>
-        <translation>Konzisztens: a z és a terepmagasságok a DTM magassági alapfelületén értendők (pl. ortometrikus), ezt hordozzák az RPC magasságai. Ellipszoidi: ellipszoidi magasságok; az Ortorektifikálás ekkor ellipszoidi DTM-magasságokat ad a GDAL-nak.</translation>
+        <translation>Konzisztens: a z és a terepmagasságok a DEM magassági dátumában vannak (pl. normálmagasság), ezt hordozzák az RPC-magasságok. Ellipszoidi: ellipszoidi magasságok; az Ortorektifikálás ekkor ellipszoidi DEM-magasságokat ad a GDAL-nak.</translation>
     </message>
     <message>
         <source>Default: &lt;table name&gt;_batch_report.html beside the table.</source>
@@ -1509,27 +1509,27 @@
     </message>
     <message>
         <source>Frame photos</source>
-        <translation>Keretkamerás képek</translation>
+        <translation>Keretkamerás felvételek</translation>
     </message>
     <message>
         <source>Give the CRS of the photo table.</source>
-        <translation>Adja meg a képtáblázat koordináta-rendszerét.</translation>
+        <translation>Adja meg a felvételtáblázat koordináta-rendszerét.</translation>
     </message>
     <message>
         <source>Heights' datum</source>
-        <translation>Magassági alapfelület</translation>
+        <translation>A magasságok dátuma</translation>
     </message>
     <message>
         <source>Highest terrain height (m)</source>
-        <translation>Legnagyobb terepmagasság (m)</translation>
+        <translation>Legmagasabb terepmagasság (m)</translation>
     </message>
     <message>
         <source>Include lens distortion</source>
-        <translation>Objektívtorzítás figyelembevétele</translation>
+        <translation>Lencseelrajzolás figyelembevétele</translation>
     </message>
     <message>
         <source>Lowest terrain height (m)</source>
-        <translation>Legkisebb terepmagasság (m)</translation>
+        <translation>Legalacsonyabb terepmagasság (m)</translation>
     </message>
     <message>
         <source>Model the camera's calibrated radial distortion.</source>
@@ -1537,11 +1537,11 @@
     </message>
     <message>
         <source>No photo succeeded; the summary report lists why: </source>
-        <translation>Egyetlen kép sem sikerült; az összesítő jelentés felsorolja, miért: </translation>
+        <translation>Egyetlen felvétel sem sikerült; az összesítő jelentés megadja az okokat: </translation>
     </message>
     <message>
         <source>One row per photo. Columns: photo (the image file, relative to the CSV's folder or absolute), x, y, z (projection centre, metres), omega, phi, kappa or yaw, pitch, roll (degrees); optional: convention (opk or ypr, for this row), fiducials (a fiducial CSV id,col,row of a film scan).</source>
-        <translation>Képenként egy sor. Oszlopok: photo (a képfájl, a CSV mappájához képest vagy abszolút úttal), x, y, z (vetítési centrum, méter), omega, phi, kappa vagy yaw, pitch, roll (fok); nem kötelező: convention (opk vagy ypr, erre a sorra), fiducials (filmszkennelés keretjel-CSV-je: id,col,row).</translation>
+        <translation>Felvételenként egy sor. Oszlopok: photo (a képfájl, a CSV mappájához képest vagy abszolút úttal), x, y, z (vetítési középpont, méter), omega, phi, kappa vagy yaw, pitch, roll (fok); választható: convention (opk vagy ypr, az adott sorra), fiducials (egy filmszken id,col,row keretjel-CSV-je).</translation>
     </message>
     <message>
         <source>Overwrite existing VRTs</source>
@@ -1549,19 +1549,19 @@
     </message>
     <message>
         <source>Photo table (CSV)</source>
-        <translation>Képtáblázat (CSV)</translation>
+        <translation>Felvételtáblázat (CSV)</translation>
     </message>
     <message>
         <source>Photo table: </source>
-        <translation>Képtáblázat: </translation>
+        <translation>Felvételtáblázat: </translation>
     </message>
     <message>
         <source>Photos failed</source>
-        <translation>Sikertelen képek</translation>
+        <translation>Sikertelen felvételek</translation>
     </message>
     <message>
         <source>Photos written</source>
-        <translation>Megírt képek</translation>
+        <translation>Elkészült felvételek</translation>
     </message>
     <message>
         <source>Pixel size of the digital camera (µm)</source>
@@ -1569,15 +1569,15 @@
     </message>
     <message>
         <source>Polynomial order of the RPC (3 = full RPC00B).</source>
-        <translation>Az RPC polinomfoka (3 = teljes RPC00B).</translation>
+        <translation>Az RPC polinom fokszáma (3 = teljes RPC00B).</translation>
     </message>
     <message>
         <source>RPC order</source>
-        <translation>RPC fokszáma</translation>
+        <translation>RPC fokszám</translation>
     </message>
     <message>
         <source>Replace a VRT of the same name; if off, an existing VRT fails its row. Inputs are never replaced.</source>
-        <translation>Az azonos nevű VRT cseréje; kikapcsolva egy meglévő VRT miatt a sora sikertelen. Bemenetet soha nem ír felül.</translation>
+        <translation>Azonos nevű VRT felülírása; kikapcsolva egy meglévő VRT az adott sor hibáját okozza. Bemenetet sosem ír felül.</translation>
     </message>
     <message>
         <source>Summary report (HTML)</source>
@@ -1589,23 +1589,23 @@
     </message>
     <message>
         <source>The RPCs are fitted over the terrain's height range (in the heights' datum).</source>
-        <translation>Az RPC-ket a terep magasságtartományára illeszti (a magassági alapfelületen).</translation>
+        <translation>Az RPC-ket a terep magassági tartományára illeszti (a magasságok dátumában).</translation>
     </message>
     <message>
         <source>The one camera of all photos: focal_mm, principal_point_mm (from the image centre for a digital camera, ξ right, η up), the distortion table; fiducials_mm for film scans.</source>
-        <translation>Az összes kép egyetlen kamerája: focal_mm, principal_point_mm (digitális kameránál a képközépponttól, ξ jobbra, η felfelé), az elrajzolási táblázat; filmszkenneléshez fiducials_mm.</translation>
+        <translation>Az összes felvétel egyetlen kamerája: focal_mm, principal_point_mm (digitális kameránál a kép közepétől, ξ jobbra, η felfelé), az elrajzolási táblázat; filmszkeneknél fiducials_mm.</translation>
     </message>
     <message>
         <source>The projected CRS of x, y; omega, phi, kappa are angles in this grid's frame.</source>
-        <translation>Az x, y vetületi koordináta-rendszere; az omega, phi, kappa e vetületi rendszer tengelyeihez mért szögek.</translation>
+        <translation>Az x, y vetületi koordináta-rendszere; az omega, phi, kappa szögek ennek a rácsnak a rendszerében értendők.</translation>
     </message>
     <message>
         <source>The sensor's pixel pitch; leave empty when every row gives a fiducial CSV (film scans).</source>
-        <translation>Az érzékelő pixeltávolsága; hagyja üresen, ha minden sor keretjel-CSV-t ad meg (filmszkennelések).</translation>
+        <translation>Az érzékelő pixelmérete; hagyja üresen, ha minden sor keretjel-CSV-t ad (filmszkenek).</translation>
     </message>
     <message>
         <source>The standard atmosphere's refraction (Bertram) at each photo's flying height.</source>
-        <translation>A normállégkör refrakciója (Bertram) minden kép repülési magasságán.</translation>
+        <translation>A normállégkör refrakciója (Bertram) az egyes felvételek repülési magasságán.</translation>
     </message>
     <message>
         <source>VRTs written</source>
@@ -1613,11 +1613,11 @@
     </message>
     <message>
         <source>Where the VRTs (&lt;photo name&gt;.vrt) go; empty: beside each photo.</source>
-        <translation>Ide kerülnek a VRT-k (&lt;kép neve&gt;.vrt); üresen: minden kép mellé.</translation>
+        <translation>A VRT-k (&lt;felvétel neve&gt;.vrt) helye; üresen: az egyes felvételek mellé.</translation>
     </message>
     <message>
         <source>Writes an RPC VRT for every photo of a CSV table of known exterior orientations (one row per photo: photo, x, y, z and omega, phi, kappa or yaw, pitch, roll in degrees), all taken with one camera, and one summary report (HTML and JSON) with the status of every row. A row that cannot be done (a missing or non-numeric field, an unknown angle convention, a missing photo, an output that would replace an input) is listed as failed with its reason; the other photos go on. Each RPC is checked through GDAL's RPC transformer against the rigorous camera model.</source>
-        <translation>RPC VRT-t ír egy ismert külső tájékozásokat tartalmazó CSV-táblázat minden képéhez (képenként egy sor: photo, x, y, z és omega, phi, kappa vagy yaw, pitch, roll fokban), amelyeket egyetlen kamerával készítettek, valamint egy összesítő jelentést (HTML és JSON) minden sor állapotával. A nem elvégezhető sor (hiányzó vagy nem számszerű mező, ismeretlen szögkonvenció, hiányzó kép, bemenetet felülíró kimenet) sikertelenként szerepel az okával; a többi kép folytatódik. Minden RPC-t a GDAL RPC-transzformátorán át ellenőriz a szigorú kameramodellel szemben.</translation>
+        <translation>Egy ismert külső tájékozási elemeket tartalmazó CSV-táblázat minden felvételéhez RPC VRT-t ír (felvételenként egy sor: felvétel, x, y, z és omega, phi, kappa vagy irányszög, bólintás, orsózás fokban; mind egy kamerával készült), valamint egy összesítő jelentést (HTML és JSON) minden sor állapotával. A nem feldolgozható sor (hiányzó vagy nem számszerű mező, ismeretlen szögkonvenció, hiányzó felvétel, bemenetet felülíró kimenet) hibásként, okával együtt szerepel; a többi felvétel feldolgozása folytatódik. Minden RPC-t a GDAL RPC-transzformátorával ellenőriz a szigorú kameramodellhez képest.</translation>
     </message>
     <message>
         <source>failed; report: </source>
@@ -1629,7 +1629,7 @@
     </message>
     <message>
         <source>omega, phi, kappa: the photogrammetric angles in the projected grid. yaw, pitch, roll: aerospace angles of the aircraft (yaw clockwise from true north, pitch nose up, roll right wing down), camera looking down with its image top forward; the meridian convergence is applied. A row's convention column overrides this.</source>
-        <translation>omega, phi, kappa: fotogrammetriai szögek a vetületi rendszerben. yaw, pitch, roll: a repülőgép repüléstechnikai szögei (yaw a földrajzi északtól az óramutató irányában, pitch orr fel, roll jobb szárny le), a kamera lefelé néz, képének teteje előre; a meridiánkonvergenciát figyelembe veszi. Egy sor convention oszlopa felülírja.</translation>
+        <translation>omega, phi, kappa: fotogrammetriai szögek a vetületi rácsban. yaw, pitch, roll: a repülőgép légiközlekedési szögei (irányszög a földrajzi északtól az óramutató járásával, bólintás orral fel, orsózás jobb szárnnyal le), a kamera lefelé néz, képének teteje előre; a meridiánkonvergenciát figyelembe veszi. Egy sor convention oszlopa felülírja.</translation>
     </message>
     <message>
         <source>refused by the reader</source>
@@ -1711,23 +1711,23 @@
     </message>
     <message>
         <source>: choose its pixel column and row fields.</source>
-        <translation>: válassza ki a képoszlop és a képsor mezőjét.</translation>
+        <translation>: válassza ki a pixeloszlop és -sor mezőket.</translation>
     </message>
     <message>
         <source>A raster with RPCs GDAL reads: VRT, GeoTIFF with the RPC tag, an .RPB or _RPC.TXT beside it.</source>
-        <translation>Raszter RPC-vel, amelyet a GDAL olvas: VRT, RPC címkés GeoTIFF, mellette .RPB vagy _RPC.TXT fájllal.</translation>
+        <translation>A GDAL által olvasott RPC-s raszter: VRT, RPC-címkés GeoTIFF, mellette .RPB vagy _RPC.TXT.</translation>
     </message>
     <message>
         <source>Blunder threshold (standardized residual)</source>
-        <translation>Durva hiba küszöbe (standardizált maradék ellentmondás)</translation>
+        <translation>Durvahiba-küszöb (standardizált maradék)</translation>
     </message>
     <message>
         <source>CRS of the GCP coordinates when the file does not name one (a CSV crs column wins).</source>
-        <translation>Az illesztőpont-koordináták koordináta-rendszere, ha a fájl nem nevez meg egyet (a CSV crs oszlopa elsőbbséget élvez).</translation>
+        <translation>Az illesztőpont-koordináták rendszere, ha a fájl nem ad meg egyet (a CSV crs oszlopa elsőbbséget élvez).</translation>
     </message>
     <message>
         <source>CSV id,col,row,x,y[,z,check,crs] (GDAL pixels) or a QGIS Georeferencer .points file.</source>
-        <translation>CSV id,col,row,x,y[,z,check,crs] (GDAL képpontok) vagy QGIS Georeferáló .points fájl.</translation>
+        <translation>CSV id,col,row,x,y[,z,check,crs] (GDAL-pixelek) vagy QGIS Georeferencer .points fájl.</translation>
     </message>
     <message>
         <source>Cannot write the report: </source>
@@ -1743,7 +1743,7 @@
     </message>
     <message>
         <source>Comma-separated ids of GCPs kept out of the fit and used as check points.</source>
-        <translation>Vesszővel elválasztott azonosítók: ezek az illesztőpontok kimaradnak az illesztésből, ellenőrző pontok lesznek.</translation>
+        <translation>Az illesztésből kihagyott, ellenőrző pontként használt illesztőpontok vesszővel elválasztott azonosítói.</translation>
     </message>
     <message>
         <source>Correction model</source>
@@ -1751,7 +1751,7 @@
     </message>
     <message>
         <source>DEM for missing heights</source>
-        <translation>DTM a hiányzó magasságokhoz</translation>
+        <translation>DEM a hiányzó magasságokhoz</translation>
     </message>
     <message>
         <source>Default: &lt;name&gt;_refined.vrt beside the image.</source>
@@ -1759,7 +1759,7 @@
     </message>
     <message>
         <source>Default: beside the refined VRT.</source>
-        <translation>Alapértelmezés: a pontosított VRT mellett.</translation>
+        <translation>Alapértelmezés: a finomított VRT mellett.</translation>
     </message>
     <message>
         <source>Field with the GCP's height (m).</source>
@@ -1783,7 +1783,7 @@
     </message>
     <message>
         <source>For orthometric heights: a PROJ geoid grid (egm96_15.gtx) or a vertical CRS (EPSG:3855).</source>
-        <translation>Ortometrikus magasságokhoz: PROJ geoidrács (egm96_15.gtx) vagy magassági koordináta-rendszer (EPSG:3855).</translation>
+        <translation>Normálmagasságokhoz: PROJ geoidrács (egm96_15.gtx) vagy magassági rendszer (EPSG:3855).</translation>
     </message>
     <message>
         <source>GCP CRS</source>
@@ -1791,31 +1791,31 @@
     </message>
     <message>
         <source>GCP feature </source>
-        <translation>Illesztőpont objektum: </translation>
+        <translation>Illesztőpont-objektum: </translation>
     </message>
     <message>
         <source>GCP file (.csv or .points)</source>
-        <translation>Illesztőpont-fájl (.csv vagy .points)</translation>
+        <translation>Illesztőpontfájl (.csv vagy .points)</translation>
     </message>
     <message>
         <source>GCP heights are</source>
-        <translation>Az illesztőpontok magasságai</translation>
+        <translation>Az illesztőpontok magassága</translation>
     </message>
     <message>
         <source>GCP point layer</source>
-        <translation>Illesztőpont réteg</translation>
+        <translation>Illesztőpontréteg (pont)</translation>
     </message>
     <message>
         <source>GCPs whose standardized residual exceeds it are flagged.</source>
-        <translation>Az ennél nagyobb standardizált maradék ellentmondású illesztőpontok meg lesznek jelölve.</translation>
+        <translation>Az ennél nagyobb standardizált maradékú illesztőpontokat megjelöli.</translation>
     </message>
     <message>
         <source>GCPs without a height take it from this DEM (bilinear); its heights are of the kind below.</source>
-        <translation>A magasság nélküli illesztőpontok ebből a DTM-ből kapják (bilineárisan); magasságai az alább megadott fajtájúak.</translation>
+        <translation>A magasság nélküli illesztőpontok ebből a DEM-ből kapják (bilineárisan); magasságai az alább megadott fajtájúak.</translation>
     </message>
     <message>
         <source>Geoid (grid or vertical CRS)</source>
-        <translation>Geoid (rácsfájl vagy magassági koordináta-rendszer)</translation>
+        <translation>Geoid (rács vagy magassági rendszer)</translation>
     </message>
     <message>
         <source>Give the GCPs either as a file or as a layer, not both.</source>
@@ -1831,7 +1831,7 @@
     </message>
     <message>
         <source>Heights from the DEM for </source>
-        <translation>Magasság a DTM-ből: </translation>
+        <translation>Magasságok a DEM-ből: </translation>
     </message>
     <message>
         <source>Id field</source>
@@ -1843,39 +1843,39 @@
     </message>
     <message>
         <source>Leave-one-out RMS (m)</source>
-        <translation>Egy-pont-kihagyásos RMS (m)</translation>
+        <translation>Egy-kihagyásos RMS (m)</translation>
     </message>
     <message>
         <source>Leave-one-out RMS (px)</source>
-        <translation>Egy-pont-kihagyásos RMS (px)</translation>
+        <translation>Egy-kihagyásos RMS (px)</translation>
     </message>
     <message>
         <source>Measures and removes the bias of an existing RPC (vendor RPCs of QuickBird, WorldView, Pleiades, SPOT, or any RPC raster) with GCPs: an image-space correction (shift, shift and drift along the rows, or affine) fitted by least squares, with σ0, parameter standard deviations, residuals before and after in pixels and metres, blunder flags, check points and leave-one-out residuals. The refined RPC is written as a plain RPC00B in a VRT beside the image (checked through GDAL's RPC transformer), which Orthorectify reads as it is.</source>
-        <translation>Egy meglévő RPC (QuickBird, WorldView, Pléiades, SPOT szállítói RPC-je vagy bármely RPC-s raszter) szabályos hibáját méri és távolítja el illesztőpontokkal: képtérbeli javítás (eltolás, eltolás és a sorok mentén sodródás, vagy affin) legkisebb négyzetes illesztéssel, σ0-lal, a paraméterek középhibáival, a maradék ellentmondásokkal előtte és utána képpontban és méterben, durva hiba jelzéssel, ellenőrző pontokkal és egy-pont-kihagyásos maradékokkal. A pontosított RPC egyszerű RPC00B-ként egy VRT-be kerül a kép mellé (a GDAL RPC transzformátorával ellenőrizve), amelyet az Ortorektifikálás változatlanul olvas.</translation>
+        <translation>Egy meglévő RPC (QuickBird, WorldView, Pléiades, SPOT szállítói RPC-i vagy bármely RPC-s raszter) torzítását méri és távolítja el illesztőpontokkal: képtérbeli javítás (eltolás, eltolás és sorok menti sodródás, vagy affin) legkisebb négyzetes illesztéssel, σ0-lal, a paraméterek szórásával, a javítás előtti és utáni maradék ellentmondásokkal pixelben és méterben, durvahiba-jelöléssel, ellenőrző pontokkal és egy-kihagyásos (leave-one-out) maradékokkal. A finomított RPC-t egyszerű RPC00B-ként írja egy VRT-be a kép mellé (a GDAL RPC-transzformátorával ellenőrizve), amelyet az Ortorektifikálás úgy olvas, ahogy van.</translation>
     </message>
     <message>
         <source>No GCPs: give a GCP file (.csv or .points) or a GCP point layer.</source>
-        <translation>Nincsenek illesztőpontok: adjon meg illesztőpont-fájlt (.csv vagy .points) vagy illesztőpont réteget.</translation>
+        <translation>Nincsenek illesztőpontok: adjon meg illesztőpontfájlt (.csv vagy .points) vagy pontréteget.</translation>
     </message>
     <message>
         <source>Orientation project the VRT belongs to</source>
-        <translation>A tájékozási projekt, amelyhez a VRT tartozik</translation>
+        <translation>A VRT-hez tartozó tájékozási projekt</translation>
     </message>
     <message>
         <source>Overwrite an existing refined VRT</source>
-        <translation>Meglévő pontosított VRT felülírása</translation>
+        <translation>Meglévő finomított VRT felülírása</translation>
     </message>
     <message>
         <source>Pixel column field</source>
-        <translation>Képoszlop mező</translation>
+        <translation>Pixeloszlop mező</translation>
     </message>
     <message>
         <source>Pixel row field</source>
-        <translation>Képsor mező</translation>
+        <translation>Pixelsor mező</translation>
     </message>
     <message>
         <source>Points at the GCPs' ground positions, with their pixel column and row in fields.</source>
-        <translation>Pontok az illesztőpontok terepi helyén, képoszlopukkal és képsorukkal mezőkben.</translation>
+        <translation>Pontok az illesztőpontok terepi helyén, pixeloszlopukkal és -sorukkal mezőkben.</translation>
     </message>
     <message>
         <source>RMS at GCPs after (px)</source>
@@ -1891,7 +1891,7 @@
     </message>
     <message>
         <source>RPC heights are ellipsoidal: orthometric heights are converted with the geoid below.</source>
-        <translation>Az RPC magasságai ellipszoidiak: az ortometrikus magasságok az alábbi geoiddal lesznek átszámítva.</translation>
+        <translation>Az RPC-magasságok ellipszoidiak: a normálmagasságokat az alábbi geoiddal alakítja át.</translation>
     </message>
     <message>
         <source>RPC raster</source>
@@ -1899,35 +1899,35 @@
     </message>
     <message>
         <source>Recorded in the refined VRT, so that the Ground control dock may replace its own output.</source>
-        <translation>A pontosított VRT-be kerül, hogy az Illesztőpontok panel lecserélhesse a saját kimenetét.</translation>
+        <translation>A finomított VRT-ben rögzítve, hogy az Illesztőpontok panel a saját kimenetét lecserélhesse.</translation>
     </message>
     <message>
         <source>Refine RPC with GCPs</source>
-        <translation>RPC pontosítása illesztőpontokkal</translation>
+        <translation>RPC finomítása illesztőpontokkal</translation>
     </message>
     <message>
         <source>Refined RPC raster (VRT)</source>
-        <translation>Pontosított RPC-s raszter (VRT)</translation>
+        <translation>Finomított RPC-s raszter (VRT)</translation>
     </message>
     <message>
         <source>Replace &lt;name&gt;_refined.vrt if it exists (never the input).</source>
-        <translation>A &lt;név&gt;_refined.vrt cseréje, ha létezik (a bemenetet soha).</translation>
+        <translation>A &lt;név&gt;_refined.vrt felülírása, ha létezik (a bemenetet soha).</translation>
     </message>
     <message>
         <source>Satellite images</source>
-        <translation>Űrfelvételek</translation>
+        <translation>Műholdképek</translation>
     </message>
     <message>
         <source>Shift: 2 parameters; shift and drift: a shift drifting along the rows (time); affine: 6.</source>
-        <translation>Eltolás: 2 paraméter; eltolás és sodródás: a sorok (az idő) mentén változó eltolás; affin: 6.</translation>
+        <translation>Eltolás: 2 paraméter; eltolás és sodródás: a sorok (idő) mentén változó eltolás; affin: 6.</translation>
     </message>
     <message>
         <source>Suspected blunders</source>
-        <translation>Durva hibára gyanús pontok</translation>
+        <translation>Gyanús durva hibák</translation>
     </message>
     <message>
         <source>The GCP layer has no field </source>
-        <translation>Az illesztőpont rétegnek nincs ilyen mezője: </translation>
+        <translation>Az illesztőpontrétegnek nincs ilyen mezője: </translation>
     </message>
     <message>
         <source>The GCPs' CRS is not known: give the GCP CRS.</source>
@@ -1935,11 +1935,11 @@
     </message>
     <message>
         <source>The RPC raster cannot be opened.</source>
-        <translation>Az RPC-s raszter nem nyitható meg.</translation>
+        <translation>Az RPC-raszter nem nyitható meg.</translation>
     </message>
     <message>
         <source>True for check points (not fitted).</source>
-        <translation>Igaz az ellenőrző pontoknál (nem illesztett).</translation>
+        <translation>Igaz az ellenőrző pontokra (nem illeszti őket).</translation>
     </message>
     <message>
         <source>affine (≥ 3 GCPs)</source>
@@ -1951,7 +1951,7 @@
     </message>
     <message>
         <source>orthometric (above the geoid)</source>
-        <translation>ortometrikus (a geoid felett)</translation>
+        <translation>normálmagasság (a geoid felett)</translation>
     </message>
     <message>
         <source>shift (≥ 1 GCP)</source>
@@ -1963,11 +1963,1104 @@
     </message>
     <message>
         <source>{model}: σ0 {s0} px; GCP RMS {before} → {after} px; check RMS {check} px; leave-one-out {loo} px ({loo_m} m); the refined RPC through GDAL is {gdal} px from the refined model</source>
-        <translation>{model}: σ0 {s0} px; illesztőpontok RMS {before} → {after} px; ellenőrző pontok RMS {check} px; egy-pont-kihagyásos {loo} px ({loo_m} m); a pontosított RPC a GDAL-on át {gdal} px-re van a pontosított modelltől</translation>
+        <translation>{model}: σ0 {s0} px; illesztőpont-RMS {before} → {after} px; ellenőrző RMS {check} px; egy-kihagyásos {loo} px ({loo_m} m); a finomított RPC a GDAL-on át {gdal} px-re van a finomított modelltől</translation>
     </message>
     <message>
         <source>σ0 (px)</source>
         <translation>σ0 (px)</translation>
+    </message>
+</context>
+<context>
+    <name>DetectFiducials</name>
+    <message>
+        <source>Detect fiducials (batch interior orientation)</source>
+        <translation>Keretjelek keresése (kötegelt belső tájékozás)</translation>
+    </message>
+    <message>
+        <source>Frame photos</source>
+        <translation>Keretkamerás felvételek</translation>
+    </message>
+    <message>
+        <source>Finds the fiducial marks of every scan in a folder, all taken with one camera, fits each scan's interior orientation and writes its project file (&lt;scan&gt;.rpcortho.json) with the marks and their residuals. Marks that cannot be trusted (scratched, dark, cut off, inconsistent with the others) are flagged and left out, never guessed. A project whose marks were placed by hand is left unchanged unless 'Replace manual marks' is set. The summary table lists every scan: marks found, flagged marks and why, RMS, orientation, seconds.</source>
+        <translation>Megkeresi egy mappa minden, egyazon kamerával készült szkennelt képén a keretjeleket, illeszti a képek belső tájékozását, és megírja a projektfájljukat (&lt;kép&gt;.rpcortho.json) a jelekkel és maradék ellentmondásaikkal. A megbízhatatlan jeleket (karcos, sötét, levágott, a többivel ellentmondó) megjelöli és kihagyja, sosem találgat. A kézzel elhelyezett jeleket tartalmazó projektet változatlanul hagyja, hacsak a „Kézi jelek cseréje” nincs bekapcsolva. Az összesítő táblázat minden képet felsorol: talált jelek, megjelölt jelek és okuk, RMS, elforgatás, másodperc.</translation>
+    </message>
+    <message>
+        <source>The folder holding the raw scans of one camera.</source>
+        <translation>Az egy kamera szkennelt nyers képeit tartalmazó mappa.</translation>
+    </message>
+    <message>
+        <source>The camera: fiducials_mm (the calibrated layout) and fiducial_mark (kind: cross, dot, circle_dot or ring_cross; size_mm, line_mm, dot_mm; polarity bright or dark), as the Fiducials dock saves it.</source>
+        <translation>A kamera: fiducials_mm (a kalibrált elrendezés) és fiducial_mark (fajta: cross, dot, circle_dot vagy ring_cross; size_mm, line_mm, dot_mm; polaritás bright vagy dark), ahogy a Keretjelek panel menti.</translation>
+    </message>
+    <message>
+        <source>Which files of the folder are scans, separated by ';' (case-insensitive).</source>
+        <translation>A mappa mely fájljai szkennelt képek, ';'-vel elválasztva (kis- és nagybetű egyenértékű).</translation>
+    </message>
+    <message>
+        <source>The scanner's pixel size; empty: estimated from the scan's size (240 mm of film).</source>
+        <translation>A szkenner pixelmérete; üresen: a kép méretéből becsülve (240 mm film).</translation>
+    </message>
+    <message>
+        <source>Also replace marks placed by hand in existing projects (the previous file is kept as .bak).</source>
+        <translation>A meglévő projektek kézzel elhelyezett jeleinek cseréje is (az előző fájl .bak néven megmarad).</translation>
+    </message>
+    <message>
+        <source>One row per scan. Default: fiducials_summary.csv in the folder of scans.</source>
+        <translation>Képenként egy sor. Alapértelmezés: fiducials_summary.csv a képek mappájában.</translation>
+    </message>
+    <message>
+        <source>Folder of scans</source>
+        <translation>Szkennelt képek mappája</translation>
+    </message>
+    <message>
+        <source>Camera calibration JSON</source>
+        <translation>Kamerakalibráció (JSON)</translation>
+    </message>
+    <message>
+        <source>File name patterns</source>
+        <translation>Fájlnévminták</translation>
+    </message>
+    <message>
+        <source>Scan pixel size (µm)</source>
+        <translation>Szkennelési pixelméret (µm)</translation>
+    </message>
+    <message>
+        <source>Replace manual marks</source>
+        <translation>Kézi jelek cseréje</translation>
+    </message>
+    <message>
+        <source>Summary table</source>
+        <translation>Összesítő táblázat</translation>
+    </message>
+    <message>
+        <source>Scans</source>
+        <translation>Képek</translation>
+    </message>
+    <message>
+        <source>Projects written</source>
+        <translation>Megírt projektek</translation>
+    </message>
+    <message>
+        <source>Flagged marks</source>
+        <translation>Megjelölt jelek</translation>
+    </message>
+    <message>
+        <source>Seconds per scan</source>
+        <translation>Másodperc képenként</translation>
+    </message>
+    <message>
+        <source>The camera file names no fiducial_mark: choose the mark kind in the Fiducials dock and save the camera, or add fiducial_mark to the file.</source>
+        <translation>A kamerafájl nem ad meg fiducial_mark-ot: válassza ki a jel fajtáját a Keretjelek panelen, és mentse a kamerát, vagy vegye fel a fiducial_mark mezőt a fájlba.</translation>
+    </message>
+    <message>
+        <source>The camera file needs at least 3 calibrated fiducials (fiducials_mm).</source>
+        <translation>A kamerafájlnak legalább 3 kalibrált keretjel kell (fiducials_mm).</translation>
+    </message>
+    <message>
+        <source>No scan in the folder matches the file name patterns.</source>
+        <translation>A mappában egyetlen kép sem felel meg a fájlnévmintáknak.</translation>
+    </message>
+    <message>
+        <source>Seconds per scan: {s:.2f}</source>
+        <translation>Másodperc képenként: {s:.2f}</translation>
+    </message>
+    <message>
+        <source>The camera file cannot be read: </source>
+        <translation>A kamerafájl nem olvasható: </translation>
+    </message>
+    <message>
+        <source>Cannot write the summary table: </source>
+        <translation>Az összesítő táblázat nem írható: </translation>
+    </message>
+</context>
+<context>
+    <name>GenerateRpcVrt</name>
+    <message>
+        <source>Generate RPC VRT</source>
+        <translation>RPC VRT készítése</translation>
+    </message>
+    <message>
+        <source>Frame photos</source>
+        <translation>Keretkamerás felvételek</translation>
+    </message>
+    <message>
+        <source>Solves the orientation of a scanned frame photo (fiducials → interior orientation, GCPs → space resection) and writes Rational Polynomial Coefficients that reproduce the rigorous camera model — by default in a VRT beside the raw scan, ready for Orthorectify or gdalwarp -rpc. Writes an HTML and a JSON accuracy report: interior RMS, exterior orientation with standard deviations, residuals at each GCP through the rigorous model and through the RPC, check points, RPC check-grid fidelity, image scale and GSD.</source>
+        <translation>Megoldja egy szkennelt keretkamerás felvétel tájékozását (keretjelek → belső tájékozás, illesztőpontok → térbeli hátrametszés), és a szigorú kameramodellt visszaadó racionális polinom-együtthatókat (RPC) ír — alapértelmezés szerint egy VRT-be a nyers kép mellé, amely az Ortorektifikálás vagy a gdalwarp -rpc számára kész. HTML és JSON pontossági jelentést ír: belső RMS, külső tájékozás szórásokkal, maradék ellentmondások minden illesztőponton a szigorú modellen és az RPC-n át, ellenőrző pontok, az RPC ellenőrzőrács-hűsége, képméretarány és terepi pixelméret.</translation>
+    </message>
+    <message>
+        <source>The orientation project saved by the plugin (camera, fiducials, GCPs, settings). Leave empty to give the raw scan, camera, fiducial and GCP files instead.</source>
+        <translation>A bővítmény által mentett tájékozási projekt (kamera, keretjelek, illesztőpontok, beállítások). Hagyja üresen, ha inkább a nyers képet, a kamera-, a keretjel- és az illesztőpontfájlt adja meg.</translation>
+    </message>
+    <message>
+        <source>The scanned photo (no georeference). Only used when no project is given.</source>
+        <translation>A szkennelt felvétel (georeferálás nélkül). Csak projekt nélkül használja.</translation>
+    </message>
+    <message>
+        <source>Camera calibration as JSON: focal_mm, principal_point_mm, symmetry_point_mm, fiducials_mm {id: [ξ, η]} and distortion_table {r_mm, delta_r_um}; millimetres and µm.</source>
+        <translation>Kamerakalibráció JSON-ként: focal_mm, principal_point_mm, symmetry_point_mm, fiducials_mm {id: [ξ, η]} és distortion_table {r_mm, delta_r_um}; milliméter és µm.</translation>
+    </message>
+    <message>
+        <source>CSV with id,col,row: measured fiducial marks in GDAL pixel coordinates (row down). Not needed for a digital camera (pixel_size_um or sensor_size_mm in the camera JSON).</source>
+        <translation>CSV id,col,row oszlopokkal: a mért keretjelek GDAL-pixelkoordinátái (a sor lefelé nő). Digitális kamerához nem kell (pixel_size_um vagy sensor_size_mm a kamera JSON-ban).</translation>
+    </message>
+    <message>
+        <source>QGIS Georeferencer .points file (sourceY = −row) or CSV id,col,row,x,y,z[,check]; points flagged check are reported but not adjusted.</source>
+        <translation>QGIS Georeferencer .points fájl (sourceY = −row) vagy CSV id,col,row,x,y,z[,check]; az ellenőrzőnek (check) jelölt pontokat jelenti, de nem illeszti.</translation>
+    </message>
+    <message>
+        <source>Projected CRS of the GCP coordinates when building a project from files (metres).</source>
+        <translation>Az illesztőpont-koordináták vetületi rendszere, ha a projekt fájlokból épül (méter).</translation>
+    </message>
+    <message>
+        <source>Terrain-independent: fit to a 3D grid projected through the rigorous camera. Closed form: the published linearization (reproducibility; errors of pixels). GCPs only: fit directly to the GCPs (needs ≥ 7 for order 1).</source>
+        <translation>Terepfüggetlen: illesztés a szigorú kamerán át vetített 3D rácsra. Zárt alak: a publikált linearizálás (reprodukálhatóság; pixeles hibák). Csak illesztőpontok: közvetlen illesztés a pontokra (elsőfokúhoz ≥ 7 kell).</translation>
+    </message>
+    <message>
+        <source>Polynomial order of the RPC (3 = full RPC00B, 39 unknowns per coordinate).</source>
+        <translation>Az RPC polinom fokszáma (3 = teljes RPC00B, koordinátánként 39 ismeretlen).</translation>
+    </message>
+    <message>
+        <source>Model the calibrated radial distortion in the rigorous model the RPC is fitted to.</source>
+        <translation>A kalibrált radiális elrajzolás modellezése abban a szigorú modellben, amelyre az RPC-t illeszti.</translation>
+    </message>
+    <message>
+        <source>Weight of the Tikhonov term on the normalized RPC coefficients (terrain-independent fit). Empty: fit without, and if a denominator comes within 0.2 of zero (a pole) on the check grid, refit with λ = 1e-6 and keep that if its maximum check-grid error is within 25 % (0 does the same). A value &gt; 0 is used as given. The λ used is in the reports.</source>
+        <translation>A Tyihonov-tag súlya a normalizált RPC-együtthatókon (terepfüggetlen illesztés). Üresen: illesztés nélküle, és ha egy nevező 0,2-nél közelebb kerül a nullához (pólus) az ellenőrző rácson, újraillesztés λ = 1e-6 értékkel, amit megtart, ha legnagyobb ellenőrzőrács-hibája 25 %-on belül marad (a 0 ugyanezt teszi). A 0-nál nagyobb értéket úgy használja, ahogy megadták. A használt λ a jelentésekben szerepel.</translation>
+    </message>
+    <message>
+        <source>Terrain model (m) whose minimum/maximum over the footprint set the RPC height range. Needed only when the GCPs have no heights (a Georeferencer .points file without a project): their Z is then sampled from it. Without it the height range is the GCP heights ± 50 m.</source>
+        <translation>Terepmodell (m), amelynek a lefedett területre vett minimuma/maximuma adja az RPC magassági tartományát. Csak akkor kell, ha az illesztőpontoknak nincs magassága (Georeferencer .points fájl projekt nélkül): a Z-t ekkor belőle veszi. Nélküle a magassági tartomány az illesztőpontok magassága ± 50 m.</translation>
+    </message>
+    <message>
+        <source>Overrides the height range's minimum (m). Default: DEM, else the GCP heights − 50 m.</source>
+        <translation>A magassági tartomány minimumát írja felül (m). Alapértelmezés: a DEM, különben az illesztőpontok magassága − 50 m.</translation>
+    </message>
+    <message>
+        <source>Overrides the height range's maximum (m). Default: DEM, else the GCP heights + 50 m.</source>
+        <translation>A magassági tartomány maximumát írja felül (m). Alapértelmezés: a DEM, különben az illesztőpontok magassága + 50 m.</translation>
+    </message>
+    <message>
+        <source>How the RPCs are attached to the scan; every format is read by GDAL and gdalwarp -rpc.</source>
+        <translation>Hogyan kapcsolódnak az RPC-k a képhez; minden formátumot olvas a GDAL és a gdalwarp -rpc.</translation>
+    </message>
+    <message>
+        <source>Replace an existing VRT/sidecar of the same name; if off, an existing file is an error. An input (the scan and the files GDAL reads for it, a DEM, the project) or a read-only file is never replaced.</source>
+        <translation>Azonos nevű VRT/kísérőfájl felülírása; kikapcsolva a meglévő fájl hiba. Bemenetet (a képet és a hozzá olvasott fájlokat, DEM-et, a projektet) vagy írásvédett fájlt sosem ír felül.</translation>
+    </message>
+    <message>
+        <source>The VRT (or GeoTIFF) carrying the RPCs; empty or a temporary output means the scan's base name beside the project file (beside the raw scan without a project). The extension follows the format (.vrt, .tif); the path written is returned. For RPB/_RPC.TXT the sidecar goes beside the raw scan and this output is the scan itself.</source>
+        <translation>Az RPC-ket hordozó VRT (vagy GeoTIFF); üres vagy ideiglenes kimenet esetén a kép alapneve a projektfájl mellett (projekt nélkül a nyers kép mellett). A kiterjesztés a formátumot követi (.vrt, .tif); a megírt utat adja vissza. RPB/_RPC.TXT esetén a kísérőfájl a nyers kép mellé kerül, és ez a kimenet maga a kép.</translation>
+    </message>
+    <message>
+        <source>Accuracy report for people: the table, residual vectors, EO table. Default: beside the output.</source>
+        <translation>Pontossági jelentés embereknek: a táblázat, maradékvektorok, külső tájékozási táblázat. Alapértelmezés: a kimenet mellett.</translation>
+    </message>
+    <message>
+        <source>The same numbers for programs (units in the key names). Default: beside the output.</source>
+        <translation>Ugyanezek a számok programoknak (mértékegységek a kulcsnevekben). Alapértelmezés: a kimenet mellett.</translation>
+    </message>
+    <message>
+        <source>Give either an orientation project, or the raw scan together with the camera JSON, the fiducial CSV and the GCP file.</source>
+        <translation>Adjon meg egy tájékozási projektet, vagy a nyers képet a kamera JSON-nal, a keretjel-CSV-vel és az illesztőpontfájllal együtt.</translation>
+    </message>
+    <message>
+        <source>Project built from files; save it from the dock to keep it.</source>
+        <translation>Fájlokból épült projekt; a megtartásához mentse a panelből.</translation>
+    </message>
+    <message>
+        <source>Cancelled: no RPC raster was written (the output path is untouched).</source>
+        <translation>Megszakítva: nem készült RPC-raszter (a kimeneti út érintetlen).</translation>
+    </message>
+    <message>
+        <source>No coordinate transformation from the GCP CRS to the DEM's CRS.</source>
+        <translation>Nincs koordináta-transzformáció az illesztőpontok rendszeréből a DEM rendszerébe.</translation>
+    </message>
+    <message>
+        <source>: the project belongs to another file, or was saved on a warped view of the scan (its marks may be off too). Open the scan in the Fiducials dock (it takes the size from the file) and check the marks.</source>
+        <translation>: a projekt egy másik fájlhoz tartozik, vagy a kép egy torzított nézetén mentették (a jelei is hibásak lehetnek). Nyissa meg a képet a Keretjelek panelen (a méretet a fájlból veszi), és ellenőrizze a jeleket.</translation>
+    </message>
+    <message>
+        <source>Orientation project (.rpcortho.json)</source>
+        <translation>Tájékozási projekt (.rpcortho.json)</translation>
+    </message>
+    <message>
+        <source>Raw scan (without project)</source>
+        <translation>Nyers kép (projekt nélkül)</translation>
+    </message>
+    <message>
+        <source>Camera calibration JSON</source>
+        <translation>Kamerakalibráció (JSON)</translation>
+    </message>
+    <message>
+        <source>Fiducial measurements (CSV)</source>
+        <translation>Keretjel-mérések (CSV)</translation>
+    </message>
+    <message>
+        <source>Ground control points (.points or CSV)</source>
+        <translation>Illesztőpontok (.points vagy CSV)</translation>
+    </message>
+    <message>
+        <source>GCP coordinate reference system</source>
+        <translation>Az illesztőpontok koordináta-rendszere</translation>
+    </message>
+    <message>
+        <source>RPC method</source>
+        <translation>RPC-módszer</translation>
+    </message>
+    <message>
+        <source>RPC order</source>
+        <translation>RPC fokszám</translation>
+    </message>
+    <message>
+        <source>Include lens distortion</source>
+        <translation>Lencseelrajzolás figyelembevétele</translation>
+    </message>
+    <message>
+        <source>Tikhonov regularization λ (empty = automatic)</source>
+        <translation>Tyihonov-regularizáció λ (üres = automatikus)</translation>
+    </message>
+    <message>
+        <source>DEM (GCP heights, height range)</source>
+        <translation>DEM (illesztőpont-magasságok, magassági tartomány)</translation>
+    </message>
+    <message>
+        <source>Lowest terrain height (m)</source>
+        <translation>Legalacsonyabb terepmagasság (m)</translation>
+    </message>
+    <message>
+        <source>Highest terrain height (m)</source>
+        <translation>Legmagasabb terepmagasság (m)</translation>
+    </message>
+    <message>
+        <source>RPC output format</source>
+        <translation>RPC kimeneti formátum</translation>
+    </message>
+    <message>
+        <source>Overwrite existing RPC files</source>
+        <translation>Meglévő RPC-fájlok felülírása</translation>
+    </message>
+    <message>
+        <source>Raster with RPCs</source>
+        <translation>RPC-s raszter</translation>
+    </message>
+    <message>
+        <source>HTML report</source>
+        <translation>HTML jelentés</translation>
+    </message>
+    <message>
+        <source>JSON report</source>
+        <translation>JSON jelentés</translation>
+    </message>
+    <message>
+        <source>Rigorous RMS at GCPs (m)</source>
+        <translation>Szigorú modell RMS az illesztőpontokon (m)</translation>
+    </message>
+    <message>
+        <source>RPC RMS at GCPs (m)</source>
+        <translation>RPC RMS az illesztőpontokon (m)</translation>
+    </message>
+    <message>
+        <source>RPC vs rigorous check-grid RMS (px)</source>
+        <translation>RPC és szigorú modell, ellenőrző rács RMS (px)</translation>
+    </message>
+    <message>
+        <source>RPC vs rigorous check-grid max (px)</source>
+        <translation>RPC és szigorú modell, ellenőrző rács max. (px)</translation>
+    </message>
+    <message>
+        <source>Written RPC via GDAL vs rigorous, max (px)</source>
+        <translation>A megírt RPC a GDAL-on át a szigorú modellhez képest, max. (px)</translation>
+    </message>
+    <message>
+        <source>Approximate GSD (m)</source>
+        <translation>Becsült terepi pixelméret (m)</translation>
+    </message>
+    <message>
+        <source>Height mode</source>
+        <translation>Magassági mód</translation>
+    </message>
+    <message>
+        <source>Say which CRS the GCP coordinates are in (GCP CRS).</source>
+        <translation>Adja meg, milyen koordináta-rendszerben vannak az illesztőpontok (GCP CRS).</translation>
+    </message>
+    <message>
+        <source>The height range is empty: the highest terrain height must exceed the lowest.</source>
+        <translation>A magassági tartomány üres: a legmagasabb terepmagasságnak nagyobbnak kell lennie a legalacsonyabbnál.</translation>
+    </message>
+    <message>
+        <source>Solving interior and exterior orientation…</source>
+        <translation>A belső és a külső tájékozás megoldása…</translation>
+    </message>
+    <message>
+        <source>Fitting the RPC…</source>
+        <translation>Az RPC illesztése…</translation>
+    </message>
+    <message>
+        <source>Writing the RPC…</source>
+        <translation>Az RPC írása…</translation>
+    </message>
+    <message>
+        <source>Cannot open the DEM </source>
+        <translation>A DEM nem nyitható meg: </translation>
+    </message>
+    <message>
+        <source>The GCP CRS is not a CRS GDAL knows: </source>
+        <translation>Az illesztőpontok koordináta-rendszerét a GDAL nem ismeri: </translation>
+    </message>
+    <message>
+        <source> (assign its CRS, e.g. with gdal_edit.py -a_srs, or give the GCP heights)</source>
+        <translation> (adja meg a koordináta-rendszerét, pl. a gdal_edit.py -a_srs paranccsal, vagy adja meg az illesztőpontok magasságát)</translation>
+    </message>
+    <message>
+        <source>The GCP file has no heights (a .points file): give a DEM to take them from.</source>
+        <translation>Az illesztőpontfájlban nincs magasság (.points fájl): adjon meg DEM-et, amelyből venni lehet.</translation>
+    </message>
+    <message>
+        <source>GCP heights taken from the DEM </source>
+        <translation>Az illesztőpontok magassága a DEM-ből: </translation>
+    </message>
+    <message>
+        <source>The project has no GCP heights to take the height range from: give a DEM, the minimum and maximum terrain heights, or the project's height range.</source>
+        <translation>A projektben nincs illesztőpont-magasság, amelyből a magassági tartomány adódna: adjon meg DEM-et, a legkisebb és legnagyobb terepmagasságot vagy a projekt magassági tartományát.</translation>
+    </message>
+    <message>
+        <source>. QGIS and gdalwarp without -rpc place the scan by it, not by the RPCs beside it (Orthorectify uses the RPCs): write the VRT (the default) or the GeoTIFF instead.</source>
+        <translation>. A QGIS és a -rpc nélküli gdalwarp eszerint helyezi el a képet, nem a mellette lévő RPC-k szerint (az Ortorektifikálás az RPC-ket használja): írja inkább a VRT-t (alapértelmezés) vagy a GeoTIFF-et.</translation>
+    </message>
+    <message>
+        <source>The regularization λ must be a finite number ≥ 0.</source>
+        <translation>A λ regularizációnak véges, 0-nál nem kisebb számnak kell lennie.</translation>
+    </message>
+    <message>
+        <source>The DEM has no CRS, so the GCP heights cannot be taken from it: </source>
+        <translation>A DEM-nek nincs koordináta-rendszere, így az illesztőpontok magassága nem vehető belőle: </translation>
+    </message>
+    <message>
+        <source> cannot be placed on the DEM: check the GCP CRS and coordinates.</source>
+        <translation> nem helyezhető el a DEM-en: ellenőrizze az illesztőpontok koordináta-rendszerét és koordinátáit.</translation>
+    </message>
+    <message>
+        <source> lies outside the DEM: give its height or a DEM that covers it.</source>
+        <translation> a DEM-en kívül esik: adja meg a magasságát, vagy egy olyan DEM-et, amely lefedi.</translation>
+    </message>
+    <message>
+        <source>The DEM has no data at GCP </source>
+        <translation>A DEM-ben nincs adat az illesztőponton: </translation>
+    </message>
+    <message>
+        <source> from </source>
+        <translation> innen: </translation>
+    </message>
+    <message>
+        <source>Terrain-independent fit (recommended)</source>
+        <translation>Terepfüggetlen illesztés (ajánlott)</translation>
+    </message>
+    <message>
+        <source>Closed form (published method, first order)</source>
+        <translation>Zárt alak (publikált módszer, elsőfokú)</translation>
+    </message>
+    <message>
+        <source>GCPs only (no camera model)</source>
+        <translation>Csak illesztőpontok (kameramodell nélkül)</translation>
+    </message>
+    <message>
+        <source>VRT beside the scan (recommended)</source>
+        <translation>VRT a kép mellett (ajánlott)</translation>
+    </message>
+    <message>
+        <source>RPB sidecar</source>
+        <translation>RPB kísérőfájl</translation>
+    </message>
+    <message>
+        <source>_RPC.TXT sidecar</source>
+        <translation>_RPC.TXT kísérőfájl</translation>
+    </message>
+    <message>
+        <source>GeoTIFF copy with RPC tags</source>
+        <translation>GeoTIFF-másolat RPC-címkékkel</translation>
+    </message>
+    <message>
+        <source>The orientation project file does not exist: </source>
+        <translation>A tájékozási projektfájl nem létezik: </translation>
+    </message>
+    <message>
+        <source>The DEM does not cover the photo's footprint; using the GCP heights ± 50 m.</source>
+        <translation>A DEM nem fedi le a felvétel területét; az illesztőpontok magassága ± 50 m-t használja.</translation>
+    </message>
+    <message>
+        <source>The scan carries its own georeference: </source>
+        <translation>A képnek saját georeferálása van: </translation>
+    </message>
+    <message>
+        <source>The output folder does not exist: </source>
+        <translation>A kimeneti mappa nem létezik: </translation>
+    </message>
+    <message>
+        <source>Cannot write the report: </source>
+        <translation>A jelentés nem írható: </translation>
+    </message>
+    <message>
+        <source>GCP </source>
+        <translation>Illesztőpont: </translation>
+    </message>
+    <message>
+        <source>With the regularization λ = {lam} the RPC misses the rigorous model by {mx} px on the check grid (more than {limit} px), so nothing was written: lower λ, or leave REGULARIZATION empty for the automatic choice.</source>
+        <translation>λ = {lam} regularizációval az RPC {mx} px-lel tér el a szigorú modelltől az ellenőrző rácson (több mint {limit} px), ezért semmi sem íródott ki: csökkentse a λ-t, vagy hagyja üresen a REGULARIZATION paramétert az automatikus választáshoz.</translation>
+    </message>
+    <message>
+        <source>, but GDAL reads </source>
+        <translation>, de a GDAL ezt olvassa: </translation>
+    </message>
+    <message>
+        <source>The project gives the scan's size as </source>
+        <translation>A projekt szerint a kép mérete: </translation>
+    </message>
+</context>
+<context>
+    <name>GeometryParameters</name>
+    <message>
+        <source>Object frame</source>
+        <translation>Tárgykoordináta-rendszer</translation>
+    </message>
+    <message>
+        <source>Atmospheric refraction</source>
+        <translation>Légköri refrakció</translation>
+    </message>
+    <message>
+        <source>The frame the collinearity is solved in. Rigorous (the default of new projects): a local Cartesian frame at the footprint, so Earth curvature and the projection's scale are exact. Projected: the published method, flat in the map projection; the report states its displacement for this photo (m and GSD) and warns above 0.2 GSD.</source>
+        <translation>A rendszer, amelyben a kollinearitási egyenleteket megoldja. Szigorú (új projektek alapértelmezése): helyi derékszögű rendszer a felvétel területén, így a Föld görbülete és a vetület méretaránya pontos. Vetületi: a publikált módszer, síkban a térképi vetületben; a jelentés megadja ennek eltolását erre a felvételre (m és terepi pixel), és 0,2 pixel felett figyelmeztet.</translation>
+    </message>
+    <message>
+        <source>Correct the image points for atmospheric refraction (Bertram's K for the standard atmosphere, from the flying and terrain heights). New projects: on. The report gives its size at the image corner in µm and px either way.</source>
+        <translation>A képpontok javítása a légköri refrakcióra (Bertram K-ja a normállégkörre, a repülési és a terepmagasságból). Új projektek: bekapcsolva. A jelentés mindkét esetben megadja a nagyságát a kép sarkában µm-ben és px-ben.</translation>
+    </message>
+    <message>
+        <source>As in the project</source>
+        <translation>Ahogy a projektben</translation>
+    </message>
+    <message>
+        <source>Rigorous (local ENU through ECEF)</source>
+        <translation>Szigorú (helyi ENU az ECEF-en át)</translation>
+    </message>
+    <message>
+        <source>Projected flat frame (published method)</source>
+        <translation>Vetületi síkrendszer (publikált módszer)</translation>
+    </message>
+    <message>
+        <source>Correct (standard atmosphere)</source>
+        <translation>Javítás (normállégkör)</translation>
+    </message>
+    <message>
+        <source>Do not correct</source>
+        <translation>Nincs javítás</translation>
+    </message>
+</context>
+<context>
+    <name>ProcessingHelp</name>
+    <message>
+        <source>yes</source>
+        <translation>igen</translation>
+    </message>
+    <message>
+        <source>no</source>
+        <translation>nem</translation>
+    </message>
+    <message>
+        <source>optional</source>
+        <translation>választható</translation>
+    </message>
+    <message>
+        <source>required</source>
+        <translation>kötelező</translation>
+    </message>
+    <message>
+        <source>advanced</source>
+        <translation>haladó</translation>
+    </message>
+    <message>
+        <source>Outputs</source>
+        <translation>Kimenetek</translation>
+    </message>
+    <message>
+        <source>RPC Ortho</source>
+        <translation>RPC Ortho</translation>
+    </message>
+    <message>
+        <source>Parameters</source>
+        <translation>Paraméterek</translation>
+    </message>
+    <message>
+        <source>Default</source>
+        <translation>Alapértelmezés</translation>
+    </message>
+</context>
+<context>
+    <name>Orthorectify</name>
+    <message>
+        <source>Orthorectify</source>
+        <translation>Ortorektifikálás</translation>
+    </message>
+    <message>
+        <source>Orthorectification</source>
+        <translation>Ortorektifikálás</translation>
+    </message>
+    <message>
+        <source>Orthorectifies a raster with RPCs over a DEM with GDAL's warper, in-process (the equivalent gdalwarp command line is logged). Unlike the plain command 'gdalwarp -rpc -to RPC_DEM=dem.tif', which silently uses the exact (slow) transformer, the speed choices are explicit: threads, warp memory and how the exact transform is approximated. By default, when the DEM is a north-up grid in the target CRS, the exact RPC + DEM transform is computed at nodes on the DEM's cell lines (where its bilinear surface has its kinks) and gdalwarp interpolates between them; otherwise GDAL's approximation threshold is chosen. Either way the deviation from the exact transform is measured and kept within 0.05 source pixels. The DEM may be in any CRS; heights are used as they are (consistent datum) or, for ellipsoidal RPCs, made ellipsoidal by the plugin from the DEM's geoid (its compound CRS, or the declared grid or vertical CRS). No occlusion handling: a DSM gives 'ghosts' beside buildings.</source>
+        <translation>RPC-s rasztert ortorektifikál DEM-en a GDAL torzítójával, folyamaton belül (az egyenértékű gdalwarp parancssort naplózza). A sima 'gdalwarp -rpc -to RPC_DEM=dem.tif' paranccsal szemben, amely csendben a pontos (lassú) transzformátort használja, a sebességet befolyásoló választások kifejezettek: szálak, torzítási memória és a pontos transzformáció közelítésének módja. Alapértelmezés szerint, ha a DEM északra tájolt rács a cél-koordinátarendszerben, a pontos RPC + DEM transzformációt a DEM cellavonalain fekvő csomópontokban számítja (ahol bilineáris felületének törései vannak), és a gdalwarp ezek között interpolál; különben a GDAL közelítési küszöbét választja. Mindkét esetben megméri az eltérést a pontos transzformációtól, és 0,05 forráspixelen belül tartja. A DEM bármely koordináta-rendszerben lehet; a magasságokat úgy használja, ahogy vannak (konzisztens dátum), vagy ellipszoidi RPC-k esetén a bővítmény a DEM geoidjából ellipszoidivá alakítja (összetett koordináta-rendszeréből, a megadott rácsból vagy magassági rendszerből). Takarást nem kezel: egy DSM „szellemeket” ad az épületek mellett.</translation>
+    </message>
+    <message>
+        <source>The RPC VRT written by Generate RPC VRT, or any raster with RPC metadata.</source>
+        <translation>Az RPC VRT készítése által írt RPC VRT, vagy bármely RPC-metaadatos raszter.</translation>
+    </message>
+    <message>
+        <source>Terrain heights in metres, any CRS; bilinear interpolation.</source>
+        <translation>Terepmagasságok méterben, bármely koordináta-rendszerben; bilineáris interpoláció.</translation>
+    </message>
+    <message>
+        <source>Consistent datum: DEM heights are used as they are (GCP heights and DEM in the same vertical datum). Ellipsoidal: the RPC heights are ellipsoidal; an orthometric DEM is made ellipsoidal by the plugin (h = H + N on the DEM's own grid, N by PROJ).</source>
+        <translation>Konzisztens dátum: a DEM magasságait úgy használja, ahogy vannak (az illesztőpontok magassága és a DEM azonos magassági dátumban). Ellipszoidi: az RPC-magasságok ellipszoidiak; a normálmagasságú DEM-et a bővítmény ellipszoidivá alakítja (h = H + N a DEM saját rácsán, N a PROJ-tól).</translation>
+    </message>
+    <message>
+        <source>What the DEM's heights are when the RPC heights are ellipsoidal. Auto: the vertical CRS of a compound DEM CRS, else the project's setting, else the geoid grid the RPC raster records; if none, the heights are used as they are and a warning gives the error this could cause.</source>
+        <translation>Mik a DEM magasságai, ha az RPC-magasságok ellipszoidiak. Automatikus: egy összetett DEM-koordinátarendszer magassági rendszere, különben a projekt beállítása, különben az RPC-raszterben rögzített geoidrács; ha egyik sincs, a magasságokat úgy használja, ahogy vannak, és figyelmeztetés adja meg az ebből adódó hibát.</translation>
+    </message>
+    <message>
+        <source>A geoid grid file name or path (egm96_15.gtx, us_nga_egm08_25.tif, a national geoid) or a vertical CRS (EPSG:3855). Empty: EGM96 or the grid the RPC raster records.</source>
+        <translation>Geoidrács fájlneve vagy útja (egm96_15.gtx, us_nga_egm08_25.tif, egy nemzeti geoid) vagy magassági rendszer (EPSG:3855). Üresen: az EGM96 vagy az RPC-raszterben rögzített rács.</translation>
+    </message>
+    <message>
+        <source>The report of Generate RPC VRT; its orthophoto row is filled from the project's check points. Empty: the report beside the RPC raster, if any.</source>
+        <translation>Az RPC VRT készítése jelentése; ortofotó sorát a projekt ellenőrző pontjaiból tölti ki. Üresen: az RPC-raszter melletti jelentés, ha van.</translation>
+    </message>
+    <message>
+        <source>Leave empty to require a DEM that covers the whole footprint.</source>
+        <translation>Hagyja üresen, ha olyan DEM-et kíván meg, amely a teljes területet lefedi.</translation>
+    </message>
+    <message>
+        <source>A projected (or geographic) CRS of the orthophoto.</source>
+        <translation>Az ortofotó vetületi (vagy földrajzi) koordináta-rendszere.</translation>
+    </message>
+    <message>
+        <source>Pixel size of the orthophoto; 0 uses the ground sample distance of the RPCs at the centre.</source>
+        <translation>Az ortofotó pixelmérete; 0 esetén az RPC-k középponti terepi pixelmérete.</translation>
+    </message>
+    <message>
+        <source>near keeps the scan's grey values (gdalwarp's default); bilinear/cubic are smoother.</source>
+        <translation>a near megtartja a kép szürkeértékeit (a gdalwarp alapértelmezése); a bilinear/cubic simább.</translation>
+    </message>
+    <message>
+        <source>Default: the image footprint on the DEM.</source>
+        <translation>Alapértelmezés: a kép lefedett területe a DEM-en.</translation>
+    </message>
+    <message>
+        <source>Default 0 (no alpha band).</source>
+        <translation>Alapértelmezés 0 (nincs alfasáv).</translation>
+    </message>
+    <message>
+        <source>Adds an alpha band.</source>
+        <translation>Alfasávot ad hozzá.</translation>
+    </message>
+    <message>
+        <source>Writes a COG (with overviews).</source>
+        <translation>COG-ot ír (áttekintő képekkel).</translation>
+    </message>
+    <message>
+        <source>Internal overviews (average) for fast display.</source>
+        <translation>Belső áttekintő képek (átlag) a gyors megjelenítéshez.</translation>
+    </message>
+    <message>
+        <source>−1 (default): the DEM grid (exact transform at nodes on the DEM cell lines, bilinear between them) when the DEM is a north-up grid in the target CRS, else the largest gdalwarp -et of 0.05, 0.035, 0.025, … whose measured deviation from the exact transform is within 0.05 px on the sampled rows. ≥ 0: gdalwarp -et in pixels of the input image (0 = exact, slow).</source>
+        <translation>−1 (alapértelmezés): a DEM rácsa (pontos transzformáció a DEM cellavonalain fekvő csomópontokban, köztük bilineáris), ha a DEM északra tájolt rács a cél-koordinátarendszerben, különben a 0,05, 0,035, 0,025, … közül a legnagyobb gdalwarp -et, amelynek mért eltérése a pontos transzformációtól a mintavett sorokon 0,05 px-en belül van. ≥ 0: gdalwarp -et a bemeneti kép pixelében (0 = pontos, lassú).</translation>
+    </message>
+    <message>
+        <source>With an explicit approximation error threshold the deviation from the exact transform is measured; above 0.05 px the run fails and nothing is written, unless this is checked.</source>
+        <translation>Kifejezetten megadott közelítési küszöb esetén megméri az eltérést a pontos transzformációtól; 0,05 px felett a futás sikertelen és semmi sem íródik ki, hacsak ez nincs bejelölve.</translation>
+    </message>
+    <message>
+        <source>Warp threads (gdalwarp -multi -wo NUM_THREADS).</source>
+        <translation>Torzítási szálak (gdalwarp -multi -wo NUM_THREADS).</translation>
+    </message>
+    <message>
+        <source>gdalwarp -wm.</source>
+        <translation>gdalwarp -wm.</translation>
+    </message>
+    <message>
+        <source>Tiled, DEFLATE-compressed GeoTIFF; written to a temporary file and renamed when complete.</source>
+        <translation>Csempézett, DEFLATE-tömörítésű GeoTIFF; ideiglenes fájlba íródik, és elkészülte után átnevezi.</translation>
+    </message>
+    <message>
+        <source>Checking the inputs and verifying the geometry against the exact transform…</source>
+        <translation>A bemenetek ellenőrzése és a geometria összevetése a pontos transzformációval…</translation>
+    </message>
+    <message>
+        <source>Raster with RPCs</source>
+        <translation>RPC-s raszter</translation>
+    </message>
+    <message>
+        <source>DEM</source>
+        <translation>DEM</translation>
+    </message>
+    <message>
+        <source>Height handling</source>
+        <translation>Magasságkezelés</translation>
+    </message>
+    <message>
+        <source>DEM heights (ellipsoidal mode)</source>
+        <translation>DEM-magasságok (ellipszoidi mód)</translation>
+    </message>
+    <message>
+        <source>Geoid of the DEM</source>
+        <translation>A DEM geoidja</translation>
+    </message>
+    <message>
+        <source>Accuracy report to update (JSON)</source>
+        <translation>Frissítendő pontossági jelentés (JSON)</translation>
+    </message>
+    <message>
+        <source>Constant height where the DEM has no data (m)</source>
+        <translation>Állandó magasság, ahol a DEM-nek nincs adata (m)</translation>
+    </message>
+    <message>
+        <source>Target CRS</source>
+        <translation>Cél koordináta-rendszer</translation>
+    </message>
+    <message>
+        <source>Resolution (target CRS units, 0 = GSD estimate)</source>
+        <translation>Felbontás (a cél-koordinátarendszer egységeiben, 0 = becsült terepi pixelméret)</translation>
+    </message>
+    <message>
+        <source>Resampling</source>
+        <translation>Újramintavételezés</translation>
+    </message>
+    <message>
+        <source>Extent</source>
+        <translation>Kiterjedés</translation>
+    </message>
+    <message>
+        <source>Output nodata value</source>
+        <translation>Kimeneti nodata érték</translation>
+    </message>
+    <message>
+        <source>Alpha band</source>
+        <translation>Alfasáv</translation>
+    </message>
+    <message>
+        <source>Cloud Optimized GeoTIFF</source>
+        <translation>Cloud Optimized GeoTIFF</translation>
+    </message>
+    <message>
+        <source>Build overviews</source>
+        <translation>Áttekintő képek készítése</translation>
+    </message>
+    <message>
+        <source>Approximation error threshold (source px, −1 = choose and verify)</source>
+        <translation>Közelítési küszöb (forráspixel, −1 = választás és ellenőrzés)</translation>
+    </message>
+    <message>
+        <source>Accept a measured deviation above 0.05 px</source>
+        <translation>0,05 px feletti mért eltérés elfogadása</translation>
+    </message>
+    <message>
+        <source>Threads (0 = all CPUs)</source>
+        <translation>Szálak (0 = minden processzor)</translation>
+    </message>
+    <message>
+        <source>Warp memory (MB)</source>
+        <translation>Torzítási memória (MB)</translation>
+    </message>
+    <message>
+        <source>Orthophoto</source>
+        <translation>Ortofotó</translation>
+    </message>
+    <message>
+        <source>Equivalent gdalwarp command</source>
+        <translation>Egyenértékű gdalwarp parancs</translation>
+    </message>
+    <message>
+        <source>Approximation error threshold (px)</source>
+        <translation>Közelítési küszöb (px)</translation>
+    </message>
+    <message>
+        <source>Measured max deviation (px)</source>
+        <translation>Mért legnagyobb eltérés (px)</translation>
+    </message>
+    <message>
+        <source>GSD estimate (m)</source>
+        <translation>Becsült terepi pixelméret (m)</translation>
+    </message>
+    <message>
+        <source>Orthophoto RMSE at the check points (m)</source>
+        <translation>Az ortofotó RMSE-je az ellenőrző pontokon (m)</translation>
+    </message>
+    <message>
+        <source>Check points on the orthophoto</source>
+        <translation>Ellenőrző pontok az ortofotón</translation>
+    </message>
+    <message>
+        <source>Updated accuracy report</source>
+        <translation>Frissített pontossági jelentés</translation>
+    </message>
+    <message>
+        <source>Updated accuracy report (HTML)</source>
+        <translation>Frissített pontossági jelentés (HTML)</translation>
+    </message>
+    <message>
+        <source>No project recorded in the RPC raster: the orthophoto row of the accuracy table is not computed.</source>
+        <translation>Az RPC-raszter nem rögzít projektet: a pontossági táblázat ortofotó sora nem számítható.</translation>
+    </message>
+    <message>
+        <source>The project has no check points: the orthophoto row is not computed.</source>
+        <translation>A projektnek nincsenek ellenőrző pontjai: az ortofotó sora nem számítható.</translation>
+    </message>
+    <message>
+        <source>Accuracy report updated with the orthophoto row: </source>
+        <translation>A pontossági jelentés kiegészült az ortofotó sorával: </translation>
+    </message>
+    <message>
+        <source>The input raster cannot be opened.</source>
+        <translation>A bemeneti raszter nem nyitható meg.</translation>
+    </message>
+    <message>
+        <source>The DEM cannot be opened.</source>
+        <translation>A DEM nem nyitható meg.</translation>
+    </message>
+    <message>
+        <source>The target CRS is not valid: choose a CRS.</source>
+        <translation>A cél-koordinátarendszer érvénytelen: válasszon koordináta-rendszert.</translation>
+    </message>
+    <message>
+        <source>Give the orthophoto's output path (OUTPUT).</source>
+        <translation>Adja meg az ortofotó kimeneti útját (OUTPUT).</translation>
+    </message>
+    <message>
+        <source>The project of the RPC raster cannot be read: </source>
+        <translation>Az RPC-raszter projektje nem olvasható: </translation>
+    </message>
+    <message>
+        <source>Orthophoto at {n} check points: RMSE_x {x:.3f} m, RMSE_y {y:.3f} m, RMSE_r {r:.3f} m</source>
+        <translation>Ortofotó {n} ellenőrző ponton: RMSE_x {x:.3f} m, RMSE_y {y:.3f} m, RMSE_r {r:.3f} m</translation>
+    </message>
+    <message>
+        <source>Cancelled: no orthophoto was written (the output path is untouched).</source>
+        <translation>Megszakítva: nem készült ortofotó (a kimeneti út érintetlen).</translation>
+    </message>
+    <message>
+        <source>Output: {w} × {h} px at {res} m; {how}; measured deviation from the exact transform: max {mx:.4f} px, 99.9 % {p:.4f} px, RMS {rms:.4f} px ({n} sample pixels)</source>
+        <translation>Kimenet: {w} × {h} px, {res} m; {how}; mért eltérés a pontos transzformációtól: max. {mx:.4f} px, 99,9 % {p:.4f} px, RMS {rms:.4f} px ({n} mintapixel)</translation>
+    </message>
+    <message>
+        <source>With this threshold the geometry deviates from the exact transform by more than 0.05 px (max {mx:.3f} px on the sampled rows): lower ERROR_THRESHOLD or use −1.</source>
+        <translation>Ezzel a küszöbbel a geometria több mint 0,05 px-lel tér el a pontos transzformációtól (max. {mx:.3f} px a mintavett sorokon): csökkentse az ERROR_THRESHOLD-ot, vagy használja a −1-et.</translation>
+    </message>
+    <message>
+        <source>Written all the same (ACCEPT_DEVIATION).</source>
+        <translation>Ennek ellenére kiírva (ACCEPT_DEVIATION).</translation>
+    </message>
+    <message>
+        <source>Orthophoto written in {s:.1f} s: {p}</source>
+        <translation>Ortofotó megírva {s:.1f} s alatt: {p}</translation>
+    </message>
+    <message>
+        <source>Auto (as recorded in the RPC VRT)</source>
+        <translation>Automatikus (ahogy az RPC VRT rögzíti)</translation>
+    </message>
+    <message>
+        <source>Consistent datum</source>
+        <translation>Konzisztens dátum</translation>
+    </message>
+    <message>
+        <source>Ellipsoidal with geoid</source>
+        <translation>Ellipszoidi, geoiddal</translation>
+    </message>
+    <message>
+        <source>Auto (the DEM's CRS, else the project)</source>
+        <translation>Automatikus (a DEM koordináta-rendszere, különben a projekt)</translation>
+    </message>
+    <message>
+        <source>Ellipsoidal</source>
+        <translation>Ellipszoidi</translation>
+    </message>
+    <message>
+        <source>Orthometric on the geoid</source>
+        <translation>Normálmagasság a geoidon</translation>
+    </message>
+    <message>
+        <source>The orthophoto row cannot be computed: </source>
+        <translation>Az ortofotó sora nem számítható: </translation>
+    </message>
+    <message>
+        <source>The accuracy report was not updated: </source>
+        <translation>A pontossági jelentés nem frissült: </translation>
+    </message>
+    <message>
+        <source>Nothing was written (check ACCEPT_DEVIATION to write it all the same).</source>
+        <translation>Semmi sem íródott ki (jelölje be az ACCEPT_DEVIATION-t, ha mégis ki kell írni).</translation>
+    </message>
+    <message>
+        <source>DEM grid of {n} exact nodes every {s:.2f} px</source>
+        <translation>A DEM rácsa: {n} pontos csomópont {s:.2f} px-enként</translation>
+    </message>
+    <message>
+        <source>approximation error threshold {et} px</source>
+        <translation>közelítési küszöb {et} px</translation>
+    </message>
+</context>
+<context>
+    <name>PushbroomRpc</name>
+    <message>
+        <source>Generate RPC from push-broom metadata</source>
+        <translation>RPC készítése tolósöprű metaadatokból</translation>
+    </message>
+    <message>
+        <source>Push-broom satellites</source>
+        <translation>Tolósöprű műholdak</translation>
+    </message>
+    <message>
+        <source>Builds the line-of-sight model of a push-broom scene (IRS-1C/1D LISS-III and PAN, SPOT 1–4 …) from its ephemeris, attitude and sensor geometry (JSON, see docs/pushbroom-format.md), fits forward RPCs (ground → image) and reverse RPCs (image → ground), writes the forward RPCs as a VRT beside the raw scene (or an RPB sidecar, also for a raster to be given later) and a validation report: mean, RMSE and max of the line and sample differences between the RPC and the LOS model at independent check points, the reverse RPC's error in metres, and the same check through GDAL's RPC transformer on the written file. The Orthorectify algorithm or gdalwarp -rpc then works on the VRT.</source>
+        <translation>Egy tolósöprű (push-broom) felvétel (IRS-1C/1D LISS-III és PAN, SPOT 1–4 …) látóvonal-modelljét építi fel pályaadataiból, helyzetéből és érzékelőgeometriájából (JSON, lásd docs/pushbroom-format.md), előre (terep → kép) és visszafelé (kép → terep) irányú RPC-ket illeszt, az előre irányú RPC-ket VRT-ként a nyers felvétel mellé írja (vagy RPB kísérőfájlként, később megadott raszterhez is), és ellenőrző jelentést ír: az RPC és a látóvonal-modell sor- és oszlopeltéréseinek átlaga, RMSE-je és maximuma független ellenőrző pontokon, a visszafelé irányú RPC hibája méterben, és ugyanez az ellenőrzés a GDAL RPC-transzformátorán át a megírt fájlon. Ezután az Ortorektifikálás algoritmus vagy a gdalwarp -rpc a VRT-n dolgozik.</translation>
+    </message>
+    <message>
+        <source>Scene metadata: image size, timing (UTC epoch), sensor, ephemeris (ECI) and attitude.</source>
+        <translation>A felvétel metaadatai: képméret, időzítés (UTC epocha), érzékelő, pályaadatok (ECI) és helyzet.</translation>
+    </message>
+    <message>
+        <source>The raw (level-0/1A) scene, lines in time order. Optional for an RPB: without it, give the RPB's file name (the future raster's base name + .RPB).</source>
+        <translation>A nyers (0/1A szintű) felvétel, a sorok időrendben. RPB-hez nem kötelező: nélküle adja meg az RPB fájlnevét (a későbbi raszter alapneve + .RPB).</translation>
+    </message>
+    <message>
+        <source>A VRT needs the raster; an RPB can be written for a raster to be given later.</source>
+        <translation>A VRT-hez kell a raszter; RPB később megadott raszterhez is írható.</translation>
+    </message>
+    <message>
+        <source>Default: beside the raster with its base name (.vrt or .RPB). Required without a raster.</source>
+        <translation>Alapértelmezés: a raszter mellett, annak alapnevével (.vrt vagy .RPB). Raszter nélkül kötelező.</translation>
+    </message>
+    <message>
+        <source>Lowest ellipsoidal height of the terrain in the scene (m); the fit adds a margin.</source>
+        <translation>A terep legalacsonyabb ellipszoidi magassága a felvételen (m); az illesztés ráhagyást ad hozzá.</translation>
+    </message>
+    <message>
+        <source>Highest ellipsoidal height of the terrain in the scene (m).</source>
+        <translation>A terep legmagasabb ellipszoidi magassága a felvételen (m).</translation>
+    </message>
+    <message>
+        <source>Polynomial order (3 = full RPC00B); the report shows what each order achieves.</source>
+        <translation>Polinom fokszám (3 = teljes RPC00B); a jelentés megmutatja, mit ér el az egyes fokszám.</translation>
+    </message>
+    <message>
+        <source>If off, an existing VRT/RPB of the same name is an error and is left untouched.</source>
+        <translation>Kikapcsolva a meglévő azonos nevű VRT/RPB hiba, és érintetlen marad.</translation>
+    </message>
+    <message>
+        <source>Default: beside the RPC file, &lt;name&gt;_pushbroom_report.json.</source>
+        <translation>Alapértelmezés: az RPC-fájl mellett, &lt;név&gt;_pushbroom_report.json.</translation>
+    </message>
+    <message>
+        <source>Default: beside the RPC file, &lt;name&gt;_pushbroom_report.html.</source>
+        <translation>Alapértelmezés: az RPC-fájl mellett, &lt;név&gt;_pushbroom_report.html.</translation>
+    </message>
+    <message>
+        <source>GDAL finds no RPC in the written file: </source>
+        <translation>A GDAL nem talál RPC-t a megírt fájlban: </translation>
+    </message>
+    <message>
+        <source>Push-broom metadata (JSON)</source>
+        <translation>Tolósöprű metaadatok (JSON)</translation>
+    </message>
+    <message>
+        <source>Raw scene raster</source>
+        <translation>Nyers felvétel (raszter)</translation>
+    </message>
+    <message>
+        <source>RPC output format</source>
+        <translation>RPC kimeneti formátum</translation>
+    </message>
+    <message>
+        <source>RPC file</source>
+        <translation>RPC-fájl</translation>
+    </message>
+    <message>
+        <source>Lowest terrain height (m)</source>
+        <translation>Legalacsonyabb terepmagasság (m)</translation>
+    </message>
+    <message>
+        <source>Highest terrain height (m)</source>
+        <translation>Legmagasabb terepmagasság (m)</translation>
+    </message>
+    <message>
+        <source>RPC order</source>
+        <translation>RPC fokszám</translation>
+    </message>
+    <message>
+        <source>Overwrite an existing RPC file</source>
+        <translation>Meglévő RPC-fájl felülírása</translation>
+    </message>
+    <message>
+        <source>Validation report (JSON)</source>
+        <translation>Ellenőrző jelentés (JSON)</translation>
+    </message>
+    <message>
+        <source>Validation report (HTML)</source>
+        <translation>Ellenőrző jelentés (HTML)</translation>
+    </message>
+    <message>
+        <source>Forward RPC − LOS, line RMSE (px)</source>
+        <translation>Előre irányú RPC − látóvonal, sor RMSE (px)</translation>
+    </message>
+    <message>
+        <source>Forward RPC − LOS, sample RMSE (px)</source>
+        <translation>Előre irányú RPC − látóvonal, oszlop RMSE (px)</translation>
+    </message>
+    <message>
+        <source>Forward RPC − LOS, line max (px)</source>
+        <translation>Előre irányú RPC − látóvonal, sor max. (px)</translation>
+    </message>
+    <message>
+        <source>Forward RPC − LOS, sample max (px)</source>
+        <translation>Előre irányú RPC − látóvonal, oszlop max. (px)</translation>
+    </message>
+    <message>
+        <source>Reverse RPC − LOS, horizontal RMSE (m)</source>
+        <translation>Visszafelé irányú RPC − látóvonal, vízszintes RMSE (m)</translation>
+    </message>
+    <message>
+        <source>Written RPC via GDAL − LOS, max line/sample (px)</source>
+        <translation>A megírt RPC a GDAL-on át − látóvonal, sor/oszlop max. (px)</translation>
+    </message>
+    <message>
+        <source>The highest terrain height must exceed the lowest.</source>
+        <translation>A legmagasabb terepmagasságnak nagyobbnak kell lennie a legalacsonyabbnál.</translation>
+    </message>
+    <message>
+        <source>A VRT wraps the raster: give the raw scene raster, or choose the RPB format.</source>
+        <translation>A VRT a rasztert foglalja magába: adja meg a nyers felvételt, vagy válassza az RPB formátumot.</translation>
+    </message>
+    <message>
+        <source>The RPC file would replace the raster; choose another name.</source>
+        <translation>Az RPC-fájl felülírná a rasztert; válasszon más nevet.</translation>
+    </message>
+    <message>
+        <source>Reading the push-broom metadata…</source>
+        <translation>A tolósöprű metaadatok olvasása…</translation>
+    </message>
+    <message>
+        <source>Fitting forward and reverse RPCs to the line-of-sight model…</source>
+        <translation>Előre és visszafelé irányú RPC-k illesztése a látóvonal-modellre…</translation>
+    </message>
+    <message>
+        <source>Writing the RPC file…</source>
+        <translation>Az RPC-fájl írása…</translation>
+    </message>
+    <message>
+        <source>Checking the written RPC with GDAL's RPC transformer…</source>
+        <translation>A megírt RPC ellenőrzése a GDAL RPC-transzformátorával…</translation>
+    </message>
+    <message>
+        <source>Without a raster, give the RPB file name (RPC file).</source>
+        <translation>Raszter nélkül adja meg az RPB fájlnevét (RPC-fájl).</translation>
+    </message>
+    <message>
+        <source> — choose another name.</source>
+        <translation> — válasszon más nevet.</translation>
+    </message>
+    <message>
+        <source>The output folder does not exist: </source>
+        <translation>A kimeneti mappa nem létezik: </translation>
+    </message>
+    <message>
+        <source>VRT beside the raster (recommended)</source>
+        <translation>VRT a raszter mellett (ajánlott)</translation>
+    </message>
+    <message>
+        <source>RPB sidecar</source>
+        <translation>RPB kísérőfájl</translation>
+    </message>
+    <message>
+        <source>The RPC file exists and overwriting is off: </source>
+        <translation>Az RPC-fájl létezik, és a felülírás ki van kapcsolva: </translation>
+    </message>
+    <message>
+        <source>The raster's size does not match the metadata's image size: </source>
+        <translation>A raszter mérete nem egyezik a metaadatok képméretével: </translation>
+    </message>
+    <message>
+        <source>Cannot write the report: </source>
+        <translation>A jelentés nem írható: </translation>
+    </message>
+</context>
+<context>
+    <name>SolveOrientation</name>
+    <message>
+        <source>Solve orientation (report only)</source>
+        <translation>Tájékozás megoldása (csak jelentés)</translation>
+    </message>
+    <message>
+        <source>Frame photos</source>
+        <translation>Keretkamerás felvételek</translation>
+    </message>
+    <message>
+        <source>Solves the interior orientation (fiducials) and the exterior orientation (space resection from GCPs) of an orientation project and writes the accuracy report: interior RMS, exterior orientation with standard deviations, residuals per GCP and at check points, image scale and GSD. No RPC is written.</source>
+        <translation>Megoldja egy tájékozási projekt belső tájékozását (keretjelek) és külső tájékozását (térbeli hátrametszés illesztőpontokból), és megírja a pontossági jelentést: belső RMS, külső tájékozás szórásokkal, maradék ellentmondások illesztőpontonként és az ellenőrző pontokon, képméretarány és terepi pixelméret. RPC-t nem ír.</translation>
+    </message>
+    <message>
+        <source>Orientation project (.rpcortho.json)</source>
+        <translation>Tájékozási projekt (.rpcortho.json)</translation>
+    </message>
+    <message>
+        <source>The orientation project saved by the plugin (camera, fiducials, GCPs, settings).</source>
+        <translation>A bővítmény által mentett tájékozási projekt (kamera, keretjelek, illesztőpontok, beállítások).</translation>
+    </message>
+    <message>
+        <source>Include lens distortion</source>
+        <translation>Lencseelrajzolás figyelembevétele</translation>
+    </message>
+    <message>
+        <source>Correct the measured image points for the calibrated radial distortion.</source>
+        <translation>A mért képpontok javítása a kalibrált radiális elrajzolásra.</translation>
+    </message>
+    <message>
+        <source>HTML report</source>
+        <translation>HTML jelentés</translation>
+    </message>
+    <message>
+        <source>Accuracy report for people. Default: beside the project file.</source>
+        <translation>Pontossági jelentés embereknek. Alapértelmezés: a projektfájl mellett.</translation>
+    </message>
+    <message>
+        <source>JSON report</source>
+        <translation>JSON jelentés</translation>
+    </message>
+    <message>
+        <source>The same numbers for programs (units in the key names). Default: beside the project.</source>
+        <translation>Ugyanezek a számok programoknak (mértékegységek a kulcsnevekben). Alapértelmezés: a projekt mellett.</translation>
+    </message>
+    <message>
+        <source>RMS at GCPs (px)</source>
+        <translation>RMS az illesztőpontokon (px)</translation>
+    </message>
+    <message>
+        <source>RMS at GCPs (m)</source>
+        <translation>RMS az illesztőpontokon (m)</translation>
+    </message>
+    <message>
+        <source>RMS at check points (m)</source>
+        <translation>RMS az ellenőrző pontokon (m)</translation>
+    </message>
+    <message>
+        <source>Approximate GSD (m)</source>
+        <translation>Becsült terepi pixelméret (m)</translation>
+    </message>
+    <message>
+        <source>Suspected blunders</source>
+        <translation>Gyanús durva hibák</translation>
+    </message>
+    <message>
+        <source>The orientation project file does not exist: </source>
+        <translation>A tájékozási projektfájl nem létezik: </translation>
+    </message>
+    <message>
+        <source>Cannot write the report: </source>
+        <translation>A jelentés nem írható: </translation>
     </message>
 </context>
 </TS>

@@ -61,7 +61,9 @@ def _ui_messages(path: str) -> list[tuple[str, str]]:
 
 def source_messages() -> set[tuple[str, str]]:
     msgs = set()
-    for p in glob.glob(os.path.join(ROOT, "ui", "*.py")) + [os.path.join(ROOT, "plugin.py")]:
+    # the docks, the plugin and the Processing provider (names, groups, parameters, help, messages)
+    py = glob.glob(os.path.join(ROOT, "ui", "*.py")) + glob.glob(os.path.join(ROOT, "provider", "*.py"))
+    for p in py + [os.path.join(ROOT, "plugin.py")]:
         msgs.update(_py_messages(p))
     for p in glob.glob(os.path.join(ROOT, "ui", "*.ui")):
         msgs.update(_ui_messages(p))
@@ -141,6 +143,33 @@ def test_dock_titles_show_in_hungarian_under_hu_locale(qgis_iface, qgis_app, hun
     gcp.cleanup()
     fid.deleteLater()
     gcp.deleteLater()
+
+
+def test_the_processing_algorithms_speak_hungarian_under_hu(qgis_app):
+    """Under the Hungarian translation every algorithm's name, group, description and every
+    parameter's and output's description and help come from the .ts (none left in English)."""
+    from rpc_ortho.provider.provider import RpcOrthoProvider, algorithm_classes
+
+    tr = QTranslator()
+    assert tr.load(QM)
+    QCoreApplication.installTranslator(tr)
+    try:
+        hungarian = set(ts_messages().values())
+        assert RpcOrthoProvider().name() == "RPC Ortho"
+        for cls in algorithm_classes():
+            alg = cls()
+            alg.initAlgorithm()
+            texts = [alg.displayName(), alg.group(), alg.shortHelpString()]
+            for p in alg.parameterDefinitions():
+                texts += [p.description(), p.help()]
+                options = getattr(p, "options", None)
+                if callable(options):  # GDAL's own names (near, cubic, 1, 2 …) are not words to translate
+                    texts += [o for o in options() if not (o.isascii() and (o.isalnum() or o.isdigit()))]
+            texts += [o.description() for o in alg.outputDefinitions()]
+            english = [t for t in texts if t and t not in hungarian]
+            assert not english, (alg.name(), english[:5])
+    finally:
+        QCoreApplication.removeTranslator(tr)
 
 
 def update_ts(path: str = TS) -> tuple[int, int]:
