@@ -6,6 +6,7 @@
 from __future__ import annotations
 
 import os
+import time
 
 import numpy as np
 from osgeo import gdal
@@ -48,6 +49,25 @@ def close_docks(*docks) -> None:
     for d in docks:
         d.deleteLater()
     QCoreApplication.sendPostedEvents(None, QEvent.DeferredDelete)
+
+
+def process_events_for(app, seconds: float) -> None:
+    """Let the event loop run for `seconds` (a task starts, signals arrive)."""
+    t0 = time.time()
+    while time.time() - t0 < seconds:
+        app.processEvents()
+        time.sleep(0.01)
+
+
+def wait_for_no_tasks(app, timeout_s: float = 300.0) -> int:
+    """Process events until QgsTaskManager has no active task (or `timeout_s`); the count left."""
+    from qgis.core import QgsApplication
+
+    t0 = time.time()
+    while QgsApplication.taskManager().countActiveTasks() and time.time() - t0 < timeout_s:
+        app.processEvents()
+        time.sleep(0.01)
+    return QgsApplication.taskManager().countActiveTasks()
 
 
 def prepare_canvas(canvas, size: int = CANVAS_PX) -> None:

@@ -10,10 +10,15 @@ import time
 
 import pytest
 from osgeo import gdal
-from qgis.core import QgsApplication, QgsProject
-from qgis.PyQt.QtCore import QCoreApplication, QEvent
+from qgis.core import QgsProject
 
-from tests.qgis.test_docks_support import docks_on_scene, write_gcp_csv
+from tests.qgis.test_docks_support import (
+    close_docks,
+    docks_on_scene,
+    process_events_for,
+    wait_for_no_tasks,
+    write_gcp_csv,
+)
 
 
 @pytest.mark.parametrize("when_s", [0.0, 0.3, 1.5])
@@ -29,21 +34,11 @@ def test_docks_deleted_while_orthorectify_runs(
         qgis_app.processEvents()
         time.sleep(0.01)
     assert gcp.run_algorithm(ALG_ORTHO)
-    t0 = time.time()
-    while time.time() - t0 < when_s:
-        qgis_app.processEvents()
-        time.sleep(0.01)
-    for d in (fid, gcp):
-        d.cleanup()
-        d.deleteLater()
-    QCoreApplication.sendPostedEvents(None, QEvent.DeferredDelete)
+    process_events_for(qgis_app, when_s)
+    close_docks(fid, gcp)
     del fid, gcp, session, stack
     gc.collect()
-    t0 = time.time()
-    while QgsApplication.taskManager().countActiveTasks() and time.time() - t0 < 300:
-        qgis_app.processEvents()
-        time.sleep(0.01)
-    assert QgsApplication.taskManager().countActiveTasks() == 0
+    assert wait_for_no_tasks(qgis_app, 300) == 0
     assert not [n for n in os.listdir(str(tmp_path)) if ".part" in n]
     ortho = os.path.splitext(scan)[0] + "_ortho.tif"
     if os.path.exists(ortho):  # it had finished before the docks went: a whole, readable result

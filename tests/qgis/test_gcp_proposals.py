@@ -11,14 +11,12 @@ from __future__ import annotations
 import gc
 import os
 import shutil
-import time
 
 import pytest
-from qgis.core import QgsApplication, QgsCoordinateReferenceSystem, QgsProject, QgsRasterLayer
-from qgis.PyQt.QtCore import QCoreApplication, QEvent
+from qgis.core import QgsCoordinateReferenceSystem, QgsProject, QgsRasterLayer
 from qgis.PyQt.QtTest import QTest
 
-from tests.qgis.test_docks_support import camera_state, close_docks
+from tests.qgis.test_docks_support import camera_state, close_docks, process_events_for, wait_for_no_tasks
 
 MANUAL3 = ("G1", "G4", "G12")
 
@@ -177,21 +175,11 @@ def test_docks_deleted_while_find_more_gcps_runs(
     gcp.proposals_panel.referenceCombo.setLayer(ref)
     project = session.project_path
     assert gcp.proposals_panel.find_more()
-    t0 = time.time()
-    while time.time() - t0 < when_s:
-        qgis_app.processEvents()
-        time.sleep(0.01)
-    for d in (fid, gcp):
-        d.cleanup()
-        d.deleteLater()
-    QCoreApplication.sendPostedEvents(None, QEvent.DeferredDelete)
+    process_events_for(qgis_app, when_s)
+    close_docks(fid, gcp)
     del fid, gcp, session, stack
     gc.collect()
-    t0 = time.time()
-    while QgsApplication.taskManager().countActiveTasks() and time.time() - t0 < 300:
-        qgis_app.processEvents()
-        time.sleep(0.01)
-    assert QgsApplication.taskManager().countActiveTasks() == 0
+    assert wait_for_no_tasks(qgis_app, 300) == 0
     for _ in range(10):
         qgis_app.processEvents()
     assert "proposed_gcps" not in load(project).extensions["rpc_ortho_ui"]
