@@ -329,7 +329,7 @@
     </message>
     <message>
         <source>RPC Ortho</source>
-        <translation type="obsolete">RPC Ortho</translation>
+        <translation>RPC Ortho</translation>
     </message>
     <message>
         <source>Radial distortion</source>
@@ -746,6 +746,14 @@
     <message>
         <source>Principal point in pixels</source>
         <translation>Képfőpont pixelben</translation>
+    </message>
+    <message>
+        <source>The camera was not saved: {name} is in the library already.</source>
+        <translation>A kamera nem lett mentve: {name} már szerepel a könyvtárban.</translation>
+    </message>
+    <message>
+        <source>The library already has a camera {name}. Replace it? (The old file is kept as .bak.)</source>
+        <translation>A könyvtárban már van {name} nevű kamera. Lecseréli? (A régi fájl .bak néven megmarad.)</translation>
     </message>
 </context>
 <context>

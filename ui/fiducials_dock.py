@@ -18,13 +18,14 @@ import shutil
 
 from qgis.core import QgsApplication, QgsProject, QgsRasterLayer
 from qgis.PyQt import uic
-from qgis.PyQt.QtCore import QCoreApplication, QPointF, Qt
+from qgis.PyQt.QtCore import QCoreApplication, QFileSystemWatcher, QPointF, Qt
 from qgis.PyQt.QtGui import QColor, QKeySequence, QPainter, QPen
 from qgis.PyQt.QtWidgets import (
     QApplication,
     QDockWidget,
     QFileDialog,
     QInputDialog,
+    QMessageBox,
     QTableWidgetItem,
     QWidget,
 )
@@ -231,6 +232,21 @@ def parse_marks_table(rows: list[list[str]]) -> tuple[list[tuple[str, dict]], se
     return out, {"xi"} if out else set()
 
 
+def scan_entries(entries: list[tuple[str, str]]) -> list[tuple[str, str]]:
+    """(text, source) of the Scan combo: a layer's name, and where two entries would read the
+    same (two "scan.tif" from different folders), the name followed by its folder ("scan.tif —
+    1962/"); the full path is each entry's tooltip."""
+    counts: dict[str, int] = {}
+    for name, _src in entries:
+        counts[name] = counts.get(name, 0) + 1
+    out = []
+    for name, src in entries:
+        if counts[name] > 1:
+            name = f"{name} — {os.path.basename(os.path.dirname(os.path.abspath(src)))}/"
+        out.append((name, src))
+    return out
+
+
 class DistortionCurve(QWidget):
     """The radial distortion table (dots) and the fitted polynomial Δr(r) (line)."""
 
@@ -352,6 +368,8 @@ class FiducialsDock(ScanDockMixin, QDockWidget, FORM_CLASS):
         self.session.saved.connect(self._on_saved)
         self._setup_status()
         self.session.save_failed.connect(self._on_save_failed)
+        self._library_watcher = QFileSystemWatcher(self)
+        self._library_watcher.directoryChanged.connect(self.refresh_library)
         self.refresh_scan_list()
         self.refresh_library()
         self.refresh()
@@ -374,15 +392,18 @@ class FiducialsDock(ScanDockMixin, QDockWidget, FORM_CLASS):
         self.scanCombo.blockSignals(True)
         self.scanCombo.clear()
         self.scanCombo.addItem(tr("(choose a raster layer or open a file)"), "")
-        for layer in QgsProject.instance().mapLayers().values():
-            if isinstance(layer, QgsRasterLayer) and layer.providerType() == "gdal":
-                self.scanCombo.addItem(layer.name(), layer.source())
+        entries = [
+            (layer.name(), layer.source())
+            for layer in QgsProject.instance().mapLayers().values()
+            if isinstance(layer, QgsRasterLayer) and layer.providerType() == "gdal"
+        ]
+        if current and current not in {src for _n, src in entries}:
+            entries.append((os.path.basename(current), current))
+        for text, source in scan_entries(entries):
+            self.scanCombo.addItem(text, source)
+            self.scanCombo.setItemData(self.scanCombo.count() - 1, source, Qt.ToolTipRole)
         if current:
-            i = self.scanCombo.findData(current)
-            if i < 0:
-                self.scanCombo.addItem(os.path.basename(current), current)
-                i = self.scanCombo.count() - 1
-            self.scanCombo.setCurrentIndex(i)
+            self.scanCombo.setCurrentIndex(max(self.scanCombo.findData(current), 0))
         self.scanCombo.blockSignals(False)
 
     def _on_layers_changed(self, *_args) -> None:
@@ -813,13 +834,25 @@ class FiducialsDock(ScanDockMixin, QDockWidget, FORM_CLASS):
         return len(rows)
 
     # --- camera library -----------------------------------------------------------
-    def refresh_library(self) -> None:
+    def refresh_library(self, *_args) -> None:
+        """The library's cameras (the folder's *.json), the chosen one kept; the folder is watched,
+        so a camera file copied into it appears without reopening the dock."""
+        current = self.libraryCombo.currentData()
+        self.libraryCombo.blockSignals(True)
         self.libraryCombo.clear()
         folder = camera_library_dir()
         if os.path.isdir(folder):
-            for name in sorted(os.listdir(folder)):
-                if name.endswith(".json"):
-                    self.libraryCombo.addItem(name[:-5], os.path.join(folder, name))
+            for name in sorted(os.listdir(folder), key=str.lower):
+                if name.endswith(".json") and not name.startswith("."):
+                    path = os.path.join(folder, name)
+                    self.libraryCombo.addItem(name[:-5], path)
+                    self.libraryCombo.setItemData(self.libraryCombo.count() - 1, path, Qt.ToolTipRole)
+            if folder not in self._library_watcher.directories():
+                self._library_watcher.addPath(folder)
+        i = self.libraryCombo.findData(current) if current else -1
+        if i >= 0:
+            self.libraryCombo.setCurrentIndex(i)
+        self.libraryCombo.blockSignals(False)
 
     def save_camera(self) -> str:
         cam = self.session.camera
@@ -836,6 +869,15 @@ class FiducialsDock(ScanDockMixin, QDockWidget, FORM_CLASS):
         if data.get("principal_point_px") is not None:  # a digital camera's principal point in pixels
             data.pop("principal_point_mm", None)
         text = json.dumps(data, indent=1, ensure_ascii=False)
+        if os.path.exists(path) and not self._same_text(path, text):
+            question = tr(
+                "The library already has a camera {name}. Replace it? (The old file is kept as .bak.)"
+            )
+            if not self.confirm(question.format(name=safe)):
+                self._message(
+                    tr("The camera was not saved: {name} is in the library already.").format(name=safe)
+                )
+                return ""
         tmp = os.path.join(camera_library_dir(), f".{safe}.json.{os.getpid()}.tmp")
         try:
             with open(tmp, "w", encoding="utf-8") as f:
@@ -856,6 +898,18 @@ class FiducialsDock(ScanDockMixin, QDockWidget, FORM_CLASS):
         self.libraryCombo.setCurrentIndex(self.libraryCombo.findText(safe))
         self._message(tr("Camera saved: {path}").format(path=path))
         return path
+
+    @staticmethod
+    def _same_text(path: str, text: str) -> bool:
+        try:
+            with open(path, encoding="utf-8", errors="replace") as f:
+                return f.read() == text
+        except OSError:
+            return False
+
+    def confirm(self, question: str) -> bool:
+        """Ask the user a yes/no question (a dialog; tests replace this method)."""
+        return QMessageBox.question(self, tr("RPC Ortho"), question) == QMessageBox.Yes
 
     def load_camera(self, path: str | None = None) -> bool:
         """Put the camera of `path` (default: the library entry chosen) into the project:
@@ -1043,6 +1097,7 @@ class FiducialsDock(ScanDockMixin, QDockWidget, FORM_CLASS):
     def cleanup(self) -> None:
         """Called by the plugin's unload: stop tools and tasks, drop signal links."""
         self._cleanup_status()
+        disconnect_quietly((self._library_watcher.directoryChanged, self.refresh_library))
         disconnect_quietly(
             (self.session.changed, self.refresh),
             (self.session.scan_changed, self._on_scan_changed),

@@ -57,10 +57,16 @@ def test_camera_library_save_and_load(docks):
     assert session.camera["focal_mm"] == pytest.approx(88.123)
     assert set(session.camera["fiducials_mm"]) == {"A", "B", "C"}
     assert fid.focalSpin.value() == pytest.approx(88.123)
-    # saving another camera under the same name keeps the previous file as .bak (never lost)
+    # saving another camera under the same name asks first; yes keeps the previous file as .bak
     before = open(path, encoding="utf-8").read()
     fid.focalSpin.setValue(88.5)
     fid._on_camera_field()
+    asked = []
+    fid.confirm = lambda question: asked.append(question) or False  # no: nothing is written
+    assert fid.save_camera() == ""
+    assert asked and "Wild RC-8 88 mm" in asked[0] and open(path, encoding="utf-8").read() == before
+    assert not os.path.exists(path + ".bak")
+    fid.confirm = lambda question: True
     assert fid.save_camera() == path
     assert open(path + ".bak", encoding="utf-8").read() == before
     assert '"focal_mm": 88.5' in open(path, encoding="utf-8").read()

@@ -115,3 +115,37 @@ def test_export_writes_check_points_disabled_and_no_scan_says_so(docks, tmp_path
     back = read_georeferencer_points(out).gcps
     assert [g.enabled for g in back] == [i >= 2 for i in range(len(scene.gcps))]
     assert f"Exported {len(scene.gcps)} GCPs" in gcp.saveLabel.text()
+
+
+def test_camera_library_follows_its_folder_and_the_scan_combo_tells_scans_apart(docks, tmp_path):
+    import json
+    import shutil
+
+    from qgis.core import QgsProject, QgsRasterLayer
+    from qgis.PyQt.QtCore import Qt
+    from qgis.PyQt.QtTest import QTest
+
+    scene, scan, session, stack, fid, gcp = docks
+    folder = os.environ["RPC_ORTHO_CAMERA_LIBRARY"]
+    os.makedirs(folder, exist_ok=True)
+    fid.refresh_library()
+    assert fid.libraryCombo.count() == 0
+    with open(os.path.join(folder, "RC-10 153 mm.json"), "w", encoding="utf-8") as f:
+        json.dump(camera_state(scene), f)  # a camera file copied into the library by hand
+    for _ in range(50):
+        QTest.qWait(20)
+        if fid.libraryCombo.count():
+            break
+    assert [fid.libraryCombo.itemText(i) for i in range(fid.libraryCombo.count())] == ["RC-10 153 mm"]
+    assert fid.libraryCombo.itemData(0, Qt.ToolTipRole).endswith("RC-10 153 mm.json")
+    # two scans called scan.tif from two folders: told apart by their folder, full path as tooltip
+    other_dir = os.path.join(str(tmp_path), "1962")
+    os.makedirs(other_dir)
+    other = shutil.copy(scan, os.path.join(other_dir, "scan.tif"))
+    layers = [QgsRasterLayer(p, "scan.tif") for p in (scan, other)]
+    QgsProject.instance().addMapLayers(layers)
+    texts = [fid.scanCombo.itemText(i) for i in range(1, fid.scanCombo.count())]
+    assert len(set(texts)) == len(texts) == 2 and any("1962/" in t for t in texts), texts
+    tips = {fid.scanCombo.itemData(i, Qt.ToolTipRole) for i in range(1, fid.scanCombo.count())}
+    assert tips == {scan, other}
+    QgsProject.instance().removeAllMapLayers()
