@@ -30,7 +30,8 @@ from qgis.PyQt.QtCore import QCoreApplication
 
 from ..core import OrientationError
 
-CONVENTIONS = ("opk", "ypr")
+CONVENTIONS = ("omega-phi-kappa", "yaw-pitch-roll", "phi-omega-kappa")
+FRAMES = ("enu", "projected")
 HEIGHTS = ("consistent", "ellipsoidal")
 
 
@@ -56,6 +57,7 @@ class BatchRpcAlgorithm(QgsProcessingAlgorithm):
     ORDER = "ORDER"
     USE_DISTORTION = "USE_DISTORTION"
     REFRACTION = "REFRACTION"
+    FRAME = "FRAME"
     OVERWRITE = "OVERWRITE"
     OUTPUT_FOLDER = "OUTPUT_FOLDER"
     REPORT_HTML = "REPORT_HTML"
@@ -107,7 +109,8 @@ class BatchRpcAlgorithm(QgsProcessingAlgorithm):
             QgsProcessingParameterFile(self.CAMERA, tr("Camera calibration JSON"), extension="json"),
             tr(
                 "The one camera of all photos: focal_mm, principal_point_mm (from the image centre for a "
-                "digital camera, ξ right, η up), the distortion table; fiducials_mm for film scans."
+                "digital camera, ξ right, η up) or principal_point_px, pixel_size_um or sensor_size_mm, "
+                "the distortion (table or Brown lens); fiducials_mm for film scans."
             ),
         )
         add(
@@ -121,6 +124,7 @@ class BatchRpcAlgorithm(QgsProcessingAlgorithm):
                 options=[
                     tr("omega, phi, kappa (R = Rω·Rφ·Rκ, camera to ground)"),
                     tr("yaw, pitch, roll (GNSS/IMU; image top forward)"),
+                    tr("phi, omega, kappa (R = Rφ·Rω·Rκ)"),
                 ],
                 defaultValue=0,
             ),
@@ -152,7 +156,10 @@ class BatchRpcAlgorithm(QgsProcessingAlgorithm):
                 minValue=0.0,
                 optional=True,
             ),
-            tr("The sensor's pixel pitch; leave empty when every row gives a fiducial CSV (film scans)."),
+            tr(
+                "The sensor's pixel pitch, if the camera file does not give it; leave empty for film scans "
+                "(every row gives a fiducial CSV)."
+            ),
         )
         for key, label in (
             (self.HEIGHT_MIN, tr("Lowest terrain height (m)")),
@@ -171,6 +178,23 @@ class BatchRpcAlgorithm(QgsProcessingAlgorithm):
                 self.USE_DISTORTION, tr("Include lens distortion"), defaultValue=True
             ),
             tr("Model the camera's calibrated radial distortion."),
+            advanced=True,
+        )
+        add(
+            QgsProcessingParameterEnum(
+                self.FRAME,
+                tr("Ground frame"),
+                options=[
+                    tr("Rigorous local ENU (recommended)"),
+                    tr("Projected flat frame (published method)"),
+                ],
+                defaultValue=0,
+            ),
+            tr(
+                "Rigorous: each photo in a local east-north-up frame at its nadir (Earth curvature and the "
+                "map projection's scale accounted for; the angles carried from the grid into it). "
+                "Projected: the table's grid taken as a flat frame."
+            ),
             advanced=True,
         )
         add(
@@ -235,6 +259,7 @@ class BatchRpcAlgorithm(QgsProcessingAlgorithm):
             pixel_size_um=pixel if pixel else None,
             output_folder=folder,
             overwrite=self.parameterAsBool(parameters, self.OVERWRITE, context),
+            frame=FRAMES[self.parameterAsEnum(parameters, self.FRAME, context)],
         )
 
     def _reports(self, parameters, context, table):
@@ -266,7 +291,7 @@ class BatchRpcAlgorithm(QgsProcessingAlgorithm):
             settings = self._settings(parameters, context)
             settings.check()
             rows, failures = pj.read_photo_table(table, convention)
-            camera = pj.camera_from_calibration(pj.read_camera_json(camera_path))
+            camera = pj.read_camera_json(camera_path)
         except OrientationError as exc:
             raise QgsProcessingException(str(exc)) from exc
         inputs = [("TABLE", table), ("CAMERA", camera_path)]

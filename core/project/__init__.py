@@ -3,7 +3,7 @@ GCPs → resection → the sensor model the RPC engine fits).
 
 The public names below are the package's API (ui/ and provider/ import only these); the
 modules are document (the project file), orientation (solving it) and batch, batch_table,
-batch_eo, batch_report (many photos with known orientations).
+batch_report (many photos with known orientations).
 """
 
 from .._lazy import lazy_exports
@@ -15,7 +15,7 @@ __all__, __getattr__, __dir__ = lazy_exports(
             "BatchResult",
             "BatchSettings",
             "PhotoResult",
-            "camera_from_calibration",
+            "row_project",
             "run_batch",
         ),
         "batch_report": (

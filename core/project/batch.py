@@ -1,14 +1,13 @@
 """Many photos at once: a table of photos with known exterior orientations + one camera →
 an RPC VRT per photo, each checked through GDAL, and the status of every row.
 
-Per photo (`process_row`): the raster's size from GDAL; the interior orientation (digital:
-the pixel size, `batch_eo.digital_interior`; film: the row's fiducial CSV fitted to the
-camera's calibrated fiducials, affine); the exterior orientation from the row
-(`batch_eo.exterior_from_angles`, the table's projected CRS as the object frame); the
-standard atmosphere's refraction (Bertram) at the row's flying height over the mean terrain
-height (optional); the terrain-independent RPC fit (core.rpc.fit) over the terrain height
-range; the VRT (core.rpc.io.write_vrt: temp file + rename) and GDAL's own RPC transformer
-against the rigorous model (`verify_with_gdal`, 400 points on 10 heights).
+Each row becomes an orientation project of its own (`row_project`: the photo, the camera, the
+row's fiducials if it gives a CSV, no GCPs, the row's `KnownExterior`) solved by
+`solve_project` — the path of a single photo with a known orientation (core/frame/attitude.py
+for the angle conventions, core/frame/digital.py for a digital camera's interior orientation,
+the project's frame and refraction). Then the terrain-independent RPC fit (core.rpc.fit) over
+the terrain height range, the VRT (core.rpc.io.write_vrt: temp file + rename) and GDAL's own
+RPC transformer against the rigorous model (`verify_with_gdal`, 400 points on 10 heights).
 
 A row fails alone (`RowFailure` with its stage and reason); `run_batch` goes on with the next.
 Every VRT path is checked (core.files.paths.check_outputs) against every input — all photos
@@ -17,31 +16,24 @@ the other VRTs and the reports before anything is written (`plan_outputs`); a ro
 would collide fails with that reason. Nothing is skipped silently: cancelled rows are listed
 as such.
 
-Simplifications (explicit): the object frame is the table's projected CRS (the frame of the
-given ω-φ-κ; the flat frame's cost is not measured here); heights are taken as given (the
-table's datum is the RPC's: "consistent", or ellipsoidal heights recorded as native).
+Heights are taken as given: the table's datum is the RPC's ("consistent", or ellipsoidal
+heights recorded as native, nothing converted).
 """
 
 from __future__ import annotations
 
+import copy
 import os
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from types import SimpleNamespace
 
 import numpy as np
 
 from .. import OrientationError
 from ..errors import InputError
 from ..files import paths
-from ..frame.camera import FrameCamera, FramePhoto
-from ..frame.interior import InteriorOrientation
-from ..frame.refraction import AtmosphericRefraction
-from ..frame.sensor import FrameSensor
-from ..geodesy import ProjectedFrame, crs_from_user
-from .batch_eo import digital_interior, exterior_from_angles
+from ..geodesy import crs_from_user
 from .batch_table import PhotoRow, RowFailure
-from .orientation import build_camera, fit_distortion
 
 HEIGHTS = ("consistent", "ellipsoidal")
 
@@ -54,7 +46,9 @@ class BatchSettings:
     heights and the DEM's are in one vertical datum, which the RPC heights carry) or
     "ellipsoidal"; height_range_m: the terrain's lowest and highest height (m) the RPCs are
     fitted over; pixel_size_um: the digital camera's pixel (None: every row needs fiducials);
-    output_folder: where the VRTs go (None: beside each photo)."""
+    output_folder: where the VRTs go (None: beside each photo); frame: the solution's ground
+    frame, "enu" (rigorous, local ENU at the photo's nadir) or "projected" (the table's grid as a
+    flat frame, the published method)."""
 
     crs: str
     height_range_m: tuple[float, float]
@@ -65,6 +59,7 @@ class BatchSettings:
     pixel_size_um: float | None = None
     output_folder: str | None = None
     overwrite: bool = False
+    frame: str = "enu"
 
     def check(self) -> None:
         if self.heights not in HEIGHTS:
@@ -74,6 +69,8 @@ class BatchSettings:
             raise InputError(
                 f"The terrain height range must be two numbers, lowest < highest (m); got {lo:g}, {hi:g}."
             )
+        if self.frame not in ("enu", "projected"):
+            raise InputError(f"Unknown ground frame {self.frame!r}: use enu or projected.")
         if self.order not in (1, 2, 3):
             raise InputError(f"The RPC order must be 1, 2 or 3; got {self.order!r}.")
         if self.output_folder and not os.path.isdir(self.output_folder):
@@ -96,8 +93,7 @@ class PhotoResult:
     check_grid_max_px: float
     gdal_max_px: float
     gdal_points: int
-    omega_phi_kappa_deg: tuple[float, float, float]
-    meridian_convergence_deg: float
+    frame: str  # the solution's frame label
     width_px: int
     height_px: int
     warnings: list[str] = field(default_factory=list)
@@ -118,13 +114,6 @@ class BatchResult:
     @property
     def failed(self) -> int:
         return sum(1 for f in self.failures if f.stage != "cancelled")
-
-
-def camera_from_calibration(calibration) -> FrameCamera:
-    """The `FrameCamera` of a `CameraCalibration` (core.project.document), its distortion
-    table fitted as `solve_project` does."""
-    holder = SimpleNamespace(camera=calibration)
-    return build_camera(holder, fit_distortion(holder))
 
 
 def output_path(row: PhotoRow, folder: str | None) -> str:
@@ -164,46 +153,50 @@ def plan_outputs(
     return accepted, refused
 
 
-def _interior(row: PhotoRow, camera: FrameCamera, width: int, height: int, settings) -> InteriorOrientation:
+def row_project(row: PhotoRow, camera, settings: BatchSettings, width: int, height: int):
+    """The orientation project of one row: the photo, a copy of the camera (`CameraCalibration`;
+    the pixel size of `settings` for a digital camera, the row's fiducial CSV for a film scan),
+    no GCPs, the row's known exterior orientation in the table's CRS."""
+    from . import document as pj
+    from .frame_records import KnownExterior
+
+    cam = copy.deepcopy(camera)
+    fiducials = []
     if row.fiducials:
-        from . import document as pj
-
-        marks = [f for f in pj.read_fiducial_csv(row.fiducials) if f.enabled]
-        known = [f for f in marks if f.id in camera.fiducials_mm]
-        if len(known) < 3:
-            raise InputError(
-                f"the fiducial file {os.path.basename(row.fiducials)} has {len(known)} enabled marks "
-                "the camera calibrates; 3 are needed for the affine interior orientation"
-            )
-        pixel = np.array([(f.col, f.row) for f in known])
-        image_mm = np.array([camera.fiducials_mm[f.id] for f in known])
-        return InteriorOrientation.fit(pixel, image_mm, model="affine", ids=[f.id for f in known])
-    if settings.pixel_size_um is None:
+        fiducials = pj.read_fiducial_csv(row.fiducials)
+        cam.pixel_size_um = cam.sensor_size_mm = cam.principal_point_px = None  # a film scan
+    elif settings.pixel_size_um is not None:
+        cam.pixel_size_um, cam.sensor_size_mm = float(settings.pixel_size_um), None
+    elif cam.pixel_size_um is None and cam.sensor_size_mm is None:
         raise InputError(
-            "no interior orientation: give the digital camera's pixel size, or a fiducials file for "
-            "this film scan (column fiducials)"
+            "no interior orientation: give the digital camera's pixel size (or pixel_size_um / "
+            "sensor_size_mm in the camera file), or a fiducials file for this film scan (column fiducials)"
         )
-    return digital_interior(width, height, settings.pixel_size_um)
-
-
-def photo_model(row: PhotoRow, camera: FrameCamera, settings: BatchSettings, width: int, height: int):
-    """(FrameSensor, meridian convergence °) of the row: the rigorous model the RPC is fitted to."""
-    interior = _interior(row, camera, width, height, settings)
-    exterior, gamma = exterior_from_angles(row.x, row.y, row.z, row.angles_deg, row.convention, settings.crs)
-    refraction = None
-    if settings.refraction:
-        terrain = 0.5 * (settings.height_range_m[0] + settings.height_range_m[1])
-        refraction = AtmosphericRefraction.standard(row.z, terrain)
-    photo = FramePhoto(
-        camera,
-        interior,
-        exterior,
-        width,
-        height,
-        use_distortion=settings.use_distortion,
-        refraction=refraction,
+    return pj.Project(
+        image=pj.ImageInfo(row.path, width, height),
+        camera=cam,
+        object_crs=settings.crs,
+        fiducials=fiducials,
+        settings=pj.Settings(
+            frame=settings.frame,
+            height_mode=settings.heights,
+            use_distortion=settings.use_distortion,
+            rpc_order=settings.order,
+            height_range_m=tuple(float(v) for v in settings.height_range_m),
+            refraction=settings.refraction,
+        ),
+        exterior=KnownExterior(
+            row.x, row.y, row.z, tuple(row.angles_deg), row.convention, source=f"photo table line {row.line}"
+        ),
     )
-    return FrameSensor(photo, ProjectedFrame(crs_from_user(settings.crs))), gamma
+
+
+def photo_model(row: PhotoRow, camera, settings: BatchSettings, width: int, height: int):
+    """(FrameSensor, OrientationSolution) of the row: the rigorous model the RPC is fitted to."""
+    from .orientation import solve_project
+
+    solution = solve_project(row_project(row, camera, settings, width, height))
+    return solution.sensor(), solution
 
 
 def _height_mode(settings: BatchSettings):
@@ -214,7 +207,7 @@ def _height_mode(settings: BatchSettings):
     return HeightMode("consistent")
 
 
-def process_row(row: PhotoRow, out: str, camera: FrameCamera, settings: BatchSettings) -> PhotoResult:
+def process_row(row: PhotoRow, out: str, camera, settings: BatchSettings) -> PhotoResult:
     """Fit, write and check one photo's RPC VRT; OrientationError (with the stage in
     `exc.stage`) when it cannot be done. A VRT this call created is removed on failure."""
     from ..files.raster import raster_size
@@ -227,17 +220,16 @@ def process_row(row: PhotoRow, out: str, camera: FrameCamera, settings: BatchSet
         if not os.path.isfile(row.path):
             raise InputError(f"the photo file does not exist: {row.path}")
         width, height = raster_size(row.path)
-        sensor, gamma = photo_model(row, camera, settings, width, height)
+        sensor, solution = photo_model(row, camera, settings, width, height)
         stage = "rpc"
-        fit = fit_rpc_terrain_independent(sensor, tuple(settings.height_range_m), order=settings.order)
+        hr = tuple(settings.height_range_m)
+        fit = fit_rpc_terrain_independent(sensor, hr, order=settings.order, orientation=solution.resection)
         new = not os.path.lexists(out)
         path = rpc_io.write_vrt(
             row.path, fit.rpc, out_path=out, height_mode=_height_mode(settings), overwrite=settings.overwrite
         )
         written = path if new else None
-        check = rpc_io.verify_with_gdal(
-            path, sensor, tuple(settings.height_range_m), n_points=400, inverse=False
-        )
+        check = rpc_io.verify_with_gdal(path, sensor, hr, n_points=400, inverse=False)
     except OrientationError as exc:
         if written:
             try:
@@ -246,7 +238,6 @@ def process_row(row: PhotoRow, out: str, camera: FrameCamera, settings: BatchSet
                 pass
         exc.stage = stage
         raise
-    eo = sensor.photo.exterior
     return PhotoResult(
         row=row,
         output=path,
@@ -254,11 +245,10 @@ def process_row(row: PhotoRow, out: str, camera: FrameCamera, settings: BatchSet
         check_grid_max_px=float(fit.max_px),
         gdal_max_px=float(check["max_px"]),
         gdal_points=int(check["n"]),
-        omega_phi_kappa_deg=eo.angles_deg(),
-        meridian_convergence_deg=float(gamma),
+        frame=type(solution.frame).__name__,
         width_px=width,
         height_px=height,
-        warnings=[str(w) for w in fit.warnings],
+        warnings=list(dict.fromkeys([str(w) for w in fit.warnings] + list(solution.warnings))),
     )
 
 
@@ -276,15 +266,16 @@ def _field_of(exc: Exception, stage: str) -> str | None:
 
 def run_batch(
     rows: Sequence[PhotoRow],
-    camera: FrameCamera,
+    camera,
     settings: BatchSettings,
     failures: Sequence[RowFailure] = (),
     inputs: Sequence[tuple[str, str | None]] = (),
     reports: Sequence[tuple[str, str | None]] = (),
     progress: Callable[[int, int, str], bool] | None = None,
 ) -> BatchResult:
-    """Every row: its VRT, or its failure. progress(done, total, photo) → False cancels: the
-    rows not yet run are listed as cancelled. `failures`: rows the table reader refused."""
+    """Every row: its VRT, or its failure. camera: the `CameraCalibration` of every photo.
+    progress(done, total, photo) → False cancels: the rows not yet run are listed as cancelled.
+    `failures`: rows the table reader refused."""
     settings.check()
     accepted, refused = plan_outputs(rows, settings, inputs, reports)
     failed = list(failures) + refused

@@ -3,11 +3,11 @@
 JSON layout (``"format": "rpc_ortho.batch_report"``, version 1; units in the key names)::
 
     {"format", "version", "table", "camera", "crs", "heights", "angle_convention",
-     "height_range_m": [lo, hi], "rpc_order", "refraction", "pixel_size_um",
+     "height_range_m": [lo, hi], "rpc_order", "frame", "refraction", "use_distortion", "pixel_size_um",
      "counts": {"rows", "succeeded", "failed", "cancelled"},
      "photos": [{"line", "photo", "status": "ok" | "failed" | "cancelled", "output",
                  "check_grid_rms_px", "check_grid_max_px", "gdal_max_px", "gdal_points",
-                 "omega_deg", "phi_deg", "kappa_deg", "meridian_convergence_deg",
+                 "convention", "angles_deg": [3 values as given], "frame",
                  "width_px", "height_px", "warnings",
                  "stage", "field", "reason"}],          # the last three for failures
      "failures": [{"line", "photo", "stage", "field", "reason", "message"}]}
@@ -35,7 +35,6 @@ def summary_report(
     """The JSON-safe summary dict of `result` (module docstring)."""
     photos = []
     for r in result.results:
-        om, ph, ka = r.omega_phi_kappa_deg
         photos.append(
             {
                 "line": r.row.line,
@@ -46,10 +45,9 @@ def summary_report(
                 "check_grid_max_px": r.check_grid_max_px,
                 "gdal_max_px": r.gdal_max_px,
                 "gdal_points": r.gdal_points,
-                "omega_deg": om,
-                "phi_deg": ph,
-                "kappa_deg": ka,
-                "meridian_convergence_deg": r.meridian_convergence_deg,
+                "convention": r.row.convention,
+                "angles_deg": list(r.row.angles_deg),
+                "frame": r.frame,
                 "width_px": r.width_px,
                 "height_px": r.height_px,
                 "warnings": list(r.warnings),
@@ -90,6 +88,7 @@ def summary_report(
         "angle_convention": convention,
         "height_range_m": [float(v) for v in settings.height_range_m],
         "rpc_order": settings.order,
+        "frame": settings.frame,
         "refraction": bool(settings.refraction),
         "use_distortion": bool(settings.use_distortion),
         "pixel_size_um": settings.pixel_size_um,
@@ -134,22 +133,23 @@ def render_batch_html(report: dict) -> str:
         "<h1>RPC Ortho batch report</h1>",
         f"<p>Photo table: {e(report['table'])}<br>Camera: {e(report['camera'])}<br>"
         f"CRS: {e(str(report['crs']))}; heights: {e(report['heights'])}; angles: "
-        f"{e(report['angle_convention'])}; terrain {lo:.1f} m – {hi:.1f} m; RPC order {report['rpc_order']}; "
+        f"{e(report['angle_convention'])}; frame {e(report['frame'])}; "
+        f"terrain {lo:.1f} m – {hi:.1f} m; RPC order {report['rpc_order']}; "
         f"refraction {'on' if report['refraction'] else 'off'}</p>",
         f"<p id='counts'>{c['rows']} photos: <b>{c['succeeded']} succeeded</b>, "
         f"<b>{c['failed']} failed</b>, {c['cancelled']} cancelled (not run).</p>",
         "<table><tr><th>line</th><th>photo</th><th>status</th><th>VRT / reason</th>"
         "<th>check grid max (px)</th><th>GDAL vs rigorous max (px)</th>"
-        "<th>ω (°)</th><th>φ (°)</th><th>κ (°)</th></tr>",
+        "<th>angles (°, as given)</th></tr>",
     ]
     for p in report["photos"]:
         if p["status"] == "ok":
             what = e(p["output"])
             nums = [_f(p["check_grid_max_px"], 5), _f(p["gdal_max_px"], 5)]
-            nums += [_f(p[k], 4) for k in ("omega_deg", "phi_deg", "kappa_deg")]
+            nums.append(e(p["convention"]) + " " + ", ".join(_f(v, 4) for v in p["angles_deg"]))
         else:
             what = (f"{e(p['field'])}: " if p.get("field") else "") + e(p["reason"])
-            nums = [""] * 5
+            nums = [""] * 3
         cells = "".join(f"<td>{v}</td>" for v in nums)
         parts.append(
             f"<tr class='{p['status']}'><td>{p['line']}</td><td>{e(p['photo'])}</td>"

@@ -5,11 +5,11 @@ name, case-insensitive, a ``_m`` / ``_deg`` suffix allowed (``x_m``, ``omega_deg
 
 * ``photo`` — the image file, absolute or relative to the CSV's folder;
 * ``x``, ``y``, ``z`` — the projection centre in the table's CRS (metres) and height datum;
-* the attitude in degrees, by the angle convention (`ANGLE_CONVENTIONS`):
-  ``omega, phi, kappa`` (ω-φ-κ, R = Rω·Rφ·Rκ, camera → object frame, method.md §4) or
-  ``yaw, pitch, roll`` (GNSS/IMU, core/project/batch_eo.py states the convention);
-* optional ``convention`` — the row's own angle convention (``opk`` / ``ypr``), else the
-  table's;
+* the attitude in degrees, by the angle convention (core/frame/attitude.py states them):
+  ``omega, phi, kappa`` for omega-phi-kappa (R = Rω·Rφ·Rκ, method.md §4) and phi-omega-kappa,
+  ``yaw, pitch, roll`` for yaw-pitch-roll (GNSS/IMU);
+* optional ``convention`` — the row's own angle convention (``opk``, ``pok``, ``ypr`` or the
+  full names), else the table's;
 * optional ``fiducials`` — a fiducial-measurement CSV (id,col,row) of a film scan; the photo's
   interior orientation is then fitted to the camera's calibrated fiducials.
 
@@ -25,21 +25,16 @@ import math
 import os
 from dataclasses import dataclass
 
-from ..errors import ProjectFileError
+from ..errors import InputError, ProjectFileError
 from ..files import textfiles
+from ..frame.attitude import angle_convention
 
-ANGLE_CONVENTIONS = {"opk": ("omega", "phi", "kappa"), "ypr": ("yaw", "pitch", "roll")}
-"""Angle convention → its three CSV columns (degrees)."""
-CONVENTION_NAMES = {
-    "opk": "opk",
-    "omega-phi-kappa": "opk",
-    "omega phi kappa": "opk",
-    "ω-φ-κ": "opk",
-    "ypr": "ypr",
-    "yaw-pitch-roll": "ypr",
-    "yaw pitch roll": "ypr",
+ANGLE_CONVENTIONS = {
+    "omega-phi-kappa": ("omega", "phi", "kappa"),
+    "phi-omega-kappa": ("omega", "phi", "kappa"),
+    "yaw-pitch-roll": ("yaw", "pitch", "roll"),
 }
-"""Accepted spellings of a convention (case-insensitive) → its key."""
+"""Angle convention (core/frame/attitude.py) → its three CSV columns (degrees)."""
 REQUIRED_COLUMNS = ("photo", "x", "y", "z")
 OPTIONAL_COLUMNS = ("convention", "fiducials")
 
@@ -54,7 +49,7 @@ class PhotoRow:
     x: float
     y: float
     z: float
-    convention: str  # "opk" | "ypr"
+    convention: str  # core/frame/attitude.py ANGLE_CONVENTIONS
     angles_deg: tuple[float, float, float]  # (ω, φ, κ) or (yaw, pitch, roll)
     fiducials: str | None = None  # absolute path of the fiducial CSV, or None
 
@@ -75,8 +70,11 @@ class RowFailure:
 
 
 def convention_key(text: str) -> str | None:
-    """The convention key for a user's spelling, None if unknown."""
-    return CONVENTION_NAMES.get(str(text).strip().casefold())
+    """The canonical convention for a user's spelling (opk, pok, ypr, the full names), None if unknown."""
+    try:
+        return angle_convention(text)
+    except InputError:
+        return None
 
 
 def _column_name(header: str) -> str:
@@ -126,17 +124,20 @@ def _header(path: str, default_convention: str):
     return rows, {h: i for i, h in enumerate(header) if h}, len(header)
 
 
-def read_photo_table(path: str, convention: str = "opk") -> tuple[list[PhotoRow], list[RowFailure]]:
+def read_photo_table(
+    path: str, convention: str = "omega-phi-kappa"
+) -> tuple[list[PhotoRow], list[RowFailure]]:
     """Read the table: (valid rows, failed rows), both in file order.
 
-    convention: the table's angle convention ("opk" / "ypr", or a spelling in
-    `CONVENTION_NAMES`) for rows without their own. Raises ProjectFileError for the file
+    convention: the table's angle convention (omega-phi-kappa, phi-omega-kappa, yaw-pitch-roll, or
+    opk, pok, ypr) for rows without their own. Raises ProjectFileError for the file
     (unreadable, empty, a required column missing, no data row) or an unknown `convention`.
     """
     default = convention_key(convention)
     if default is None:
         raise ProjectFileError(
-            f"Unknown angle convention {convention!r}: use opk (omega, phi, kappa) or ypr (yaw, pitch, roll)."
+            f"Unknown angle convention {convention!r}: use opk (omega, phi, kappa), pok (phi-omega-kappa) "
+            "or ypr (yaw, pitch, roll)."
         )
     path = os.path.abspath(path)
     folder = os.path.dirname(path)
@@ -184,8 +185,8 @@ def _row(lineno, cells, index, width, default, folder, seen) -> PhotoRow | RowFa
         if conv is None:
             return fail(
                 "convention",
-                f"unknown angle convention {conv_text.strip()!r}: use opk (omega, phi, kappa) or "
-                "ypr (yaw, pitch, roll)",
+                f"unknown angle convention {conv_text.strip()!r}: use opk (omega, phi, kappa), pok "
+                "(phi-omega-kappa) or ypr (yaw, pitch, roll)",
             )
     values = []
     for column in ("x", "y", "z") + ANGLE_CONVENTIONS[conv]:

@@ -13,7 +13,9 @@ import numpy as np
 import pytest
 
 from core.errors import ProjectFileError
-from core.project import batch, batch_eo, batch_report, batch_table
+from core.frame import attitude
+from core.geodesy import ProjectedFrame
+from core.project import batch, batch_report, batch_table
 from core.project import document as pj
 from core.rpc import io as rpc_io
 from tests.synthetic import block as bk
@@ -28,12 +30,14 @@ def block(tmp_path_factory):
 
 
 def _settings(**kw):
+    """The truth's own model: the projected frame (the block is Cartesian UTM), no refraction."""
     kw.setdefault("refraction", False)
+    kw.setdefault("frame", "projected")
     return batch.BatchSettings(crs=bk.CRS, height_range_m=bk.TERRAIN_M, pixel_size_um=bk.PIXEL_UM, **kw)
 
 
 def _camera(files):
-    return batch.camera_from_calibration(pj.read_camera_json(files["camera"]))
+    return pj.read_camera_json(files["camera"])
 
 
 def _copy_table(files, tmp_path, extra_lines=(), edit=None):
@@ -82,9 +86,9 @@ def test_twenty_photo_batch_matches_the_truth_through_gdal(block, tmp_path):
         assert v["max_px"] <= 0.01, (name, v)
         assert r.gdal_max_px <= 0.01
     print(f"20 photos: max RPC (through GDAL) vs the independent truth {worst:.2e} px")
-    assert {r.row.convention for r in result.results} == {"opk", "ypr"}
+    assert {r.row.convention for r in result.results} == {"omega-phi-kappa", "yaw-pitch-roll"}
     # the summary report: every row once, in file order, the failure with its reason
-    rep = batch_report.summary_report(result, settings, table, files["camera"], "opk")
+    rep = batch_report.summary_report(result, settings, table, files["camera"], "omega-phi-kappa")
     jpath, hpath = str(tmp_path / "batch.json"), str(tmp_path / "batch.html")
     batch_report.write_batch_report(rep, jpath, hpath)
     doc = json.load(open(jpath, encoding="utf-8"))
@@ -96,23 +100,45 @@ def test_twenty_photo_batch_matches_the_truth_through_gdal(block, tmp_path):
     assert "20 succeeded" in text and "1 failed" in text and "is not a number" in text
 
 
-def test_ypr_convention(block):
+def test_ypr_rows_against_the_independent_truth(block):
+    """core/frame/attitude.py's yaw-pitch-roll (through the projected frame's local level axes)
+    against the block's scipy rotations with PROJ's meridian convergence."""
     photos, _ = block
-    # level flight to north: the camera frame is the grid frame; heading east: κ = −90°
-    assert np.allclose(batch_eo.ypr_rotation(0, 0, 0), np.eye(3), atol=1e-15)
-    r = batch_eo.ypr_rotation(90.0, 0.0, 0.0)
+    frame = ProjectedFrame(bk.CRS)
+    # level flight to north: the camera frame is the grid frame at the central meridian
+    r = attitude.rotation_from_angles(90.0, 0.0, 0.0, "ypr")
     assert np.allclose(r @ [1, 0, 0], [0, -1, 0]) and np.allclose(r @ [0, 1, 0], [1, 0, 0])
     # nose up (the belly turns forward): the optical axis (−z of the camera) looks 5° ahead of nadir
-    axis = batch_eo.ypr_rotation(0.0, 5.0, 0.0) @ [0, 0, -1]
+    axis = attitude.rotation_from_angles(0.0, 5.0, 0.0, "ypr") @ [0, 0, -1]
     assert axis[1] > 0 and math.isclose(math.degrees(math.atan2(axis[1], -axis[2])), 5.0)
-    # roll right wing down: the axis swings to the left (west when heading north)
-    axis = batch_eo.ypr_rotation(0.0, 0.0, 5.0) @ [0, 0, -1]
+    axis = attitude.rotation_from_angles(0.0, 0.0, 5.0, "ypr") @ [0, 0, -1]  # right wing down: looks left
     assert axis[0] < 0
-    # against the block's scipy truth (meridian convergence from PROJ's get_factors)
+    worst = 0.0
     for p in photos[:5]:
-        eo, gamma = batch_eo.exterior_from_angles(p.x0, p.y0, p.z0, p.ypr_deg(), "ypr", bk.CRS)
-        assert np.allclose(eo.rotation, p.rotation, atol=1e-12)
-        assert 0.5 < -gamma < 1.0  # east of the central meridian 21° E: true north west of grid north
+        eo = attitude.known_exterior(p.x0, p.y0, p.z0, p.ypr_deg(), "ypr", frame, bk.CRS)
+        worst = max(worst, float(np.abs(eo.rotation - p.rotation).max()))
+    assert worst < 1e-8, worst  # numerical level axes (±0.1 m differences)
+    print(f"ypr vs the scipy/PROJ truth: max |ΔR| {worst:.1e}")
+
+
+def test_rigorous_enu_frame_by_default(block, tmp_path):
+    """The default frame is the rigorous local ENU (the known ω-φ-κ carried from the grid into it):
+    the RPC matches that model through GDAL; against the flat projected truth it differs by the
+    flat frame's cost (Earth curvature and map scale over the footprint), which is measured."""
+    photos, files = block
+    rows, _ = batch_table.read_photo_table(files["table"])
+    settings = batch.BatchSettings(
+        crs=bk.CRS, height_range_m=bk.TERRAIN_M, pixel_size_um=bk.PIXEL_UM, output_folder=str(tmp_path)
+    )
+    assert settings.frame == "enu" and settings.refraction
+    settings.refraction = False
+    result = batch.run_batch(rows[:2], _camera(files), settings)
+    assert result.succeeded == 2
+    for r, p in zip(result.results, photos):
+        assert r.frame == "LocalEnuFrame" and r.gdal_max_px <= 0.01
+        flat = rpc_io.verify_with_gdal(r.output, p, bk.TERRAIN_M, n_points=400, inverse=False)["max_px"]
+        print(f"{p.name}: ENU RPC vs the flat projected truth {flat:.3f} px (the flat frame's cost)")
+        assert 0.01 < flat < 20.0
 
 
 def _fail_for(table_text, tmp_path, photo_dir, convention="opk"):
@@ -171,7 +197,7 @@ def test_table_level_errors(tmp_path):
         batch_table.read_photo_table(str(p), "euler")
     p.write_text("photo,x_m,y_m,z_m,yaw_deg,pitch_deg,roll_deg\na.tif,1,2,3,4,5,6\n", encoding="utf-8")
     rows, fails = batch_table.read_photo_table(str(p), "Yaw-Pitch-Roll")
-    assert not fails and rows[0].angles_deg == (4.0, 5.0, 6.0) and rows[0].convention == "ypr"
+    assert not fails and rows[0].angles_deg == (4.0, 5.0, 6.0) and rows[0].convention == "yaw-pitch-roll"
     assert rows[0].path == str(tmp_path / "a.tif")
 
 
@@ -226,9 +252,7 @@ def test_refraction_and_existing_vrt(block, tmp_path):
     rows = rows[:1]
     out = tmp_path / "v"
     out.mkdir()
-    settings = batch.BatchSettings(
-        crs=bk.CRS, height_range_m=bk.TERRAIN_M, pixel_size_um=bk.PIXEL_UM, output_folder=str(out)
-    )
+    settings = _settings(output_folder=str(out), refraction=True)
     (r,) = batch.run_batch(rows, _camera(files), settings).results
     assert r.gdal_max_px <= 0.01
     sensor, _ = batch.photo_model(rows[0], _camera(files), settings, bk.WIDTH, bk.HEIGHT)
@@ -274,12 +298,16 @@ def test_film_scan_row_with_fiducials(tmp_path):
     )
     shutil.copy(tmp_path / "scan.tif", tmp_path / "scan2.tif")
     rows, _ = batch_table.read_photo_table(str(tmp_path / "t.csv"))
-    settings = batch.BatchSettings(crs=bk.CRS, height_range_m=(0.0, 300.0), refraction=False)
-    result = batch.run_batch(rows, photo.camera, settings)
+    settings = batch.BatchSettings(
+        crs=bk.CRS, height_range_m=(0.0, 300.0), refraction=False, frame="projected"
+    )
+    c = photo.camera
+    camera = pj.CameraCalibration(c.focal_mm, c.principal_point_mm, c.symmetry_point_mm, dict(c.fiducials_mm))
+    result = batch.run_batch(rows, camera, settings)
     (ok,) = result.results
     (bad,) = result.failures
     assert "pixel size" in bad.reason and bad.line == 3
-    sensor, _ = batch.photo_model(rows[0], photo.camera, settings, photo.width, photo.height)
+    sensor, _ = batch.photo_model(rows[0], camera, settings, photo.width, photo.height)
     assert np.allclose(sensor.photo.interior.matrix, photo.interior.matrix, atol=1e-9)
     assert ok.gdal_max_px <= 0.01
 

@@ -35,6 +35,7 @@ def _params(files, out, **kw):
         "HEIGHT_MIN": bk.TERRAIN_M[0],
         "HEIGHT_MAX": bk.TERRAIN_M[1],
         "REFRACTION": False,
+        "FRAME": 1,  # the truth's own model: the projected frame (the block is Cartesian UTM)
         "OUTPUT_FOLDER": str(out),
         "REPORT_HTML": str(out / "batch.html"),
         "REPORT_JSON": str(out / "batch.json"),

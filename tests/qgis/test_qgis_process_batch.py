@@ -40,6 +40,7 @@ def test_batch_rpc_orthorectify_and_mosaic_from_a_shell(env, tmp_path):
             "CRS": bk.CRS,
             "ANGLES": 0,
             "HEIGHTS": 0,
+            "FRAME": 1,  # the projected frame of the truth (the block is Cartesian UTM)
             "PIXEL_SIZE_UM": bk.PIXEL_UM,
             "HEIGHT_MIN": bk.TERRAIN_M[0],
             "HEIGHT_MAX": bk.TERRAIN_M[1],
