@@ -1464,6 +1464,34 @@
 <context>
     <name>BatchRpc</name>
     <message>
+        <source>Ground frame</source>
+        <translation>Terepi vonatkoztatási rendszer</translation>
+    </message>
+    <message>
+        <source>Projected flat frame (published method)</source>
+        <translation>Vetületi sík rendszer (publikált módszer)</translation>
+    </message>
+    <message>
+        <source>Rigorous local ENU (recommended)</source>
+        <translation>Szigorú helyi ENU (ajánlott)</translation>
+    </message>
+    <message>
+        <source>Rigorous: each photo in a local east-north-up frame at its nadir (Earth curvature and the map projection's scale accounted for; the angles carried from the grid into it). Projected: the table's grid taken as a flat frame.</source>
+        <translation>Szigorú: minden felvétel a nadírpontjánál felvett helyi kelet-észak-fel rendszerben (a Föld görbületét és a vetület méretarányát figyelembe veszi; a szögeket a vetületi rácsból átviszi bele). Vetületi: a táblázat vetületi rácsát sík rendszernek tekinti.</translation>
+    </message>
+    <message>
+        <source>The one camera of all photos: focal_mm, principal_point_mm (from the image centre for a digital camera, ξ right, η up) or principal_point_px, pixel_size_um or sensor_size_mm, the distortion (table or Brown lens); fiducials_mm for film scans.</source>
+        <translation>Az összes felvétel egyetlen kamerája: focal_mm, principal_point_mm (digitális kameránál a kép közepétől, ξ jobbra, η felfelé) vagy principal_point_px, pixel_size_um vagy sensor_size_mm, az elrajzolás (táblázat vagy Brown-objektív); filmszkeneknél fiducials_mm.</translation>
+    </message>
+    <message>
+        <source>The sensor's pixel pitch, if the camera file does not give it; leave empty for film scans (every row gives a fiducial CSV).</source>
+        <translation>Az érzékelő pixelmérete, ha a kamerafájl nem adja meg; filmszkeneknél hagyja üresen (minden sor keretjel-CSV-t ad).</translation>
+    </message>
+    <message>
+        <source>phi, omega, kappa (R = Rφ·Rω·Rκ)</source>
+        <translation>phi, omega, kappa (R = Rφ·Rω·Rκ)</translation>
+    </message>
+    <message>
         <source>Angle convention</source>
         <translation>Szögkonvenció</translation>
     </message>
@@ -1600,16 +1628,8 @@
         <translation>Az RPC-ket a terep magassági tartományára illeszti (a magasságok dátumában).</translation>
     </message>
     <message>
-        <source>The one camera of all photos: focal_mm, principal_point_mm (from the image centre for a digital camera, ξ right, η up), the distortion table; fiducials_mm for film scans.</source>
-        <translation>Az összes felvétel egyetlen kamerája: focal_mm, principal_point_mm (digitális kameránál a kép közepétől, ξ jobbra, η felfelé), az elrajzolási táblázat; filmszkeneknél fiducials_mm.</translation>
-    </message>
-    <message>
         <source>The projected CRS of x, y; omega, phi, kappa are angles in this grid's frame.</source>
         <translation>Az x, y vetületi koordináta-rendszere; az omega, phi, kappa szögek ennek a rácsnak a rendszerében értendők.</translation>
-    </message>
-    <message>
-        <source>The sensor's pixel pitch; leave empty when every row gives a fiducial CSV (film scans).</source>
-        <translation>Az érzékelő pixelmérete; hagyja üresen, ha minden sor keretjel-CSV-t ad (filmszkenek).</translation>
     </message>
     <message>
         <source>The standard atmosphere's refraction (Bertram) at each photo's flying height.</source>
