@@ -475,7 +475,7 @@ class GenerateRpcVrtAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
                     orientation=solution.resection,
                     adjustment_rms_m=solution.resection.rms_m,
                 )
-                if fit.regularization:
+                if regularization:  # the user's λ (the artefact guard's refit is in fit.notes)
                     feedback.pushInfo(
                         f"RPC fitted with Tikhonov λ = {fit.regularization:g} "
                         f"(check-grid max {fit.max_px:.5f} px)"
@@ -508,6 +508,8 @@ class GenerateRpcVrtAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
         messages = [str(w) for w in fit.warnings] or [str(w.message) for w in caught if method != "terrain"]
         for m in dict.fromkeys(messages):
             feedback.pushWarning(m)
+        for m in getattr(fit, "notes", []):  # a fix the fit made and kept (the artefact guard): info
+            feedback.pushInfo(m)
         return fit
 
     def _warn_own_georeference(self, fmt, scan_path, feedback):

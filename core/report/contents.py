@@ -258,5 +258,6 @@ def add_rpc_fit(
         "err_rand_m": _num(rpc.err_rand_m),
         "fit_seconds": _num(fit.seconds),
         "warnings": [str(w) for w in fit.warnings],
+        "notes": [str(n) for n in getattr(fit, "notes", [])],
     }
     return report

@@ -148,8 +148,9 @@ def fit_rpc_terrain_independent(
       when the caller validates itself.
     artefact_guard: when the unregularized fit's denominator comes within 0.2 of zero on
       the check grid (a pole nearby), refit with λ = 1e-6 and keep that if its check max is
-      within 25 %; reported in ``RpcFit.warnings``, recorded in ``RpcFit.guard_triggered`` and
-      ``RpcFit.regularization`` (the λ kept).
+      within 25 %; reported in ``RpcFit.notes`` when kept (a fix that worked, not a
+      warning), recorded in ``RpcFit.guard_triggered`` and ``RpcFit.regularization`` (the
+      λ kept).
     refine: after the linearized fit, minimize the true residuals by Levenberg–Marquardt
       (`refine_rational` on every k-th fit point, ≤ `_REFINE_MAX_POINTS`, all fit points
       guarding the denominator at ≥ 0.2 or its start value) and keep the result if, on the
@@ -183,6 +184,7 @@ def fit_rpc_terrain_independent(
     e_fit = np.hypot(dc, dr)
 
     msgs = []
+    notes = []
     lam_used = float(regularization)
     guard_triggered = False
     chk = None
@@ -191,7 +193,7 @@ def fit_rpc_terrain_independent(
         chk = _check_stats(rpc, pts)
         if artefact_guard and regularization == 0.0 and order > 1 and chk["min_denominator"] < _GUARD_MIN_DEN:
             guard_triggered = True
-            guarded = _artefact_guard(rpc, chk, pts, (lon, lat, h, col, row), order, w, hgt, msgs)
+            guarded = _artefact_guard(rpc, chk, pts, (lon, lat, h, col, row), order, w, hgt, notes)
             if guarded is not None:
                 rpc, chk, iterations, lam_used = guarded
     linear_rms = chk["rms_px"] if validate else math.nan
@@ -225,7 +227,7 @@ def fit_rpc_terrain_independent(
         rms_row_px=chk["rms_row_px"], fit_rms_px=float(np.sqrt(np.mean(e_fit**2))),
         fit_max_px=float(np.max(e_fit)), n_fit=int(lon.size), n_check=chk["n"],
         iterations=iterations, min_denominator=chk["min_denominator"], gsd_m=gsd,
-        seconds=time.perf_counter() - t0, warnings=msgs, refined=refined,
+        seconds=time.perf_counter() - t0, warnings=msgs, notes=notes, refined=refined,
         refine_iterations=refine_iterations, linear_rms_px=linear_rms, linear_max_px=linear_max,
         regularization=lam_used, guard_triggered=guard_triggered,
     )  # fmt: skip

@@ -30,6 +30,9 @@ class RpcFit:
     starts from that solution); ``guard_triggered``: the unregularized fit came within 0.2
     of a pole on the check grid, so the artefact guard refitted with λ = 1e-6 (kept if
     ``regularization`` is that λ; terrain-independent fit).
+    ``warnings``: what puts the RPC at risk (too few points, a pole left near the grid);
+    ``notes``: what the fit decided on its own and worked (the artefact guard's refit kept),
+    for the log and the report — not a warning.
     """
 
     rpc: RpcModel
@@ -49,6 +52,7 @@ class RpcFit:
     seconds: float = 0.0
     leave_one_out_rms_px: float = math.nan
     warnings: list = field(default_factory=list)
+    notes: list = field(default_factory=list)
     refined: bool = False
     refine_iterations: int = 0
     linear_rms_px: float = math.nan

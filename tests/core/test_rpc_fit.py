@@ -124,7 +124,8 @@ def test_r5_distortion_floor_is_reported_and_without_spikes():
     assert raw.min_denominator < 0.2  # unregularized, a pole comes near the grid …
     assert raw.regularization == 0.0 and not raw.guard_triggered
     lin = fit_rpc_terrain_independent(s, HEIGHT_RANGE, order=3, refine=False)
-    assert any("Tikhonov" in w for w in lin.warnings)  # … so the guard refits, and says so
+    assert any("Tikhonov" in n for n in lin.notes)  # … so the guard refits, and says so (a note:
+    assert not any("Tikhonov" in w for w in lin.warnings)  # the fix worked, nothing to warn of)
     # … and records the λ it used (the caller asked for 0): a report must not say "λ = 0"
     assert lin.guard_triggered and lin.regularization == pytest.approx(1e-6)
     assert lin.min_denominator > raw.min_denominator

@@ -296,17 +296,36 @@ def test_report_gives_the_regularization_the_fit_used(provider_loaded, scene_fil
     flat.settings.frame, flat.settings.refraction = "projected", False
     project_path = str(tmp_path / "flat.rpcortho.json")
     pj.save(flat, project_path)
+    from qgis.core import QgsProcessingFeedback
+
+    class Recorder(QgsProcessingFeedback):
+        def __init__(self):
+            super().__init__()
+            self.infos, self.warnings = [], []
+
+        def pushInfo(self, info):
+            self.infos.append(info)
+
+        def pushWarning(self, warning):
+            self.warnings.append(warning)
+
+    fb = Recorder()
     js = str(tmp_path / "o3.json")
     res = processing.run(
         "rpcortho:generaterpcvrt",
         {"PROJECT": project_path, "OUTPUT": str(tmp_path / "o3.vrt"), "REPORT_JSON": js},
+        feedback=fb,
     )
     with open(js, encoding="utf-8") as f:
         rpc = json.load(f)["rpc"]
     assert rpc["order"] == 3
     assert rpc["regularization"] == pytest.approx(1e-6)
     assert rpc["artefact_guard_triggered"] is True
-    assert any("Tikhonov" in w for w in rpc["warnings"])
+    # the guard's refit worked (a pole averted, as faithful): a note in the log and the report,
+    # once — not a warning on every run of such a photo (issue 16)
+    assert not any("Tikhonov" in w for w in rpc["warnings"] + fb.warnings), fb.warnings
+    assert any("Tikhonov" in n for n in rpc["notes"])
+    assert sum("Tikhonov" in i for i in fb.infos) == 1, [i for i in fb.infos if "Tikhonov" in i]
     with open(str(tmp_path / "o3_report.html"), encoding="utf-8") as f:
         assert "λ = 1e-06" in f.read()
     sol = solve_project(pj.load(project_path))
