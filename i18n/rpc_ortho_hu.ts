@@ -964,7 +964,7 @@
     </message>
     <message>
         <source>RPC Ortho</source>
-        <translation type="obsolete">RPC Ortho</translation>
+        <translation>RPC Ortho</translation>
     </message>
     <message>
         <source>RPC as given: RMS {px:.2f} px ({m:.2f} m) on {n} GCPs</source>
@@ -1193,6 +1193,18 @@
     <message>
         <source>GCP CRS</source>
         <translation>Pontok KR</translation>
+    </message>
+    <message>
+        <source>Report written: {path}</source>
+        <translation>A jelentés elkészült: {path}</translation>
+    </message>
+    <message>
+        <source>Report: {path}</source>
+        <translation>Jelentés: {path}</translation>
+    </message>
+    <message>
+        <source>Show report</source>
+        <translation>Jelentés megjelenítése</translation>
     </message>
 </context>
 <context>
@@ -3089,6 +3101,56 @@
     <message>
         <source>Cannot write the report: </source>
         <translation>A jelentés nem írható: </translation>
+    </message>
+</context>
+<context>
+    <name>OrthoOptions</name>
+    <message>
+        <source>Empty: &lt;scan&gt;_ortho.tif beside the scan</source>
+        <translation>Üresen: &lt;kép&gt;_ortho.tif a kép mellett</translation>
+    </message>
+    <message>
+        <source>GSD of the RPCs</source>
+        <translation>az RPC-k terepi pixelmérete</translation>
+    </message>
+    <message>
+        <source>GeoTIFF (*.tif *.tiff)</source>
+        <translation>GeoTIFF (*.tif *.tiff)</translation>
+    </message>
+    <message>
+        <source>Orthophoto</source>
+        <translation>Ortofotó</translation>
+    </message>
+    <message>
+        <source>Pixel size of the orthophoto (target CRS units); 0: the GSD of the RPCs</source>
+        <translation>Az ortofotó pixelmérete (a cél-koordinátarendszer egységeiben); 0: az RPC-k terepi pixelmérete</translation>
+    </message>
+    <message>
+        <source>Resampling</source>
+        <translation>Újramintavételezés</translation>
+    </message>
+    <message>
+        <source>Resolution</source>
+        <translation>Felbontás</translation>
+    </message>
+    <message>
+        <source>near keeps the scan's grey values (gdalwarp's default); bilinear/cubic are smoother.</source>
+        <translation>a near megtartja a kép szürkeértékeit (a gdalwarp alapértelmezése); a bilinear/cubic simább.</translation>
+    </message>
+</context>
+<context>
+    <name>ReportView</name>
+    <message>
+        <source>Open in the web browser</source>
+        <translation>Megnyitás a webböngészőben</translation>
+    </message>
+    <message>
+        <source>Open the folder</source>
+        <translation>A mappa megnyitása</translation>
+    </message>
+    <message>
+        <source>RPC Ortho report — {file}</source>
+        <translation>RPC Ortho jelentés — {file}</translation>
     </message>
 </context>
 </TS>

@@ -35,8 +35,8 @@ from qgis.core import (
 )
 from qgis.gui import QgsMapLayerComboBox, QgsProjectionSelectionWidget, QgsRubberBand, QgsVertexMarker
 from qgis.PyQt import uic
-from qgis.PyQt.QtCore import QCoreApplication, Qt, QUrl
-from qgis.PyQt.QtGui import QColor, QDesktopServices, QKeySequence
+from qgis.PyQt.QtCore import QCoreApplication, Qt
+from qgis.PyQt.QtGui import QColor, QKeySequence
 from qgis.PyQt.QtWidgets import (
     QComboBox,
     QDockWidget,
@@ -219,6 +219,10 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
         proposals_scroll.setFrameShape(QFrame.NoFrame)
         proposals_scroll.setWidget(self.proposals_panel)
         self.lowerTabs.addTab(proposals_scroll, tr("Proposed GCPs"))
+        from .ortho_options import OrthoOptions
+
+        self.ortho_options = OrthoOptions(self.lowerTabs)  # resampling, resolution, output file
+        self.lowerTabs.addTab(self.ortho_options, tr("Orthorectify"))
         self._on_scan_changed()
 
     def _setup_rpc_widgets(self) -> None:
@@ -827,6 +831,8 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
             params["OUTPUT"] = self.default_rpc_vrt()
         if "OUTPUT" in names and "INPUT" in params and self.session.scan_path:
             params["OUTPUT"] = self.default_ortho()
+        if alg.name() == "orthorectify" and self.session.scan_path:
+            params.update(self.ortho_options.parameters(self.default_ortho()))  # the options tab
         return params
 
     def _replace_own_output(self, alg, params: dict) -> bool:
@@ -942,6 +948,7 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
             )
             return
         self.last_results = dict(results or {})
+        report = ""
         for key, value in self.last_results.items():
             if not isinstance(value, str) or not os.path.exists(value):
                 continue
@@ -960,9 +967,41 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
                 layer = None if loaded else QgsRasterLayer(value, os.path.basename(value))
                 if layer is not None and layer.isValid():
                     QgsProject.instance().addMapLayer(layer)
-            elif key.upper().startswith("REPORT") and low.endswith((".html", ".htm")) and self.open_reports:
-                QDesktopServices.openUrl(QUrl.fromLocalFile(value))
+            elif key.upper().startswith("REPORT") and low.endswith((".html", ".htm")):
+                report = value
         self._message(tr("{id} finished.").format(id=algorithm_id))
+        if report:
+            self.report_ready(report)
+
+    def report_ready(self, path: str) -> None:
+        """An HTML report was written: its path in the dock and in the message bar with a "Show
+        report" button; shown at once inside QGIS (ui/report_view.py) when `open_reports`."""
+        self.last_report = path
+        self.saveLabel.setText(self.saveLabel.text() + " " + tr("Report: {path}").format(path=path))
+        self.saveLabel.setToolTip(path)
+        self._last_message = self.saveLabel.text()
+        if self.iface is not None and hasattr(self.iface, "messageBar"):
+            try:
+                from qgis.core import Qgis
+                from qgis.PyQt.QtWidgets import QPushButton
+
+                bar = self.iface.messageBar()
+                item = bar.createMessage(tr("RPC Ortho"), tr("Report written: {path}").format(path=path))
+                button = QPushButton(tr("Show report"), item)
+                button.clicked.connect(lambda: self.show_report(path))
+                item.layout().addWidget(button)
+                bar.pushWidget(item, Qgis.Info, 15)
+                self.report_message = item
+            except Exception:  # noqa: BLE001 - the message bar is a convenience; the dock shows the path
+                pass
+        if self.open_reports:
+            self.show_report(path)
+
+    def show_report(self, path: str):
+        from .report_view import show_report
+
+        self.report_viewer = show_report(path, self)
+        return self.report_viewer
 
     def _failure_reason(self) -> str:
         """The error the algorithm reported (the last line of the feedback's log), e.g. the
@@ -974,6 +1013,8 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
     # --- display ------------------------------------------------------------------------------
     def _on_scan_changed(self) -> None:
         self.canvas.set_scan(getattr(self.session, "scan_layer", None))
+        if hasattr(self, "ortho_options"):
+            self.ortho_options.set_default_output(self.default_ortho())
         self._updating = True
         try:
             if self.session.crs:

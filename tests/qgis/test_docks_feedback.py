@@ -149,3 +149,52 @@ def test_camera_library_follows_its_folder_and_the_scan_combo_tells_scans_apart(
     tips = {fid.scanCombo.itemData(i, Qt.ToolTipRole) for i in range(1, fid.scanCombo.count())}
     assert tips == {scan, other}
     QgsProject.instance().removeAllMapLayers()
+
+
+def test_reports_are_shown_inside_qgis_with_their_path_and_a_message_bar_button(docks, tmp_path, qgis_iface):
+    from qgis.PyQt.QtWidgets import QPushButton
+
+    scene, scan, session, stack, fid, gcp = docks
+    fid.open_scan(scan)
+    path = os.path.join(str(tmp_path), "scan_report.html")
+    with open(path, "w", encoding="utf-8") as f:
+        f.write("<html><body><h1>Accuracy</h1><p>RMS 0.31 px at 8 GCPs</p></body></html>")
+    gcp.open_reports = True
+    gcp.report_ready(path)
+    viewer = gcp.report_viewer
+    assert viewer.isVisible() and "RMS 0.31 px at 8 GCPs" in viewer.text()
+    assert viewer.pathLabel.text() == os.path.abspath(path)
+    assert path in gcp.saveLabel.text()
+    item = qgis_iface.messageBar().currentItem()
+    assert item is not None and path in item.text()
+    viewer.close()
+    buttons = [b for b in item.findChildren(QPushButton) if b.text() == "Show report"]
+    assert buttons
+    buttons[0].click()
+    assert gcp.report_viewer is not viewer and gcp.report_viewer.isVisible()
+    gcp.report_viewer.close()
+
+
+def test_orthorectify_options_reach_the_algorithm(docks, tmp_path):
+    from qgis.core import QgsApplication
+
+    scene, scan, session, stack, fid, gcp = docks
+    fid.open_scan(scan)
+    alg = QgsApplication.processingRegistry().createAlgorithmById("rpcortho:orthorectify")
+    if alg is None:
+        from rpc_ortho.provider.orthorectify import OrthorectifyAlgorithm
+
+        alg = OrthorectifyAlgorithm()
+        alg.initAlgorithm()
+    params = gcp.algorithm_parameters(alg)
+    assert params["RESAMPLING"] == 0 and params["RESOLUTION"] == 0.0  # near, the GSD
+    assert params["OUTPUT"] == gcp.default_ortho()
+    assert gcp.ortho_options.outputWidget.lineEdit().placeholderText() == gcp.default_ortho()
+    opts = gcp.ortho_options
+    opts.resamplingCombo.setCurrentIndex(opts.resamplingCombo.findData("cubic"))
+    opts.resolutionSpin.setValue(1.5)
+    out = os.path.join(str(tmp_path), "mine")
+    opts.outputWidget.setFilePath(out)
+    params = gcp.algorithm_parameters(alg)
+    names = [alg.parameterDefinition("RESAMPLING").options()[params["RESAMPLING"]]]
+    assert names == ["cubic"] and params["RESOLUTION"] == 1.5 and params["OUTPUT"] == out + ".tif"
