@@ -175,6 +175,32 @@ class GenerateRpcVrtAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
     def createInstance(self):
         return GenerateRpcVrtAlgorithm()
 
+    def checkParameterValues(self, parameters, context):  # noqa: N802 (QGIS API name)
+        """The dialog's (and processing.run's) check before a run: the DEM is optional except
+        when the files route's GCPs lack heights (a Georeferencer .points file, or CSV rows with
+        an empty z) — then it is named before anything runs. With a project, or GCPs with
+        heights, no DEM is asked for."""
+        ok, message = super().checkParameterValues(parameters, context)
+        if not ok or self.parameterAsFile(parameters, self.PROJECT, context):
+            return ok, message
+        gcp_path = self.parameterAsFile(parameters, self.GCPS, context)
+        if not gcp_path or not os.path.isfile(gcp_path):
+            return ok, message  # the run names what is missing
+        if self.parameterAsRasterLayer(parameters, self.DEM, context) is not None:
+            return ok, message
+        from ..core import project as pj
+
+        try:
+            if gcp_path.lower().endswith(".points"):
+                gcps = pj.read_georeferencer_points(gcp_path).gcps
+            else:
+                gcps = pj.read_gcp_csv(gcp_path)
+        except (OrientationError, OSError):
+            return ok, message  # the run names the file's error, with its line
+        if any(g.z is None for g in gcps):
+            return False, tr("The GCP file has no heights (a .points file): give a DEM to take them from.")
+        return ok, message
+
     def initAlgorithm(self, config=None):
         def add(param, help_text, advanced=False):
             param.setHelp(help_text)

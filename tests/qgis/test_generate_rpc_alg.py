@@ -386,3 +386,26 @@ def test_cancel_before_the_write_leaves_nothing_and_says_so(
         processing.run("rpcortho:generaterpcvrt", {"PROJECT": paths["project"], "OUTPUT": out}, feedback=fb)
     fb.progressChanged.disconnect()
     assert os.listdir(tmp_path) == []
+
+
+def test_the_dem_is_asked_for_only_when_the_gcps_have_no_heights(provider_loaded, scene_files, tmp_path):
+    """Issue 16: 'DEM [optional]' — the dialog's check (checkParameterValues, also run by
+    processing.run and qgis_process) names the DEM before a run exactly when the files route's
+    GCPs lack heights (.points); a CSV with heights or a project needs none, and a DEM given
+    satisfies it."""
+    from qgis.core import QgsApplication, QgsProcessingContext, QgsProject
+
+    scene, paths = scene_files
+    alg = QgsApplication.processingRegistry().algorithmById("rpcortho:generaterpcvrt")
+    context = QgsProcessingContext()
+    context.setProject(QgsProject.instance())
+    files = {"RAW": paths["scan"], "CAMERA": paths["camera"], "FIDUCIALS": paths["fiducials_csv"]}
+    ok, msg = alg.checkParameterValues({**files, "GCPS": paths["gcps_points"]}, context)
+    assert not ok and "DEM" in msg and ".points" in msg, msg
+    for params in (
+        {**files, "GCPS": paths["gcps_points"], "DEM": paths["dem"]},
+        {**files, "GCPS": paths["gcps_csv"]},
+        {"PROJECT": paths["project"]},
+    ):
+        ok, msg = alg.checkParameterValues(params, context)
+        assert ok, (params, msg)
