@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 from qgis.core import (
     QgsApplication,
     QgsCoordinateTransform,
@@ -110,6 +111,62 @@ class FindGcpsTask(QgsTask):
             self.cancelled = True
         _RUNNING.discard(self)
         self.done.emit()
+
+
+class _RefinedRpc:
+    """The scene's RPC followed by the dock's live image-space correction (a SensorModel)."""
+
+    def __init__(self, rpc, correction) -> None:
+        self.rpc, self.correction = rpc, correction
+        self.width, self.height = rpc.width, rpc.height
+
+    def ground_to_pixel(self, lon, lat, h):
+        return self.correction.apply(*self.rpc.ground_to_pixel(lon, lat, h))
+
+    def pixel_to_ground(self, col, row, h):
+        return self.rpc.pixel_to_ground(*self.correction.invert(col, row), h)
+
+
+class _RpcHeights:
+    """DEM heights → the RPC's heights by the rules of the dock's GCPs (`core.project.gcp_ground`:
+    the heights kind and geoid chosen in the dock, the raster's height mode); NaN stays NaN."""
+
+    def __init__(self, heights: str, geoid: str | None, mode) -> None:
+        self.args = (heights, geoid or None, mode)
+
+    def orthometric_to_ellipsoidal(self, lon, lat, height):
+        from ..core import project as pj
+
+        lon, lat, height = np.broadcast_arrays(
+            np.asarray(lon, float), np.asarray(lat, float), np.asarray(height, float)
+        )
+        out = np.full(lon.shape, np.nan)
+        ok = np.isfinite(lon) & np.isfinite(lat) & np.isfinite(height)
+        if ok.any():
+            pts = [
+                pj.ControlPoint(
+                    id=str(i), col=0.0, row=0.0, x=float(a), y=float(b), z=float(c), crs="EPSG:4326"
+                )
+                for i, (a, b, c) in enumerate(zip(lon[ok], lat[ok], height[ok]))
+            ]
+            out[ok] = pj.gcp_ground(pts, "EPSG:4326", *self.args).h
+        return out
+
+
+def current_model(session):
+    """(sensor, geoid) of the dock's current orientation for the matcher, or None: the live
+    frame solution (resection or known EO; geoid when its heights are ellipsoidal), else on a
+    raster with RPCs its RPC with the live refinement (heights by the dock's GCP rules)."""
+    sol = session.solution
+    if sol is not None:
+        geoid = sol.geoid if getattr(sol, "heights", "") == "ellipsoidal" else None
+        return sol.sensor(), geoid
+    if getattr(session, "rpc_active", False) and getattr(session, "rpc", None) is not None:
+        live = getattr(session, "rpc_live", None)
+        result = getattr(live, "result", None)
+        sensor = session.rpc if result is None else _RefinedRpc(session.rpc, result.correction)
+        return sensor, _RpcHeights(session.rpc_heights, session.rpc_geoid, session.rpc_mode)
+    return None
 
 
 def _unique_id(base: str, used: set) -> str:
@@ -223,7 +280,7 @@ class ProposalsPanel(QGroupBox):
         s = self.session
         if not s.scan_path:
             return tr("Open a scan first.")
-        if s.solution is None:
+        if current_model(s) is None:
             return tr(
                 "Find more GCPs needs the orientation: place at least 3 GCPs (and the fiducials) first."
             )
@@ -243,11 +300,10 @@ class ProposalsPanel(QGroupBox):
         if why:
             self.dock._message(why, error=True)
             return False
-        sol = self.session.solution
-        geoid = sol.geoid if getattr(sol, "heights", "") == "ellipsoidal" else None
+        sensor, geoid = current_model(self.session)
         existing = [(g["col"], g["row"]) for g in self.session.gcps if g.get("col") is not None]
         task = FindGcpsTask(
-            sol.sensor(),
+            sensor,
             self.session.scan_path,
             self.reference_layer().source(),
             self.dock.dem_layer().source(),

@@ -11,7 +11,8 @@ modelled as
     matched − model = a0 + a1·col + a2·row + a3·h        (each axis, normalised coordinates)
 
 and the largest set of matches that agree with one such field within `tol_px` is kept
-(RANSAC on minimal sets of 4, then least squares on the consensus, twice). The terms left out
+(RANSAC on minimal sets of 4, then least squares on the consensus, twice; on flat terrain the
+height term is left out and the sets are of 3). The terms left out
 (a tilt error's quadratic term x²·Δφ/f) are far below a pixel for orientations from ≥ 3
 reasonable GCPs; a looser `tol_px` covers a rougher prior orientation.
 """
@@ -54,18 +55,21 @@ class Consistency:
 
 
 def _norm_of(col, row, h) -> tuple:
+    """(mean, scale) of col, row and h; None for a variable without spread (flat terrain: all
+    heights equal), whose term is then left out of the field."""
     out = []
-    for v in (col, row, h):
+    for v, tiny in ((col, 1e-6), (row, 1e-6), (h, 1e-3)):
         v = np.asarray(v, float)
         s = v.std()
-        out.append((float(v.mean()), float(s) if s > 0 else 1.0))
+        out.append((float(v.mean()), float(s)) if s > tiny else None)
     return tuple(out)
 
 
 def _apply_norm(norm, col, row, h) -> np.ndarray:
     cols = [np.ones(len(col))]
-    for v, (m, s) in zip((col, row, h), norm):
-        cols.append((np.asarray(v, float) - m) / s)
+    for v, ms in zip((col, row, h), norm):
+        if ms is not None:
+            cols.append((np.asarray(v, float) - ms[0]) / ms[1])
     return np.column_stack(cols)
 
 
@@ -102,7 +106,7 @@ def consistent_matches(
     best = np.zeros(n, bool)
     best_cost = np.inf
     for _ in range(iterations):
-        idx = rng.choice(n, 4, replace=False)
+        idx = rng.choice(n, a.shape[1], replace=False)
         coef = _fit(a, d, idx)
         if coef is None:
             continue
@@ -113,7 +117,7 @@ def consistent_matches(
             best, best_cost = inl, cost
     coef = None
     for _ in range(3):
-        if best.sum() < 4:
+        if best.sum() < a.shape[1]:
             break
         coef = _fit(a, d, np.flatnonzero(best))
         if coef is None:

@@ -313,3 +313,37 @@ def test_a_textureless_area_gives_no_proposals(matching_scene, tmp_path):
     assert not any(in_lake(p) for p in res.proposals)
     assert res.counts["rejected"].get("no texture", 0) >= 4
     assert len(res.proposals) >= 20
+
+
+def test_consistency_on_flat_terrain_drops_the_height_term():
+    """All heights equal (a flat scene): the field is affine in (col, row) only; before, the
+    zero-spread height column made every sample rank-deficient and all matches 'inconsistent'."""
+    rng = np.random.default_rng(8)
+    model = rng.uniform(0, 1200, (30, 2))
+    matched = model + [3.0, 2.1] + rng.normal(0, 0.1, (30, 2))
+    matched[[4, 17]] += [[5.0, 0.0], [0.0, 3.0]]
+    c = consistent_matches(model, matched, np.full(30, 500.0))
+    assert c.tested and sorted(np.flatnonzero(~c.inliers)) == [4, 17]
+    dc, dr = c.predict(600.0, 400.0, 500.0)
+    assert abs(float(dc) - 3.0) < 0.1 and abs(float(dr) - 2.1) < 0.1
+
+
+def test_proposed_gcps_through_a_vendor_rpc_with_a_bias(tmp_path):
+    """A satellite scene whose vendor RPC is off by a (3.0, 2.1) px shift (the truth: RPC then the
+    shift), flat terrain, reference of another era at 20 m: the RPC alone is the approximate
+    orientation; the proposals are where the true sensor puts their ground points."""
+    from core.geodesy import transformer
+    from tests.synthetic.matching_scene import SAT_CRS, cached_satellite_matching_scene
+    from tests.synthetic.satellite import true_bias, vendor_rpc
+
+    paths = cached_satellite_matching_scene(str(tmp_path))
+    rpc, corr = vendor_rpc(1200, 800), true_bias("shift", 1200, 800)
+    res = propose_gcps(rpc, paths["scene"], paths["reference_ortho"], paths["dem"], ground_crs=SAT_CRS)
+    x, y, z = (np.array([getattr(p, k) for p in res.proposals]) for k in "xyz")
+    lon, lat = transformer(SAT_CRS, "EPSG:4326").transform(x, y)
+    tc, tr = corr.apply(*rpc.ground_to_pixel(lon, lat, z))
+    err = np.hypot(tc - [p.col for p in res.proposals], tr - [p.row for p in res.proposals])
+    print(f"\n{res.summary()}\nimage error RMS {np.sqrt(np.mean(err**2)):.3f} px, max {err.max():.2f} px")
+    assert len(res.proposals) >= 20
+    assert np.sqrt(np.mean(err**2)) <= 0.5 and err.max() < 1.0
+    assert np.median([p.model_shift_px for p in res.proposals]) == pytest.approx(np.hypot(3.0, 2.1), abs=0.3)

@@ -183,3 +183,44 @@ def test_docks_deleted_while_find_more_gcps_runs(
     for _ in range(10):
         qgis_app.processEvents()
     assert "proposed_gcps" not in load(project).extensions["rpc_ortho_ui"]
+
+
+def test_find_more_gcps_on_a_satellite_scene_through_its_rpc(
+    qgis_app, qgis_iface, qgis_new_project, tmp_path
+):
+    """A raster with a vendor RPC off by (3.0, 2.1) px and no GCPs at all: the RPC is the
+    approximate orientation; the accepted proposals let the live refinement find the shift."""
+    from rpc_ortho.ui import create_docks
+
+    from tests.synthetic.matching_scene import SAT_CRS, cached_satellite_matching_scene
+
+    paths = cached_satellite_matching_scene(str(tmp_path))
+    session, stack, fid, gcp = create_docks(qgis_iface)
+    gcp.open_reports = False
+    try:
+        fid.open_scan(paths["scene"])
+        assert session.rpc_active and session.solution is None
+        dem = QgsRasterLayer(paths["dem"], "dem")
+        ref = QgsRasterLayer(paths["reference_ortho"], "reference")
+        QgsProject.instance().addMapLayer(dem)
+        QgsProject.instance().addMapLayer(ref)
+        gcp.demCombo.setLayer(dem)
+        gcp.crsWidget.setCrs(QgsCoordinateReferenceSystem(SAT_CRS))
+        gcp.heightsCombo.setCurrentIndex(gcp.heightsCombo.findData("ellipsoidal"))  # the DEM's are
+        panel = gcp.proposals_panel
+        panel.referenceCombo.setLayer(ref)
+        assert panel.find_more(), gcp.saveLabel.text()
+        _wait(panel)
+        n = len(session.proposals)
+        assert n >= 20, gcp.saveLabel.text()
+        assert session.gcps == []  # proposals only
+        panel.acceptAllButton.click()
+        assert len(session.gcps) == n and session.proposals == []
+        corr = session.rpc_live.result.correction
+        shift = corr.apply(600.0, 400.0)
+        assert abs(float(shift[0]) - 603.0) < 0.1 and abs(float(shift[1]) - 402.1) < 0.1
+        stack.undo()
+        assert session.gcps == [] and len(session.proposals) == n
+    finally:
+        close_docks(fid, gcp)
+        QgsProject.instance().removeAllMapLayers()

@@ -192,33 +192,124 @@ def write_matching_scene(
     return paths
 
 
-def cached_matching_scene(folder: str, pixel_size_um: float = 200.0, ortho_gsd_m: float = 1.0) -> tuple:
-    """`(scene, paths)`: the textured scene's files (`write_matching_scene`, default radiometry)
-    copied into `folder` from a per-user cache, rendered once per content of the generators
-    (the cache key hashes this file, frame_scene.py, the shipped DEM and the parameters)."""
+def _cached(params, write, names: dict, folder: str) -> dict:
+    """`names` (key → file name) written by `write(tmp_folder)` once per content of the generators
+    (the key hashes this file, frame_scene.py, satellite.py, the DEM sources and `params`) into a
+    per-user cache, then copied into `folder`; returns key → path."""
     import hashlib
     import shutil
     import tempfile
 
-    from tests.synthetic import frame_scene
+    from tests.synthetic import frame_scene, satellite
 
-    key = hashlib.sha1(repr((pixel_size_um, ortho_gsd_m)).encode())
-    for src in (__file__, frame_scene.__file__, frame_scene.SHIPPED_DEM, frame_scene.JACKSBORO_NPZ):
+    key = hashlib.sha1(repr(params).encode())
+    sources = (
+        __file__,
+        frame_scene.__file__,
+        satellite.__file__,
+        frame_scene.SHIPPED_DEM,
+        frame_scene.JACKSBORO_NPZ,
+    )
+    for src in sources:
         if os.path.exists(src):  # the DEM: the shipped one, else rebuilt from matplotlib's sample
             with open(src, "rb") as f:
                 key.update(f.read())
     cache = os.path.join(tempfile.gettempdir(), f"rpc_ortho_matching_{os.getuid()}", key.hexdigest()[:16])
-    scene = textured_scene(pixel_size_um)
     if not os.path.isdir(cache):
         os.makedirs(os.path.dirname(cache), exist_ok=True)
         tmp = tempfile.mkdtemp(dir=os.path.dirname(cache))
-        write_matching_scene(scene, tmp, ortho_gsd_m)
+        write(tmp)
         try:
             os.rename(tmp, cache)  # atomic: a concurrent run may have won, then its copy is used
         except OSError:
             shutil.rmtree(tmp, ignore_errors=True)
     os.makedirs(folder, exist_ok=True)
-    paths = {}
-    for k, name in (("scan", "scan.tif"), ("dem", "dem.tif"), ("reference", "reference_ortho.tif")):
-        paths[k] = shutil.copy(os.path.join(cache, name), os.path.join(folder, name))
+    return {k: shutil.copy(os.path.join(cache, n), os.path.join(folder, n)) for k, n in names.items()}
+
+
+def cached_matching_scene(folder: str, pixel_size_um: float = 200.0, ortho_gsd_m: float = 1.0) -> tuple:
+    """`(scene, paths)`: the textured scene's files (`write_matching_scene`, default radiometry)
+    copied into `folder` from the per-user cache (`_cached`)."""
+    scene = textured_scene(pixel_size_um)
+    names = {"scan": "scan.tif", "dem": "dem.tif", "reference": "reference_ortho.tif"}
+    paths = _cached(
+        ("frame", pixel_size_um, ortho_gsd_m),
+        lambda tmp: write_matching_scene(scene, tmp, ortho_gsd_m),
+        names,
+        folder,
+    )
     return scene, paths
+
+
+def cached_satellite_matching_scene(folder: str) -> dict:
+    """`write_satellite_matching_scene`'s files in `folder`, from the per-user cache."""
+    names = {k: f"{k}.tif" for k in ("scene", "dem", "reference_ortho")}
+    return _cached(("satellite",), write_satellite_matching_scene, names, folder)
+
+
+# ------------------------------------------------------------------ satellite scene
+SAT_CRS = "EPSG:32634"  # UTM 34N, the satellite scene's map CRS
+SAT_HEIGHT_M = 500.0  # its flat terrain (ellipsoidal heights, as the vendor RPC's)
+
+
+@dataclass
+class ScaledTexture:
+    """`texture` stretched by `scale` (features `scale` × larger): the building ground for a
+    23.5 m GSD satellite image instead of a 2 m air photo."""
+
+    texture: BuildingTexture
+    scale: float
+
+    def __call__(self, x, y) -> np.ndarray:
+        return self.texture(np.asarray(x, float) / self.scale, np.asarray(y, float) / self.scale)
+
+
+def write_satellite_matching_scene(
+    folder: str, width: int = 1200, height: int = 800, scale: float = 12.0
+) -> dict:
+    """A satellite scene for Find more GCPs on a raster with RPCs: `scene.tif` carries the vendor
+    RPC of tests/synthetic/satellite.py in its TIFF tag, its content is rendered through the TRUE
+    sensor (that RPC followed by the known (3.0, 2.1) px shift, `true_bias("shift")`) on flat
+    terrain at 500 m (2 × 2 rays per pixel); `dem.tif` the flat DEM and `reference_ortho.tif` a
+    20 m reference of another era (default `Radiometry`, 10 % changed), both in UTM 34N."""
+    from osgeo import gdal
+
+    from core.geodesy import transformer
+    from tests.synthetic.satellite import true_bias, vendor_rpc
+
+    rpc, corr = vendor_rpc(width, height), true_bias("shift", width, height)
+    to_utm = transformer("EPSG:4326", SAT_CRS)
+    base = GroundTexture()
+    scan_tex = ScaledTexture(BuildingTexture(base), scale)
+    rng = np.random.default_rng(17)
+    acc = np.zeros((height, width))
+    cc, rr = np.meshgrid(np.arange(width, dtype=float), np.arange(height, dtype=float))
+    for oy in (0.25, 0.75):
+        for ox in (0.25, 0.75):
+            c, r = corr.invert(cc + ox, rr + oy)
+            lon, lat = rpc.pixel_to_ground(c, r, np.full(c.shape, SAT_HEIGHT_M))
+            acc += scan_tex(*to_utm.transform(lon, lat))
+    scan = np.clip(np.round(25 + 205 * acc / 4 + rng.normal(0, 2.0, acc.shape)), 0, 255).astype(np.uint8)
+    os.makedirs(folder, exist_ok=True)
+    paths = {k: os.path.join(folder, f"{k}.tif") for k in ("scene", "dem", "reference_ortho")}
+    ds = gdal.GetDriverByName("GTiff").Create(paths["scene"], width, height, 1, gdal.GDT_Byte, ["TILED=YES"])
+    ds.GetRasterBand(1).WriteArray(scan)
+    ds.SetMetadata(rpc.to_gdal_metadata(), "RPC")
+    ds = None
+    lon, lat = rpc.pixel_to_ground(
+        np.array([0, width, 0, width]), np.array([0, 0, height, height]), SAT_HEIGHT_M
+    )
+    x, y = to_utm.transform(lon, lat)
+    x0, y0, x1, y1 = x.min() - 2000, y.min() - 2000, x.max() + 2000, y.max() + 2000
+    dem = np.full((int((y1 - y0) / 100), int((x1 - x0) / 100)), SAT_HEIGHT_M, np.float32)
+    write_geotiff(paths["dem"], dem, (x0, 100.0, 0.0, y1, 0.0, -100.0), SAT_CRS)
+    g = 20.0
+    ref_tex = ScaledTexture(BuildingTexture(base, changed=0.1, era=1), scale)
+    nx, ny = int((x1 - x0) / g), int((y1 - y0) / g)
+    ii, jj = np.meshgrid(np.arange(nx), np.arange(ny))
+    t = sum(ref_tex(x0 + (ii + ox) * g, y1 - (jj + oy) * g) for ox in (0.25, 0.75) for oy in (0.25, 0.75)) / 4
+    rad = Radiometry()
+    dn = rad.offset + rad.contrast * 205.0 * np.clip(t, 0, 1) ** rad.gamma + rng.normal(0, rad.noise, t.shape)
+    ref = np.clip(np.round(dn), 0, 255).astype(np.uint8)
+    write_geotiff(paths["reference_ortho"], ref, (x0, g, 0.0, y1, 0.0, -g), SAT_CRS)
+    return paths
