@@ -3153,4 +3153,11 @@
         <translation>RPC Ortho jelentés — {file}</translation>
     </message>
 </context>
+<context>
+    <name>ScanCanvas</name>
+    <message>
+        <source>{v:g} px residual · vectors × {x:.0f}</source>
+        <translation>{v:g} px maradék ellentmondás · vektorok × {x:.0f}</translation>
+    </message>
+</context>
 </TS>

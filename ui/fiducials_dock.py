@@ -35,7 +35,7 @@ from .dock_base import ScanDockMixin, disconnect_quietly, natural_key, nearest_i
 from .dock_base import fmt_number as _fmt
 from .dock_base import parse_number as _number
 from .frame_tab import FrameTab
-from .scan_canvas import map_to_pixel, scan_layer, xy_to_pixel
+from .scan_canvas import RESIDUAL_COLOR, map_to_pixel, residual_exaggeration, scan_layer, xy_to_pixel
 from .tasks import BuildOverviewsTask, has_overviews
 
 FORM_CLASS, _ = uic.loadUiType(os.path.join(os.path.dirname(__file__), "fiducials_dock.ui"))
@@ -1076,13 +1076,15 @@ class FiducialsDock(ScanDockMixin, QDockWidget, FORM_CLASS):
         for k, (col, row) in s.predict_fiducials().items():
             c.add_mark("predicted", col, row, k + "?", PREDICTED, icon=2)  # ICON_BOX
         io = s.interior
+        exaggeration = None
         if io is not None and io.ids:
-            # residual vectors exaggerated so that sub-pixel residuals are visible
-            exaggeration = 0.02 * max(s.width, s.height) / max(io.rms_px, 1e-3) / 10.0
+            # residual vectors exaggerated so that sub-pixel residuals show at full view
+            exaggeration = residual_exaggeration(s.width, s.height, io.rms_px)
             for i, k in enumerate(io.ids):
                 col, row = s.fiducials[k]
                 dc, dr = io.residuals_px[i]
-                c.add_vector("residuals", col, row, -dc * exaggeration, -dr * exaggeration, PLACED)
+                c.add_vector("residuals", col, row, -dc * exaggeration, -dr * exaggeration, RESIDUAL_COLOR)
+        c.residual_scale.set_exaggeration(exaggeration)
 
     def _on_saved(self, path: str) -> None:
         self.saveLabel.setText(tr("Saved {file}").format(file=os.path.basename(path)))

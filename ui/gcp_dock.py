@@ -55,13 +55,14 @@ from .commands import AddGcpCommand, DeleteGcpCommand, EditGcpCommand, SessionSt
 from .dock_base import ScanDockMixin, disconnect_quietly, natural_key, nearest_id, sigma0_text
 from .dock_base import fmt_number as _fmt
 from .dock_base import parse_number as _number
-from .scan_canvas import PointPickTool, map_to_pixel, xy_to_pixel
+from .scan_canvas import RESIDUAL_COLOR as SCAN_RESIDUAL_COLOR
+from .scan_canvas import PointPickTool, map_to_pixel, residual_exaggeration, xy_to_pixel
 
 FORM_CLASS, _ = uic.loadUiType(os.path.join(os.path.dirname(__file__), "gcp_dock.ui"))
 
 GCP_COLOR = QColor(0, 200, 255)
 CHECK_COLOR = QColor(255, 140, 0)
-RESIDUAL_COLOR = QColor(255, 40, 40)
+RESIDUAL_COLOR = SCAN_RESIDUAL_COLOR  # magenta, readable next to the cyan/orange marks
 PREDICTED = QColor(255, 230, 0)
 VENDOR_COLOR = QColor(150, 150, 150)  # residuals of an RPC as given, before refinement
 (C_ID, C_COL, C_ROW, C_X, C_Y, C_Z, C_ZSRC, C_USE, C_CHECK, C_VPX, C_VM, C_DX, C_DY) = range(13)
@@ -1144,7 +1145,9 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
         for group in ("gcps", "residuals", "predicted"):
             c.clear_marks(group)
         res = self.residual_records()
-        exaggeration = 0.05 * max(s.width, s.height, 1) / max(_rms_px(s), 1.0)
+        exaggeration = residual_exaggeration(s.width, s.height, _rms_px(s))
+        shown = any(g.get("col") is not None and g["id"] in res for g in s.gcps)
+        c.residual_scale.set_exaggeration(exaggeration if shown else None)
         for g in s.gcps:
             if g.get("col") is None:
                 continue

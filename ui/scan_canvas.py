@@ -10,6 +10,7 @@ GeoTIFF tags, an .aux.xml, GCPs or RPCs) is shown through a VRT without it
 from __future__ import annotations
 
 import hashlib
+import math
 import os
 
 from qgis.core import (
@@ -20,9 +21,14 @@ from qgis.core import (
     QgsWkbTypes,
 )
 from qgis.gui import QgsMapCanvas, QgsMapTool, QgsRubberBand, QgsVertexMarker
-from qgis.PyQt.QtCore import QPointF, Qt, pyqtSignal
-from qgis.PyQt.QtGui import QColor, QFont
-from qgis.PyQt.QtWidgets import QGraphicsSimpleTextItem
+from qgis.PyQt.QtCore import QCoreApplication, QPointF, Qt, pyqtSignal
+from qgis.PyQt.QtGui import QColor, QFont, QPainter, QPen
+from qgis.PyQt.QtWidgets import QGraphicsSimpleTextItem, QWidget
+
+
+def tr(text: str) -> str:
+    return QCoreApplication.translate("ScanCanvas", text)
+
 
 PICK_TOLERANCE_PX = 8  # screen pixels within which a press grabs an existing mark
 SCAN_VIEW_DIR = "/vsimem/rpc_ortho_scan_views"  # the pixel-space VRTs of georeferenced scans
@@ -72,6 +78,74 @@ def xy_to_pixel(x: float, y: float) -> tuple[float, float]:
     return float(x), float(-y)
 
 
+RESIDUAL_COLOR = QColor(255, 0, 255)  # magenta: readable on the grey scan, on red, orange, cyan marks
+
+
+def residual_exaggeration(width: int, height: int, rms_px: float) -> float:
+    """The factor residual vectors are drawn with: the RMS residual as 6 % of the scan's larger
+    side, so that sub-pixel residuals show at full view (the canvas's scale bar gives it)."""
+    rms = rms_px if rms_px is not None and math.isfinite(rms_px) and rms_px > 0 else 1.0
+    return 0.06 * max(width, height, 1) / max(rms, 0.01)
+
+
+def nice_value(x: float) -> float:
+    """The largest 1, 2 or 5 × 10^k not above x (x > 0)."""
+    k = math.floor(math.log10(x))
+    for m in (5.0, 2.0, 1.0):
+        if m * 10.0**k <= x:
+            return m * 10.0**k
+    return 10.0**k
+
+
+class ResidualScale(QWidget):
+    """The scale of the residual vectors in a corner of the canvas: a bar of a round residual
+    (e.g. "0.5 px residual, vectors × 290"), redrawn when the canvas zooms."""
+
+    def __init__(self, canvas) -> None:
+        super().__init__(canvas)
+        self.canvas = canvas
+        self.exaggeration = None
+        self.setAttribute(Qt.WA_TransparentForMouseEvents)
+        self.setObjectName("rpcOrthoResidualScale")
+        self.resize(230, 34)
+        canvas.extentsChanged.connect(self.place)
+        self.hide()
+
+    def set_exaggeration(self, exaggeration: float | None) -> None:
+        self.exaggeration = exaggeration
+        self.setVisible(exaggeration is not None)
+        self.place()
+
+    def bar(self) -> tuple[float, float]:
+        """(residual in scan px, bar length in screen px) shown now."""
+        mupp = self.canvas.mapUnitsPerPixel() or 1.0
+        value = nice_value(80.0 * mupp / self.exaggeration)
+        return value, value * self.exaggeration / mupp
+
+    def text(self) -> str:
+        value, _ = self.bar()
+        return tr("{v:g} px residual · vectors × {x:.0f}").format(v=value, x=self.exaggeration)
+
+    def place(self) -> None:
+        if self.exaggeration is None:
+            return
+        self.move(6, max(self.canvas.height() - self.height() - 6, 0))
+        self.raise_()
+        self.update()
+
+    def paintEvent(self, _event) -> None:  # noqa: N802
+        if self.exaggeration is None:
+            return
+        _value, length = self.bar()
+        p = QPainter(self)
+        p.fillRect(self.rect(), QColor(0, 0, 0, 150))
+        p.setPen(QPen(RESIDUAL_COLOR, 3))
+        p.drawLine(8, 8, 8 + int(length), 8)
+        p.setPen(QPen(QColor(255, 255, 255)))
+        p.drawText(8, 28, self.text())
+        p.end()
+
+
 class ScanCanvas(QgsMapCanvas):
     """A map canvas showing one raw scan in pixel coordinates, with labelled marks."""
 
@@ -85,11 +159,16 @@ class ScanCanvas(QgsMapCanvas):
         self.setObjectName("rpcOrthoScanCanvas")
         self.loupe = Loupe(self)
         self.xyCoordinates.connect(self.loupe.follow)
+        self.residual_scale = ResidualScale(self)
 
     def set_loupe_enabled(self, on: bool) -> None:
         self.loupe.setEnabled(on)
         if not on:
             self.loupe.hide()
+
+    def resizeEvent(self, event) -> None:  # noqa: N802
+        super().resizeEvent(event)
+        self.residual_scale.place()
 
     def leaveEvent(self, event) -> None:
         self.loupe.hide()
@@ -215,6 +294,7 @@ class _CanvasLabel(QGraphicsSimpleTextItem):
         f.setPointSizeF(max(6.0, f.pointSizeF() * 0.85))
         self.setFont(f)
         self.setBrush(color)
+        self.setPen(QPen(QColor(0, 0, 0, 220), 0.6))  # a dark outline: readable on any grey
         self.setZValue(20)
         canvas.scene().addItem(self)
         canvas.extentsChanged.connect(self.update_position)
@@ -231,7 +311,15 @@ class _CanvasLabel(QGraphicsSimpleTextItem):
             p = self.canvas.getCoordinateTransform().transform(self.point)
         except RuntimeError:
             return
-        self.setPos(QPointF(p.x() + 9, p.y() - 22))
+        # beside the mark, above it — below it at the canvas's top edge, left of it at the right
+        # edge, so that a mark at the scan's border keeps its label in view
+        w, h = self.boundingRect().width(), self.boundingRect().height()
+        x, y = p.x() + 9, p.y() - 22
+        if y < 0:
+            y = p.y() + 8
+        if x + w > self.canvas.width():
+            x = p.x() - 9 - w
+        self.setPos(QPointF(max(x, 0.0), min(max(y, 0.0), max(self.canvas.height() - h, 0.0))))
 
 
 class PointPickTool(QgsMapTool):

@@ -11,6 +11,7 @@ import os
 
 import pytest
 from qgis.core import QgsCoordinateReferenceSystem, QgsProject
+from qgis.PyQt.QtGui import QColor
 
 from tests.qgis.test_docks_support import camera_state, prepare_canvas, write_gcp_csv, write_scene_files
 
@@ -132,3 +133,42 @@ def test_fiducial_rows_are_in_natural_order_after_turn_ids(docks):
     assert fid.relabel_marks(turn=True)
     ids = _texts(fid.fiducialTable, COL_ID)
     assert ids == sorted(cal, key=int), ids
+
+
+def _screen_lengths(canvas, group):
+    from qgis.gui import QgsRubberBand
+
+    mupp = canvas.mapUnitsPerPixel()
+    return [
+        b.asGeometry().length() / mupp for b in canvas._items.get(group, []) if isinstance(b, QgsRubberBand)
+    ]
+
+
+def test_residual_vectors_show_at_full_view_with_a_scale_and_labels_stay_in_view(docks):
+    from qgis.PyQt.QtTest import QTest
+
+    scene, session, stack, fid, gcp = docks
+    for dock, rms in ((fid, session.interior.rms_px), (gcp, session.resection.rms_px)):
+        c = dock.canvas
+        c.zoomToFullExtent()
+        dock._draw()
+        QTest.qWait(20)
+        lengths = _screen_lengths(c, "residuals")
+        assert lengths, dock.objectName()
+        rms_screen = (sum(v * v for v in lengths) / len(lengths)) ** 0.5
+        assert rms_screen >= 10.0, (dock.objectName(), rms_screen)  # was < 1 px in the Fiducials dock
+        scale = c.residual_scale
+        assert scale.isVisible() and "px residual" in scale.text()
+        value, bar = scale.bar()
+        assert 20.0 <= bar <= 200.0
+        assert bar == value * scale.exaggeration / c.mapUnitsPerPixel()
+        # the scale's claim holds: the RMS vector's screen length is rms × exaggeration
+        assert rms_screen == pytest.approx(rms * scale.exaggeration / c.mapUnitsPerPixel(), rel=0.05)
+    # a mark at the scan's top-right corner keeps its label inside the canvas
+    c = fid.canvas
+    c.zoomToFullExtent()
+    c.add_mark("edge", session.width - 1.0, 0.5, "EDGE-LABEL", QColor(255, 0, 0))
+    label = [i for i in c._items["edge"] if hasattr(i, "detach")][0]
+    r = label.sceneBoundingRect()
+    assert r.top() >= 0 and r.right() <= c.viewport().width() + 1, (r, c.viewport().size())
+    c.clear_marks("edge")
