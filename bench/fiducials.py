@@ -96,6 +96,10 @@ def detection_statistics(n: int, first_seed: int = 1000) -> None:
     )
 
 
+def scan_camera(scan) -> str:
+    return "/".join(sorted({v[0] for v in scan.marks.values()}))
+
+
 def full_size(k: int, size_px: int = 17000, pixel_size_um: float = 14.0) -> None:
     out = os.path.join(ROOT, "bench", "output", "fiducials")
     os.makedirs(out, exist_ok=True)
@@ -107,10 +111,10 @@ def full_size(k: int, size_px: int = 17000, pixel_size_um: float = 14.0) -> None
             scan.write_geotiff(path + ".part.tif")
             os.replace(path + ".part.tif", path)
             print(f"  wrote {path} in {time.perf_counter() - t0:.0f} s", flush=True)
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         src = GdalScan(path)
         det = detect_fiducials(src, scan.layout_mm, _specs(scan), pixel_size_um=pixel_size_um)
-        wall = time.perf_counter() - t0
+        wall, cpu = time.perf_counter() - t0, time.process_time() - c0
         errs = [
             math.hypot(
                 m.col - scan.truth[_truth_id(scan, det, m.id)][0],
@@ -120,7 +124,9 @@ def full_size(k: int, size_px: int = 17000, pixel_size_um: float = 14.0) -> None
         ]
         share = src.full_reads_px / (src.width * src.height)
         print(
-            f"full size {src.width} × {src.height}: {wall:.2f} s, {len(det.good)}/{len(det.marks)} marks, "
+            f"full size {src.width} × {src.height} ({scan_camera(scan)}): {wall:.2f} s wall, "
+            f"{cpu:.2f} s CPU, "
+            f"load {os.getloadavg()[0]:.1f}, {len(det.good)}/{len(det.marks)} marks, "
             f"max error {max(errs):.3f} px, overview 1/{det.overview_factor:g}, "
             f"full resolution read {share:.3%} of the scan",
             flush=True,

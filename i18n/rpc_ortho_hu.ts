@@ -755,6 +755,94 @@
         <source>The library already has a camera {name}. Replace it? (The old file is kept as .bak.)</source>
         <translation>A könyvtárban már van {name} nevű kamera. Lecseréli? (A régi fájl .bak néven megmarad.)</translation>
     </message>
+    <message>
+        <source>A click within 20 px of a mark places it at the mark's centre (sub-pixel)</source>
+        <translation>A jeltől legfeljebb 20 px-re kattintva a jel a középpontjára kerül (pixel alatti pontossággal)</translation>
+    </message>
+    <message>
+        <source>Change mark kind</source>
+        <translation>Jeltípus módosítása</translation>
+    </message>
+    <message>
+        <source>Choose the camera's mark kind, or place one mark by hand first.</source>
+        <translation>Válassza ki a kamera keretjeleinek típusát, vagy előbb helyezzen el egy jelet kézzel.</translation>
+    </message>
+    <message>
+        <source>Circle with dot</source>
+        <translation>Kör ponttal</translation>
+    </message>
+    <message>
+        <source>Cross</source>
+        <translation>Kereszt</translation>
+    </message>
+    <message>
+        <source>Detect marks</source>
+        <translation>Jelek felismerése</translation>
+    </message>
+    <message>
+        <source>Detect marks: {error}</source>
+        <translation>Jelek felismerése: {error}</translation>
+    </message>
+    <message>
+        <source>Detected {n} of {total} marks.</source>
+        <translation>{total} jelből {n} felismerve.</translation>
+    </message>
+    <message>
+        <source>Dot</source>
+        <translation>Pont</translation>
+    </message>
+    <message>
+        <source>Find all the camera's marks on this scan (undoable); doubtful marks are flagged, not placed</source>
+        <translation>A kamera összes keretjelének megkeresése ezen a szkennelt képen (visszavonható); a kétes jeleket megjelöli, nem helyezi el</translation>
+    </message>
+    <message>
+        <source>Flagged, not placed — place them by hand: {marks}</source>
+        <translation>Megjelölve, nem elhelyezve — helyezze el őket kézzel: {marks}</translation>
+    </message>
+    <message>
+        <source>Not snapped ({reason}): placed where clicked.</source>
+        <translation>Nincs illesztés ({reason}): a kattintás helyére került.</translation>
+    </message>
+    <message>
+        <source>Not snapped: {error}</source>
+        <translation>Nincs illesztés: {error}</translation>
+    </message>
+    <message>
+        <source>Open a scan first.</source>
+        <translation>Előbb nyisson meg egy szkennelt képet.</translation>
+    </message>
+    <message>
+        <source>Ring with cross</source>
+        <translation>Gyűrű kereszttel</translation>
+    </message>
+    <message>
+        <source>Snap to mark</source>
+        <translation>Illesztés a jelre</translation>
+    </message>
+    <message>
+        <source>Snapped to the mark's centre ({moved:.1f} px from the click).</source>
+        <translation>A jel középpontjára illesztve (a kattintástól {moved:.1f} px-re).</translation>
+    </message>
+    <message>
+        <source>The camera needs at least 3 calibrated fiducials (ξ, η) to detect marks.</source>
+        <translation>A jelek felismeréséhez a kamerának legalább 3 kalibrált keretjel kell (ξ, η).</translation>
+    </message>
+    <message>
+        <source>The camera's fiducial mark, stored with the camera: its kind and size (mm)</source>
+        <translation>A kamera keretjele a kamerával tárolva: típusa és mérete (mm)</translation>
+    </message>
+    <message>
+        <source>The layout looks the same turned or mirrored: check the ids (Turn / Mirror ids).</source>
+        <translation>Az elrendezés elforgatva vagy tükrözve ugyanolyan: ellenőrizze az azonosítókat (azonosítók forgatása / tükrözése).</translation>
+    </message>
+    <message>
+        <source>The mark's size: span of a cross, diameter of a dot or ring</source>
+        <translation>A jel mérete: a kereszt fesztávja, a pont vagy gyűrű átmérője</translation>
+    </message>
+    <message>
+        <source>Unknown (by symmetry)</source>
+        <translation>Ismeretlen (szimmetria alapján)</translation>
+    </message>
 </context>
 <context>
     <name>GcpDock</name>
@@ -1440,6 +1528,14 @@
     <message>
         <source>GDAL cannot open the scan: </source>
         <translation>A GDAL nem tudja megnyitni a képet: </translation>
+    </message>
+    <message>
+        <source>Detecting the fiducial marks</source>
+        <translation>Keretjelek felismerése</translation>
+    </message>
+    <message>
+        <source>The detection was cancelled.</source>
+        <translation>A felismerés megszakítva.</translation>
     </message>
 </context>
 <context>

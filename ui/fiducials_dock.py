@@ -34,6 +34,7 @@ from .commands import PlaceFiducialCommand, SessionStateCommand
 from .dock_base import ScanDockMixin, disconnect_quietly, natural_key, nearest_id, sigma0_text
 from .dock_base import fmt_number as _fmt
 from .dock_base import parse_number as _number
+from .fiducials_dock_marks import MarkSearchMixin
 from .frame_tab import FrameTab
 from .scan_canvas import RESIDUAL_COLOR, map_to_pixel, residual_exaggeration, scan_layer, xy_to_pixel
 from .tasks import BuildOverviewsTask, has_overviews
@@ -129,6 +130,7 @@ def camera_state_from_json(doc) -> dict:
         if dist is None
         else [[float(r), float(d)] for r, d in zip(dist.r_mm, dist.delta_r_um)],
         "distortion_sign": 1 if dist is None else int(dist.sign),
+        "fiducial_mark": doc.get("fiducial_mark") if isinstance(doc, dict) else None,
     }
 
 
@@ -301,7 +303,7 @@ class DistortionCurve(QWidget):
         p.end()
 
 
-class FiducialsDock(ScanDockMixin, QDockWidget, FORM_CLASS):
+class FiducialsDock(MarkSearchMixin, ScanDockMixin, QDockWidget, FORM_CLASS):
     """Dock widget to measure fiducial marks and edit the camera calibration."""
 
     def __init__(self, session, undo_stack, iface=None, parent=None) -> None:
@@ -321,6 +323,7 @@ class FiducialsDock(ScanDockMixin, QDockWidget, FORM_CLASS):
         self.curve = DistortionCurve(self.curveHost)
         self.curveLayout.addWidget(self.curve)
         self.overviewProgress.hide()
+        self._setup_mark_search()
         # the message line keeps its height whether empty, showing text or progress: the canvas
         # below never jumps under the cursor
         self.overviewLabel.setMinimumHeight(self.overviewProgress.sizeHint().height())
@@ -557,7 +560,8 @@ class FiducialsDock(ScanDockMixin, QDockWidget, FORM_CLASS):
             return
         col, row = xy_to_pixel(x, y)
         if self._inside_scan(col, row):
-            self.place_mark(fid, col, row)
+            self.place_mark(fid, *self.snap_position(col, row))
+            self.show_snap_message()
 
     def _on_moved(self, fid: str, x: float, y: float) -> None:
         col, row = xy_to_pixel(x, y)
@@ -1028,6 +1032,7 @@ class FiducialsDock(ScanDockMixin, QDockWidget, FORM_CLASS):
 
     def _fill_camera(self) -> None:
         cam = self.session.camera
+        self._fill_mark_kind()
         self.cameraNameEdit.setText(cam.get("name", ""))
         self.focalSpin.setValue(float(cam.get("focal_mm", 152.0)))
         pp = cam.get("principal_point_mm") or [0.0, 0.0]
@@ -1085,6 +1090,7 @@ class FiducialsDock(ScanDockMixin, QDockWidget, FORM_CLASS):
                 dc, dr = io.residuals_px[i]
                 c.add_vector("residuals", col, row, -dc * exaggeration, -dr * exaggeration, RESIDUAL_COLOR)
         c.residual_scale.set_exaggeration(exaggeration)
+        self._draw_flagged()
 
     def _on_saved(self, path: str) -> None:
         self.saveLabel.setText(tr("Saved {file}").format(file=os.path.basename(path)))
@@ -1119,6 +1125,7 @@ class FiducialsDock(ScanDockMixin, QDockWidget, FORM_CLASS):
                 task.cancel()
             except RuntimeError:
                 pass
+        self._cleanup_mark_search()
         self.scanBar.cleanup()
         self.canvas.cleanup()
         self._scan_layer = None

@@ -245,6 +245,10 @@ class OrientationSession(QObject):
             ui["proposed_gcps"] = copy.deepcopy(self.proposals)
         extensions = dict(self.extensions)
         extensions[UI_EXTENSION] = ui
+        if cam.get("fiducial_mark"):  # the camera's mark kind (Fiducials dock: snap, detect)
+            marks = dict(extensions.get(cp.FIDUCIAL_EXTENSION) or {})
+            marks["mark"] = cam["fiducial_mark"]
+            extensions[cp.FIDUCIAL_EXTENSION] = marks
         return cp.Project(
             image=cp.ImageInfo(
                 path=self.scan_path, width_px=max(1, self.width), height_px=max(1, self.height)
@@ -313,6 +317,11 @@ class OrientationSession(QObject):
         self.proposals = [dict(p) for p in ui.get("proposed_gcps", []) if isinstance(p, dict)]
         self.settings = project.settings
         self.extensions = {k: v for k, v in (project.extensions or {}).items() if k != UI_EXTENSION}
+        from ..core import project as cp
+
+        mark = (self.extensions.get(cp.FIDUCIAL_EXTENSION) or {}).get("mark")
+        if isinstance(mark, dict):
+            self.camera["fiducial_mark"] = mark
 
     def autosave(self) -> None:
         """Save the project atomically beside the scan (the previous version kept as .bak)."""

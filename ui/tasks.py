@@ -87,3 +87,58 @@ class BuildOverviewsTask(QgsTask):
             self.finished_ok.emit(self.path)
         else:
             self.failed.emit(self.error or tr("Building overviews was cancelled."))
+
+
+class DetectMarksTask(QgsTask):
+    """Find the camera's fiducial marks on a scan (core.frame.fiducials.detect_fiducials) in
+    the background: an overview and windows around the marks are read, never the whole scan.
+    Emits `finished_ok(detection)` or `failed(message)` in the main thread."""
+
+    finished_ok = pyqtSignal(object)
+    failed = pyqtSignal(str)
+
+    def __init__(self, path: str, layout_mm: dict, marks, pixel_size_um=None, orientation_hint=None) -> None:
+        super().__init__(tr("Detecting the fiducial marks"), QgsTask.CanCancel)
+        self.path = path
+        self.layout_mm = dict(layout_mm)
+        self.marks = marks
+        self.pixel_size_um = pixel_size_um
+        self.orientation_hint = orientation_hint
+        self.detection = None
+        self.error = ""
+
+    def _progress(self, fraction: float, _message: str) -> bool:
+        self.setProgress(100.0 * fraction)
+        return not self.isCanceled()
+
+    def run(self) -> bool:
+        from ..core import OrientationError
+        from ..core.frame import DetectionCancelled, GdalScan, detect_fiducials
+
+        src = None
+        try:
+            src = GdalScan(self.path)
+            self.detection = detect_fiducials(
+                src,
+                self.layout_mm,
+                self.marks,
+                self.pixel_size_um,
+                self.orientation_hint,
+                progress=self._progress,
+            )
+        except DetectionCancelled:
+            self.error = tr("The detection was cancelled.")
+            return False
+        except OrientationError as e:
+            self.error = str(e)
+            return False
+        finally:
+            if src is not None:
+                src.close()
+        return True
+
+    def finished(self, result: bool) -> None:
+        if result and self.detection is not None:
+            self.finished_ok.emit(self.detection)
+        else:
+            self.failed.emit(self.error or tr("The detection was cancelled."))

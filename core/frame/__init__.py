@@ -4,7 +4,8 @@ atmospheric refraction, and the oriented photo as a sensor model.
 The public names below are the package's API (ui/ and provider/ import only these); the
 modules are interior, exterior, camera, refraction, resection (records in resection_result, the
 adjustment in collinearity) and sensor; digital (digital frames: pixel pitch, no fiducials), lens
-(Brown–Conrady) and attitude (known exterior orientations and their angle conventions).
+(Brown–Conrady) and attitude (known exterior orientations and their angle conventions);
+fiducials (mark kinds, snapping a click to a mark, automatic detection of a camera's marks).
 """
 
 from .._lazy import lazy_exports
@@ -37,6 +38,20 @@ __all__, __getattr__, __dir__ = lazy_exports(
             "ground_to_image",
             "image_to_ground",
             "rotation_matrix",
+        ),
+        "fiducials": (
+            "DetectedMark",
+            "Detection",
+            "DetectionCancelled",
+            "GdalScan",
+            "MarkSpec",
+            "MarkTemplate",
+            "detect_fiducials",
+            "estimate_radius_px",
+            "learned_template",
+            "read_centred",
+            "render_template",
+            "snap_to_mark",
         ),
         "interior": ("InteriorOrientation",),
         "lens": ("BrownDistortion",),

@@ -231,10 +231,10 @@ def _overview_template(spec, full: MarkTemplate, px_per_mm: float, factor: float
 
 
 def _choose_factor(source, radius_px: float) -> float:
-    """The coarsest overview on which the largest mark is still ≥ 6 px wide (a decimated read
-    of the full resolution when the scan has none that coarse and is large)."""
-    want = max(1.0, 2 * radius_px / 6.0)
-    have = [f for f in source.overview_factors() if f <= want * 1.25]
+    """The coarsest overview on which the largest mark is still about 5 px wide (a decimated
+    read of the full resolution when the scan has none that coarse and is large)."""
+    want = max(1.0, 2 * radius_px / 5.0)
+    have = [f for f in source.overview_factors() if f <= want * 1.5]
     best = max(have) if have else 1.0
     if best < want / 2 and max(source.width, source.height) > 4000:
         return float(int(want))
@@ -263,8 +263,9 @@ def _orientation(S: np.ndarray, mirrored: bool) -> tuple[int, bool]:
     return int(round(ang / 90.0)) % 4 * 90, bool(mirrored)
 
 
-def _coarse(source, layout, specs, px_per_mm, scale_range, hint, progress):
-    """The layout on the overview: (affine 2×3 canvas mm → full px, orientation, equals, factor)."""
+def _coarse(source, layout, specs, px_per_mm, scale_range, progress):
+    """The layout on the overview: ({orientation: affine 2×3 canvas mm → full px} of the
+    orientations fitting equally well, the overview's factor)."""
     radius = max(s.radius_mm * px_per_mm if isinstance(s, MarkSpec) else s.radius_px for s in specs.values())
     f = _choose_factor(source, radius)
     w, h = int(math.ceil(source.width / f)), int(math.ceil(source.height / f))
@@ -291,12 +292,41 @@ def _coarse(source, layout, specs, px_per_mm, scale_range, hint, progress):
         o = _orientation(S, mirrored)
         if n == best_n and s >= best_s - max(0.15, 0.05 * abs(best_s)) and o not in equals:
             equals[o] = S
-    chosen = next(iter(equals))
-    if hint is not None and tuple(hint) in equals:
-        chosen = tuple(hint)
-    S = _refit(equals[chosen], cand[:, :2], lay)
-    S_full = S * f
-    return S_full, chosen, [o for o in equals if o != chosen], f
+    f_equals = {o: _refit(S, cand[:, :2], lay) * f for o, S in equals.items()}
+    return f_equals, f
+
+
+def _kinds_at_full_resolution(source, layout_mm: dict, specs: dict, equals: dict, search: float) -> dict:
+    """The orientations of `equals` whose mark kinds fit best at full resolution: the NCC of
+    every kind's template at each mark position (the positions are the same for all of them,
+    only the ids differ), summed per orientation; those within 0.25 of the best are kept."""
+    ids = list(layout_mm)
+    canvas = _canvas(np.array([layout_mm[k] for k in ids], float))
+    first = next(iter(equals.values()))
+    pos = _project(first, canvas)
+    scale = math.sqrt(abs(np.linalg.det(first[:, :2])))
+    temps = {}
+    for spec in specs.values():
+        if _key(spec) not in temps:
+            temps[_key(spec)] = render_template(spec, scale) if isinstance(spec, MarkSpec) else spec
+    radius = max(t.radius_px for t in temps.values())
+    half = int(math.ceil(search + max(symmetry_radius(radius), max(t.half for t in temps.values())) + 4))
+    scores = []
+    for c, r in pos:
+        win, (c0, r0) = read_centred(source, c, r, half)
+        scores.append({k: ncc_peak(ncc_map(win, t), c - c0, r - r0, search)[2] for k, t in temps.items()})
+    totals = {}
+    for o, S in equals.items():
+        p = _project(S, canvas)
+        total = 0.0
+        for k, q in zip(ids, p):
+            m = int(np.argmin(np.linalg.norm(pos - q, axis=1)))
+            v = scores[m][_key(specs[k])]
+            total += v if math.isfinite(v) else 0.0
+        totals[o] = total
+    best = max(totals.values())
+    order = sorted(totals, key=lambda o: -totals[o])
+    return {o: equals[o] for o in order if totals[o] >= best - 0.25}
 
 
 def _refit(S: np.ndarray, cand: np.ndarray, layout: np.ndarray) -> np.ndarray:
@@ -408,9 +438,14 @@ def detect_fiducials(
     guess = pixel_size_um or 240_000.0 / min(source.width, source.height)
     px_per_mm = 1000.0 / guess
     scale_range = (0.9, 1.1) if pixel_size_um else (0.67, 1.5)
-    S, (rot, mirrored), others, f = _coarse(
-        source, layout_mm, specs, px_per_mm, scale_range, orientation_hint, progress
-    )
+    equals, f = _coarse(source, layout_mm, specs, px_per_mm, scale_range, progress)
+    if len(equals) > 1 and len({_key(v) for v in specs.values()}) > 1:
+        equals = _kinds_at_full_resolution(source, layout_mm, specs, equals, 2.5 * f + 3.0)
+    rot, mirrored = next(iter(equals))
+    if orientation_hint is not None and tuple(orientation_hint) in equals:
+        rot, mirrored = tuple(orientation_hint)
+    S = equals[(rot, mirrored)]
+    others = [o for o in equals if o != (rot, mirrored)]
     scale = math.sqrt(abs(np.linalg.det(S[:, :2])))  # full px per mm, measured
     temps = {}
     out = []

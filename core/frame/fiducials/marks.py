@@ -194,3 +194,25 @@ def learned_template(window: np.ndarray, col: float, row: float, radius_px: floa
     ):
         raise InputError("The placed mark lies too close to the scan's edge to learn its look from it.")
     return MarkTemplate(_normalise(patch), radius_px, "learned")
+
+
+def estimate_radius_px(window: np.ndarray, col: float, row: float, max_radius_px: float) -> float:
+    """The radius (px) of the mark centred at window pixel (col, row): the largest radius at
+    which the strongest deviations (95th percentile per 1 px ring) from the background (the
+    median of the outer ring up to `max_radius_px`) still reach a quarter of their peak. For
+    templates learned from a placed mark."""
+    rr, cc = np.mgrid[0 : window.shape[0], 0 : window.shape[1]]
+    r = np.hypot(cc + 0.5 - col, rr + 0.5 - row)
+    ok = np.isfinite(window) & (r <= max_radius_px)
+    ring = ok & (r >= 0.85 * max_radius_px)
+    if not ring.any():
+        raise InputError("The placed mark lies too close to the scan's edge to learn its size.")
+    dev = np.abs(window - float(np.median(window[ring])))
+    bins = np.arange(0, int(max_radius_px) + 1)
+    prof = np.zeros(len(bins))
+    for i, b in enumerate(bins):  # the strongest deviations of each ring (thin cross arms too)
+        sel = ok & (r >= b) & (r < b + 1)
+        prof[i] = np.percentile(dev[sel], 95) if sel.any() else 0.0
+    prof -= np.median(prof[bins >= 0.85 * max_radius_px])
+    strong = np.nonzero(prof >= 0.25 * prof.max())[0]
+    return float(max(3.0, strong.max() + 1.0)) if len(strong) else 3.0
