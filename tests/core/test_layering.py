@@ -1,9 +1,9 @@
-"""The shape of core/ (docs/architecture.md, "Layers"), checked on the source with ast.
+"""The shape of core/ (docs/architecture.md, "Layers and rules"), checked on the source with ast.
 
 (a) Every import inside core/ goes down the layer order `LAYERS` (or stays inside its own
-    unit); units of one layer never import each other; core.rpc and core.ortho never import
-    the sensors (core.frame, core.pushbroom) nor core.project — only the core.sensor protocol;
-    the imports between core modules form no cycle.
+    unit); units of one layer never import each other; core.rpc, core.ortho and core.matching
+    never import the sensors (core.frame, core.pushbroom) nor core.project — only the
+    core.sensor protocol; the imports between core modules form no cycle.
 (b) ui/, provider/ and plugin.py reach core only through public names: a name in a subpackage's
     ``__all__`` (``from ..core.rpc import RpcModel``), the subpackage itself
     (``from ..core import rpc as core_rpc`` — then every ``core_rpc.<name>`` must be in its
@@ -46,6 +46,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
 NEVER = {
     "core.rpc": ("core.frame", "core.pushbroom", "core.project"),
     "core.ortho": ("core.frame", "core.pushbroom", "core.project"),
+    "core.matching": ("core.frame", "core.pushbroom", "core.project"),
 }
 """Units that must stay sensor-independent, and what they must never import (rule a)."""
 
