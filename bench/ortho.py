@@ -54,7 +54,7 @@ import numpy as np  # noqa: E402
 from osgeo import gdal  # noqa: E402
 
 import core.ortho as ortho  # noqa: E402
-from core.ortho import approx, demgrid, verify, warp  # noqa: E402
+from core.ortho import approx, demgrid, pixelmap, verify, warp  # noqa: E402
 from tests.core.test_ortho import eov, frame_rpc, write_dem  # noqa: E402  (the same synthetic camera)
 
 GSD_M = 0.075
@@ -188,10 +188,13 @@ def _deviations(data: dict, dem: str, r: dict, rows: int) -> tuple[dict, dict]:
     rows_data = verify._exact_rows(plan, src_ds, rows)
     w = plan.size[0]
     expert = approx._deviation(rows_data, w, EXPERT_ET_PX)
-    if r["method"] == "dem-grid":
-        grid_plan = ortho.plan_orthorectify(data["vrt"], dem, os.path.join(folder, "dev.tif"), TARGET)
-        assert grid_plan.method == "dem-grid" and grid_plan.size == plan.size
-        ours = demgrid._grid_deviation(grid_plan, rows_data)
+    if r["method"] in ("dem-grid", "per-pixel"):
+        ours_plan = ortho.plan_orthorectify(data["vrt"], dem, os.path.join(folder, "dev.tif"), TARGET)
+        assert ours_plan.method == r["method"] and ours_plan.size == plan.size
+        if r["method"] == "dem-grid":
+            ours = demgrid._grid_deviation(ours_plan, rows_data)
+        else:
+            ours = pixelmap.pixel_map_deviation(ours_plan, rows_data)
     else:
         ours = approx._deviation(rows_data, w, r["et"])
     return expert, ours

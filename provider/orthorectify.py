@@ -29,9 +29,10 @@ NODATA              optional output nodata value (default 0 unless ALPHA)
 ALPHA               bool: add an alpha band
 COG                 bool: write a Cloud Optimized GeoTIFF
 OVERVIEWS           bool (default true): internal overviews
-ERROR_THRESHOLD     px of the source image; −1 (default) = choose and verify: the DEM grid
-                    (exact nodes on the DEM cell lines) when the DEM is a north-up grid in
-                    the target CRS, else the largest gdalwarp -et whose measured deviation
+ERROR_THRESHOLD     px of the source image; −1 (default) = choose and verify: with near
+                    resampling the exact position at every output pixel (any DEM CRS), else
+                    the DEM grid (exact nodes on the DEM cell lines) when the DEM is a north-up
+                    grid in the target CRS, else the largest gdalwarp -et whose measured deviation
                     from the exact transform ≤ 0.05 px; ≥ 0 = that -et, verified: a measured
                     deviation above 0.05 px is an error (nothing written) unless ACCEPT_DEVIATION
 ACCEPT_DEVIATION    bool (default false): write the orthophoto although the explicit
@@ -44,8 +45,8 @@ OUTPUT              GeoTIFF path
 Outputs: ORTHO_RMS_M (the orthophoto row's RMSE_r at the project's check points, or NaN),
 ORTHO_CHECK_POINTS (how many), REPORT_JSON, REPORT_HTML (the report updated, or ""), OUTPUT,
 GDALWARP_COMMAND (the equivalent command line), ERROR_THRESHOLD_PX (0 with
-the DEM grid), MAX_DEVIATION_PX (measured maximum on the sampled rows, source pixels; the
-default keeps it ≤ 0.05 px), GSD_M.
+the per-pixel method or the DEM grid), MAX_DEVIATION_PX (measured maximum on the sampled rows,
+source pixels; the default keeps it ≤ 0.05 px), GSD_M.
 """
 
 from __future__ import annotations
@@ -351,7 +352,8 @@ class OrthorectifyAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
                 maxValue=ortho.MAX_ERROR_THRESHOLD_PX,
             ),
             tr(
-                "−1 (default): the DEM grid (exact transform at nodes on the DEM cell lines, bilinear "
+                "−1 (default): with near resampling, the exact transform at every output pixel, for a "
+                "DEM in any CRS; else the DEM grid (exact transform at nodes on the DEM cell lines, bilinear "
                 "between them) when the DEM is a north-up grid in the target CRS, else the largest "
                 "gdalwarp -et of 0.05, 0.035, 0.025, … whose measured deviation from the exact transform "
                 "is within 0.05 px on the sampled rows. ≥ 0: gdalwarp -et in pixels of the input image "
@@ -578,7 +580,11 @@ class OrthorectifyAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
                 h=h,
                 res=f"{plan.resolution_m:g}",
                 how=(
-                    tr("DEM grid of {n} exact nodes every {s:.2f} px").format(
+                    tr("exact position at every pixel (nodes every {s} px, the DEM at every pixel)").format(
+                        s=plan.pixel_map.step_px
+                    )
+                    if plan.method == "per-pixel"
+                    else tr("DEM grid of {n} exact nodes every {s:.2f} px").format(
                         n=plan.grid.nodes, s=plan.grid.layout.x_step_px
                     )
                     if plan.method == "dem-grid"

@@ -121,6 +121,7 @@ class OrthoPlan:
     deviation: dict | None = None
     notes: list[str] = field(default_factory=list)
     grid: DemGrid | None = None  # the DEM-grid method's nodes; None: GDAL's -et
+    pixel_map: object | None = field(default=None, repr=False)  # pixelmap.PixelMap: the per-pixel method
     method_reason: str = ""  # why this method was chosen (the true cause, logged in the notes)
     verifications: int = 0  # candidate methods measured on the sample rows while planning
     dem_heights: dem_heights_mod.DemHeights | None = None  # what the DEM's heights are (ellipsoidal mode)
@@ -130,7 +131,10 @@ class OrthoPlan:
 
     @property
     def method(self) -> str:
-        """The method: "dem-grid" (exact nodes on the DEM cell lines) or "approx" (gdalwarp -et)."""
+        """The method: "per-pixel" (our exact source position at every pixel), "dem-grid" (exact
+        nodes on the DEM cell lines) or "approx" (gdalwarp -et)."""
+        if self.pixel_map is not None and self.resampling == "near" and not self.alpha:
+            return "per-pixel"  # (a plan changed to another resampling: the exact -et 0 below)
         return "approx" if self.grid is None else "dem-grid"
 
     @property
@@ -220,6 +224,14 @@ class OrthoPlan:
                 f"the DEM cell lines ({g.x_step_px:.3f} × {g.y_step_px:.3f} output px apart) and "
                 "interpolated bilinearly between them: gdalwarp -to SRC_METHOD=NO_GEOTRANSFORM "
                 "-to DST_METHOD=GEOLOC_ARRAY with the nodes as the output's GEOLOCATION arrays"
+            )
+        if self.method == "per-pixel":
+            pm = self.pixel_map
+            cmd += (
+                "  # this exact transform is evaluated by RPC Ortho at every output pixel: GDAL's RPC "
+                f"transformer at {pm.heights} heights on nodes every {pm.step_px} output px (smooth in x, y "
+                "and h: bilinear between nodes, a polynomial in h), GDAL's bilinear DEM interpolation at "
+                "every pixel, then the nearest source pixel"
             )
         if self.cog:
             cmd += "  # then: gdal_translate -of COG -co COMPRESS=" + self.compress + " (internal overviews)"

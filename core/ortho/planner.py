@@ -52,6 +52,7 @@ from .inputs import (
     rpc_metadata,
     transformer_options,
 )
+from .pixelmap import choose_pixel_map
 from .plan import (
     DEFAULT_WARP_MEMORY_MB,
     HEIGHT_RANGE_M,
@@ -60,7 +61,7 @@ from .plan import (
     WARP_MEMORY_RANGE_MB,
     OrthoPlan,
 )
-from .progress import ProgressFn, _planning_progress, _planning_range, _planning_tick
+from .progress import ProgressFn, _planning_progress, _planning_range, _planning_stage, _planning_tick
 
 
 def _resolve_height_mode(src_ds: gdal.Dataset, height_mode: str | None) -> tuple[str, str]:
@@ -376,10 +377,21 @@ def _choose_method(plan: OrthoPlan, src_ds, dem_ds, error_threshold_px, verify: 
     _planning_tick(0.0, "verifying the geometry")
     if error_threshold_px is None:
         cache: dict = {}
-        if choose_dem_grid(plan, src_ds, dem_ds, cache=cache):
+        with _planning_stage(0.0, 0.5):
+            per_pixel = choose_pixel_map(plan, src_ds, cache=cache)
+        if per_pixel:
+            notes.append(
+                "geometry: the exact RPC + DEM transform at every output pixel, evaluated by RPC Ortho "
+                f"({plan.method_reason})"
+            )
+            return
+        pixel_reason = plan.method_reason
+        with _planning_stage(0.5, 1.0):
+            grid = choose_dem_grid(plan, src_ds, dem_ds, cache=cache)
+        if grid:
             notes.append(
                 f"geometry: the exact RPC + DEM transform at {plan.grid.nodes} nodes on the DEM cell lines, "
-                f"bilinear in between ({plan.method_reason})"
+                f"bilinear in between ({plan.method_reason}); not per pixel because {pixel_reason}"
             )
         else:
             grid_reason = plan.method_reason
@@ -391,7 +403,10 @@ def _choose_method(plan: OrthoPlan, src_ds, dem_ds, error_threshold_px, verify: 
                 if plan.error_threshold_px > 0
                 else "the exact transform at every output pixel (-et 0, as the plain command)"
             )
-            notes.append(f"geometry: {how}: not the DEM grid because {grid_reason}; {plan.method_reason}")
+            notes.append(
+                f"geometry: {how}: not per pixel because {pixel_reason}; not the DEM grid because "
+                f"{grid_reason}; {plan.method_reason}"
+            )
     else:
         plan.error_threshold_px = float(error_threshold_px)
         plan.method_reason = f"the error threshold -et {plan.error_threshold_px:g} px was asked"

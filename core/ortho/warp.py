@@ -21,6 +21,7 @@ from ..files.gdal_errors import GdalErrors, check_tiff_blocks
 from ..files.tempfiles import fsync_path, remove_stale, temp_path
 from .demgrid import _GridWarpSetup
 from .inputs import open_raster
+from .pixelwarp import pixel_warp_into
 from .plan import OrthoPlan
 from .progress import ProgressFn, WarpCancelledError
 
@@ -160,7 +161,10 @@ def _warp_to(tmp: str, tmp_cog: str, plan: OrthoPlan, callback, warp_share: floa
     checks of :func:`_check_written`; returns early when cancelled, raises RpcError when GDAL
     fails (every result and every CPLError failure of this thread is checked)."""
     with GdalErrors("Writing the orthophoto", plan.output_path) as g:
-        if plan.method == "dem-grid":
+        if plan.method == "per-pixel":
+            ds = _create_output(tmp, plan)
+            ds = pixel_warp_into(ds, plan, callback)
+        elif plan.method == "dem-grid":
             ds = _create_output(tmp, plan)
             ds = _grid_warp_into(ds, plan, callback)
         else:

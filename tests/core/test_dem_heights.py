@@ -132,6 +132,7 @@ def row_errors(c, r, c_ref, r_ref, width=None, height=None) -> np.ndarray:
 
 
 def _plan(scene, dem, **kw):
+    kw.setdefault("resampling", "bilinear")  # what warp() warps the coordinate image with
     return ortho.plan_orthorectify(
         scene["src"],
         dem,

@@ -109,21 +109,28 @@ def assert_clean_error(rc: int, result: dict | None, err: str, expect: str) -> N
 
 @pytest.fixture(scope="module")
 def oscene(tmp_path_factory):
-    """A 700 × 660 px frame scan with RPCs and a DEM, the plans (DEM-grid and -et; GeoTIFF with
-    overviews and COG) pickled for the child, and one valid orthophoto to serve as the output
+    """A 700 × 660 px frame scan with RPCs and a DEM, the plans (per pixel, DEM-grid and -et;
+    GeoTIFF with overviews and COG) pickled for the child, and one valid orthophoto to serve as the output
     that exists already."""
     base = tmp_path_factory.mktemp("faults_ortho")
     scene = make_scene(str(base / "in"))
     out_dir = base / "out"
     out_dir.mkdir()
     final = str(out_dir / "ortho.tif")
-    grid = ortho.plan_orthorectify(scene["src"], scene["dem"], final, "EPSG:23700")
+    pixel = ortho.plan_orthorectify(scene["src"], scene["dem"], final, "EPSG:23700")
+    assert pixel.method == "per-pixel"  # the default (nearest neighbour)
+    grid = ortho.plan_orthorectify(scene["src"], scene["dem"], final, "EPSG:23700", resampling="bilinear")
     assert grid.method == "dem-grid"
     approx = ortho.plan_orthorectify(
         scene["src"], scene["dem"], final, "EPSG:23700", error_threshold_px=0.05, verify=False
     )
     assert approx.method != "dem-grid"
-    plans = {"grid": grid, "grid-cog": dataclasses.replace(grid, cog=True), "approx": approx}
+    plans = {
+        "pixel": pixel,
+        "grid": grid,
+        "grid-cog": dataclasses.replace(grid, cog=True),
+        "approx": approx,
+    }
     files = {}
     for k, plan in plans.items():
         files[k] = str(base / f"{k}.plan")
@@ -146,6 +153,8 @@ def valid_ortho(path: str, plan) -> None:
 @pytest.mark.parametrize(
     "kind, fsize, existing",
     [
+        ("pixel", 30_000, False),  # fails in the warp
+        ("pixel", 190_000, True),  # the warp fits, the overviews do not
         ("grid", 30_000, False),  # fails in the warp
         ("grid", 190_000, True),  # the warp fits, the overviews do not (old code: a segfault)
         ("grid-cog", 30_000, True),
@@ -174,7 +183,7 @@ def test_orthorectify_to_a_full_disk(oscene, exceptions, kind, fsize, existing):
 
 
 @EXCEPTIONS
-@pytest.mark.parametrize("kind", ["grid", "approx"])
+@pytest.mark.parametrize("kind", ["pixel", "grid", "approx"])
 def test_orthorectify_a_vrt_whose_scan_is_missing(oscene, tmp_path, exceptions, kind):
     """A VRT whose source scan was moved: a clear error before any writing (the DEM-grid warp
     gave exit 0 and an all-nodata orthophoto)."""

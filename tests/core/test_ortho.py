@@ -175,6 +175,20 @@ def _plan(scene, out="ortho.tif", **kw):
     return ortho.plan_orthorectify(scene["src"], scene["dem"], os.path.join(scene["folder"], out), **kw)
 
 
+def _no_per_pixel(monkeypatch) -> None:
+    """The per-pixel method (core/ortho/pixelmap.py, the default for nearest-neighbour
+    resampling) stepped aside, so that the DEM grid and GDAL's -et, which serve the other
+    resamplings, are tested as the plan chooses them."""
+    from core.ortho import pixelmap
+
+    monkeypatch.setattr(pixelmap, "pixel_map_unavailable", lambda plan, src: "it is switched off by the test")
+
+
+@pytest.fixture
+def no_per_pixel(monkeypatch):
+    _no_per_pixel(monkeypatch)
+
+
 # --- plan: GSD, footprint, options, command ------------------------------------------------
 
 
@@ -269,7 +283,7 @@ def test_gdalwarp_command_line_is_complete(scene):
 # --- the approximation error threshold ------------------------------------------------------
 
 
-def test_default_uses_the_dem_grid_on_the_dem_cell_lines(scene):
+def test_default_uses_the_dem_grid_on_the_dem_cell_lines(scene, no_per_pixel):
     """DEM and output in EOV: the default plan evaluates the exact transform at nodes whose
     lines pass through the DEM cell centres (where GDAL's bilinear DEM has its kinks) and
     measures the deviation of the warp's own transformer from the exact one."""
@@ -305,7 +319,7 @@ def _half_step_off(g):
     )
 
 
-def test_dem_grid_off_the_cell_lines_is_visibly_worse(scene):
+def test_dem_grid_off_the_cell_lines_is_visibly_worse(scene, no_per_pixel):
     """The measurement can fail: the same nodes shifted by half a step (no longer on the
     DEM's kink lines) deviate several times more."""
     plan = _plan(scene)
@@ -322,7 +336,7 @@ def _reprojected_dem(scene, epsg: int) -> str:
     return out
 
 
-def test_dem_in_another_crs_falls_back_to_a_verified_threshold(scene):
+def test_dem_in_another_crs_falls_back_to_a_verified_threshold(scene, no_per_pixel):
     """A DEM in Web Mercator: its cell lines are not output grid lines, so the plan uses
     GDAL's approximate transformer with the largest threshold whose measured maximum
     deviation is ≤ 0.05 px."""
@@ -368,7 +382,7 @@ def _valid(c0, r0, *more):
     return v
 
 
-def test_real_grid_warper_matches_the_exact_warp_everywhere(coord_scene):
+def test_real_grid_warper_matches_the_exact_warp_everywhere(coord_scene, no_per_pixel):
     """The warped coordinate image gives the source position GDAL's warper used for each
     output pixel: through the DEM grid, every interior pixel of the whole output is within
     the bound of the exact (-et 0) warp, and the plan's measured deviation is what the real
@@ -544,13 +558,15 @@ def _vsimem_files() -> list:
     return [n for n in (gdal.ReadDirRecursive("/vsimem/") or []) if "rpcortho" in n]
 
 
-@pytest.mark.parametrize("case", ["dem-grid", "approx", "explicit-et"])
-def test_planning_reports_progress_and_cancels_at_any_moment(scene, case):
+@pytest.mark.parametrize("case", ["per-pixel", "dem-grid", "approx", "explicit-et"])
+def test_planning_reports_progress_and_cancels_at_any_moment(scene, case, monkeypatch):
     """Regression (issue 10 §5, issue 12): the planning (checks, footprint, exact nodes,
     verification on whole rows) took seconds with no progress and ignored cancel. Now the
     fraction moves through it, and a cancel at any call stops it at that call."""
     kw = {}
     dem = scene["dem"]
+    if case in ("dem-grid", "approx"):
+        _no_per_pixel(monkeypatch)
     if case == "approx":
         dem = _reprojected_dem(scene, 3857)  # not the target's grid: the verified -et ladder
     if case == "explicit-et":
@@ -562,7 +578,7 @@ def test_planning_reports_progress_and_cancels_at_any_moment(scene, case):
 
     calls = []
     p = plan(lambda f, m: calls.append(f) or True)
-    assert p.method == ("dem-grid" if case == "dem-grid" else "approx")
+    assert p.method == {"per-pixel": "per-pixel", "dem-grid": "dem-grid"}.get(case, "approx")
     assert calls[0] == 0.0 and calls[-1] == 1.0
     assert all(b >= a for a, b in zip(calls, calls[1:])), "progress never goes back"
     # it moves during the work, not only at the ends: rows and node batches report

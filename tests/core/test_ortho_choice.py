@@ -14,7 +14,7 @@ from osgeo import gdal
 
 import core.ortho as ortho
 from core.ortho import approx, demgrid, verify
-from tests.core.test_ortho import _reprojected_dem, make_scene
+from tests.core.test_ortho import _no_per_pixel, _reprojected_dem, make_scene
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
@@ -22,6 +22,13 @@ ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)
 @pytest.fixture(scope="module")
 def scene(tmp_path_factory):
     return make_scene(str(tmp_path_factory.mktemp("ortho_choice")))
+
+
+@pytest.fixture(autouse=True)
+def _grid_and_et_only(monkeypatch):
+    """These tests are about the DEM grid and GDAL's -et (the methods of the other resamplings):
+    the per-pixel method (tests/core/test_ortho_pixel.py) steps aside."""
+    _no_per_pixel(monkeypatch)
 
 
 def _plan(scene, dem=None, out="choice.tif", **kw):

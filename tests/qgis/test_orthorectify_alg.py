@@ -85,10 +85,10 @@ def test_orthorectify_in_process(provider_loaded, scene):
     assert ds.GetGeoTransform()[1] == pytest.approx(1.0)  # the GSD estimate, rounded
     assert ds.GetRasterBand(1).GetOverviewCount() >= 1
     assert res["GSD_M"] == pytest.approx(1.0, rel=0.01)
-    # DEM and output in EOV: the DEM grid (no -et approximation), verified within 0.05 px
+    # nearest neighbour: the exact position at every pixel (no -et approximation), verified
     assert res["ERROR_THRESHOLD_PX"] == 0.0 and 0 < res["MAX_DEVIATION_PX"] <= 0.05
-    assert any("DEM grid of" in i for i in fb.infos)
-    assert "DST_METHOD=GEOLOC_ARRAY" in res["GDALWARP_COMMAND"]
+    assert any("exact position at every pixel" in i for i in fb.infos)  # the per-pixel method
+    assert "evaluated by RPC Ortho at every output pixel" in res["GDALWARP_COMMAND"]
     assert not ds.GetMetadata("GEOLOCATION")
     assert fb.commands and fb.commands[0].startswith("gdalwarp -rpc -to RPC_DEM=")
     assert res["GDALWARP_COMMAND"] == fb.commands[0]

@@ -1,0 +1,571 @@
+"""The per-pixel method: the plain command's exact transform at every output pixel, evaluated by us.
+
+The exact map (output pixel → source pixel) that ``gdalwarp -rpc -to RPC_DEM=…`` evaluates at
+every pixel is F(x, y, h(x, y)), where
+
+* F — PROJ from the target CRS to WGS 84, then the RPCs at the height h — is smooth in x, y, h;
+* h(x, y) is GDAL's bilinear DEM interpolation (``RPC_DEMINTERPOLATION=bilinear``) at the point's
+  DEM position, itself a smooth function of (x, y) (PROJ from the target CRS to WGS 84 to the
+  DEM's CRS, then the DEM's inverse geotransform).  h has kinks on the DEM's cell-centre lines,
+  which in another CRS than the target's are oblique or curved in the output grid.
+
+GDAL's ``-et`` and any regular node lattice interpolate across those kinks.  Here:
+
+* at lattice nodes every ``step_px`` output pixels, GDAL's own transformers give the exact
+  source position (the plain command's RPC + DEM transformer) and its derivative ∂F/∂h (the
+  RPC transformer with ``RPC_HEIGHT`` at three Chebyshev heights over the DEM's range); PROJ
+  gives the node's DEM position and the DEM window gives its height, exactly as GDAL computes
+  it (cells ``⌊u − ½⌋, ⌊u − ½⌋ + 1``, weights ``u − ½ − ⌊u − ½⌋``; checked equal to GDAL's to
+  1e-10 px);
+* a lattice cell whose four nodes lie in one DEM cell (no kink inside: the cell's image in the
+  DEM is a parallelogram, the DEM cell convex) gets the exact node positions interpolated
+  bilinearly — the map is smooth there;
+* in the other cells (~20 % on the bench: 16 px nodes, 133 px DEM cells) every pixel gets h
+  exactly (GDAL's bilinear DEM at its own DEM position) and F̂ + ∂F/∂h·(h − ĥ), F̂, ∂F/∂h and ĥ
+  bilinear between the nodes: exact where h = ĥ, to second order in h − ĥ elsewhere, so the
+  kink is followed wherever it falls.
+
+Why this is exact enough: what remains is the bilinear interpolation of smooth functions, whose
+error is ≈ S²/8 · |∂²| at the centre of a lattice cell (S the node spacing).  It is measured
+when the map is built (:func:`build_pixel_map`), at lattice-cell centres against GDAL's exact
+transformer, the spacing lowered until it is ≤ ``PIXEL_MAP_TARGET_PX`` (0.01 px, a fifth of the
+advertised bound), and then on whole sample rows like every method
+(:func:`pixel_map_deviation`).  On the bench (1:6 000, 0.075 m, 60 m of relief, DEM in EOV,
+EPSG:4326 or UTM) both give 0.007 px at 16 px spacing — the derivative ∂F/∂h (up to 1.5 px per
+metre of height at the image's edge) changing across a cell while the terrain climbs —
+against GDAL's -et 0.05 at 0.17 px.
+
+The DEM is used as GDAL uses it: the window of it under the output, read into memory.  The
+method applies only when GDAL's behaviour is replicated exactly: nearest-neighbour resampling,
+no alpha band, a source without nodata or mask, no DEM cell without data in that window, no
+constant height for a missing DEM part (:func:`pixel_map_unavailable` says which).  Pixel
+convention: GDAL's (corners at integers, centres at ``i + 0.5``).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from osgeo import gdal, osr
+
+from .inputs import _dem_srs, _srs, _transform, open_raster
+from .plan import MAX_DEVIATION_PX, OrthoPlan
+from .progress import _planning_stage, _planning_tick
+from .verify import (
+    _deviation_stats,
+    _exact_rows,
+    _output_transformer,
+    _sample_ys,
+    deviation_acceptable,
+)
+
+PIXEL_MAP_STEP_PX = 16
+"""First lattice node spacing (output px) of the smooth maps (F and the DEM position); halved
+(to at least ``PIXEL_MAP_MIN_STEP_PX``) until the interpolation error measured at the lattice-cell
+centres is ≤ ``PIXEL_MAP_TARGET_PX``."""
+PIXEL_MAP_MIN_STEP_PX = 8
+PIXEL_MAP_TARGET_PX = 0.01
+"""The interpolation's own budget (source px), a fifth of MAX_DEVIATION_PX: nearest neighbour
+picks the same source pixel as the exact transform except within this of a pixel edge."""
+PIXEL_MAP_HEIGHTS = 3
+"""Heights h_k at which F is evaluated at every node, for ∂F/∂h (the derivative of the
+interpolating polynomial of degree one less)."""
+PIXEL_MAP_SAMPLE_POINTS = 100_000
+"""Exact transforms on whole sample rows for the verification (at least 16 rows): a quarter of
+SAMPLE_POINTS — the method's error is smooth, measured where it is largest (lattice-cell
+centres), not the erratic error of GDAL's -et that needs many rows."""
+PIXEL_MAP_MAX_DEM_CELLS = 64_000_000
+"""Largest DEM window read into memory (cells; float64: 512 MB)."""
+CELL_CHECK_POINTS = 4000
+"""Lattice-cell centres at which the interpolation is checked against GDAL's exact transformer."""
+_OUTSIDE = -1e7
+
+
+@dataclass
+class PixelMap:
+    """The exact transform and its height derivative at the lattice nodes, and the DEM window:
+    everything :meth:`coords` needs.  Node (i, j) sits at the output pixel centre
+    (``i·step_px + 0.5``, ``j·step_px + 0.5``).  Fields (ny, nx): ``col``/``row`` the exact source
+    position F(x, y, h(x, y)) of the node (GDAL's transformer), ``dcol``/``drow`` ∂F/∂h there
+    (px per m), ``h`` the DEM height at the node, ``u``/``v`` its DEM position (corner
+    convention, window-relative)."""
+
+    step_px: int
+    nx: int
+    ny: int
+    fields: dict  # name → (ny, nx) float64
+    dem: np.ndarray  # (rows, cols) the DEM window, float64
+    source_size: tuple[int, int]
+    heights: int = PIXEL_MAP_HEIGHTS
+    kinked: np.ndarray | None = None  # (ny − 1, nx − 1) bool: a DEM kink (or no DEM) in the cell
+    checks: dict = field(default_factory=dict)  # what was measured when built
+
+    @property
+    def nodes(self) -> int:
+        return int(self.nx * self.ny)
+
+    def _field(self, name: str, x0: int, y0: int, w: int, h: int) -> np.ndarray:
+        """Bilinear interpolation of a node field at the pixel centres of the block: along x on
+        the node rows it needs, then along y by broadcasting over groups of ``step_px`` rows."""
+        s = self.step_px
+        i0 = min(x0 // s, self.nx - 2)
+        j0 = min(y0 // s, self.ny - 2)
+        i1 = min((x0 + w - 1) // s + 1, self.nx - 1)
+        j1 = min((y0 + h - 1) // s + 1, self.ny - 1)
+        f = self.fields[name][j0 : j1 + 1, i0 : i1 + 1]
+        a = (x0 + np.arange(w)) / s - i0  # node coordinate of the pixel centres, from node i0
+        ix = np.minimum(a.astype(np.int64), i1 - i0 - 1)
+        tx = a - ix
+        along = f[:, ix] + tx * (f[:, ix + 1] - f[:, ix])  # (node rows, w)
+        t = np.arange(s) / s
+        full = np.empty((along.shape[0] - 1, s, w))
+        np.multiply(t[None, :, None], (along[1:] - along[:-1])[:, None, :], out=full)
+        full += along[:-1, None, :]
+        full = full.reshape(-1, w)
+        r0 = y0 - j0 * s
+        if r0 + h > full.shape[0]:  # rows on (or past) the last node
+            full = np.concatenate([full, along[-1:]])
+        return full[r0 : r0 + h]
+
+    def _grid_field(self, name: str, ys: np.ndarray, xs: np.ndarray) -> np.ndarray:
+        """Bilinear interpolation of a node field at the pixel centres of rows ``ys`` × columns
+        ``xs`` (pixel indices): (len(ys), len(xs))."""
+        s = self.step_px
+        ay, ax = ys / s, xs / s
+        jy = np.clip(ay.astype(np.int64), 0, self.ny - 2)
+        ix = np.clip(ax.astype(np.int64), 0, self.nx - 2)
+        j0, i0 = int(jy.min()), int(ix.min())
+        f = self.fields[name][j0 : int(jy.max()) + 2, i0 : int(ix.max()) + 2]
+        jy, ix = jy - j0, ix - i0
+        tx = ax - ix - i0
+        along = f[:, ix] + tx * (f[:, ix + 1] - f[:, ix])
+        ty = (ay - jy - j0)[:, None]
+        return along[jy] + ty * (along[jy + 1] - along[jy])
+
+    def _exact(self, ys: np.ndarray, xs: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """:meth:`coords` where a lattice cell holds a kink of the DEM (or a node off it): F̂ +
+        ∂F/∂h·(h − ĥ), h GDAL's bilinear DEM at every pixel of rows ``ys`` × columns ``xs``
+        (pixel indices; the rows between the same two node rows)."""
+        s = self.step_px
+        j = min(int(ys[0]) // s, self.ny - 2)
+        ty = (ys / s - j)[None, :, None]
+        ax = xs / s
+        ix = np.minimum(ax.astype(np.int64), self.nx - 2)
+        tx = ax - ix
+        f = self._stack  # (7, ny, nx): u, v, h, dcol, col, drow, row
+        top = f[:, j, ix]
+        top += tx * (f[:, j, ix + 1] - top)
+        bottom = f[:, j + 1, ix]
+        bottom += tx * (f[:, j + 1, ix + 1] - bottom)
+        bottom -= top
+        fields = ty * bottom[:, None, :]
+        fields += top[:, None, :]  # (7, len(ys), len(xs)): every field, bilinear
+        u, v, h_hat, dcol, col, drow, row = fields
+        u -= 0.5
+        v -= 0.5
+        rows_d, cols_d = self.dem.shape
+        ok = (u >= 0) & (v >= 0) & (u < cols_d - 1) & (v < rows_d - 1)
+        if not ok.all():
+            u[~ok] = 0.0
+            v[~ok] = 0.0
+        iu = u.astype(np.int64)  # ⌊u⌋, u ≥ 0
+        iv = v.astype(np.int64)
+        u -= iu
+        v -= iv
+        iv *= cols_d
+        iv += iu  # the cell (its top-left DEM sample)
+        a, b, c, d = (q.take(iv) for q in self._cells)
+        d *= u
+        d += c
+        d *= v
+        b *= u
+        a += b
+        a += d  # h = a + b·fu + fv·(c + d·fu): GDAL's bilinear DEM at the pixel
+        a -= h_hat  # h − ĥ
+        dcol *= a
+        col += dcol
+        drow *= a
+        row += drow
+        return col, row, ok
+
+    def coords(self, x0: int, y0: int, w: int, h: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Source (column, row) at the pixel centres of the output block [x0, x0 + w) ×
+        [y0, y0 + h), and where the transform succeeds (the DEM has the point), GDAL's
+        corner convention, as GDAL's exact transformer gives them.
+
+        In a lattice cell inside one DEM cell the map is smooth: the exact node values are
+        interpolated bilinearly.  In a cell that a DEM cell-centre line crosses (``kinked``),
+        every pixel gets :meth:`_exact`."""
+        if h < self.step_px:  # a few rows (the verification's): no broadcasting over a node interval
+            ys, xs = np.arange(y0, y0 + h), np.arange(x0, x0 + w)
+            col, row = self._grid_field("col", ys, xs), self._grid_field("row", ys, xs)
+        else:
+            col = self._field("col", x0, y0, w, h)
+            row = self._field("row", x0, y0, w, h)
+        ok = np.ones((h, w), dtype=bool)
+        s = self.step_px
+        xs = np.arange(x0, x0 + w)
+        cell_x = np.minimum(xs // s, self.nx - 2)
+        ys_all = np.arange(y0, y0 + h)
+        cell_y = np.minimum(ys_all // s, self.ny - 2)
+        for j in range(int(cell_y[0]), int(cell_y[-1]) + 1):
+            sel = self.kinked[j, cell_x]
+            if not sel.any():
+                continue
+            rows = np.flatnonzero(cell_y == j)
+            at = (slice(int(rows[0]), int(rows[-1]) + 1), np.flatnonzero(sel))
+            col[at], row[at], ok[at] = self._exact(ys_all[rows], xs[sel])
+        return col, row, ok
+
+    def coords_at(self, xs: np.ndarray, y: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """:meth:`coords` at the pixels ``xs`` (indices) of output row ``y``: the same arithmetic."""
+        ya = np.array([int(y)])
+        col, row = self._grid_field("col", ya, xs)[0], self._grid_field("row", ya, xs)[0]
+        ok = np.ones(len(xs), dtype=bool)
+        cy = min(int(y) // self.step_px, self.ny - 2)
+        kinked = self.kinked[cy, np.minimum(xs // self.step_px, self.nx - 2)]
+        if kinked.any():
+            c, r, o = self._exact(ya, xs[kinked])
+            col[kinked], row[kinked], ok[kinked] = c[0], r[0], o[0]
+        return col, row, ok
+
+    @property
+    def _stack(self) -> np.ndarray:
+        """The fields :meth:`_exact` interpolates, stacked (7, ny, nx)."""
+        cached = getattr(self, "_stack_cache", None)
+        if cached is None:
+            names = ("u", "v", "h", "dcol", "col", "drow", "row")
+            cached = self._stack_cache = np.stack([self.fields[n] for n in names])
+        return cached
+
+    @property
+    def _cells(self) -> tuple[np.ndarray, ...]:
+        """The bilinear DEM per cell (indexed by its top-left sample): h = a + b·fu + c·fv +
+        d·fu·fv with fu, fv the position in the cell (GDAL's weights, expanded)."""
+        cached = getattr(self, "_cells_cache", None)
+        if cached is None:
+            z = self.dem
+            z00, z01 = z[:-1, :-1], z[:-1, 1:]
+            z10, z11 = z[1:, :-1], z[1:, 1:]
+            pad = np.zeros_like(z)
+            out = []
+            for q in (z00, z01 - z00, z10 - z00, z00 - z01 - z10 + z11):
+                full = pad.copy()
+                full[:-1, :-1] = q
+                out.append(full.ravel())
+            cached = self._cells_cache = tuple(out)
+        return cached
+
+
+def _chebyshev_heights(lo: float, hi: float, k: int) -> tuple[float, float, np.ndarray]:
+    centre = 0.5 * (lo + hi)
+    scale = max(0.5 * (hi - lo), 1.0) * 1.02
+    t = np.cos((2 * np.arange(k) + 1) * math.pi / (2 * k))
+    return centre, scale, t
+
+
+def _dem_path(plan: OrthoPlan) -> str:
+    for o in plan.transformer_options:
+        if o.startswith("RPC_DEM="):
+            return o[len("RPC_DEM=") :]
+    raise ValueError("the plan has no RPC_DEM")
+
+
+def pixel_map_unavailable(plan: OrthoPlan, src_ds: gdal.Dataset) -> str:
+    """Why the per-pixel method cannot be used for this plan ("" when it can): it resamples by
+    nearest neighbour and replicates only what it can replicate exactly."""
+    if plan.resampling != "near":
+        return (
+            f"the resampling is {plan.resampling}: the per-pixel method resamples by nearest neighbour only"
+        )
+    if plan.alpha:
+        return "an alpha band was asked: the per-pixel method writes nodata values only"
+    if any(o.startswith("RPC_DEM_MISSING_VALUE=") for o in plan.transformer_options):
+        return "a constant height fills a missing DEM part: the per-pixel method needs the DEM everywhere"
+    for b in range(1, src_ds.RasterCount + 1):
+        band = src_ds.GetRasterBand(b)
+        if band.GetColorInterpretation() == gdal.GCI_AlphaBand:
+            return "the source has an alpha band: the per-pixel method copies data bands only"
+        if band.GetNoDataValue() is not None or band.GetMaskFlags() != gdal.GMF_ALL_VALID:
+            return "the source has nodata values or a mask: the per-pixel method copies every pixel"
+    return ""
+
+
+def _node_positions(plan: OrthoPlan, step: int) -> tuple[int, int, np.ndarray]:
+    w, h = plan.size
+    nx = max(2, math.ceil((w - 1) / step) + 1)
+    ny = max(2, math.ceil((h - 1) / step) + 1)
+    gx, gy = np.meshgrid(np.arange(nx) * step + 0.5, np.arange(ny) * step + 0.5)
+    return nx, ny, np.column_stack([gx.ravel(), gy.ravel()])
+
+
+def _dem_positions(plan: OrthoPlan, dem_ds: gdal.Dataset, pts: np.ndarray) -> np.ndarray:
+    """(N, 2) DEM (column, row), corner convention, of output pixel positions ``pts`` (NaN
+    where PROJ fails): target CRS → WGS 84 → the DEM's horizontal CRS, as GDAL's RPC
+    transformer looks the DEM up."""
+    gt = plan.geotransform
+    xy = np.column_stack([gt[0] + pts[:, 0] * gt[1], gt[3] + pts[:, 1] * gt[5]])
+    wgs84 = _srs("EPSG:4326")
+    dem_srs = _dem_srs(dem_ds)
+    if dem_srs.IsCompound():
+        dem_srs.StripVertical()
+    ll = np.asarray(osr.CoordinateTransformation(_srs(plan.target_wkt), wgs84).TransformPoints(xy), float)
+    if dem_srs.IsSame(wgs84):
+        dxy = ll[:, :2]
+    else:
+        dxy = np.asarray(osr.CoordinateTransformation(wgs84, dem_srs).TransformPoints(ll[:, :2]), float)
+    inv = gdal.InvGeoTransform(dem_ds.GetGeoTransform())
+    u = inv[0] + inv[1] * dxy[:, 0] + inv[2] * dxy[:, 1]
+    v = inv[3] + inv[4] * dxy[:, 0] + inv[5] * dxy[:, 1]
+    out = np.column_stack([u, v])
+    out[~np.isfinite(out).all(axis=1)] = np.nan
+    return out
+
+
+def _dem_window(dem_ds: gdal.Dataset, uv: np.ndarray) -> tuple[int, int, np.ndarray] | str:
+    """(c0, r0, heights) of the DEM window the nodes' positions need (one cell of margin),
+    or why it cannot be used."""
+    good = np.isfinite(uv).all(axis=1)
+    if not good.any():
+        return "the output grid does not fall on the DEM"
+    u, v = uv[good, 0], uv[good, 1]
+    xs, ys = dem_ds.RasterXSize, dem_ds.RasterYSize
+    c0 = int(max(0, math.floor(u.min() - 0.5) - 1))
+    c1 = int(min(xs, math.floor(u.max() - 0.5) + 3))
+    r0 = int(max(0, math.floor(v.min() - 0.5) - 1))
+    r1 = int(min(ys, math.floor(v.max() - 0.5) + 3))
+    if c1 - c0 < 2 or r1 - r0 < 2:
+        return "the output grid does not fall on the DEM"
+    if (c1 - c0) * (r1 - r0) > PIXEL_MAP_MAX_DEM_CELLS:
+        return f"the DEM window under the output is {c1 - c0} × {r1 - r0} cells (too many to hold)"
+    band = dem_ds.GetRasterBand(1)
+    z = band.ReadAsArray(c0, r0, c1 - c0, r1 - r0)
+    if z is None:
+        return f"the DEM cannot be read: {gdal.GetLastErrorMsg()}"
+    z = z.astype(float)
+    nodata = band.GetNoDataValue()
+    bad = ~np.isfinite(z)
+    if nodata is not None:
+        bad |= z == nodata
+    if bad.any():
+        return (
+            f"the DEM has {int(bad.sum())} cells without data under the output (GDAL's handling of "
+            "them is not replicated by the per-pixel method)"
+        )
+    return c0, r0, z
+
+
+def build_pixel_map(
+    plan: OrthoPlan, src_ds: gdal.Dataset, step_px: int = PIXEL_MAP_STEP_PX, heights: int = PIXEL_MAP_HEIGHTS
+) -> PixelMap | str:
+    """The :class:`PixelMap` of the plan, or why it cannot be built: at the lattice nodes, the
+    DEM position (PROJ), the height (GDAL's bilinear DEM, replicated), the exact source position
+    (GDAL's RPC + DEM transformer, the plain command's) and its derivative in h (GDAL's RPC
+    transformer at ``heights`` Chebyshev heights over the DEM's range, the interpolating
+    polynomial's derivative at the node's height).  ``checks`` holds the error measured at
+    lattice-cell centres against GDAL's exact transformer."""
+    dem_ds = open_raster(_dem_path(plan), "DEM")
+    nx, ny, pts = _node_positions(plan, step_px)
+    _planning_tick(0.05, "the per-pixel map")
+    uv = _dem_positions(plan, dem_ds, pts)
+    win = _dem_window(dem_ds, uv)
+    if isinstance(win, str):
+        return win
+    c0, r0, z = win
+    uv = uv - np.array([c0, r0], dtype=float)
+    uv[~np.isfinite(uv).all(axis=1)] = _OUTSIDE
+    fields = {"u": uv[:, 0].reshape(ny, nx), "v": uv[:, 1].reshape(ny, nx)}
+    pm = PixelMap(int(step_px), nx, ny, fields, z, (src_ds.RasterXSize, src_ds.RasterYSize), heights)
+    node_h = _node_heights(pm)
+    exact, ok = _transform(_output_transformer(plan, src_ds), 1, pts)
+    _planning_tick(0.3, "the per-pixel map")
+    exact[~ok] = _OUTSIDE
+    centre, scale, tk = _chebyshev_heights(float(z.min()), float(z.max()), heights)
+    dst = gdal.GetDriverByName("MEM").Create("", 1, 1, 1, gdal.GDT_Byte)
+    dst.SetGeoTransform(plan.geotransform)
+    dst.SetProjection(plan.target_wkt)
+    at_h = np.empty((heights, len(pts), 2))
+    for k, t in enumerate(tk):
+        _planning_tick(0.3 + 0.45 * k / heights, "the per-pixel map")
+        tr = gdal.Transformer(src_ds, dst, ["METHOD=RPC", f"RPC_HEIGHT={centre + scale * t!r}"])
+        at_h[k], _ = _transform(tr, 1, pts)
+    coef = np.tensordot(np.linalg.inv(np.vander(tk, heights, increasing=True)), at_h, axes=1)
+    t_node = (np.where(np.isfinite(node_h), node_h, centre) - centre) / scale
+    deriv = sum(k * coef[k] * t_node[:, None] ** (k - 1) for k in range(1, heights)) / scale
+    deriv[~np.isfinite(deriv)] = 0.0
+    fields.update(
+        col=exact[:, 0].reshape(ny, nx),
+        row=exact[:, 1].reshape(ny, nx),
+        dcol=deriv[:, 0].reshape(ny, nx),
+        drow=deriv[:, 1].reshape(ny, nx),
+        h=np.where(np.isfinite(node_h), node_h, centre).reshape(ny, nx),
+    )
+    pm.kinked = _kinked_cells(pm, node_h, ok)
+    _planning_tick(0.75, "the per-pixel map")
+    pm.checks = _cell_centre_check(plan, src_ds, pm)
+    return pm
+
+
+def _kinked_cells(pm: PixelMap, node_h: np.ndarray, exact_ok: np.ndarray) -> np.ndarray:
+    """Lattice cells whose four nodes do not all lie in one DEM cell (between the same DEM
+    cell-centre lines), or where a node is off the DEM or its exact transform fails.  The
+    others lie wholly in one DEM cell (the cell's image in the DEM is a parallelogram, the
+    DEM cell convex), where GDAL's bilinear DEM — and so the map — is smooth."""
+    iu = np.floor(pm.fields["u"] - 0.5)
+    iv = np.floor(pm.fields["v"] - 0.5)
+    bad = ~(np.isfinite(node_h) & exact_ok).reshape(pm.ny, pm.nx)
+    kinked = np.zeros((pm.ny - 1, pm.nx - 1), dtype=bool)
+    for q in (iu, iv, bad):
+        kinked |= q[:-1, :-1] != q[:-1, 1:]
+        kinked |= q[:-1, :-1] != q[1:, :-1]
+        kinked |= q[:-1, :-1] != q[1:, 1:]
+    return kinked | bad[:-1, :-1]
+
+
+def _node_heights(pm: PixelMap) -> np.ndarray:
+    """GDAL's bilinear DEM height at every node (NaN off the DEM), as :meth:`PixelMap.coords`
+    evaluates it at every pixel."""
+    u = pm.fields["u"].ravel() - 0.5
+    v = pm.fields["v"].ravel() - 0.5
+    rows_d, cols_d = pm.dem.shape
+    ok = (u >= 0) & (v >= 0) & (u < cols_d - 1) & (v < rows_d - 1)
+    iu = np.where(ok, np.floor(u), 0).astype(np.int64)
+    iv = np.where(ok, np.floor(v), 0).astype(np.int64)
+    fu, fv = u - iu, v - iv
+    z = pm.dem
+    top = z[iv, iu] + fu * (z[iv, iu + 1] - z[iv, iu])
+    bottom = z[iv + 1, iu] + fu * (z[iv + 1, iu + 1] - z[iv + 1, iu])
+    return np.where(ok, top + fv * (bottom - top), np.nan)
+
+
+def _cell_centre_check(plan: OrthoPlan, src_ds: gdal.Dataset, pm: PixelMap) -> dict:
+    """Ours against GDAL's exact transformer at (up to CELL_CHECK_POINTS) lattice-cell centres,
+    where bilinear interpolation errs most: max and RMS (source px) over those inside the source."""
+    cells = (pm.nx - 1) * (pm.ny - 1)
+    every = max(1, int(math.sqrt(cells / CELL_CHECK_POINTS)))
+    w, h = plan.size
+    xs = np.minimum(np.arange(0, pm.nx - 1, every) * pm.step_px + pm.step_px // 2, w - 1)
+    ys = np.minimum(np.arange(0, pm.ny - 1, every) * pm.step_px + pm.step_px // 2, h - 1)
+    gx, gy = np.meshgrid(xs, ys)
+    pts = np.column_stack([gx.ravel(), gy.ravel()]) + 0.5
+    exact, ok = _transform(_output_transformer(plan, src_ds), 1, pts)
+    ours = np.concatenate([np.column_stack(pm.coords_at(xs, y)) for y in ys])
+    inside = _inside(exact, ok, pm.source_size)
+    valid = ours[:, 2] > 0
+    both = inside & valid
+    d = np.hypot(ours[both, 0] - exact[both, 0], ours[both, 1] - exact[both, 1])
+    return {
+        "cell_centres": int(both.sum()),
+        "cell_centre_max_px": float(d.max()) if d.size else 0.0,
+        "cell_centre_rms_px": float(np.sqrt((d**2).mean())) if d.size else 0.0,
+        "validity_mismatches": int((inside & ~valid).sum()),
+    }
+
+
+def _inside(exact: np.ndarray, ok: np.ndarray, size: tuple[int, int]) -> np.ndarray:
+    inside = ok & (exact[:, 0] >= 0) & (exact[:, 1] >= 0)
+    return inside & (exact[:, 0] <= size[0]) & (exact[:, 1] <= size[1])
+
+
+def pixel_map_deviation(plan: OrthoPlan, rows_data) -> dict:
+    """Ours against GDAL's exact transformer at every pixel centre of the sample rows
+    (:func:`_exact_rows`): the statistics of :func:`_deviation_stats` plus ``mismatches``,
+    pixels inside the source for one and not transformed by the other (must be 0)."""
+    pm = plan.pixel_map
+    w, h = plan.size
+    parts, mismatches = [], 0
+    for i, (y, (exact, _ok, inside)) in enumerate(zip(_sample_ys(h, len(rows_data)), rows_data)):
+        _planning_tick(i / max(len(rows_data), 1), "verifying the geometry")
+        col, row, ok = pm.coords(0, int(y), w, 1)
+        col, row, ok = col[0], row[0], ok[0]
+        mismatches += int((inside & ~ok).sum())
+        m = inside & ok
+        parts.append(np.hypot(col[m] - exact[m, 0], row[m] - exact[m, 1]))
+    dev = {
+        "method": "per-pixel",
+        "step_px": pm.step_px,
+        "heights": pm.heights,
+        "nodes": pm.nodes,
+        **pm.checks,
+        **_deviation_stats(parts, len(rows_data), 0.0),
+    }
+    dev["mismatches"] = mismatches
+    if mismatches:
+        dev["max_px"] = math.inf
+    return dev
+
+
+def pixel_map_bound_text(dev: dict) -> str:
+    """The measured bound in words, for the plan's reason and notes."""
+    return (
+        f"max {dev['max_px']:.5f} px on {dev['rows']} whole rows and {dev['cell_centre_max_px']:.5f} px "
+        f"at {dev['cell_centres']} lattice-cell centres ≤ {MAX_DEVIATION_PX:g} px (nodes every "
+        f"{dev['step_px']} px, {dev['heights']} heights)"
+    )
+
+
+def _adaptive_pixel_map(plan: OrthoPlan, src_ds: gdal.Dataset) -> PixelMap | str:
+    """:func:`build_pixel_map` from PIXEL_MAP_STEP_PX, the spacing lowered (the error goes with
+    its square) until the cell-centre error is ≤ PIXEL_MAP_TARGET_PX or the spacing is
+    PIXEL_MAP_MIN_STEP_PX."""
+    step = PIXEL_MAP_STEP_PX
+    while True:
+        pm = build_pixel_map(plan, src_ds, step)
+        if isinstance(pm, str):
+            return pm
+        err = pm.checks["cell_centre_max_px"]
+        if err <= PIXEL_MAP_TARGET_PX or step <= PIXEL_MAP_MIN_STEP_PX:
+            return pm
+        want = step * math.sqrt(PIXEL_MAP_TARGET_PX / err)
+        step = max(PIXEL_MAP_MIN_STEP_PX, min(step // 2, 2 ** int(math.floor(math.log2(max(want, 1.0))))))
+
+
+def choose_pixel_map(
+    plan: OrthoPlan,
+    src_ds: gdal.Dataset,
+    max_deviation_px: float = MAX_DEVIATION_PX,
+    rows: int | None = None,
+    cache: dict | None = None,
+) -> bool:
+    """Try the per-pixel method: build the map, measure it (lattice-cell centres and whole sample
+    rows against GDAL's exact transformer) and keep it in the plan when the maximum passes
+    :func:`deviation_acceptable` with no pixel transformed by one and not the other.  Either way
+    ``plan.method_reason`` says why.  The exact sample rows go to ``cache["rows"]``."""
+    cache = {} if cache is None else cache
+    why = pixel_map_unavailable(plan, src_ds)
+    if why:
+        plan.method_reason = why
+        return False
+    with _planning_stage(0.0, 0.4):
+        pm = _adaptive_pixel_map(plan, src_ds)
+    if isinstance(pm, str):
+        plan.method_reason = pm
+        return False
+    plan.pixel_map = pm
+    plan.verifications += 1
+    with _planning_stage(0.4, 0.9):
+        if cache.get("rows") is None:
+            w, h = plan.size
+            n = rows or int(min(h, max(16, PIXEL_MAP_SAMPLE_POINTS // w)))
+            cache["rows"] = _exact_rows(plan, src_ds, n)
+    with _planning_stage(0.9, 1.0):
+        dev = pixel_map_deviation(plan, cache["rows"])
+    worst = max(dev["max_px"], dev["cell_centre_max_px"])
+    if deviation_acceptable({"max_px": worst}, max_deviation_px) and not dev["validity_mismatches"]:
+        plan.deviation = dev
+        plan.error_threshold_px = 0.0
+        plan.method_reason = "the per-pixel exact positions verified at " + pixel_map_bound_text(dev)
+        return True
+    plan.pixel_map = None
+    problems = []
+    if dev["mismatches"] or dev["validity_mismatches"]:
+        problems.append(
+            f"{dev['mismatches'] + dev['validity_mismatches']} pixels transformed by GDAL and not by it "
+            "or the reverse"
+        )
+    if not deviation_acceptable({"max_px": worst}, max_deviation_px):
+        problems.append(f"max {worst:.4f} px > {max_deviation_px:g} px")
+    plan.method_reason = "the per-pixel exact positions did not verify (" + "; ".join(problems) + ")"
+    return False
