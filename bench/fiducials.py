@@ -45,7 +45,7 @@ def _truth_id(scan, det, mark_id):
     return min(scan.truth, key=lambda k: math.hypot(scan.truth[k][0] - c, scan.truth[k][1] - r))
 
 
-def detection_statistics(n: int, first_seed: int = 1000) -> None:
+def detection_statistics(n: int, first_seed: int = 1000, snap: bool = True) -> None:
     total = found = bad = wrong_id = damaged = damaged_flagged = 0
     errors, snap_errors, snap_refused, seconds = [], [], 0, []
     for seed in range(first_seed, first_seed + n):
@@ -71,7 +71,7 @@ def detection_statistics(n: int, first_seed: int = 1000) -> None:
                 wrong_id += 1
         rng = np.random.default_rng(seed)
         for k, (c, r) in scan.truth.items():
-            if scan.damage.get(k):
+            if scan.damage.get(k) or not snap:
                 continue
             tpl = render_template(_specs(scan)[k], 1000 / scan.pixel_size_um)
             a, d = rng.uniform(0, 2 * math.pi), 15.0 * math.sqrt(rng.uniform())
@@ -82,7 +82,7 @@ def detection_statistics(n: int, first_seed: int = 1000) -> None:
                 snap_refused += 1
         if (seed - first_seed + 1) % 20 == 0:
             print(f"  {seed - first_seed + 1} scans …", flush=True)
-    e, s = np.array(errors), np.array(snap_errors)
+    e, s = np.array(errors), np.array(snap_errors or [float("nan")])
     print(
         f"detection over {n} scans: {found}/{total} undamaged marks found ({100 * found / total:.2f} %), "
         f"RMS {math.sqrt(np.mean(e**2)):.3f} px, max {e.max():.3f} px, unflagged errors > 1 px: {bad}, "
@@ -138,11 +138,13 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--scans", type=int, default=200)
     ap.add_argument("--full", type=int, default=3)
+    ap.add_argument("--first-seed", type=int, default=1000, help="seed of the first random scan")
+    ap.add_argument("--no-snap", action="store_true", help="detection statistic only")
     args = ap.parse_args()
     if args.full:
         full_size(args.full)
     if args.scans:
-        detection_statistics(args.scans)
+        detection_statistics(args.scans, args.first_seed, not args.no_snap)
 
 
 if __name__ == "__main__":

@@ -191,3 +191,19 @@ def test_mark_spec_validation_and_camera_file(tmp_path):
     path.write_text(json.dumps(cam))
     with pytest.raises(ProjectFileError, match="fiducial_mark"):
         cp.read_camera_json(str(path))
+
+
+def test_detection_with_a_template_learned_from_one_placed_mark():
+    """No mark kind known: the look (and size) of one mark placed by hand finds all the others."""
+    from core.frame import estimate_radius_px, read_centred
+
+    scan = random_scan(5, camera="wild_rc", damage_rate=0.0)
+    c, r = scan.truth["1"]
+    half = int(1.5 * 1000 / scan.pixel_size_um) + 8
+    win, (c0, r0) = read_centred(scan, c, r, half)
+    radius = estimate_radius_px(win, c - c0, r - r0, half - 2)
+    assert radius == pytest.approx(_specs(scan)["1"].radius_mm * 1000 / scan.pixel_size_um, rel=0.15)
+    det = detect_fiducials(scan, scan.layout_mm, learned_template(win, c - c0, r - r0, radius))
+    for m in det.marks:
+        j = _truth_id(scan, det, m.id)
+        assert m.ok and math.hypot(m.col - scan.truth[j][0], m.row - scan.truth[j][1]) < 0.15, m

@@ -144,7 +144,8 @@ class MarkTemplate:
 
         if factor <= 1.0:
             return self
-        img = ndimage.zoom(self.image, 1.0 / factor, order=1, grid_mode=True, mode="nearest")
+        smooth = ndimage.gaussian_filter(self.image, 0.5 * factor, mode="nearest")  # ≈ the block mean
+        img = ndimage.zoom(smooth, 1.0 / factor, order=1, grid_mode=True, mode="nearest")
         n = img.shape[0] | 1
         img = _centre_crop(img, n)
         return MarkTemplate(_normalise(img), self.radius_px / factor, self.source)
