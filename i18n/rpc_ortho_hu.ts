@@ -1572,6 +1572,22 @@
 <context>
     <name>BatchRpc</name>
     <message>
+        <source>DEM for the terrain heights</source>
+        <translation>DTM a terepmagasságokhoz</translation>
+    </message>
+    <message>
+        <source>Give both the lowest and the highest terrain height, or neither (to take them from the DEM).</source>
+        <translation>Adja meg a legkisebb és a legnagyobb terepmagasságot is, vagy egyiket sem (ekkor a DTM-ből veszi).</translation>
+    </message>
+    <message>
+        <source>The RPCs are fitted over the terrain's height range (in the heights' datum); leave both empty to take each photo's from the DEM.</source>
+        <translation>Az RPC-ket a terep magassági tartományára illeszti (a magasságok dátumában); hagyja mindkettőt üresen, hogy minden felvételét a DTM-ből vegye.</translation>
+    </message>
+    <message>
+        <source>Without a height range: each photo's lowest and highest terrain height from this DEM over its footprint (+10 %). Its heights must be in the heights' datum.</source>
+        <translation>Magassági tartomány nélkül: minden felvétel legkisebb és legnagyobb terepmagassága ebből a DTM-ből a lefedett terület fölött (+10 %). Magasságainak a magasságok dátumában kell lenniük.</translation>
+    </message>
+    <message>
         <source>Ground frame</source>
         <translation>Terepi vonatkoztatási rendszer</translation>
     </message>
@@ -1730,10 +1746,6 @@
     <message>
         <source>Summary report (JSON)</source>
         <translation>Összesítő jelentés (JSON)</translation>
-    </message>
-    <message>
-        <source>The RPCs are fitted over the terrain's height range (in the heights' datum).</source>
-        <translation>Az RPC-ket a terep magassági tartományára illeszti (a magasságok dátumában).</translation>
     </message>
     <message>
         <source>The projected CRS of x, y; omega, phi, kappa are angles in this grid's frame.</source>

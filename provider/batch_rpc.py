@@ -25,10 +25,12 @@ from qgis.core import (
     QgsProcessingParameterFileDestination,
     QgsProcessingParameterFolderDestination,
     QgsProcessingParameterNumber,
+    QgsProcessingParameterRasterLayer,
 )
 from qgis.PyQt.QtCore import QCoreApplication
 
 from ..core import OrientationError
+from .rasters import MainThreadRasters
 
 CONVENTIONS = ("omega-phi-kappa", "yaw-pitch-roll", "phi-omega-kappa")
 FRAMES = ("enu", "projected")
@@ -45,7 +47,7 @@ def _folder_value(parameters, name) -> bool:
     return v not in (None, "", QgsProcessing.TEMPORARY_OUTPUT)
 
 
-class BatchRpcAlgorithm(QgsProcessingAlgorithm):
+class BatchRpcAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
     TABLE = "TABLE"
     CAMERA = "CAMERA"
     CRS = "CRS"
@@ -54,6 +56,8 @@ class BatchRpcAlgorithm(QgsProcessingAlgorithm):
     PIXEL_SIZE_UM = "PIXEL_SIZE_UM"
     HEIGHT_MIN = "HEIGHT_MIN"
     HEIGHT_MAX = "HEIGHT_MAX"
+    DEM = "DEM"
+    RASTER_PARAMETERS = (DEM,)  # resolved in the main thread (provider/rasters.py)
     ORDER = "ORDER"
     USE_DISTORTION = "USE_DISTORTION"
     REFRACTION = "REFRACTION"
@@ -166,9 +170,21 @@ class BatchRpcAlgorithm(QgsProcessingAlgorithm):
             (self.HEIGHT_MAX, tr("Highest terrain height (m)")),
         ):
             add(
-                QgsProcessingParameterNumber(key, label, type=QgsProcessingParameterNumber.Double),
-                tr("The RPCs are fitted over the terrain's height range (in the heights' datum)."),
+                QgsProcessingParameterNumber(
+                    key, label, type=QgsProcessingParameterNumber.Double, optional=True
+                ),
+                tr(
+                    "The RPCs are fitted over the terrain's height range (in the heights' datum); leave both "
+                    "empty to take each photo's from the DEM."
+                ),
             )
+        add(
+            QgsProcessingParameterRasterLayer(self.DEM, tr("DEM for the terrain heights"), optional=True),
+            tr(
+                "Without a height range: each photo's lowest and highest terrain height from this DEM over "
+                "its footprint (+10 %). Its heights must be in the heights' datum."
+            ),
+        )
         add(
             QgsProcessingParameterEnum(self.ORDER, tr("RPC order"), options=["1", "2", "3"], defaultValue=2),
             tr("Polynomial order of the RPC (3 = full RPC00B)."),
@@ -246,12 +262,26 @@ class BatchRpcAlgorithm(QgsProcessingAlgorithm):
         if _folder_value(parameters, self.OUTPUT_FOLDER):
             folder = self.parameterAsFileOutput(parameters, self.OUTPUT_FOLDER, context)
             os.makedirs(folder, exist_ok=True)
+        given = [parameters.get(k) not in (None, "") for k in (self.HEIGHT_MIN, self.HEIGHT_MAX)]
+        if given[0] != given[1]:
+            raise QgsProcessingException(
+                tr(
+                    "Give both the lowest and the highest terrain height, or neither (to take them from the "
+                    "DEM)."
+                )
+            )
+        dem = self.raster_parameter(parameters, self.DEM, context)
         return pj.BatchSettings(
             crs=crs.authid() or crs.toWkt(),
             height_range_m=(
-                self.parameterAsDouble(parameters, self.HEIGHT_MIN, context),
-                self.parameterAsDouble(parameters, self.HEIGHT_MAX, context),
+                (
+                    self.parameterAsDouble(parameters, self.HEIGHT_MIN, context),
+                    self.parameterAsDouble(parameters, self.HEIGHT_MAX, context),
+                )
+                if all(given)
+                else None
             ),
+            dem=dem.source() if dem is not None else None,
             heights=HEIGHTS[self.parameterAsEnum(parameters, self.HEIGHTS, context)],
             order=self.parameterAsEnum(parameters, self.ORDER, context) + 1,
             use_distortion=self.parameterAsBool(parameters, self.USE_DISTORTION, context),
@@ -276,7 +306,9 @@ class BatchRpcAlgorithm(QgsProcessingAlgorithm):
         photos = [(f"photo {r.photo}", r.path) for r in rows if os.path.exists(r.path)]
         fids = [(f"fiducials of {r.photo}", r.fiducials) for r in rows if r.fiducials]
         try:
-            files.check_outputs(reports, inputs + photos + fids, rasters=[label for label, _ in photos])
+            files.check_outputs(
+                reports, inputs + photos + fids, rasters=["DEM"] + [label for label, _ in photos]
+            )
         except OrientationError as exc:
             raise QgsProcessingException(str(exc)) from exc
 
@@ -296,7 +328,7 @@ class BatchRpcAlgorithm(QgsProcessingAlgorithm):
             raise QgsProcessingException(str(exc)) from exc
         inputs = [("TABLE", table), ("CAMERA", camera_path)]
         reports = self._reports(parameters, context, table)
-        self._check_reports(reports, rows, inputs)
+        self._check_reports(reports, rows, inputs + [("DEM", settings.dem)])
         total = len(rows) + len(failures)
         feedback.pushInfo(
             tr("Photo table: ")

@@ -25,7 +25,7 @@ from __future__ import annotations
 import copy
 import os
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -45,13 +45,14 @@ class BatchSettings:
     crs: the table's projected CRS (x, y of the centres); heights: "consistent" (the table's
     heights and the DEM's are in one vertical datum, which the RPC heights carry) or
     "ellipsoidal"; height_range_m: the terrain's lowest and highest height (m) the RPCs are
-    fitted over; pixel_size_um: the digital camera's pixel (None: every row needs fiducials);
+    fitted over, or None with a `dem`: each photo's range is the DEM's over its footprint
+    (core/project/batch_dem.py); pixel_size_um: the digital camera's pixel (None: every row needs fiducials);
     output_folder: where the VRTs go (None: beside each photo); frame: the solution's ground
     frame, "enu" (rigorous, local ENU at the photo's nadir) or "projected" (the table's grid as a
     flat frame, the published method)."""
 
     crs: str
-    height_range_m: tuple[float, float]
+    height_range_m: tuple[float, float] | None = None
     heights: str = "consistent"
     order: int = 3
     use_distortion: bool = True
@@ -60,15 +61,27 @@ class BatchSettings:
     output_folder: str | None = None
     overwrite: bool = False
     frame: str = "enu"
+    dem: str | None = None
 
     def check(self) -> None:
         if self.heights not in HEIGHTS:
             raise InputError(f"Unknown heights' datum {self.heights!r}: use consistent or ellipsoidal.")
+        if self.dem and not os.path.exists(self.dem):
+            raise InputError(f"The DEM does not exist: {self.dem}")
+        if self.height_range_m is None:
+            if not self.dem:
+                raise InputError(
+                    "Give the terrain's lowest and highest height (m), or a DEM to take them from."
+                )
+            return self._check_rest()
         lo, hi = (float(v) for v in self.height_range_m)
         if not (np.isfinite(lo) and np.isfinite(hi) and hi > lo):
             raise InputError(
                 f"The terrain height range must be two numbers, lowest < highest (m); got {lo:g}, {hi:g}."
             )
+        self._check_rest()
+
+    def _check_rest(self) -> None:
         if self.frame not in ("enu", "projected"):
             raise InputError(f"Unknown ground frame {self.frame!r}: use enu or projected.")
         if self.order not in (1, 2, 3):
@@ -94,6 +107,8 @@ class PhotoResult:
     gdal_max_px: float
     gdal_points: int
     frame: str  # the solution's frame label
+    height_range_m: tuple[float, float]  # the terrain range the RPC was fitted over
+    height_source: str  # "given" | "DEM over the footprint"
     width_px: int
     height_px: int
     warnings: list[str] = field(default_factory=list)
@@ -138,7 +153,10 @@ def plan_outputs(
     raster_labels = [label for label, _ in ins]
     ins += [(f"fiducials of {r.photo}", r.fiducials) for r in rows if r.fiducials]
     ins += list(inputs)
-    expanded = paths._expand(ins, raster_labels)  # every file of each photo, once
+    if settings.dem:
+        ins.append(("DEM", settings.dem))
+        raster_labels.append("DEM")
+    expanded = paths._expand(ins, raster_labels)  # every file of each photo (and the DEM), once
     accepted: list[tuple[PhotoRow, str]] = []
     refused: list[RowFailure] = []
     for r in rows:
@@ -207,6 +225,33 @@ def _height_mode(settings: BatchSettings):
     return HeightMode("consistent")
 
 
+def _row_heights(row: PhotoRow, camera, settings: BatchSettings, width: int, height: int):
+    """(settings with this photo's terrain range, where it came from, notes): the range given, or
+    the DEM's over the photo's footprint at the DEM's mean height (InputError if none there)."""
+    if settings.height_range_m is not None:
+        return settings, "given", []
+    from .batch_dem import dem_mean_height, footprint_height_range
+
+    mean = dem_mean_height(settings.dem)
+    first = replace(settings, height_range_m=(mean - 1.0, mean + 1.0))
+    sensor, _ = photo_model(row, camera, first, width, height)
+    got = footprint_height_range(settings.dem, sensor, mean)
+    if got is None:
+        raise InputError(
+            f"the DEM {os.path.basename(settings.dem)} has no height over this photo's footprint: give a "
+            "DEM that covers it, or the terrain heights"
+        )
+    lo, hi, whole = got
+    if hi - lo < 1.0:  # flat terrain: a range of at least 1 m for the fit
+        lo, hi = 0.5 * (lo + hi) - 0.5, 0.5 * (lo + hi) + 0.5
+    notes = (
+        []
+        if whole
+        else [f"The DEM covers only part of this photo's footprint; its heights there: {lo:.1f}–{hi:.1f} m."]
+    )
+    return replace(settings, height_range_m=(lo, hi)), "DEM over the footprint", notes
+
+
 def process_row(row: PhotoRow, out: str, camera, settings: BatchSettings) -> PhotoResult:
     """Fit, write and check one photo's RPC VRT; OrientationError (with the stage in
     `exc.stage`) when it cannot be done. A VRT this call created is removed on failure."""
@@ -220,6 +265,7 @@ def process_row(row: PhotoRow, out: str, camera, settings: BatchSettings) -> Pho
         if not os.path.isfile(row.path):
             raise InputError(f"the photo file does not exist: {row.path}")
         width, height = raster_size(row.path)
+        settings, source, notes = _row_heights(row, camera, settings, width, height)
         sensor, solution = photo_model(row, camera, settings, width, height)
         stage = "rpc"
         hr = tuple(settings.height_range_m)
@@ -246,9 +292,11 @@ def process_row(row: PhotoRow, out: str, camera, settings: BatchSettings) -> Pho
         gdal_max_px=float(check["max_px"]),
         gdal_points=int(check["n"]),
         frame=type(solution.frame).__name__,
+        height_range_m=hr,
+        height_source=source,
         width_px=width,
         height_px=height,
-        warnings=list(dict.fromkeys([str(w) for w in fit.warnings] + list(solution.warnings))),
+        warnings=list(dict.fromkeys(notes + [str(w) for w in fit.warnings] + list(solution.warnings))),
     )
 
 

@@ -3,11 +3,13 @@
 JSON layout (``"format": "rpc_ortho.batch_report"``, version 1; units in the key names)::
 
     {"format", "version", "table", "camera", "crs", "heights", "angle_convention",
-     "height_range_m": [lo, hi], "rpc_order", "frame", "refraction", "use_distortion", "pixel_size_um",
+     "height_range_m": [lo, hi] | null (from the DEM), "dem", "rpc_order", "frame", "refraction",
+     "use_distortion", "pixel_size_um",
      "counts": {"rows", "succeeded", "failed", "cancelled"},
      "photos": [{"line", "photo", "status": "ok" | "failed" | "cancelled", "output",
                  "check_grid_rms_px", "check_grid_max_px", "gdal_max_px", "gdal_points",
                  "convention", "angles_deg": [3 values as given], "frame",
+                 "height_range_m": [lo, hi], "height_source": "given" | "DEM over the footprint",
                  "width_px", "height_px", "warnings",
                  "stage", "field", "reason"}],          # the last three for failures
      "failures": [{"line", "photo", "stage", "field", "reason", "message"}]}
@@ -48,6 +50,8 @@ def summary_report(
                 "convention": r.row.convention,
                 "angles_deg": list(r.row.angles_deg),
                 "frame": r.frame,
+                "height_range_m": [float(v) for v in r.height_range_m],
+                "height_source": r.height_source,
                 "width_px": r.width_px,
                 "height_px": r.height_px,
                 "warnings": list(r.warnings),
@@ -86,7 +90,10 @@ def summary_report(
         "crs": settings.crs,
         "heights": settings.heights,
         "angle_convention": convention,
-        "height_range_m": [float(v) for v in settings.height_range_m],
+        "height_range_m": None
+        if settings.height_range_m is None
+        else [float(v) for v in settings.height_range_m],
+        "dem": settings.dem,
         "rpc_order": settings.order,
         "frame": settings.frame,
         "refraction": bool(settings.refraction),
@@ -125,7 +132,11 @@ def render_batch_html(report: dict) -> str:
     (failures in red with their reason)."""
     e = html.escape
     c = report["counts"]
-    lo, hi = report["height_range_m"]
+    terrain = (
+        "terrain {:.1f} m – {:.1f} m".format(*report["height_range_m"])
+        if report["height_range_m"]
+        else "terrain from the DEM " + e(str(report["dem"])) + " over each footprint"
+    )
     parts = [
         "<!DOCTYPE html><html><head><meta charset='utf-8'><title>RPC Ortho batch report</title>",
         "<style>body{font-family:sans-serif}td,th{padding:2px 8px;border-bottom:1px solid #ccc}"
@@ -134,7 +145,7 @@ def render_batch_html(report: dict) -> str:
         f"<p>Photo table: {e(report['table'])}<br>Camera: {e(report['camera'])}<br>"
         f"CRS: {e(str(report['crs']))}; heights: {e(report['heights'])}; angles: "
         f"{e(report['angle_convention'])}; frame {e(report['frame'])}; "
-        f"terrain {lo:.1f} m – {hi:.1f} m; RPC order {report['rpc_order']}; "
+        f"{terrain}; RPC order {report['rpc_order']}; "
         f"refraction {'on' if report['refraction'] else 'off'}</p>",
         f"<p id='counts'>{c['rows']} photos: <b>{c['succeeded']} succeeded</b>, "
         f"<b>{c['failed']} failed</b>, {c['cancelled']} cancelled (not run).</p>",

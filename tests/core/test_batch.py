@@ -8,11 +8,12 @@ import json
 import math
 import os
 import shutil
+from dataclasses import replace
 
 import numpy as np
 import pytest
 
-from core.errors import ProjectFileError
+from core.errors import InputError, ProjectFileError
 from core.frame import attitude
 from core.geodesy import ProjectedFrame
 from core.project import batch, batch_report, batch_table
@@ -139,6 +140,39 @@ def test_rigorous_enu_frame_by_default(block, tmp_path):
         flat = rpc_io.verify_with_gdal(r.output, p, bk.TERRAIN_M, n_points=400, inverse=False)["max_px"]
         print(f"{p.name}: ENU RPC vs the flat projected truth {flat:.3f} px (the flat frame's cost)")
         assert 0.01 < flat < 20.0
+
+
+def test_terrain_range_from_a_dem_over_each_footprint(block, tmp_path):
+    """Without a height range each photo's comes from the DEM over its footprint (a plane rising
+    100 m west to east: the photos of the first strip see its western part)."""
+    photos, files = block
+    dem = bk.write_dem(str(tmp_path / "dem.tif"), photos)
+    rows, _ = batch_table.read_photo_table(files["table"])
+    settings = _settings(output_folder=str(tmp_path), dem=dem)
+    settings.height_range_m = None
+    result = batch.run_batch(rows[:2], _camera(files), settings)
+    assert result.succeeded == 2, result.failures
+    for r, p in zip(result.results, photos):
+        lo, hi = r.height_range_m
+        assert r.height_source == "DEM over the footprint" and 150.0 <= lo < hi <= 250.0 and hi - lo > 5
+        v = rpc_io.verify_with_gdal(r.output, p, (lo, hi), n_points=400, inverse=False)
+        assert v["max_px"] <= 0.01 and r.gdal_max_px <= 0.01
+    # a DEM that misses the photos fails each row with why; no DEM and no range: the settings say so
+    far = str(tmp_path / "far.tif")
+    from tests.synthetic import frame_scene as sc
+
+    sc.write_geotiff(
+        far, np.full((5, 5), 100.0, np.float32), (100000.0, 20.0, 0.0, 5000000.0, 0.0, -20.0), bk.CRS
+    )
+    (tmp_path / "x").mkdir()
+    out = batch.run_batch(
+        rows[:1], _camera(files), replace(settings, dem=far, output_folder=str(tmp_path / "x"))
+    )
+    (f,) = out.failures
+    assert "no height over this photo's footprint" in f.reason
+    settings.dem = None
+    with pytest.raises(InputError, match="or a DEM"):
+        settings.check()
 
 
 def _fail_for(table_text, tmp_path, photo_dir, convention="opk"):

@@ -5,6 +5,7 @@ its project), and the orthophotos of a batch become one VRT mosaic (Mosaic ortho
 from __future__ import annotations
 
 import glob
+import json
 import os
 import shutil
 
@@ -105,36 +106,27 @@ def test_generate_rpc_vrt_batch_over_a_folder(provider_loaded, project_folder, m
         assert os.path.basename(vrt)[:-4] + ".tif" in [os.path.basename(f) for f in files]
 
 
-def _dem(path, photos):
-    """A DEM (EPSG:32634, 20 m) covering the photos' footprints: a plane rising 100 m to the east."""
-    x0 = min(p.x0 for p in photos) - 1500
-    y0 = max(p.y0 for p in photos) + 1500
-    n = int((max(p.x0 for p in photos) + 1500 - x0) / 20) + 1
-    m = int((y0 - min(p.y0 for p in photos) + 1500) / 20) + 1
-    z = 150.0 + 100.0 * np.tile(np.linspace(0, 1, n), (m, 1))
-    sc.write_geotiff(path, z.astype(np.float32), (x0, 20.0, 0.0, y0, 0.0, -20.0), bk.CRS)
-    return path
-
-
 def test_orthophotos_of_a_batch_become_one_mosaic(provider_loaded, tmp_path):
     """batchrpc → Orthorectify for each VRT (as its batch mode runs it) → Mosaic orthophotos."""
     import processing
 
     photos = bk.build_block(1, 3)
     files = bk.write_block(photos, str(tmp_path / "block"))
-    res = processing.run(
+    dem = bk.write_dem(str(tmp_path / "dem.tif"), photos)
+    res = processing.run(  # the terrain heights from the DEM over each footprint
         "rpcortho:batchrpc",
         {
             "TABLE": files["table"],
             "CAMERA": files["camera"],
             "CRS": bk.CRS,
             "PIXEL_SIZE_UM": bk.PIXEL_UM,
-            "HEIGHT_MIN": 100.0,
-            "HEIGHT_MAX": 300.0,
+            "DEM": dem,
         },
     )
     assert res["SUCCEEDED"] == 3
-    dem = _dem(str(tmp_path / "dem.tif"), photos)
+    doc = json.load(open(res["REPORT_JSON"], encoding="utf-8"))
+    assert {p["height_source"] for p in doc["photos"]} == {"DEM over the footprint"}
+    assert all(150.0 <= p["height_range_m"][0] < p["height_range_m"][1] <= 250.0 for p in doc["photos"])
     orthos = []
     for vrt in res["VRTS"]:
         out = os.path.splitext(vrt)[0] + "_ortho.tif"

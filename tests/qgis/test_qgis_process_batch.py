@@ -14,7 +14,6 @@ from osgeo import gdal
 
 from core.rpc import io as rpc_io
 from scripts.demo import QGIS_PROCESS, qgis_process_env, run_qgis_process
-from tests.qgis.test_batch_mode import _dem
 from tests.synthetic import block as bk
 
 pytestmark = pytest.mark.skipif(not os.path.exists(QGIS_PROCESS), reason="qgis_process.bin is not installed")
@@ -59,7 +58,7 @@ def test_batch_rpc_orthorectify_and_mosaic_from_a_shell(env, tmp_path):
     (f,) = doc["failures"]
     assert (f["line"], f["photo"], f["field"]) == (5, "photos/p09.tif", "convention")
     assert "unknown angle convention 'hpr'" in f["reason"]
-    dem = _dem(str(tmp_path / "dem.tif"), photos)
+    dem = bk.write_dem(str(tmp_path / "dem.tif"), photos)
     orthos = []
     for vrt in vrts:
         o = vrt[:-4] + "_ortho.tif"

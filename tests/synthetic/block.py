@@ -162,6 +162,20 @@ def write_photo(path: str, width: int = WIDTH, height: int = HEIGHT) -> None:
     ds = None
 
 
+def write_dem(path: str, photos) -> str:
+    """A DEM (GeoTIFF, EPSG:32634, 20 m cells, float32) 1.5 km beyond the photos' centres: a plane
+    rising from 150 m to 250 m west to east."""
+    from tests.synthetic.frame_scene import write_geotiff
+
+    x0 = min(p.x0 for p in photos) - 1500
+    y0 = max(p.y0 for p in photos) + 1500
+    n = int((max(p.x0 for p in photos) + 1500 - x0) / 20) + 1
+    m = int((y0 - min(p.y0 for p in photos) + 1500) / 20) + 1
+    z = 150.0 + 100.0 * np.tile(np.linspace(0, 1, n), (m, 1))
+    write_geotiff(path, z.astype(np.float32), (x0, 20.0, 0.0, y0, 0.0, -20.0), CRS)
+    return path
+
+
 def write_block(photos, folder: str, ypr_every: int = 4) -> dict:
     """Photos (photos/<name>.tif), camera.json and photos.csv (photo,x,y,z,omega,phi,kappa,
     yaw,pitch,roll,convention: every `ypr_every`-th row in the ypr convention, the others opk)
@@ -194,5 +208,6 @@ __all__ = [
     "build_block",
     "camera_json",
     "write_block",
+    "write_dem",
     "write_photo",
 ]
