@@ -246,16 +246,15 @@ def _cell_features(ref: GeoRaster, bounds, opt: MatchOptions, gsd: float, progre
             strength = corner_strength(filled, h / 2, scale=1.0)  # DN²/px²: comparable between cells
             bad = ndimage.binary_dilation(nan, iterations=h + 1) if nan.any() else nan
             strength[bad] = -np.inf
-            strength[: h + 1], strength[-h - 1 :], strength[:, : h + 1], strength[:, -h - 1 :] = (
-                -np.inf,
-            ) * 4
+            xs = gt[0] + (np.arange(arr.shape[1]) + 0.5) * gt[1]
+            ys = gt[3] + (np.arange(arr.shape[0]) + 0.5) * gt[5]
+            inside = np.outer((ys >= cy0) & (ys < cy1), (xs >= cx0) & (xs < cx1))
+            inside[: h + 1], inside[-h - 1 :], inside[:, : h + 1], inside[:, -h - 1 :] = (False,) * 4
+            strength[~inside] = -np.inf  # the cell's own points, each with a whole template
             k, l = np.unravel_index(np.argmax(strength), strength.shape)
             if not np.isfinite(strength[k, l]):
                 continue
-            x = gt[0] + (l + 0.5) * gt[1]
-            y = gt[3] + (k + 0.5) * gt[5]
-            if not (cx0 <= x < cx1 and cy0 <= y < cy1):
-                continue
+            x, y = float(xs[l]), float(ys[k])
             out.append(
                 _Feature(x, y, arr[k - h : k + h + 1, l - h : l + h + 1].copy(), float(strength[k, l]))
             )
