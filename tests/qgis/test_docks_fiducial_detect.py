@@ -107,3 +107,16 @@ def test_snap_on_click_places_the_mark_at_its_centre(make_docks, scan_file):
     fid.select_mark(k)
     fid._on_pick(c + 7.0, -r)
     assert session.fiducials[k][0] == pytest.approx(c + 7.0, abs=1e-6)
+
+
+def test_detect_marks_can_be_cancelled(make_docks, scan_file, qgis_app):
+    session, stack, fid, _gcp = make_docks()
+    scan, path, camera = scan_file
+    assert fid.open_scan(path)
+    assert fid.load_camera(camera)
+    before = stack.count()
+    assert fid.detect_marks()
+    fid._detect_task.cancel()
+    _wait(fid, qgis_app)
+    assert session.fiducials == {} and stack.count() == before
+    assert "cancelled" in fid.overviewLabel.text() and fid.detectButton.isEnabled()
