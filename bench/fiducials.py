@@ -80,8 +80,14 @@ def detection_statistics(n: int, first_seed: int = 1000, snap: bool = True) -> N
                 snap_errors.append(math.hypot(res.col - c, res.row - r))
             else:
                 snap_refused += 1
-        if (seed - first_seed + 1) % 20 == 0:
-            print(f"  {seed - first_seed + 1} scans …", flush=True)
+        if (seed - first_seed + 1) % 10 == 0:
+            e = np.array(errors)
+            print(
+                f"  {seed - first_seed + 1} scans: {found}/{total} undamaged found, RMS "
+                f"{math.sqrt(np.mean(e**2)):.3f} px, max {e.max():.3f} px, unflagged > 1 px {bad}, "
+                f"wrong ids {wrong_id}, damaged {damaged} (flagged {damaged_flagged})",
+                flush=True,
+            )
     e, s = np.array(errors), np.array(snap_errors or [float("nan")])
     print(
         f"detection over {n} scans: {found}/{total} undamaged marks found ({100 * found / total:.2f} %), "

@@ -99,6 +99,7 @@ def _detection_statistics(seeds):
     return found, total, rms, bad_unflagged, id_errors, damaged_ok
 
 
+@pytest.mark.slow
 def test_detection_on_synthetic_scans():
     """24 scans (the 200-scan figure: bench/fiducials.py): every camera kind, the 8
     orientations, damage; undamaged marks found, sub-pixel, no unflagged error > 1 px."""
@@ -126,6 +127,7 @@ def test_damaged_mark_flagged_not_guessed(damage):
             assert m.ok, m
 
 
+@pytest.mark.slow
 def test_orientation_found_for_an_asymmetric_camera():
     """rc_asym: no turn or mirroring maps its mark kinds onto themselves — every one of
     the 8 orientations gives the right ids, not ambiguous."""

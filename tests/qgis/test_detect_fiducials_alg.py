@@ -46,6 +46,7 @@ def test_registered_with_help_on_every_parameter(provider_loaded):
     assert not missing, missing
 
 
+@pytest.mark.slow
 def test_batch_of_50_scans(provider_loaded, scan_folder):
     """One run over the folder: a project per scan with its marks (RMS ≤ 0.15 px against the
     truth on these coarse 80 µm scans, no written mark off by 1 px), the summary table one row
