@@ -1280,7 +1280,7 @@
     </message>
     <message>
         <source>GCP CRS</source>
-        <translation>Pontok KR</translation>
+        <translation>Pontok koordináta-rendszere</translation>
     </message>
     <message>
         <source>Report written: {path}</source>
@@ -1423,7 +1423,7 @@
     </message>
     <message>
         <source>GCP CRS</source>
-        <translation>Pontok KR</translation>
+        <translation>Pontok koordináta-rendszere</translation>
     </message>
     <message>
         <source>The coordinate reference system of the GCPs' X, Y (the project's object CRS)</source>
@@ -1621,7 +1621,7 @@
     </message>
     <message>
         <source>As given, the DEM's datum (consistent)</source>
-        <translation>Ahogy megadták, a DEM dátumában (konzisztens)</translation>
+        <translation>A DEM dátumában (konzisztens)</translation>
     </message>
     <message>
         <source>Atmospheric refraction</source>
@@ -1681,7 +1681,7 @@
     </message>
     <message>
         <source>Highest terrain height (m)</source>
-        <translation>Legmagasabb terepmagasság (m)</translation>
+        <translation>Max. terepmagasság (m)</translation>
     </message>
     <message>
         <source>Include lens distortion</source>
@@ -1689,7 +1689,7 @@
     </message>
     <message>
         <source>Lowest terrain height (m)</source>
-        <translation>Legalacsonyabb terepmagasság (m)</translation>
+        <translation>Min. terepmagasság (m)</translation>
     </message>
     <message>
         <source>Model the camera's calibrated radial distortion.</source>
@@ -1724,8 +1724,8 @@
         <translation>Elkészült felvételek</translation>
     </message>
     <message>
-        <source>Pixel size of the digital camera (µm)</source>
-        <translation>A digitális kamera pixelmérete (µm)</translation>
+        <source>Digital camera pixel size (µm)</source>
+        <translation>Digitális pixelméret (µm)</translation>
     </message>
     <message>
         <source>Polynomial order of the RPC (3 = full RPC00B).</source>
@@ -1772,8 +1772,8 @@
         <translation>sikertelen; jelentés: </translation>
     </message>
     <message>
-        <source>omega, phi, kappa (R = Rω·Rφ·Rκ, camera to ground)</source>
-        <translation>omega, phi, kappa (R = Rω·Rφ·Rκ, kamerából terepre)</translation>
+        <source>ω, φ, κ (Rω·Rφ·Rκ, camera to ground)</source>
+        <translation>ω, φ, κ (Rω·Rφ·Rκ, kamerából terepre)</translation>
     </message>
     <message>
         <source>omega, phi, kappa: the photogrammetric angles in the projected grid. yaw, pitch, roll: aerospace angles of the aircraft (yaw clockwise from true north, pitch nose up, roll right wing down), camera looking down with its image top forward; the meridian convergence is applied. A row's convention column overrides this.</source>
@@ -1792,8 +1792,8 @@
         <translation>sikeres, </translation>
     </message>
     <message>
-        <source>yaw, pitch, roll (GNSS/IMU; image top forward)</source>
-        <translation>yaw, pitch, roll (GNSS/IMU; a kép teteje előre)</translation>
+        <source>yaw, pitch, roll (GNSS/IMU)</source>
+        <translation>yaw, pitch, roll (GNSS/IMU)</translation>
     </message>
 </context>
 <context>
@@ -1899,7 +1899,7 @@
     </message>
     <message>
         <source>DEM for missing heights</source>
-        <translation>DEM a hiányzó magasságokhoz</translation>
+        <translation>DEM hiányzó magasságokhoz</translation>
     </message>
     <message>
         <source>Default: &lt;name&gt;_refined.vrt beside the image.</source>
@@ -1935,7 +1935,7 @@
     </message>
     <message>
         <source>GCP CRS</source>
-        <translation>Illesztőpontok koordináta-rendszere</translation>
+        <translation>Pontok koordináta-rendszere</translation>
     </message>
     <message>
         <source>GCP feature </source>
@@ -1943,7 +1943,7 @@
     </message>
     <message>
         <source>GCP file (.csv or .points)</source>
-        <translation>Illesztőpontfájl (.csv vagy .points)</translation>
+        <translation>Pontfájl (.csv vagy .points)</translation>
     </message>
     <message>
         <source>GCP heights are</source>
@@ -1963,7 +1963,7 @@
     </message>
     <message>
         <source>Geoid (grid or vertical CRS)</source>
-        <translation>Geoid (rács vagy magassági rendszer)</translation>
+        <translation>Geoid (rács vagy EPSG-kód)</translation>
     </message>
     <message>
         <source>Give the GCPs either as a file or as a layer, not both.</source>
@@ -2055,7 +2055,7 @@
     </message>
     <message>
         <source>Refined RPC raster (VRT)</source>
-        <translation>Finomított RPC-s raszter (VRT)</translation>
+        <translation>Finomított RPC-raszter (VRT)</translation>
     </message>
     <message>
         <source>Replace &lt;name&gt;_refined.vrt if it exists (never the input).</source>
@@ -2328,8 +2328,8 @@
         <translation>: a projekt egy másik fájlhoz tartozik, vagy a kép egy torzított nézetén mentették (a jelei is hibásak lehetnek). Nyissa meg a képet a Keretjelek panelen (a méretet a fájlból veszi), és ellenőrizze a jeleket.</translation>
     </message>
     <message>
-        <source>Orientation project (.rpcortho.json)</source>
-        <translation>Tájékozási projekt (.rpcortho.json)</translation>
+        <source>Project (.rpcortho.json)</source>
+        <translation>Projekt (.rpcortho.json)</translation>
     </message>
     <message>
         <source>Raw scan (without project)</source>
@@ -2344,12 +2344,12 @@
         <translation>Keretjel-mérések (CSV)</translation>
     </message>
     <message>
-        <source>Ground control points (.points or CSV)</source>
-        <translation>Illesztőpontok (.points vagy CSV)</translation>
+        <source>GCPs (.points or CSV)</source>
+        <translation>Illesztőpontok (.points/CSV)</translation>
     </message>
     <message>
-        <source>GCP coordinate reference system</source>
-        <translation>Az illesztőpontok koordináta-rendszere</translation>
+        <source>CRS of the GCPs</source>
+        <translation>Pontok koordináta-rendszere</translation>
     </message>
     <message>
         <source>RPC method</source>
@@ -2369,15 +2369,15 @@
     </message>
     <message>
         <source>DEM (GCP heights, height range)</source>
-        <translation>DEM (illesztőpont-magasságok, magassági tartomány)</translation>
+        <translation>DEM (magasság, tartomány)</translation>
     </message>
     <message>
         <source>Lowest terrain height (m)</source>
-        <translation>Legalacsonyabb terepmagasság (m)</translation>
+        <translation>Min. terepmagasság (m)</translation>
     </message>
     <message>
         <source>Highest terrain height (m)</source>
-        <translation>Legmagasabb terepmagasság (m)</translation>
+        <translation>Max. terepmagasság (m)</translation>
     </message>
     <message>
         <source>RPC output format</source>
@@ -2504,12 +2504,12 @@
         <translation>Terepfüggetlen illesztés (ajánlott)</translation>
     </message>
     <message>
-        <source>Closed form (published method, first order)</source>
-        <translation>Zárt alak (publikált módszer, elsőfokú)</translation>
+        <source>Closed form (published, first order)</source>
+        <translation>Zárt alak (publikált, elsőfokú)</translation>
     </message>
     <message>
         <source>GCPs only (no camera model)</source>
-        <translation>Csak illesztőpontok (kameramodell nélkül)</translation>
+        <translation>Csak pontokból (kameramodell nélkül)</translation>
     </message>
     <message>
         <source>VRT beside the scan (recommended)</source>
@@ -2717,8 +2717,8 @@
         <translation>Belső áttekintő képek (átlag) a gyors megjelenítéshez.</translation>
     </message>
     <message>
-        <source>−1 (default): the DEM grid (exact transform at nodes on the DEM cell lines, bilinear between them) when the DEM is a north-up grid in the target CRS, else the largest gdalwarp -et of 0.05, 0.035, 0.025, … whose measured deviation from the exact transform is within 0.05 px on the sampled rows. ≥ 0: gdalwarp -et in pixels of the input image (0 = exact, slow).</source>
-        <translation>−1 (alapértelmezés): a DEM rácsa (pontos transzformáció a DEM cellavonalain fekvő csomópontokban, köztük bilineáris), ha a DEM északra tájolt rács a cél-koordinátarendszerben, különben a 0,05, 0,035, 0,025, … közül a legnagyobb gdalwarp -et, amelynek mért eltérése a pontos transzformációtól a mintavett sorokon 0,05 px-en belül van. ≥ 0: gdalwarp -et a bemeneti kép pixelében (0 = pontos, lassú).</translation>
+        <source>−1 (default): with near resampling, the exact transform at every output pixel, for a DEM in any CRS; else the DEM grid (exact transform at nodes on the DEM cell lines, bilinear between them) when the DEM is a north-up grid in the target CRS, else the largest gdalwarp -et of 0.05, 0.035, 0.025, … whose measured deviation from the exact transform is within 0.05 px on the sampled rows. ≥ 0: gdalwarp -et in pixels of the input image (0 = exact, slow).</source>
+        <translation>−1 (alapértelmezés): legközelebbi szomszéd mintavételezéssel a pontos transzformáció minden kimeneti pixelben, bármilyen koordináta-rendszerű DEM-mel; különben a DEM rácsa (pontos transzformáció a DEM cellavonalain fekvő csomópontokban, köztük bilineáris), ha a DEM északra tájolt rács a cél-koordinátarendszerben, különben a 0,05, 0,035, 0,025, … közül a legnagyobb gdalwarp -et, amelynek mért eltérése a pontos transzformációtól a mintavett sorokon 0,05 px-en belül van. ≥ 0: gdalwarp -et a bemeneti kép pixelében (0 = pontos, lassú).</translation>
     </message>
     <message>
         <source>With an explicit approximation error threshold the deviation from the exact transform is measured; above 0.05 px the run fails and nothing is written, unless this is checked.</source>
@@ -2754,7 +2754,7 @@
     </message>
     <message>
         <source>DEM heights (ellipsoidal mode)</source>
-        <translation>DEM-magasságok (ellipszoidi mód)</translation>
+        <translation>DEM-magasság (ellipszoidi)</translation>
     </message>
     <message>
         <source>Geoid of the DEM</source>
@@ -2773,8 +2773,8 @@
         <translation>Cél koordináta-rendszer</translation>
     </message>
     <message>
-        <source>Resolution (target CRS units, 0 = GSD estimate)</source>
-        <translation>Felbontás (a cél-koordinátarendszer egységeiben, 0 = becsült terepi pixelméret)</translation>
+        <source>Resolution (target CRS units, 0 = GSD)</source>
+        <translation>Felbontás (0 = becsült terepi pixelméret)</translation>
     </message>
     <message>
         <source>Resampling</source>
@@ -2910,7 +2910,7 @@
     </message>
     <message>
         <source>Auto (as recorded in the RPC VRT)</source>
-        <translation>Automatikus (ahogy az RPC VRT rögzíti)</translation>
+        <translation>Auto (ahogy az RPC VRT rögzíti)</translation>
     </message>
     <message>
         <source>Consistent datum</source>
@@ -2922,7 +2922,7 @@
     </message>
     <message>
         <source>Auto (the DEM's CRS, else the project)</source>
-        <translation>Automatikus (a DEM koordináta-rendszere, különben a projekt)</translation>
+        <translation>Auto (a DEM rendszere, vagy a projekt)</translation>
     </message>
     <message>
         <source>Ellipsoidal</source>
@@ -2943,6 +2943,10 @@
     <message>
         <source>Nothing was written (check ACCEPT_DEVIATION to write it all the same).</source>
         <translation>Semmi sem íródott ki (jelölje be az ACCEPT_DEVIATION-t, ha mégis ki kell írni).</translation>
+    </message>
+    <message>
+        <source>exact position at every pixel (nodes every {s} px, the DEM at every pixel)</source>
+        <translation>pontos hely minden pixelben (csomópontok {s} px-enként, a DEM minden pixelben)</translation>
     </message>
     <message>
         <source>DEM grid of {n} exact nodes every {s:.2f} px</source>
@@ -3029,11 +3033,11 @@
     </message>
     <message>
         <source>Lowest terrain height (m)</source>
-        <translation>Legalacsonyabb terepmagasság (m)</translation>
+        <translation>Min. terepmagasság (m)</translation>
     </message>
     <message>
         <source>Highest terrain height (m)</source>
-        <translation>Legmagasabb terepmagasság (m)</translation>
+        <translation>Max. terepmagasság (m)</translation>
     </message>
     <message>
         <source>RPC order</source>

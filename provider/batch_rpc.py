@@ -126,8 +126,8 @@ class BatchRpcAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
                 self.ANGLES,
                 tr("Angle convention"),
                 options=[
-                    tr("omega, phi, kappa (R = Rω·Rφ·Rκ, camera to ground)"),
-                    tr("yaw, pitch, roll (GNSS/IMU; image top forward)"),
+                    tr("ω, φ, κ (Rω·Rφ·Rκ, camera to ground)"),
+                    tr("yaw, pitch, roll (GNSS/IMU)"),
                     tr("phi, omega, kappa (R = Rφ·Rω·Rκ)"),
                 ],
                 defaultValue=0,
@@ -155,7 +155,7 @@ class BatchRpcAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
         add(
             QgsProcessingParameterNumber(
                 self.PIXEL_SIZE_UM,
-                tr("Pixel size of the digital camera (µm)"),
+                tr("Digital camera pixel size (µm)"),
                 type=QgsProcessingParameterNumber.Double,
                 minValue=0.0,
                 optional=True,

@@ -210,7 +210,7 @@ class GenerateRpcVrtAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
 
         add(
             QgsProcessingParameterFile(
-                self.PROJECT, tr("Orientation project (.rpcortho.json)"), extension="json", optional=True
+                self.PROJECT, tr("Project (.rpcortho.json)"), extension="json", optional=True
             ),
             tr(
                 "The orientation project saved by the plugin (camera, fiducials, GCPs, settings). "
@@ -238,16 +238,14 @@ class GenerateRpcVrtAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
             ),
         )
         add(
-            QgsProcessingParameterFile(
-                self.GCPS, tr("Ground control points (.points or CSV)"), optional=True
-            ),
+            QgsProcessingParameterFile(self.GCPS, tr("GCPs (.points or CSV)"), optional=True),
             tr(
                 "QGIS Georeferencer .points file (sourceY = −row) or CSV id,col,row,x,y,z[,check]; "
                 "points flagged check are reported but not adjusted."
             ),
         )
         add(
-            QgsProcessingParameterCrs(self.GCP_CRS, tr("GCP coordinate reference system"), optional=True),
+            QgsProcessingParameterCrs(self.GCP_CRS, tr("CRS of the GCPs"), optional=True),
             tr("Projected CRS of the GCP coordinates when building a project from files (metres)."),
         )
         add(
@@ -256,7 +254,7 @@ class GenerateRpcVrtAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
                 tr("RPC method"),
                 options=[
                     tr("Terrain-independent fit (recommended)"),
-                    tr("Closed form (published method, first order)"),
+                    tr("Closed form (published, first order)"),
                     tr("GCPs only (no camera model)"),
                 ],
                 defaultValue=0,

@@ -303,7 +303,7 @@ class OrthorectifyAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
         self._add(
             QgsProcessingParameterNumber(
                 self.RESOLUTION,
-                tr("Resolution (target CRS units, 0 = GSD estimate)"),
+                tr("Resolution (target CRS units, 0 = GSD)"),
                 type=QgsProcessingParameterNumber.Double,
                 defaultValue=0.0,
                 minValue=0.0,

@@ -1,0 +1,136 @@
+"""The Processing dialogs of every algorithm, in English and Hungarian, clip no text (issue 16).
+
+QGIS's own algorithm dialog (processing.gui.AlgorithmDialog, as the Toolbox and the plugin's
+menu open it) is built for each algorithm of the provider at its default size (688 × 523 px, it
+fits a 1366 × 768 screen), the advanced parameters expanded, under the locale's translations
+(the plugin's .qm; QGIS's own qgis_hu.qm too when installed, as a Hungarian QGIS loads it).
+Then no button (check boxes of the boolean parameters, the dialog's buttons), one-line label or
+combo box is narrower than its text (tests/qgis/laptop.py clipped_texts), and every option of
+every enum parameter fits its combo box (the user may pick any of them); and each text of ours
+(a parameter's label with QGIS's "[optional]", a check box, every enum option) is whole inside
+the parameters pane as it opens (394 px beside the help, 376 px inside its scroll bar) — no
+horizontal scrolling to read a label. (QGIS's own widgets are QGIS's: the CRS selector and "Open
+output file after running algorithm" are wider than the pane in Hungarian.)
+"""
+
+from __future__ import annotations
+
+import os
+
+import pytest
+from qgis.core import QgsProcessingParameterEnum
+from qgis.PyQt.QtCore import QCoreApplication, QEvent, QPoint, QSettings, QTranslator
+from qgis.PyQt.QtWidgets import QCheckBox, QComboBox, QLabel, QScrollArea
+
+from tests.qgis.laptop import COMBO_CHROME_PX, SCREEN, clipped_texts, settle
+
+QGIS_HU_QM = "/usr/share/qgis/i18n/qgis_hu.qm"
+
+
+@pytest.fixture(params=["en", "hu"])
+def dialogs_locale(request, qgis_iface, qgis_processing):
+    """The plugin loaded under the locale (its translator installed by classFactory), its
+    provider registered; QGIS's Hungarian translation too under hu when it is installed."""
+    s = QSettings()
+    old = s.value("locale/userLocale", None)
+    s.setValue("locale/userLocale", "hu_HU" if request.param == "hu" else "en_US")
+    qgis_tr = None
+    if request.param == "hu" and os.path.exists(QGIS_HU_QM):
+        qgis_tr = QTranslator()
+        if qgis_tr.load(QGIS_HU_QM):
+            QCoreApplication.installTranslator(qgis_tr)
+    import rpc_ortho
+
+    plugin = rpc_ortho.classFactory(qgis_iface)
+    plugin.initProcessing()
+    # pytest-qgis's iface answers browserModel() with a MagicMock; the dialog needs a real one
+    from qgis.gui import QgsBrowserGuiModel
+
+    model = QgsBrowserGuiModel()
+    old_browser = qgis_iface.browserModel
+    qgis_iface.browserModel = lambda: model
+    yield request.param, plugin
+    qgis_iface.browserModel = old_browser
+    plugin.unload()
+    if qgis_tr is not None:
+        QCoreApplication.removeTranslator(qgis_tr)
+    if old is None:
+        s.remove("locale/userLocale")
+    else:
+        s.setValue("locale/userLocale", old)
+
+
+def _enum_option_overflows(dlg, alg) -> list[str]:
+    """Options of the algorithm's enum parameters wider than the combo box that shows them."""
+    enums = [
+        set(p.options()) for p in alg.parameterDefinitions() if isinstance(p, QgsProcessingParameterEnum)
+    ]
+    out = []
+    for combo in dlg.findChildren(QComboBox):
+        if not combo.isVisible():
+            continue
+        items = [combo.itemText(i) for i in range(combo.count())]
+        if not items or not any(set(items) <= e for e in enums):
+            continue  # not one of ours (a CRS, a layer list)
+        for text in items:
+            need = combo.fontMetrics().horizontalAdvance(text) + COMBO_CHROME_PX
+            if need > combo.width():
+                out.append(f'option "{text}" needs {need} px, combo {combo.width()} px')
+    return out
+
+
+def _ours_beyond_the_pane(dlg, alg) -> list[str]:
+    """Texts of ours (labels, check boxes, enum options) that do not fit the visible width of the
+    parameters pane: the widget's left edge in the pane + the width its text needs."""
+    pane = [a for a in dlg.findChildren(QScrollArea) if a.isVisible() and a.widget() is not None][-1]
+    view = pane.viewport().width()
+    params = [p for p in alg.parameterDefinitions() if not p.flags() & p.FlagHidden]
+    descriptions = {p.description() for p in params}
+    enums = [set(p.options()) for p in params if isinstance(p, QgsProcessingParameterEnum)]
+    out = []
+    for w in pane.widget().findChildren(QLabel) + pane.widget().findChildren(QCheckBox):
+        if not w.isVisible() or not any(w.text().startswith(d) for d in descriptions if d):
+            continue
+        need = w.sizeHint().width() if isinstance(w, QCheckBox) else w.minimumSizeHint().width()
+        left = w.mapTo(pane.widget(), QPoint(0, 0)).x()
+        if left + need > view:
+            out.append(f'"{w.text()}" needs {left} + {need} px, pane {view} px')
+    for combo in pane.widget().findChildren(QComboBox):
+        items = [combo.itemText(i) for i in range(combo.count())]
+        if not combo.isVisible() or not items or not any(set(items) <= e for e in enums):
+            continue
+        left = combo.mapTo(pane.widget(), QPoint(0, 0)).x()
+        for text in items:
+            need = combo.fontMetrics().horizontalAdvance(text) + COMBO_CHROME_PX
+            if left + need > view:
+                out.append(f'option "{text}" needs {left} + {need} px, pane {view} px')
+    return out
+
+
+def test_no_text_is_clipped_in_any_algorithm_dialog(dialogs_locale):
+    from processing.gui.AlgorithmDialog import AlgorithmDialog
+    from qgis.gui import QgsCollapsibleGroupBoxBasic
+
+    lang, plugin = dialogs_locale
+    algs = plugin.provider.algorithms()
+    assert len(algs) >= 8
+    names = {a.displayName() for a in algs}
+    assert ("RPC VRT készítése" if lang == "hu" else "Generate RPC VRT") in names  # the locale took
+    problems = {}
+    for alg in algs:
+        dlg = AlgorithmDialog(alg.create(), parent=None)
+        try:
+            dlg.show()
+            settle()
+            assert dlg.width() <= SCREEN[0] and dlg.height() <= SCREEN[1]
+            for group in dlg.findChildren(QgsCollapsibleGroupBoxBasic):
+                group.setCollapsed(False)  # the advanced parameters
+            settle()
+            found = clipped_texts(dlg) + _enum_option_overflows(dlg, alg) + _ours_beyond_the_pane(dlg, alg)
+            if found:
+                problems[alg.id()] = found
+        finally:
+            dlg.close()
+            dlg.deleteLater()
+            QCoreApplication.sendPostedEvents(None, QEvent.DeferredDelete)
+    assert not problems, "\n".join(f"{k}: {x}" for k, v in problems.items() for x in v)
