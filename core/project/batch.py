@@ -307,7 +307,7 @@ def _field_of(exc: Exception, stage: str) -> str | None:
         return "photo"
     if "fiducial" in text:
         return "fiducials"
-    if "camera is not above the terrain" in text or "flying height" in text.lower():
+    if "camera above the terrain" in text or "flying height" in text.lower():
         return "z"
     return None
 

@@ -175,6 +175,19 @@ def test_terrain_range_from_a_dem_over_each_footprint(block, tmp_path):
         settings.check()
 
 
+def test_a_camera_below_the_terrain_fails_its_row_naming_z(block, tmp_path):
+    photos, files = block
+    p = photos[0]
+    table = tmp_path / "t.csv"
+    photo = os.path.join(files["folder"], "photos", "p01.tif")
+    table.write_text(f"photo,x,y,z,omega,phi,kappa\n{photo},{p.x0},{p.y0},120,0,0,0\n", encoding="utf-8")
+    rows, _ = batch_table.read_photo_table(str(table))
+    result = batch.run_batch(rows, _camera(files), _settings(output_folder=str(tmp_path), refraction=True))
+    (f,) = result.failures
+    assert (f.line, f.field, f.stage) == (2, "z", "orientation") and "above the terrain" in f.reason
+    assert not os.path.exists(tmp_path / "p01.vrt")
+
+
 def _fail_for(table_text, tmp_path, photo_dir, convention="opk"):
     path = tmp_path / "t.csv"
     path.write_text(table_text, encoding="utf-8")
