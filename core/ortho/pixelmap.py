@@ -100,6 +100,7 @@ class PixelMap:
     source_size: tuple[int, int]
     heights: int = PIXEL_MAP_HEIGHTS
     kinked: np.ndarray | None = None  # (ny − 1, nx − 1) bool: a DEM kink (or no DEM) in the cell
+    off_dem: np.ndarray | None = None  # (ny − 1, nx − 1) bool: a node of the cell is off the DEM
     checks: dict = field(default_factory=dict)  # what was measured when built
 
     @property
@@ -144,10 +145,14 @@ class PixelMap:
         ty = (ay - jy - j0)[:, None]
         return along[jy] + ty * (along[jy + 1] - along[jy])
 
-    def _exact(self, ys: np.ndarray, xs: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def _exact(
+        self, ys: np.ndarray, xs: np.ndarray, check_dem: bool = True
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
         """:meth:`coords` where a lattice cell holds a kink of the DEM (or a node off it): F̂ +
         ∂F/∂h·(h − ĥ), h GDAL's bilinear DEM at every pixel of rows ``ys`` × columns ``xs``
-        (pixel indices; the rows between the same two node rows)."""
+        (pixel indices; the rows between the same two node rows).  ``check_dem=False``: every
+        node of these cells is on the DEM, so is every pixel (a convex combination of them), and
+        the validity returned is None."""
         s = self.step_px
         j = min(int(ys[0]) // s, self.ny - 2)
         ty = (ys / s - j)[None, :, None]
@@ -166,10 +171,12 @@ class PixelMap:
         u -= 0.5
         v -= 0.5
         rows_d, cols_d = self.dem.shape
-        ok = (u >= 0) & (v >= 0) & (u < cols_d - 1) & (v < rows_d - 1)
-        if not ok.all():
-            u[~ok] = 0.0
-            v[~ok] = 0.0
+        ok = None
+        if check_dem:
+            ok = (u >= 0) & (v >= 0) & (u < cols_d - 1) & (v < rows_d - 1)
+            if not ok.all():
+                u[~ok] = 0.0
+                v[~ok] = 0.0
         iu = u.astype(np.int64)  # ⌊u⌋, u ≥ 0
         iv = v.astype(np.int64)
         u -= iu
@@ -216,7 +223,10 @@ class PixelMap:
                 continue
             rows = np.flatnonzero(cell_y == j)
             at = (slice(int(rows[0]), int(rows[-1]) + 1), np.flatnonzero(sel))
-            col[at], row[at], ok[at] = self._exact(ys_all[rows], xs[sel])
+            check = bool(self.off_dem[j, cell_x[sel]].any())
+            col[at], row[at], valid = self._exact(ys_all[rows], xs[sel], check)
+            if valid is not None:
+                ok[at] = valid
         return col, row, ok
 
     def coords_at(self, xs: np.ndarray, y: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -228,7 +238,7 @@ class PixelMap:
         kinked = self.kinked[cy, np.minimum(xs // self.step_px, self.nx - 2)]
         if kinked.any():
             c, r, o = self._exact(ya, xs[kinked])
-            col[kinked], row[kinked], ok[kinked] = c[0], r[0], o[0]
+            col[kinked], row[kinked], ok[kinked] = c[0], r[0], o[0]  # checked: the same validity
         return col, row, ok
 
     @property
@@ -403,6 +413,8 @@ def build_pixel_map(
         h=np.where(np.isfinite(node_h), node_h, centre).reshape(ny, nx),
     )
     pm.kinked = _kinked_cells(pm, node_h, ok)
+    off = ~np.isfinite(node_h).reshape(ny, nx)
+    pm.off_dem = off[:-1, :-1] | off[:-1, 1:] | off[1:, :-1] | off[1:, 1:]
     _planning_tick(0.75, "the per-pixel map")
     pm.checks = _cell_centre_check(plan, src_ds, pm)
     return pm
