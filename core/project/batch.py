@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import copy
 import os
+import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
 
@@ -109,6 +110,7 @@ class PhotoResult:
     frame: str  # the solution's frame label
     height_range_m: tuple[float, float]  # the terrain range the RPC was fitted over
     height_source: str  # "given" | "DEM over the footprint"
+    seconds: float  # wall time of the photo (orientation, fit, VRT, GDAL check)
     width_px: int
     height_px: int
     warnings: list[str] = field(default_factory=list)
@@ -261,6 +263,7 @@ def process_row(row: PhotoRow, out: str, camera, settings: BatchSettings) -> Pho
 
     stage = "orientation"
     written = None
+    start = time.perf_counter()
     try:
         if not os.path.isfile(row.path):
             raise InputError(f"the photo file does not exist: {row.path}")
@@ -294,6 +297,7 @@ def process_row(row: PhotoRow, out: str, camera, settings: BatchSettings) -> Pho
         frame=type(solution.frame).__name__,
         height_range_m=hr,
         height_source=source,
+        seconds=time.perf_counter() - start,
         width_px=width,
         height_px=height,
         warnings=list(dict.fromkeys(notes + [str(w) for w in fit.warnings] + list(solution.warnings))),

@@ -5,11 +5,12 @@ JSON layout (``"format": "rpc_ortho.batch_report"``, version 1; units in the key
     {"format", "version", "table", "camera", "crs", "heights", "angle_convention",
      "height_range_m": [lo, hi] | null (from the DEM), "dem", "rpc_order", "frame", "refraction",
      "use_distortion", "pixel_size_um",
-     "counts": {"rows", "succeeded", "failed", "cancelled"},
+     "counts": {"rows", "succeeded", "failed", "cancelled"}, "seconds" (the photos written),
      "photos": [{"line", "photo", "status": "ok" | "failed" | "cancelled", "output",
                  "check_grid_rms_px", "check_grid_max_px", "gdal_max_px", "gdal_points",
                  "convention", "angles_deg": [3 values as given], "frame",
                  "height_range_m": [lo, hi], "height_source": "given" | "DEM over the footprint",
+                 "seconds" (wall time of the photo),
                  "width_px", "height_px", "warnings",
                  "stage", "field", "reason"}],          # the last three for failures
      "failures": [{"line", "photo", "stage", "field", "reason", "message"}]}
@@ -52,6 +53,7 @@ def summary_report(
                 "frame": r.frame,
                 "height_range_m": [float(v) for v in r.height_range_m],
                 "height_source": r.height_source,
+                "seconds": r.seconds,
                 "width_px": r.width_px,
                 "height_px": r.height_px,
                 "warnings": list(r.warnings),
@@ -105,6 +107,7 @@ def summary_report(
             "failed": result.failed,
             "cancelled": cancelled,
         },
+        "seconds": sum(r.seconds for r in result.results),
         "photos": photos,
         "failures": failures,
     }
@@ -148,7 +151,8 @@ def render_batch_html(report: dict) -> str:
         f"{terrain}; RPC order {report['rpc_order']}; "
         f"refraction {'on' if report['refraction'] else 'off'}</p>",
         f"<p id='counts'>{c['rows']} photos: <b>{c['succeeded']} succeeded</b>, "
-        f"<b>{c['failed']} failed</b>, {c['cancelled']} cancelled (not run).</p>",
+        f"<b>{c['failed']} failed</b>, {c['cancelled']} cancelled (not run); "
+        f"{report['seconds']:.1f} s for the photos written.</p>",
         "<table><tr><th>line</th><th>photo</th><th>status</th><th>VRT / reason</th>"
         "<th>check grid max (px)</th><th>GDAL vs rigorous max (px)</th>"
         "<th>angles (°, as given)</th></tr>",

@@ -94,6 +94,8 @@ def test_twenty_photo_batch_matches_the_truth_through_gdal(block, tmp_path):
     batch_report.write_batch_report(rep, jpath, hpath)
     doc = json.load(open(jpath, encoding="utf-8"))
     assert doc["counts"] == {"rows": 21, "succeeded": 20, "failed": 1, "cancelled": 0}
+    assert doc["seconds"] == pytest.approx(sum(p["seconds"] for p in doc["photos"] if p["status"] == "ok"))
+    print(f"{doc['seconds'] / 20:.2f} s per photo (orientation, RPC fit, VRT, GDAL check)")
     assert [p["line"] for p in doc["photos"]] == list(range(2, 23))
     assert doc["photos"][-1]["status"] == "failed" and doc["photos"][-1]["field"] == "kappa"
     assert doc["failures"][0]["message"].startswith("line 22 (photo ")
