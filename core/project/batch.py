@@ -345,6 +345,9 @@ def run_batch(
         except OrientationError as exc:
             stage = getattr(exc, "stage", "orientation")
             failed.append(RowFailure(row.line, row.photo, _field_of(exc, stage), str(exc), stage))
+        except OSError as exc:  # the photo's files (read, write): this row, not the batch
+            reason = f"{exc.strerror or exc}" + (f": {exc.filename}" if exc.filename else "")
+            failed.append(RowFailure(row.line, row.photo, None, reason, "rpc"))
     if progress is not None and not cancelled:
         progress(len(accepted), len(accepted), "")
     failed.sort(key=lambda f: f.line)

@@ -190,6 +190,27 @@ def test_a_camera_below_the_terrain_fails_its_row_naming_z(block, tmp_path):
     assert not os.path.exists(tmp_path / "p01.vrt")
 
 
+def test_an_os_error_fails_its_row_only(block, tmp_path, monkeypatch):
+    """A file system error while one photo is written (here the second VRT) fails that row with its
+    reason; the batch goes on."""
+    from core.rpc import io as rpc_io_module
+
+    photos, files = block
+    rows, _ = batch_table.read_photo_table(files["table"])
+    real = rpc_io_module.write_vrt
+
+    def write_vrt(scan, rpc, out_path=None, **kw):
+        if out_path.endswith("p02.vrt"):
+            raise PermissionError(13, "Permission denied", out_path)
+        return real(scan, rpc, out_path=out_path, **kw)
+
+    monkeypatch.setattr(rpc_io_module, "write_vrt", write_vrt)
+    result = batch.run_batch(rows[:3], _camera(files), _settings(output_folder=str(tmp_path)))
+    assert result.succeeded == 2
+    (f,) = result.failures
+    assert f.line == 3 and f.reason.startswith("Permission denied: ") and f.reason.endswith("p02.vrt")
+
+
 def _fail_for(table_text, tmp_path, photo_dir, convention="opk"):
     path = tmp_path / "t.csv"
     path.write_text(table_text, encoding="utf-8")
