@@ -6,7 +6,9 @@ offered the last orthophoto as both its input and its DEM. `apply_orthorectify_d
 qgis_process, so a script or model never gets a guessed layer) sets
 - INPUT: the most recently added raster layer with RPC metadata;
 - DEM: the most recently added single-band, georeferenced, non-Byte raster without RPCs (a DEM:
-  Float32/Int16…; an 8-bit orthophoto or scan is never taken for one);
+  Float32/Int16…; an 8-bit orthophoto or scan is never taken for one); with none loaded, the DEM
+  file of the RPC raster's project (the dock's DEM) — DEM is required, so without any default
+  QGIS would pre-select the active layer (an orthophoto) again;
 - TARGET_CRS: the object CRS of the project the chosen RPC raster was made for (its
   RPCORTHO_PROJECT metadata) — the GCPs' CRS —, else the QGIS project's CRS when projected.
 """
@@ -68,21 +70,40 @@ def dem_layer() -> QgsRasterLayer | None:
     return None
 
 
-def gcp_crs_of(rpc_layer: QgsRasterLayer | None) -> str:
-    """The object CRS (the GCPs' CRS) of the project `rpc_layer` was made for, or ''."""
+def _project_of(rpc_layer: QgsRasterLayer | None):
+    """The orientation project `rpc_layer` was made for (its RPCORTHO_PROJECT), or None."""
     if rpc_layer is None:
-        return ""
+        return None
     from ..core.files import marked_project
 
     project_path = marked_project(rpc_layer.source())
     if not project_path or not os.path.isfile(project_path):
-        return ""
+        return None
     try:
         from ..core.project import load
 
-        return load(project_path).object_crs or ""
+        return load(project_path)
     except Exception:  # noqa: BLE001 - a project that cannot be read gives no default, no error
+        return None
+
+
+def gcp_crs_of(rpc_layer: QgsRasterLayer | None) -> str:
+    """The object CRS (the GCPs' CRS) of the project `rpc_layer` was made for, or ''."""
+    project = _project_of(rpc_layer)
+    return (project.object_crs or "") if project is not None else ""
+
+
+def project_dem_of(rpc_layer: QgsRasterLayer | None) -> str:
+    """The DEM file of the project `rpc_layer` was made for (the dock's DEM, settings.dem) when it
+    exists and reads as a DEM (one band, georeferenced, not Byte), or ''."""
+    project = _project_of(rpc_layer)
+    path = project.settings.dem if project is not None else None
+    if not path or not os.path.isfile(path):
         return ""
+    ds = _open(path)
+    if ds is None or ds.RasterCount != 1 or ds.GetGeoTransform(can_return_null=True) is None:
+        return ""
+    return path if ds.GetRasterBand(1).DataType != gdal.GDT_Byte else ""
 
 
 def apply_orthorectify_defaults(alg) -> None:
@@ -94,6 +115,8 @@ def apply_orthorectify_defaults(alg) -> None:
     dem = dem_layer()
     if dem is not None:
         alg.parameterDefinition("DEM").setDefaultValue(dem.id())
+    elif project_dem_of(rpc):  # no DEM loaded: the project's (else QGIS would take the active layer)
+        alg.parameterDefinition("DEM").setDefaultValue(project_dem_of(rpc))
     crs = gcp_crs_of(rpc)
     if not crs:
         project_crs = QgsProject.instance().crs()

@@ -134,3 +134,44 @@ def test_no_text_is_clipped_in_any_algorithm_dialog(dialogs_locale):
             dlg.deleteLater()
             QCoreApplication.sendPostedEvents(None, QEvent.DeferredDelete)
     assert not problems, "\n".join(f"{k}: {x}" for k, v in problems.items() for x in v)
+
+
+def test_orthorectify_dialog_never_offers_the_orthophoto_as_dem(
+    dialogs_locale, qgis_iface, qgis_new_project, tmp_path, monkeypatch, write_scene_project
+):
+    """The project holds the RPC raster and an 8-bit orthophoto (active), no DEM layer: the DEM is
+    a required parameter, so QGIS's dialog would show the orthophoto as DEM; it shows the DEM file
+    of the RPC raster's project (the dock's DEM) instead, and the GCPs' CRS as target CRS."""
+    from osgeo import gdal
+    from processing.gui.AlgorithmDialog import AlgorithmDialog
+    from qgis.core import QgsApplication, QgsProject, QgsRasterLayer
+    from rpc_ortho.provider import dialog_defaults
+
+    from tests.qgis.test_processing_help import _raster
+
+    lang, _plugin = dialogs_locale
+    if lang == "hu":
+        pytest.skip("the defaults do not depend on the language")
+    scene, paths = write_scene_project(str(tmp_path), 200.0)
+    rpc = _raster(
+        str(tmp_path / "scan_rpc.tif"), gdal.GDT_Byte, rpc=True, project=paths["project"], geo=False
+    )
+    ortho = _raster(str(tmp_path / "scan_ortho.tif"), gdal.GDT_Byte)
+    layers = [QgsRasterLayer(p, os.path.basename(p)) for p in (rpc, ortho)]
+    QgsProject.instance().addMapLayers(layers)
+    rpc_id = layers[0].id()
+    monkeypatch.setattr(qgis_iface, "activeLayer", lambda: layers[1])
+    monkeypatch.setattr(dialog_defaults, "in_desktop", lambda: True)
+    alg = QgsApplication.processingRegistry().createAlgorithmById("rpcortho:orthorectify")
+    dlg = AlgorithmDialog(alg, parent=None)
+    try:
+        dlg.show()
+        settle()
+        values = dlg.mainWidget().createProcessingParameters()
+    finally:
+        dlg.close()
+        dlg.deleteLater()
+        QgsProject.instance().removeAllMapLayers()
+    assert values["INPUT"] == rpc_id
+    assert values["DEM"] == paths["dem"], values["DEM"]  # not the orthophoto
+    assert values["TARGET_CRS"].authid() == scene.crs
