@@ -105,7 +105,7 @@
     </message>
     <message>
         <source>Click to place</source>
-        <translation>Helyezés kattintásra</translation>
+        <translation>Kattintásra</translation>
     </message>
     <message>
         <source>Coefficients map</source>
@@ -321,7 +321,7 @@
     </message>
     <message>
         <source>RMS {rms_um:.1f} µm = {rms_px:.2f} px · {sigma0} · redundancy {red} · scan pixel {pix:.2f} µm</source>
-        <translation>RMS {rms_um:.1f} µm = {rms_px:.2f} px · {sigma0} · fölösmérés {red} · szkennelési pixel {pix:.2f} µm</translation>
+        <translation>RMS {rms_um:.1f} µm = {rms_px:.2f} px · {sigma0} · fölös {red} · pixel {pix:.2f} µm</translation>
     </message>
     <message>
         <source>RMS {rms_um:.1f} µm = {rms_px:.2f} px · σ0 {s0:.1f} µm · redundancy {red} · scan pixel {pix:.2f} µm</source>
@@ -397,11 +397,11 @@
     </message>
     <message>
         <source>Scan rotated by {deg}°</source>
-        <translation>A kép {deg}°-kal elforgatva</translation>
+        <translation>elforgatás {deg}°</translation>
     </message>
     <message>
         <source>Scan rotated by {deg}° and mirrored</source>
-        <translation>A kép {deg}°-kal elforgatva és tükrözve</translation>
+        <translation>elforgatás {deg}°, tükrözve</translation>
     </message>
     <message>
         <source>Sensor height (mm): the pitch is height / image rows</source>
@@ -841,7 +841,7 @@
     </message>
     <message>
         <source>Unknown (by symmetry)</source>
-        <translation>Ismeretlen (szimmetria alapján)</translation>
+        <translation>Ismeretlen (szimm.)</translation>
     </message>
 </context>
 <context>
@@ -1280,7 +1280,7 @@
     </message>
     <message>
         <source>GCP CRS</source>
-        <translation>Pontok koordináta-rendszere</translation>
+        <translation>Pontok KR</translation>
     </message>
     <message>
         <source>Report written: {path}</source>
@@ -1462,7 +1462,7 @@
     </message>
     <message>
         <source>σ0 not estimable without redundancy (add {needed})</source>
-        <translation>σ0 fölösmérés nélkül nem becsülhető (adjon hozzá {needed})</translation>
+        <translation>σ0 nem becsülhető (adjon hozzá {needed})</translation>
     </message>
     <message>
         <source>σ0 {s0:.1f} µm</source>
@@ -2718,7 +2718,7 @@
     </message>
     <message>
         <source>−1 (default): with near resampling, the exact transform at every output pixel, for a DEM in any CRS; else the DEM grid (exact transform at nodes on the DEM cell lines, bilinear between them) when the DEM is a north-up grid in the target CRS, else the largest gdalwarp -et of 0.05, 0.035, 0.025, … whose measured deviation from the exact transform is within 0.05 px on the sampled rows. ≥ 0: gdalwarp -et in pixels of the input image (0 = exact, slow).</source>
-        <translation>−1 (alapértelmezés): legközelebbi szomszéd mintavételezéssel a pontos transzformáció minden kimeneti pixelben, bármilyen koordináta-rendszerű DEM-mel; különben a DEM rácsa (pontos transzformáció a DEM cellavonalain fekvő csomópontokban, köztük bilineáris), ha a DEM északra tájolt rács a cél-koordinátarendszerben, különben a 0,05, 0,035, 0,025, … közül a legnagyobb gdalwarp -et, amelynek mért eltérése a pontos transzformációtól a mintavett sorokon 0,05 px-en belül van. ≥ 0: gdalwarp -et a bemeneti kép pixelében (0 = pontos, lassú).</translation>
+        <translation>−1 (alapértelmezés): near újramintavételezéssel a pontos transzformáció minden kimeneti pixelben, bármely koordináta-rendszerű DEM-hez; különben a DEM rácsa (pontos transzformáció a DEM cellavonalain fekvő csomópontokban, köztük bilineáris), ha a DEM északra tájolt rács a cél-koordinátarendszerben, különben a 0,05, 0,035, 0,025, … közül a legnagyobb gdalwarp -et, amelynek mért eltérése a pontos transzformációtól a mintavett sorokon 0,05 px-en belül van. ≥ 0: gdalwarp -et a bemeneti kép pixelében (0 = pontos, lassú).</translation>
     </message>
     <message>
         <source>With an explicit approximation error threshold the deviation from the exact transform is measured; above 0.05 px the run fails and nothing is written, unless this is checked.</source>

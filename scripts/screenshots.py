@@ -1,4 +1,6 @@
-"""Screenshots of the docks for docs/user-guide.md, made from the real widgets, offscreen.
+"""Screenshots of the docks for docs/user-guide.md, made from the real widgets, offscreen, on a
+1366 × 768 laptop screen: the plugin loaded into a QGIS-like main window of that size
+(tests/qgis/laptop.py), the docks where the plugin puts them (tabified, right dock area).
 
 Run: `QT_QPA_PLATFORM=offscreen .venv/bin/python scripts/screenshots.py [out_dir]`
 (default out_dir: docs/img). The data are real: tests/synthetic/frame_scene.py's synthetic archive
@@ -25,8 +27,6 @@ from qgis.core import QgsApplication, QgsProject, QgsRasterLayer  # noqa: E402
 
 import tests.conftest  # noqa: E402,F401  (links the checkout as the `rpc_ortho` package)
 
-SIZE = (600, 1000)
-
 
 def wait_render(app, canvas, timeout_s: float = 60.0) -> None:
     done = []
@@ -41,13 +41,16 @@ def wait_render(app, canvas, timeout_s: float = 60.0) -> None:
         app.processEvents()
 
 
-def grab(app, dock, path: str) -> None:
+def grab(app, dock, path: str, widget=None) -> None:
+    """Save `widget` (default: the dock) after the dock's canvas has rendered."""
+    dock.raise_()
     for _ in range(10):
         app.processEvents()
-    wait_render(app, dock.canvas)  # a render queued before the last layout change …
-    wait_render(app, dock.canvas)  # … and one at the final size and extent
-    dock.grab().save(path)
-    print("wrote", os.path.relpath(path, ROOT))
+    if dock.canvas.isVisible():
+        wait_render(app, dock.canvas)  # a render queued before the last layout change …
+        wait_render(app, dock.canvas)  # … and one at the final size and extent
+    (widget or dock).grab().save(path)
+    print("wrote", os.path.relpath(path, ROOT), (widget or dock).width(), "×", (widget or dock).height())
 
 
 def main() -> int:
@@ -56,8 +59,9 @@ def main() -> int:
     app = QgsApplication([], True)
     app.initQgis()
 
-    from rpc_ortho.ui import create_docks
+    import rpc_ortho
 
+    from tests.qgis.laptop import LaptopIface, settle
     from tests.qgis.test_docks_support import camera_state
     from tests.synthetic.frame_scene import build_scene, write_scene
 
@@ -65,11 +69,17 @@ def main() -> int:
     scene = build_scene(pixel_size_um=100.0)
     paths = write_scene(scene, work, truth_ortho=False)
 
-    session, stack, fid, gcp = create_docks(None)
+    iface = LaptopIface()  # 1366 × 768
+    plugin = rpc_ortho.classFactory(iface)
+    plugin.initGui()
+    iface.show()
+    fid, gcp = plugin.docks
+    session = plugin.session
+    gcp.open_reports = False
     for dock in (fid, gcp):
-        dock.setFloating(True)
-        dock.resize(*SIZE)
         dock.show()
+    settle()
+    fid.raise_()
     fid.open_scan(paths["scan"])
     fid._camera_edit("Load camera", lambda s: s.__setitem__("camera", camera_state(scene)))
 
@@ -107,15 +117,18 @@ def main() -> int:
 
     gcp.crsWidget.setCrs(QgsCoordinateReferenceSystem(scene.crs))
     gcp.import_points(paths["gcps_csv"])
+    gcp.raise_()
+    settle()
     gcp.canvas.zoomToFullExtent()
     if session.gcps:
         gcp.gcpTable.selectRow(0)
     grab(app, gcp, os.path.join(out, "gcp_dock.png"))
+    grab(app, gcp, os.path.join(out, "laptop_gcp.png"), widget=iface.window)
+    fid.raise_()
+    grab(app, fid, os.path.join(out, "laptop_fiducials.png"), widget=iface.window)
     print(f"fiducials RMS {session.interior.rms_px:.2f} px; GCP RMS {session.resection.rms_px:.2f} px")
 
-    for dock in (fid, gcp):
-        dock.cleanup()
-        dock.deleteLater()
+    plugin.unload()
     app.processEvents()
     QgsProject.instance().removeAllMapLayers()
     shutil.rmtree(work, ignore_errors=True)

@@ -318,7 +318,7 @@ class FiducialsDock(MarkSearchMixin, ScanDockMixin, QDockWidget, FORM_CLASS):
         self._scan_layer = None
 
         self._setup_scan_canvas(self._hit_mark, self._on_pick, self._on_moved)
-        self.scanBar.insertWidget(self.scanBar.actions()[0], self.placeCheck)  # clicks on the canvas
+        self.markButtons.addWidget(self.placeCheck, 2, 2)  # beside the marks' buttons (the bar is full)
         self.fiducialTable.verticalHeader().hide()
         self.curve = DistortionCurve(self.curveHost)
         self.curveLayout.addWidget(self.curve)

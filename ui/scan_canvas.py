@@ -107,7 +107,7 @@ class ResidualScale(QWidget):
         self.exaggeration = None
         self.setAttribute(Qt.WA_TransparentForMouseEvents)
         self.setObjectName("rpcOrthoResidualScale")
-        self.resize(230, 34)
+        self.resize(230, 20)
         canvas.extentsChanged.connect(self.place)
         self.hide()
 
@@ -129,6 +129,9 @@ class ResidualScale(QWidget):
     def place(self) -> None:
         if self.exaggeration is None:
             return
+        _value, length = self.bar()
+        width = int(length) + self.fontMetrics().horizontalAdvance(self.text()) + 24
+        self.resize(min(width, max(self.canvas.width() - 12, 60)), self.fontMetrics().height() + 6)
         self.move(6, max(self.canvas.height() - self.height() - 6, 0))
         self.raise_()
         self.update()
@@ -138,11 +141,14 @@ class ResidualScale(QWidget):
             return
         _value, length = self.bar()
         p = QPainter(self)
-        p.fillRect(self.rect(), QColor(0, 0, 0, 150))
+        p.fillRect(self.rect(), QColor(0, 0, 0, 120))
+        mid = self.height() // 2
         p.setPen(QPen(RESIDUAL_COLOR, 3))
-        p.drawLine(8, 8, 8 + int(length), 8)
+        p.drawLine(6, mid, 6 + int(length), mid)  # one line: the bar, then what it means
         p.setPen(QPen(QColor(255, 255, 255)))
-        p.drawText(8, 28, self.text())
+        p.drawText(
+            self.rect().adjusted(int(length) + 14, 0, 0, 0), Qt.AlignVCenter | Qt.AlignLeft, self.text()
+        )
         p.end()
 
 

@@ -18,6 +18,7 @@ import os
 import pytest
 from qgis.core import QgsCoordinateReferenceSystem, QgsProject
 from qgis.PyQt.QtCore import QCoreApplication, QEvent, QSettings, Qt
+from qgis.PyQt.QtWidgets import QToolButton
 
 from tests.qgis.laptop import (
     SCREEN,
@@ -121,8 +122,14 @@ def test_both_docks_fit_a_laptop_screen_and_no_text_is_clipped(
             forms = [fid.digitalScroll] if tab is getattr(fid, "digitalTab", None) else []
             assert outside_window(dock, forms) == [], (where, outside_window(dock, forms))
             assert clipped_texts(dock) == [], where
+            # the canvas's navigation bar shows all its buttons (no » overflow menu)
+            ext = [
+                b for b in dock.scanBar.findChildren(QToolButton) if b.objectName() == "qt_toolbar_ext_button"
+            ]
+            assert not any(b.isVisible() for b in ext), f"{where}: the scan bar overflows"
             scroll = dock.widget()
             assert scroll.horizontalScrollBar().maximum() == 0, f"{where}: the dock scrolls sideways"
+            assert scroll.verticalScrollBar().maximum() == 0, f"{where}: the tabified dock scrolls"
             _window_fits(iface)
         fid.raise_()
         fid.tabs.setCurrentWidget(fid.cameraTab)
