@@ -12,7 +12,7 @@ import math
 import os
 
 from qgis.core import QgsApplication
-from qgis.PyQt.QtCore import QCoreApplication, Qt
+from qgis.PyQt.QtCore import QCoreApplication, QEvent, QObject, Qt
 from qgis.PyQt.QtGui import QKeySequence
 from qgis.PyQt.QtWidgets import QFrame, QScrollArea, QShortcut, QSizePolicy
 
@@ -69,6 +69,31 @@ def nearest_id(points, col: float, row: float, tolerance: float) -> str:
     return best
 
 
+class WrappedHeight(QObject):
+    """Keeps a word-wrapped label's minimum height at the lines its text needs at its width (at
+    least `lines`), so that a long text makes the dock scroll instead of squeezing the buttons
+    (a layout gives a wrapping label its height-for-width and shrinks the others below their
+    minimum). Call `fit()` after setText; resizes refit by themselves."""
+
+    def __init__(self, label, lines: int = 2) -> None:
+        super().__init__(label)
+        self.label = label
+        self.lines = lines
+        label.installEventFilter(self)
+        self.fit()
+
+    def fit(self) -> None:
+        base = self.lines * self.label.fontMetrics().lineSpacing() + 2
+        need = self.label.heightForWidth(self.label.width()) if self.label.width() > 0 else base
+        if self.label.minimumHeight() != max(base, need):
+            self.label.setMinimumHeight(max(base, need))
+
+    def eventFilter(self, obj, event) -> bool:  # noqa: N802
+        if obj is self.label and event.type() == QEvent.Resize:
+            self.fit()
+        return False
+
+
 def disconnect_quietly(*pairs) -> None:
     """Disconnect each (signal, slot); one never connected or already deleted is passed over."""
     for signal, slot in pairs:
@@ -88,7 +113,7 @@ class ScanDockMixin:
         self._wrap_in_scroll_area()
         self.canvas = ScanCanvas(self)
         self.canvasLayout.addWidget(self.canvas)
-        self.canvas.setMinimumHeight(100)
+        self.canvas.setMinimumHeight(90)
         # its height comes from the splitter, not from a preferred size (which would make the
         # dock's scroll area scroll instead of sharing the height)
         self.canvas.setSizePolicy(QSizePolicy.Expanding, QSizePolicy.Ignored)
@@ -179,7 +204,7 @@ class ScanDockMixin:
         line names that scan's project file instead of the previous scan's."""
         # the RMS line wraps to two lines on a 460 px dock: its room is kept in the layout's
         # minimum, so that a full dock squeezes the canvas, never the buttons
-        self.rmsLabel.setMinimumHeight(2 * self.rmsLabel.fontMetrics().lineSpacing() + 2)
+        self._rms_fit = WrappedHeight(self.rmsLabel, lines=2)
         self.session.changed.connect(self._clear_stale_message)
         self.session.scan_changed.connect(self._show_project_file)
         self._show_project_file()

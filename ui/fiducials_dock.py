@@ -318,7 +318,8 @@ class FiducialsDock(MarkSearchMixin, ScanDockMixin, QDockWidget, FORM_CLASS):
         self._scan_layer = None
 
         self._setup_scan_canvas(self._hit_mark, self._on_pick, self._on_moved)
-        self.markButtons.addWidget(self.placeCheck, 2, 2)  # beside the marks' buttons (the bar is full)
+        self.detectLayout.insertWidget(0, self.placeCheck)  # with Snap and Detect (the bar is full)
+        self.rotationLabel.hide()  # its text ends the RMS line
         self.fiducialTable.verticalHeader().hide()
         self.curve = DistortionCurve(self.curveHost)
         self.curveLayout.addWidget(self.curve)
@@ -1015,9 +1016,13 @@ class FiducialsDock(MarkSearchMixin, ScanDockMixin, QDockWidget, FORM_CLASS):
                 )
             )
             self.rotationLabel.setText(self._rotation_text(io))
+            # one line less in the dock: the rotation ends the RMS line (rotationLabel stays hidden)
+            self.rmsLabel.setText(self.rmsLabel.text() + " · " + self.rotationLabel.text())
         else:
             self.rmsLabel.setText(s.interior_error or tr("Place at least 3 fiducials."))
             self.rotationLabel.setText("")
+        if hasattr(self, "_rms_fit"):
+            self._rms_fit.fit()
 
     def _rotation_text(self, io) -> str:
         """How the scan lies relative to the camera frame: the camera's +ξ axis measured

@@ -1121,6 +1121,8 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
             self.rmsLabel.setToolTip(tip)
         else:
             self.rmsLabel.setText(s.resection_error or s.interior_error)
+        if hasattr(self, "_rms_fit"):
+            self._rms_fit.fit()
         self._draw()
 
     def _own_crs_tip(self, g: dict, xy) -> str:
