@@ -117,8 +117,19 @@ def make_data(folder: str, width: int, height: int, cases: list[str]) -> dict:
     return {"vrt": vrt, "dems": dems, "folder": folder}
 
 
+def _force_exact() -> None:
+    """Every fast method's measured deviation replaced by 1 px (the measurements themselves run):
+    the plan falls back to the exact transform as when nothing verifies (--forced-exact)."""
+    real_pixel, real_grid, real_et = pixelmap.pixel_map_deviation, demgrid._grid_deviation, approx._deviation
+    pixelmap.pixel_map_deviation = lambda p, rows: {**real_pixel(p, rows), "max_px": 1.0}
+    demgrid._grid_deviation = lambda p, rows: {**real_grid(p, rows), "max_px": 1.0}
+    approx._deviation = lambda rows, w, et: {**real_et(rows, w, et), "max_px": 1.0}
+
+
 def run_ours(vrt: str, dem: str, out: str) -> None:
     """Child process: plan (checks, GSD, footprint, the method's choice and verification) and warp."""
+    if os.environ.get("RPCORTHO_BENCH_FORCE_EXACT"):
+        _force_exact()
     t0 = time.perf_counter()
     plan = ortho.plan_orthorectify(vrt, dem, out, TARGET)
     t1 = time.perf_counter()
@@ -255,6 +266,42 @@ def bench_case(data: dict, case: str, rows: int) -> dict:
     return out
 
 
+def forced_exact_case(data: dict, case: str) -> None:
+    """Issue 12: when no fast method verifies, ours (the planning's failed measurements, then the
+    exact warp with our creation options and overviews) against the plain exact command."""
+    folder, dem = data["folder"], data["dems"][case]
+    args = [
+        sys.executable,
+        os.path.abspath(__file__),
+        "--worker",
+        data["vrt"],
+        dem,
+        os.path.join(folder, "ours.tif"),
+    ]
+    os.environ["RPCORTHO_BENCH_FORCE_EXACT"] = "1"
+    try:
+        wall, cpu, rss, text = timed_child(args, folder)
+    finally:
+        del os.environ["RPCORTHO_BENCH_FORCE_EXACT"]
+    r = json.loads([line for line in text.splitlines() if line.startswith("RESULT ")][-1][7:])
+    plain = ["gdalwarp", "-q", "-rpc", "-to", f"RPC_DEM={dem}", *_grid_args(r), data["vrt"], "plain.tif"]
+    if os.path.exists(os.path.join(folder, "plain.tif")):
+        os.remove(os.path.join(folder, "plain.tif"))
+    pw, pc, _, _ = timed_child(plain, folder)
+    print(
+        f"\n== DEM {case}, every fast method forced to fail: ours {r['method']} -et {r['et']:g}; "
+        f"{r['reason']}"
+    )
+    print(
+        f"   plain {pw:.1f} s wall {pc:.1f} s CPU; ours {wall:.1f} s wall {cpu:.1f} s CPU "
+        f"(plan {r['plan_s']:.1f} s)"
+    )
+    print(
+        f"   RATIO ours/plain {wall / pw:.2f}× wall (≤ 1.1: {'yes' if wall / pw <= 1.1 else 'NO'}), "
+        f"{cpu / pc:.2f}× CPU"
+    )
+
+
 def report(case: str, o: dict) -> None:
     ours, plain, expert = o["ours"], o["plain"], o["expert"]
     yes = {True: "yes", False: "NO"}
@@ -296,6 +343,11 @@ def main() -> None:
     ap.add_argument("--rows", type=int, default=64, help="whole output rows for the deviations (default 64)")
     ap.add_argument("--dems", default=",".join(DEM_CASES), help=f"DEM cases, of {', '.join(DEM_CASES)}")
     ap.add_argument("--data-dir", default=os.path.join(ROOT, "bench", "output"), help="where the data go")
+    ap.add_argument(
+        "--forced-exact",
+        action="store_true",
+        help="only plain and ours with every fast method failing its verification (overhead ≤ 1.1×)",
+    )
     ap.add_argument("--worker", nargs=3, metavar=("VRT", "DEM", "OUT"), help=argparse.SUPPRESS)
     a = ap.parse_args()
     if a.worker:
@@ -313,7 +365,10 @@ def main() -> None:
         flush=True,
     )
     for case in cases:
-        report(case, bench_case(data, case, a.rows))
+        if a.forced_exact:
+            forced_exact_case(data, case)
+        else:
+            report(case, bench_case(data, case, a.rows))
         sys.stdout.flush()
 
 

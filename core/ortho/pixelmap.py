@@ -539,13 +539,11 @@ def choose_pixel_map(
     src_ds: gdal.Dataset,
     max_deviation_px: float = MAX_DEVIATION_PX,
     rows: int | None = None,
-    cache: dict | None = None,
 ) -> bool:
     """Try the per-pixel method: build the map, measure it (lattice-cell centres and whole sample
     rows against GDAL's exact transformer) and keep it in the plan when the maximum passes
     :func:`deviation_acceptable` with no pixel transformed by one and not the other.  Either way
-    ``plan.method_reason`` says why.  The exact sample rows go to ``cache["rows"]``."""
-    cache = {} if cache is None else cache
+    ``plan.method_reason`` says why."""
     why = pixel_map_unavailable(plan, src_ds)
     if why:
         plan.method_reason = why
@@ -558,12 +556,11 @@ def choose_pixel_map(
     plan.pixel_map = pm
     plan.verifications += 1
     with _planning_stage(0.4, 0.9):
-        if cache.get("rows") is None:
-            w, h = plan.size
-            n = rows or int(min(h, max(16, PIXEL_MAP_SAMPLE_POINTS // w)))
-            cache["rows"] = _exact_rows(plan, src_ds, n)
+        w, h = plan.size
+        n = rows or int(min(h, max(16, PIXEL_MAP_SAMPLE_POINTS // w)))
+        rows_data = _exact_rows(plan, src_ds, n)  # not shared: the -et needs SAMPLE_POINTS
     with _planning_stage(0.9, 1.0):
-        dev = pixel_map_deviation(plan, cache["rows"])
+        dev = pixel_map_deviation(plan, rows_data)
     worst = max(dev["max_px"], dev["cell_centre_max_px"])
     if deviation_acceptable({"max_px": worst}, max_deviation_px) and not dev["validity_mismatches"]:
         plan.deviation = dev

@@ -378,7 +378,7 @@ def _choose_method(plan: OrthoPlan, src_ds, dem_ds, error_threshold_px, verify: 
     if error_threshold_px is None:
         cache: dict = {}
         with _planning_stage(0.0, 0.5):
-            per_pixel = choose_pixel_map(plan, src_ds, cache=cache)
+            per_pixel = choose_pixel_map(plan, src_ds)
         if per_pixel:
             notes.append(
                 "geometry: the exact RPC + DEM transform at every output pixel, evaluated by RPC Ortho "
