@@ -175,3 +175,31 @@ def test_orthorectify_dialog_never_offers_the_orthophoto_as_dem(
     assert values["INPUT"] == rpc_id
     assert values["DEM"] == paths["dem"], values["DEM"]  # not the orthophoto
     assert values["TARGET_CRS"].authid() == scene.crs
+
+
+def test_bundled_help_pages_are_the_algorithms_current_help(qgis_app):
+    """help/en and help/hu hold exactly what the algorithms say now (provider/help.py
+    help_page_html; the Hungarian with the plugin's .qm): a help text, option or default changed
+    in provider/ without `make help-pages` would leave the Help button showing the old one."""
+    from rpc_ortho.provider.help import HELP_DIR, help_page_html
+    from rpc_ortho.provider.provider import algorithm_classes
+
+    stale = []
+    for lang in ("en", "hu"):
+        translator = None
+        if lang == "hu":
+            translator = QTranslator()
+            assert translator.load(os.path.join(os.path.dirname(HELP_DIR), "i18n", "rpc_ortho_hu.qm"))
+            QCoreApplication.installTranslator(translator)
+        try:
+            for cls in algorithm_classes():
+                alg = cls()
+                alg.initAlgorithm()
+                path = os.path.join(HELP_DIR, lang, alg.name() + ".html")
+                with open(path, encoding="utf-8") as f:
+                    if f.read() != help_page_html(alg):
+                        stale.append(os.path.relpath(path, os.path.dirname(HELP_DIR)))
+        finally:
+            if translator is not None:
+                QCoreApplication.removeTranslator(translator)
+    assert not stale, f"stale help pages (run `make help-pages`): {stale}"
