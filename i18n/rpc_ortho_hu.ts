@@ -1294,6 +1294,10 @@
         <source>Show report</source>
         <translation>Jelentés megjelenítése</translation>
     </message>
+    <message>
+        <source>Link to the map: the scan follows the main map</source>
+        <translation>Kapcsolás a térképhez: a kép követi a fő térképet</translation>
+    </message>
 </context>
 <context>
     <name>GcpProposals</name>

@@ -167,6 +167,13 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
 
         self._setup_scan_canvas(self._hit_gcp, self._on_scan_pick, self._on_scan_moved)
         self._setup_table()
+        self.linkAction = self.scanBar.addAction(
+            QgsApplication.getThemeIcon("/mActionLink.svg"),
+            tr("Link to the map: the scan follows the main map"),
+        )
+        self.linkAction.setToolTip(self.linkAction.text())
+        self.linkAction.setCheckable(True)
+        self.linkAction.toggled.connect(self.set_linked)
 
         self.map_canvas = iface.mapCanvas() if iface is not None else None
         self.map_tool = None
@@ -302,6 +309,34 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
         t.verticalHeader().customContextMenuRequested.connect(self._table_menu)
         t.doubleClicked.connect(lambda index: self.zoom_to_gcp(self.gcp_id_at(index.row())))
         t.model().layoutChanged.connect(self._label_rows)  # after a sort
+
+    def set_linked(self, on: bool) -> None:
+        """Linked: when the main map pans or zooms, the scan canvas centres on where the live
+        orientation sees the map's centre (ground → pixel at the DEM height there, else the GCPs'
+        mean height); nothing moves while there is no orientation yet."""
+        if self.map_canvas is None:
+            return
+        if on:
+            self.map_canvas.extentsChanged.connect(self.follow_map)
+            self.follow_map()
+        else:
+            disconnect_quietly((self.map_canvas.extentsChanged, self.follow_map))
+
+    def follow_map(self) -> None:
+        if self.map_canvas is None or self.session.scan_path is None:
+            return
+        try:
+            p = self.map_point_to_gcp_crs(self.map_canvas.extent().center())
+        except Exception:  # noqa: BLE001 - a map centre outside the GCP CRS's area: nothing to follow
+            return
+        z = self.sample_dem(p.x(), p.y())
+        if z is None:
+            zs = [g["z"] for g in self.session.gcps if g.get("z") is not None]
+            z = sum(zs) / len(zs) if zs else 0.0
+        pixel = self.session.predict_gcp_pixel(p.x(), p.y(), z)
+        if pixel is not None:
+            self.canvas.setCenter(QgsPointXY(pixel[0], -pixel[1]))
+            self.canvas.refresh()
 
     def _label_rows(self, *_args) -> None:
         """The row header shows each row's GCP id (rows move when sorted, header items do not)."""
@@ -1246,6 +1281,7 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
         if self._task is not None:
             disconnect_quietly((self._task.executed, self._on_task_executed))
             self._task = None
+        self.linkAction.setChecked(False)
         self.scanBar.cleanup()
         self.canvas.cleanup()
 

@@ -34,7 +34,7 @@ class ScanToolBar(QToolBar):
         self.canvas = canvas
         self.pick_tool = pick_tool
         self.pan_tool = QgsMapToolPan(canvas)
-        self.window = None
+        self.popup = None
         self.zoomInAction = self.addAction(_icon("/mActionZoomIn.svg"), tr("Zoom in"), canvas.zoomIn)
         self.zoomOutAction = self.addAction(_icon("/mActionZoomOut.svg"), tr("Zoom out"), canvas.zoomOut)
         self.zoomFullAction = self.addAction(
@@ -60,12 +60,12 @@ class ScanToolBar(QToolBar):
 
     def set_popped_out(self, on: bool) -> None:
         """Move the canvas (and this bar) into a large window, or back into the dock."""
-        if on and self.window is None:
-            self.window = ScanWindow(self, self.canvas)
-            self.window.closed.connect(lambda: self.popOutAction.setChecked(False))
-            self.window.show()
-        elif not on and self.window is not None:
-            window, self.window = self.window, None
+        if on and self.popup is None:
+            self.popup = ScanWindow(self, self.canvas)
+            self.popup.closed.connect(lambda: self.popOutAction.setChecked(False))
+            self.popup.show()
+        elif not on and self.popup is not None:
+            window, self.popup = self.popup, None
             window.give_back()
             window.deleteLater()
 

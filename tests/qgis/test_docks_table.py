@@ -172,3 +172,57 @@ def test_residual_vectors_show_at_full_view_with_a_scale_and_labels_stay_in_view
     r = label.sceneBoundingRect()
     assert r.top() >= 0 and r.right() <= c.viewport().width() + 1, (r, c.viewport().size())
     c.clear_marks("edge")
+
+
+def test_the_scan_pops_out_into_a_large_window_with_its_marks_and_tools_and_comes_back(docks):
+    from qgis.PyQt.QtTest import QTest
+
+    scene, session, stack, fid, gcp = docks
+    bar, canvas = gcp.scanBar, gcp.canvas
+    n_marks = len(canvas.marks("gcps"))
+    assert n_marks == len(session.gcps)
+    bar.popOutAction.setChecked(True)
+    window = bar.popup
+    assert window is not None and window.isVisible()
+    assert canvas.window() is window and bar.window() is window  # the very canvas moved
+    assert window.width() > gcp.width()
+    assert canvas.mapTool() is gcp.tool and len(canvas.marks("gcps")) == n_marks
+    # navigation there: zoom to the selected GCP, pan on and off
+    g = session.gcps[3]
+    gcp.select_gcp(g["id"])
+    bar.zoomSelectionAction.trigger()
+    assert canvas.extent().center().x() == pytest.approx(g["col"], abs=1.0)
+    w0 = canvas.extent().width()
+    bar.zoomOutAction.trigger()
+    assert canvas.extent().width() > w0
+    bar.zoomInAction.trigger()
+    bar.panAction.setChecked(True)
+    assert canvas.mapTool() is bar.pan_tool
+    bar.panAction.setChecked(False)
+    assert canvas.mapTool() is gcp.tool
+    window.close()  # closing the window gives the canvas back to the dock
+    QTest.qWait(10)
+    assert not bar.popOutAction.isChecked() and bar.popup is None
+    assert canvas.window() is gcp.window() and gcp.canvasHost.isAncestorOf(canvas)
+    bar.zoomFullAction.trigger()
+    assert canvas.extent().contains(canvas.layer.extent()) or canvas.extent().width() >= session.width
+
+
+def test_the_scan_follows_the_main_map_when_linked(docks, qgis_canvas):
+    from qgis.core import QgsPointXY, QgsRectangle
+
+    scene, session, stack, fid, gcp = docks
+    g = session.gcps[5]
+    zs = [p["z"] for p in session.gcps]
+    gcp.canvas.zoom_to_pixel(100.0, 100.0, half_width_px=150.0)
+    width = gcp.canvas.extent().width()
+    gcp.linkAction.setChecked(True)
+    qgis_canvas.setExtent(QgsRectangle(g["x"] - 300, g["y"] - 300, g["x"] + 300, g["y"] + 300))
+    c = gcp.canvas.extent().center()
+    expected = session.predict_gcp_pixel(g["x"], g["y"], sum(zs) / len(zs))  # the live orientation's
+    assert (c.x(), -c.y()) == (pytest.approx(expected[0], abs=0.5), pytest.approx(expected[1], abs=0.5))
+    assert abs(c.x() - g["col"]) < 60 and abs(-c.y() - g["row"]) < 60  # near the GCP on the scan
+    assert gcp.canvas.extent().width() == pytest.approx(width, rel=1e-6)  # the scan's zoom is kept
+    gcp.linkAction.setChecked(False)
+    qgis_canvas.setCenter(QgsPointXY(g["x"] + 2000, g["y"]))
+    assert gcp.canvas.extent().center() == c  # unlinked: the scan stays
