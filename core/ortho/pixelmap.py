@@ -396,12 +396,17 @@ def build_pixel_map(
     dst = gdal.GetDriverByName("MEM").Create("", 1, 1, 1, gdal.GDT_Byte)
     dst.SetGeoTransform(plan.geotransform)
     dst.SetProjection(plan.target_wkt)
-    at_h = np.empty((heights, len(pts), 2))
+    # F at the heights on every second node (its coefficients in h are smooth in x, y: linear in
+    # between, the derivative's error × (h − ĥ) ≪ 1e-4 px), then at every node
+    cj, ci = _every_second(ny), _every_second(nx)
+    coarse = pts.reshape(ny, nx, 2)[np.ix_(cj, ci)].reshape(-1, 2)
+    at_h = np.empty((heights, len(coarse), 2))
     for k, t in enumerate(tk):
         _planning_tick(0.3 + 0.45 * k / heights, "the per-pixel map")
         tr = gdal.Transformer(src_ds, dst, ["METHOD=RPC", f"RPC_HEIGHT={centre + scale * t!r}"])
-        at_h[k], _ = _transform(tr, 1, pts)
+        at_h[k], _ = _transform(tr, 1, coarse)
     coef = np.tensordot(np.linalg.inv(np.vander(tk, heights, increasing=True)), at_h, axes=1)
+    coef = _upsample(coef.reshape(heights, len(cj), len(ci), 2), cj, ci, ny, nx).reshape(heights, -1, 2)
     t_node = (np.where(np.isfinite(node_h), node_h, centre) - centre) / scale
     deriv = sum(k * coef[k] * t_node[:, None] ** (k - 1) for k in range(1, heights)) / scale
     deriv[~np.isfinite(deriv)] = 0.0
@@ -418,6 +423,27 @@ def build_pixel_map(
     _planning_tick(0.75, "the per-pixel map")
     pm.checks = _cell_centre_check(plan, src_ds, pm)
     return pm
+
+
+def _every_second(n: int) -> np.ndarray:
+    """Node indices 0, 2, 4, … and the last one."""
+    idx = np.arange(0, n, 2)
+    return idx if idx[-1] == n - 1 else np.append(idx, n - 1)
+
+
+def _upsample(a: np.ndarray, cj: np.ndarray, ci: np.ndarray, ny: int, nx: int) -> np.ndarray:
+    """Linear interpolation of ``a`` (…, len(cj), len(ci), 2), given at the nodes ``cj`` × ``ci``,
+    to every node (…, ny, nx, 2)."""
+
+    def along(arr: np.ndarray, given: np.ndarray, n: int, axis: int) -> np.ndarray:
+        k = np.clip(np.searchsorted(given, np.arange(n), side="right") - 1, 0, len(given) - 2)
+        w = (np.arange(n) - given[k]) / (given[k + 1] - given[k])
+        shape = [1] * arr.ndim
+        shape[axis] = n
+        lo, hi = np.take(arr, k, axis=axis), np.take(arr, k + 1, axis=axis)
+        return lo + w.reshape(shape) * (hi - lo)
+
+    return along(along(a, cj, ny, a.ndim - 3), ci, nx, a.ndim - 2)
 
 
 def _kinked_cells(pm: PixelMap, node_h: np.ndarray, exact_ok: np.ndarray) -> np.ndarray:
