@@ -15,6 +15,9 @@ RUNTIME  := $(CURDIR)/.runtime
 export QT_QPA_PLATFORM := offscreen
 export XDG_RUNTIME_DIR := $(RUNTIME)
 export PYTHONDONTWRITEBYTECODE := 1
+# pyproj in a venv looks for PROJ's data under the venv (and for the `proj` program) and warns on
+# import; PROJ itself uses the system folder, which we name so the demo and tests say nothing
+export PROJ_DATA ?= $(patsubst %/,%,$(dir $(firstword $(wildcard /usr/share/proj/proj.db /usr/local/share/proj/proj.db))))
 export DEBIAN_FRONTEND := noninteractive
 PROFILE  ?= default
 QGIS_PLUGINS := $(HOME)/.local/share/QGIS/QGIS3/profiles/$(PROFILE)/python/plugins

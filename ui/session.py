@@ -24,6 +24,8 @@ def tr(text: str) -> str:
 
 
 UI_EXTENSION = "rpc_ortho_ui"  # Project.extensions key for what the core format cannot hold yet
+# the RPC refinement settings of a new session: correction model, GCP heights, geoid
+RPC_REFINEMENT_DEFAULTS = ("shift", "orthometric", "egm96_15.gtx")
 
 
 def project_path_for(scan_path: str) -> str:
@@ -97,9 +99,7 @@ class OrientationSession(QObject):
         # the correction model and the GCP heights' kind and geoid; `rpc_live` the live refinement
         self.rpc = None
         self.rpc_mode = None
-        self.refine_model = "shift"
-        self.rpc_heights = "orthometric"
-        self.rpc_geoid = "egm96_15.gtx"
+        self.refine_model, self.rpc_heights, self.rpc_geoid = RPC_REFINEMENT_DEFAULTS
         self.rpc_live = None
         self._suspend = 0
 
@@ -235,7 +235,10 @@ class OrientationSession(QObject):
             else:
                 pending.append(dict(g, index=i))
         ui = {"pending_gcps": pending, "orphan_fiducials": orphans, "dem_layer": self.dem_layer}
-        if self.rpc is not None:
+        refinement = (self.refine_model, self.rpc_heights, self.rpc_geoid)
+        # only for an RPC scene or settings the user changed: a frame scan that merely has RPCs
+        # beside it (left by other software) saves the same project as without them
+        if self.rpc is not None and (self.rpc_active or refinement != RPC_REFINEMENT_DEFAULTS):
             ui["rpc_refinement"] = {
                 "model": self.refine_model,
                 "heights": self.rpc_heights,

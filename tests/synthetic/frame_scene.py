@@ -30,7 +30,7 @@ import numpy as np
 from core.errors import InputError
 from core.frame.exterior import ExteriorOrientation, ground_to_image, image_to_ground
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))  # the repository
 JACKSBORO_NPZ = "/usr/share/matplotlib/mpl-data/sample_data/jacksboro_fault_dem.npz"
 SHIPPED_DEM = os.path.join(ROOT, "resources", "dem", "jacksboro_eov_10m.tif")
 DEM_CRS = "EPSG:23700"  # HD72 / EOV, the published example's CRS
