@@ -20,11 +20,13 @@ import os
 import pytest
 from qgis.core import QgsProcessingParameterEnum
 from qgis.PyQt.QtCore import QCoreApplication, QEvent, QPoint, QSettings, QTranslator
-from qgis.PyQt.QtWidgets import QCheckBox, QComboBox, QLabel, QScrollArea
+from qgis.PyQt.QtWidgets import QCheckBox, QComboBox, QLabel, QScrollArea, QSplitter
 
 from tests.qgis.laptop import COMBO_CHROME_PX, SCREEN, clipped_texts, settle
 
 QGIS_HU_QM = "/usr/share/qgis/i18n/qgis_hu.qm"
+DEFAULT_DIALOG = (688, 523)  # QGIS 3.22's algorithm dialog as first opened (its .ui)
+DEFAULT_SPLIT = (394, 256)  # the parameters pane and the help beside it
 
 
 @pytest.fixture(params=["en", "hu"])
@@ -123,6 +125,10 @@ def test_no_text_is_clipped_in_any_algorithm_dialog(dialogs_locale):
             dlg.show()
             settle()
             assert dlg.width() <= SCREEN[0] and dlg.height() <= SCREEN[1]
+            # as QGIS opens it the first time (a size or splitter saved by another run aside)
+            dlg.resize(*DEFAULT_DIALOG)
+            dlg.findChild(QSplitter).setSizes(list(DEFAULT_SPLIT))
+            settle()
             for group in dlg.findChildren(QgsCollapsibleGroupBoxBasic):
                 group.setCollapsed(False)  # the advanced parameters
             settle()
