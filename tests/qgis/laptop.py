@@ -81,6 +81,16 @@ class LaptopIface(QObject):
     def removePluginRasterMenu(self, _name, action) -> None:  # noqa: N802
         self._raster_menu.removeAction(action)
 
+    def browserModel(self):  # noqa: N802 (what the Processing dialogs ask for)
+        from qgis.gui import QgsBrowserGuiModel
+
+        if not hasattr(self, "_browser_model"):
+            self._browser_model = QgsBrowserGuiModel(self)
+        return self._browser_model
+
+    def activeLayer(self):  # noqa: N802
+        return None
+
     def show(self) -> None:
         self.window.show()
         settle()

@@ -143,3 +143,39 @@ def test_the_dem_of_generate_rpc_vrt_says_when_it_is_needed(qgis_app, name):
     p = alg.parameterDefinition("DEM")
     assert p.flags() & p.FlagOptional
     assert ".points" in p.help() and "height range" in p.help()
+
+
+def test_no_text_is_clipped_in_the_algorithm_dialogs_in_hungarian(
+    qgis_app, qgis_processing, provider_loaded, monkeypatch
+):
+    """Every algorithm's Processing dialog on a laptop screen (1000 × 700 px) under the Hungarian
+    translation: no button, combo box or one-line label narrower than its text."""
+    from processing.gui import ParametersPanel
+    from processing.gui.AlgorithmDialog import AlgorithmDialog
+    from qgis.core import QgsApplication
+    from qgis.PyQt.QtCore import QCoreApplication, QTranslator
+
+    from tests.qgis.laptop import LaptopIface, clipped_texts, settle
+
+    laptop = LaptopIface()
+    monkeypatch.setattr(ParametersPanel, "iface", laptop)  # a real browser model for the file widgets
+
+    tr = QTranslator()
+    assert tr.load(os.path.join(ROOT, "i18n", "rpc_ortho_hu.qm"))
+    QCoreApplication.installTranslator(tr)
+    try:
+        provider = QgsApplication.processingRegistry().providerById("rpcortho")
+        assert provider is not None and len(provider.algorithms()) >= 4
+        for alg in provider.algorithms():
+            dialog = AlgorithmDialog(alg.create(), parent=laptop.window)
+            dialog.resize(1000, 700)
+            dialog.show()
+            settle()
+            assert dialog.windowTitle() == alg.create().displayName()  # Hungarian
+            assert clipped_texts(dialog) == [], alg.name()
+            dialog.close()
+            dialog.deleteLater()
+    finally:
+        QCoreApplication.removeTranslator(tr)
+        laptop.window.close()
+        laptop.window.deleteLater()
