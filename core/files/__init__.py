@@ -2,7 +2,7 @@
 output-path identity checks, and a scan's own georeference.
 
 The public names below are the package's API (ui/ and provider/ import only these); the
-modules are textfiles, tempfiles, gdal_errors, paths and raster.
+modules are textfiles, tempfiles, gdal_errors, jsonsafe, paths and raster.
 """
 
 from .._lazy import lazy_exports
@@ -15,10 +15,12 @@ __all__, __getattr__, __dir__ = lazy_exports(
             "check_tiff_blocks",
             "disk_hint",
         ),
+        "jsonsafe": ("sanitize",),
         "paths": (
             "PROJECT_KEY",
             "PROJECT_SUFFIX",
             "check_outputs",
+            "input_files",
             "is_own_output",
             "keep_backup",
             "marked_project",

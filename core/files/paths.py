@@ -115,7 +115,10 @@ def _read_only(path: str) -> bool:
     return not (st.st_mode & (stat.S_IWUSR | stat.S_IWGRP | stat.S_IWOTH)) or not os.access(path, os.W_OK)
 
 
-def _expand(inputs: Labelled, rasters: Iterable[str]) -> list[tuple[str, str]]:
+def input_files(inputs: Labelled, rasters: Iterable[str] = ()) -> list[tuple[str, str]]:
+    """The ``(label, path)`` inputs as `check_outputs` compares them: empty paths skipped, an
+    input whose label is in ``rasters`` expanded to every file GDAL reads for it
+    (`raster_files`; the extra files labelled "<label> (<file name>, read for it)")."""
     out = []
     raster_labels = set(rasters)
     for label, path in inputs:
@@ -138,7 +141,7 @@ def check_outputs(outputs: Labelled, inputs: Labelled = (), rasters: Iterable[st
     counts as that input.  Refused: an output that is the same file as an input (OVERWRITE
     never covers an input), two outputs that are one file, an output that is an existing
     folder or an existing read-only file.  Call it before writing anything."""
-    ins = _expand(inputs, rasters)
+    ins = input_files(inputs, rasters)
     in_ids = [(label, p, _identity(p)) for label, p in ins]
     seen: list[tuple[str, str, tuple]] = []
     for label, path in outputs:

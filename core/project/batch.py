@@ -158,7 +158,7 @@ def plan_outputs(
     if settings.dem:
         ins.append(("DEM", settings.dem))
         raster_labels.append("DEM")
-    expanded = paths._expand(ins, raster_labels)  # every file of each photo (and the DEM), once
+    expanded = paths.input_files(ins, raster_labels)  # every file of each photo (and the DEM), once
     accepted: list[tuple[PhotoRow, str]] = []
     refused: list[RowFailure] = []
     for r in rows:

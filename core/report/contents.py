@@ -9,6 +9,7 @@ from datetime import datetime, timezone
 
 import numpy as np
 
+from ..files.jsonsafe import sanitize
 from ..files.tempfiles import write_atomically
 from .accuracy import ACCURACY_ROWS, _num, fill_accuracy
 from .page import render_html, residual_svg
@@ -60,23 +61,6 @@ def write_report(
         _atomic_write(html_path, render_html(report, svg))
     if svg_path:
         _atomic_write(svg_path, svg)
-
-
-def sanitize(obj):
-    """Replace NaN/inf by None and numpy scalars by Python numbers, recursively."""
-    if isinstance(obj, dict):
-        return {k: sanitize(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [sanitize(v) for v in obj]
-    if isinstance(obj, (np.bool_, bool)):
-        return bool(obj)
-    if isinstance(obj, (np.integer,)):
-        return int(obj)
-    if isinstance(obj, (float, np.floating)):
-        return _num(obj)
-    if isinstance(obj, np.ndarray):
-        return sanitize(obj.tolist())
-    return obj
 
 
 # ------------------------------------------------------- from the core's results

@@ -423,18 +423,24 @@ def fit_rpc_from_gcps(
     )  # fmt: skip
 
 
-def _gcp_inputs(arrays, check_mask, regularization):
-    """The GCP arrays (lon°, lat°, h m, col, row) as checked 1-D floats, and the check mask."""
+def gcp_arrays(arrays, error: type[Exception] = RpcError) -> list[np.ndarray]:
+    """The GCP arrays (lon°, lat°, h m, col px, row px) as checked 1-D floats of one length;
+    ``error`` (RpcError for a fit, InputError for a refinement) on anything else."""
     try:
         arrs = [np.asarray(v, float).ravel() for v in arrays]
     except (TypeError, ValueError) as exc:
-        raise RpcError("GCP coordinates must be numbers (lon°, lat°, h m, col, row).") from exc
+        raise error("GCP coordinates must be numbers (lon°, lat°, h m, col px, row px).") from exc
     if len({a.size for a in arrs}) != 1:
-        raise RpcError("GCP arrays lon, lat, h, col, row must have the same length.")
-    names = ("longitudes", "latitudes", "heights", "columns", "rows")
-    for a, nm in zip(arrs, names):
+        raise error("GCP arrays lon, lat, h, col, row must have the same length.")
+    for a, nm in zip(arrs, ("longitudes", "latitudes", "heights", "columns", "rows")):
         if not np.all(np.isfinite(a)):
-            raise RpcError(f"Some GCP {nm} are NaN or infinite: fix or disable those GCPs.")
+            raise error(f"Some GCP {nm} are NaN or infinite: fix or disable those GCPs.")
+    return arrs
+
+
+def _gcp_inputs(arrays, check_mask, regularization):
+    """The GCP arrays (lon°, lat°, h m, col, row) as checked 1-D floats, and the check mask."""
+    arrs = gcp_arrays(arrays)
     lon = arrs[0]
     if not (np.isfinite(regularization) and regularization >= 0):
         raise RpcError(f"Regularization {regularization!r} must be a finite number ≥ 0.")

@@ -36,6 +36,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import GeometryError, InputError, RpcError
+from ..files.jsonsafe import sanitize
+from .fit import gcp_arrays
 from .model import RpcModel
 
 __all__ = [
@@ -163,38 +165,11 @@ class RefineResult:
 
         d = asdict(self)
         d["correction"] = self.correction.to_dict()
-        return _json_ready(d)
-
-
-def _json_ready(obj):
-    if isinstance(obj, dict):
-        return {k: _json_ready(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_json_ready(v) for v in obj]
-    if isinstance(obj, (float, np.floating)):
-        return float(obj) if math.isfinite(obj) else None
-    if isinstance(obj, (np.integer,)):
-        return int(obj)
-    if isinstance(obj, np.bool_):
-        return bool(obj)
-    return obj
+        return sanitize(d)
 
 
 # ----------------------------------------------------------------------------------------
 # inputs
-
-
-def _arrays(lon, lat, h, col, row):
-    try:
-        arrs = [np.asarray(v, float).ravel() for v in (lon, lat, h, col, row)]
-    except (TypeError, ValueError) as exc:
-        raise InputError("GCP coordinates must be numbers (lon°, lat°, h m, col px, row px).") from exc
-    if len({a.size for a in arrs}) != 1:
-        raise InputError("GCP arrays lon, lat, h, col, row must have the same length.")
-    for a, nm in zip(arrs, ("longitudes", "latitudes", "heights", "columns", "rows")):
-        if not np.all(np.isfinite(a)):
-            raise InputError(f"Some GCP {nm} are NaN or infinite: fix or disable those GCPs.")
-    return arrs
 
 
 def _outside(rpc: RpcModel, lon, lat, h, col, row, width, height, ids) -> tuple[np.ndarray, list]:
@@ -343,7 +318,7 @@ def refine_rpc(
     """
     if model not in REFINE_MODELS:
         raise InputError(f"Unknown refinement model {model!r}: use one of {', '.join(REFINE_MODELS)}.")
-    lon, lat, h, col, row = _arrays(lon, lat, h, col, row)
+    lon, lat, h, col, row = gcp_arrays((lon, lat, h, col, row), InputError)
     n = lon.size
     ids = [str(i + 1) for i in range(n)] if ids is None else [str(v) for v in ids]
     if len(ids) != n:
