@@ -16,12 +16,9 @@ import warnings
 
 import numpy as np
 from qgis.core import (
-    QgsProcessing,
     QgsProcessingAlgorithm,
-    QgsProcessingContext,
     QgsProcessingException,
     QgsProcessingMultiStepFeedback,
-    QgsProcessingOutputLayerDefinition,
     QgsProcessingOutputNumber,
     QgsProcessingOutputString,
     QgsProcessingParameterBoolean,
@@ -30,14 +27,15 @@ from qgis.core import (
     QgsProcessingParameterFile,
     QgsProcessingParameterFileDestination,
     QgsProcessingParameterNumber,
-    QgsProcessingParameterRasterDestination,
     QgsProcessingParameterRasterLayer,
 )
 from qgis.PyQt.QtCore import QCoreApplication
 
 from ..core import OrientationError
+from .gcp_heights import heights_from_dem
 from .geometry_params import apply_geometry_choices, geometry_parameters
 from .rasters import MainThreadRasters
+from .rpc_destination import RpcRasterDestination, default_destination, load_written
 
 METHODS = ("terrain", "closed", "gcp")
 MAX_REGULARIZED_FIT_PX = 1.0
@@ -49,59 +47,6 @@ FORMATS = ("vrt", "rpb", "rpctxt", "gtiff")
 
 def tr(text: str) -> str:
     return QCoreApplication.translate("GenerateRpcVrt", text)
-
-
-class RpcRasterDestination(QgsProcessingParameterRasterDestination):
-    """The raster destination of Generate RPC VRT: a temporary or generated file name ends in
-    .vrt (the default format) instead of the provider's .tif; .tif is accepted for GeoTIFF."""
-
-    def clone(self):
-        copy = RpcRasterDestination(
-            self.name(),
-            self.description(),
-            self.defaultValue(),
-            self.flags() & self.FlagOptional,
-            self.createByDefault(),
-        )
-        copy.setFlags(self.flags())
-        copy.setHelp(self.help())
-        return copy
-
-    def defaultFileExtension(self):
-        return "vrt"
-
-    def createFileFilter(self):
-        return "VRT (*.vrt *.VRT);;GeoTIFF (*.tif *.tiff *.TIF *.TIFF)"
-
-    def supportedOutputRasterLayerExtensions(self):
-        return ["vrt", "tif", "tiff"]
-
-
-def _default_destination(value) -> tuple[bool, object]:
-    """(the OUTPUT value asks for the default path, the project to load the result into):
-    empty, None and a temporary output (string or QgsProcessingOutputLayerDefinition, as the
-    Toolbox dialog passes it) mean the default path."""
-    if isinstance(value, QgsProcessingOutputLayerDefinition):
-        sink = value.sink.staticValue()
-        return sink in (None, "", QgsProcessing.TEMPORARY_OUTPUT), value.destinationProject
-    return value in (None, "", QgsProcessing.TEMPORARY_OUTPUT), None
-
-
-def _load_written(context, registered: str | None, written: str, project) -> None:
-    """Make the layer loaded on completion the raster actually written: the registration of
-    ``registered`` (the destination path, when the writer changed it) moves to ``written``;
-    a default-path output the caller wants loaded (``project``) is registered."""
-    layers = context.layersToLoadOnCompletion()
-    if registered and registered in layers:
-        if registered == written:
-            return
-        details = layers.pop(registered)
-        layers[written] = details
-        context.setLayersToLoadOnCompletion(layers)
-    elif project is not None:
-        context.addLayerToLoadOnCompletion(
-            written, QgsProcessingContext.LayerDetails(os.path.basename(written), project, "OUTPUT")
-        )
 
 
 def _check_scan_size(project, scan_path: str) -> None:
@@ -420,7 +365,7 @@ class GenerateRpcVrtAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
                 raise QgsProcessingException(
                     tr("The GCP file has no heights (a .points file): give a DEM to take them from.")
                 )
-            _heights_from_dem(gcps, dem.source(), object_crs)
+            heights_from_dem(gcps, dem.source(), object_crs)
             feedback.pushInfo(tr("GCP heights taken from the DEM ") + dem.source())
         raw_path = raw.source()
         # GDAL's size: QGIS warps a scan with GCPs, RPCs or a rotated world file on the fly
@@ -629,7 +574,7 @@ class GenerateRpcVrtAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
         fmt = FORMATS[self.parameterAsEnum(parameters, self.FORMAT, context)]
         use_distortion = self.parameterAsBool(parameters, self.USE_DISTORTION, context)
         overwrite = self.parameterAsBool(parameters, self.OVERWRITE, context)
-        beside, load_into = _default_destination(parameters.get(self.OUTPUT))
+        beside, load_into = default_destination(parameters.get(self.OUTPUT))
         output = None if beside else self.parameterAsOutputLayer(parameters, self.OUTPUT, context)
         registered = output
         written = None
@@ -717,7 +662,7 @@ class GenerateRpcVrtAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
             rp.write_report(report, json_path, html_path, svg_path)
         except OSError as exc:
             raise QgsProcessingException(tr("Cannot write the report: ") + str(exc)) from exc
-        _load_written(context, registered, raster, load_into)
+        load_written(context, registered, raster, load_into)
         steps.pushInfo(rp.format_accuracy_table(report))
         steps.setProgress(100)
         acc = report["accuracy"]
@@ -766,62 +711,6 @@ def _remove_quietly(path: str) -> None:
         os.remove(path)
     except OSError:
         pass
-
-
-def _heights_from_dem(gcps, dem_path: str, gcp_crs: str) -> None:
-    """Fill missing GCP heights (in place) by bilinear interpolation in the DEM (any CRS)."""
-    from osgeo import gdal, osr
-
-    ds = gdal.Open(dem_path)
-    if ds is None:
-        raise QgsProcessingException(tr("Cannot open the DEM ") + dem_path)
-    src = osr.SpatialReference()
-    if src.SetFromUserInput(gcp_crs) != 0:
-        raise QgsProcessingException(tr("The GCP CRS is not a CRS GDAL knows: ") + str(gcp_crs)[:200])
-    src.SetAxisMappingStrategy(osr.OAMS_TRADITIONAL_GIS_ORDER)
-    dst = ds.GetSpatialRef()
-    if dst is None:
-        raise QgsProcessingException(
-            tr("The DEM has no CRS, so the GCP heights cannot be taken from it: ")
-            + dem_path
-            + tr(" (assign its CRS, e.g. with gdal_edit.py -a_srs, or give the GCP heights)")
-        )
-    dst.SetAxisMappingStrategy(osr.OAMS_TRADITIONAL_GIS_ORDER)
-    try:
-        ct = osr.CoordinateTransformation(src, dst)
-    except Exception:  # noqa: BLE001 - GDAL raises its own error type, or RuntimeError
-        ct = None
-    if ct is None:
-        raise QgsProcessingException(tr("No coordinate transformation from the GCP CRS to the DEM's CRS."))
-    gt = ds.GetGeoTransform()
-    band = ds.GetRasterBand(1)
-    nodata = band.GetNoDataValue()
-    for g in gcps:
-        if g.z is not None:
-            continue
-        try:
-            x, y, _ = ct.TransformPoint(g.x, g.y)
-        except Exception:  # noqa: BLE001 - GDAL raises its own error type, or RuntimeError
-            x = y = float("nan")
-        u = (x - gt[0]) / gt[1] - 0.5
-        v = (y - gt[3]) / gt[5] - 0.5
-        if not (np.isfinite(u) and np.isfinite(v)):
-            raise QgsProcessingException(
-                tr("GCP ")
-                + str(g.id)
-                + tr(" cannot be placed on the DEM: check the GCP CRS and coordinates.")
-            )
-        i, j = int(np.floor(u)), int(np.floor(v))
-        if i < 0 or j < 0 or i + 1 >= ds.RasterXSize or j + 1 >= ds.RasterYSize:
-            raise QgsProcessingException(
-                tr("GCP ") + str(g.id) + tr(" lies outside the DEM: give its height or a DEM that covers it.")
-            )
-        w = band.ReadAsArray(i, j, 2, 2).astype(float)
-        if nodata is not None and np.any(w == nodata):
-            raise QgsProcessingException(tr("The DEM has no data at GCP ") + str(g.id))
-        fu, fv = u - i, v - j
-        g.z = float((w[0, 0] * (1 - fu) + w[0, 1] * fu) * (1 - fv) + (w[1, 0] * (1 - fu) + w[1, 1] * fu) * fv)
-        g.z_source = "dem:" + os.path.basename(dem_path)
 
 
 def _dem_range_over_footprint(ds, solution):

@@ -32,8 +32,9 @@ from qgis.core import (
 from qgis.PyQt.QtCore import QCoreApplication
 
 from ..core import OrientationError
-from .generate_rpc_vrt import RpcRasterDestination, _default_destination, _heights_from_dem, _load_written
+from .gcp_heights import heights_from_dem
 from .rasters import MainThreadRasters
+from .rpc_destination import RpcRasterDestination, default_destination, load_written
 
 MODELS = ("shift", "shift_drift", "affine")
 HEIGHTS = ("orthometric", "ellipsoidal")
@@ -327,7 +328,7 @@ class RefineRpcAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
         for crs in {g.crs or default_crs for g in missing}:
             if not crs:
                 raise QgsProcessingException(tr("The GCPs' CRS is not known: give the GCP CRS."))
-            _heights_from_dem([g for g in missing if (g.crs or default_crs) == crs], dem.source(), crs)
+            heights_from_dem([g for g in missing if (g.crs or default_crs) == crs], dem.source(), crs)
         feedback.pushInfo(tr("Heights from the DEM for ") + ", ".join(str(g.id) for g in missing))
 
     # ------------------------------------------------------------------ run
@@ -347,7 +348,7 @@ class RefineRpcAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
         checks = {
             s.strip() for s in (self.parameterAsString(parameters, self.CHECK_IDS, context) or "").split(",")
         }
-        beside, load_into = _default_destination(parameters.get(self.OUTPUT))
+        beside, load_into = default_destination(parameters.get(self.OUTPUT))
         output = None if beside else self.parameterAsOutputLayer(parameters, self.OUTPUT, context)
         if output and not output.lower().endswith(".vrt"):
             output = os.path.splitext(output)[0] + ".vrt"
@@ -405,7 +406,7 @@ class RefineRpcAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
             )  # fmt: skip
         )
         written = payload["outputs"]["refined_vrt"]
-        _load_written(context, output, written, load_into)
+        load_written(context, output, written, load_into)
         feedback.setProgress(100)
         return {
             self.OUTPUT: written, self.REPORT_HTML: html_path, self.REPORT_JSON: json_path,
