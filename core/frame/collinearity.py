@@ -44,6 +44,17 @@ def _project(p: np.ndarray, ground: np.ndarray, focal_mm: float, pp) -> tuple[np
     return img, u
 
 
+def _camera_vector_jacobian(d: np.ndarray, rw: np.ndarray, rp: np.ndarray, rk: np.ndarray) -> np.ndarray:
+    """∂u/∂(X0, Y0, Z0, ω, φ, κ), (N, 3, 6), of u = Rᵀ·d with d = X − X0 (N, 3) and R = Rω·Rφ·Rκ."""
+    r = rw @ rp @ rk
+    ju = np.empty((len(d), 3, 6))
+    ju[:, :, :3] = -r.T
+    ju[:, :, 3] = d @ (rw @ _EX @ rp @ rk)
+    ju[:, :, 4] = d @ (rw @ rp @ _EY @ rk)
+    ju[:, :, 5] = d @ (r @ _EZ)
+    return ju
+
+
 def _jacobian(p: np.ndarray, ground: np.ndarray, focal_mm: float) -> tuple[np.ndarray, np.ndarray]:
     """Analytic Jacobian (2N, 6) of [ξ_1..ξ_N, η_1..η_N] w.r.t. (X0, Y0, Z0, ω, φ, κ)."""
     rw, rp, rk = _rotations(p[3], p[4], p[5])
@@ -51,11 +62,7 @@ def _jacobian(p: np.ndarray, ground: np.ndarray, focal_mm: float) -> tuple[np.nd
     d = ground - p[:3]
     u = d @ r
     n = len(ground)
-    ju = np.empty((n, 3, 6))
-    ju[:, :, :3] = -r.T
-    ju[:, :, 3] = d @ (rw @ _EX @ rp @ rk)
-    ju[:, :, 4] = d @ (rw @ rp @ _EY @ rk)
-    ju[:, :, 5] = d @ (r @ _EZ)
+    ju = _camera_vector_jacobian(d, rw, rp, rk)
     uz = u[:, 2:3]
     a = np.empty((2 * n, 6))
     a[:n] = -focal_mm * (ju[:, 0, :] / uz - (u[:, 0:1] / uz**2) * ju[:, 2, :])
@@ -190,11 +197,7 @@ def _model(p: np.ndarray, ground: np.ndarray, focal_mm: float, pp):
     if not np.all(uz < 0):
         return None
     n = len(ground)
-    ju = np.empty((n, 3, 6))
-    ju[:, :, :3] = -r.T
-    ju[:, :, 3] = d @ (rw @ _EX @ rp @ rk)
-    ju[:, :, 4] = d @ (rw @ rp @ _EY @ rk)
-    ju[:, :, 5] = d @ (r @ _EZ)
+    ju = _camera_vector_jacobian(d, rw, rp, rk)
     fx = u[:, 0] / uz
     fy = u[:, 1] / uz
     img = np.column_stack([pp[0] - focal_mm * fx, pp[1] - focal_mm * fy])

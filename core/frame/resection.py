@@ -394,22 +394,13 @@ def resect_photo(
         r.drow_px = float(row[k] - pix[k, 1])
     result.photo = photo
     result.frame = frame
-    c = result.exterior.centre
-    if frame is not None:
-        result.centre_crs = np.array(
-            [float(np.ravel(v)[0]) for v in frame.to_crs([c[0]], [c[1]], [c[2]], crs)]
-        )
-    else:
-        result.centre_crs = c
+    result.centre_crs = _centre_in_crs(result.exterior.centre, frame, crs)
     return result
 
 
 def _centre_height(result: ResectionResult, frame, crs) -> float:
     """The projection centre's height (m) in the heights of the GCPs (the frame's z when no frame)."""
-    c = result.exterior.centre
-    if frame is None:
-        return float(c[2])
-    return float(np.ravel(frame.to_crs([c[0]], [c[1]], [c[2]], crs)[2])[0])
+    return float(_centre_in_crs(result.exterior.centre, frame, crs)[2])
 
 
 def orient_known(
@@ -482,10 +473,12 @@ def orient_known(
         result.checks = rows
     result.photo = photo
     result.frame = frame
-    if frame is not None:
-        result.centre_crs = np.array(
-            [float(np.ravel(v)[0]) for v in frame.to_crs([c[0]], [c[1]], [c[2]], crs)]
-        )
-    else:
-        result.centre_crs = c
+    result.centre_crs = _centre_in_crs(c, frame, crs)
     return result
+
+
+def _centre_in_crs(c: np.ndarray, frame, crs) -> np.ndarray:
+    """The projection centre (frame coordinates, m) in the object CRS; itself with no frame."""
+    if frame is None:
+        return c
+    return np.array([float(np.ravel(v)[0]) for v in frame.to_crs([c[0]], [c[1]], [c[2]], crs)])
