@@ -10,12 +10,10 @@ snooping). Used by core/frame/resection.py, which holds the public API.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from ..errors import GeometryError
-from .exterior import angles_from_rotation
+from .exterior import angles_from_rotation, rotation_factors
 
 _EX = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]])
 _EY = np.array([[0.0, 0.0, 1.0], [0.0, 0.0, 0.0], [-1.0, 0.0, 0.0]])
@@ -24,20 +22,9 @@ _EZ = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 0.0]])
 # --------------------------------------------------------------------------- model
 
 
-def _rotations(omega: float, phi: float, kappa: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Rω, Rφ, Rκ of core/exterior.rotation_matrix (R = Rω·Rφ·Rκ), built cheaply."""
-    co, so = math.cos(omega), math.sin(omega)
-    cp, sp = math.cos(phi), math.sin(phi)
-    ck, sk = math.cos(kappa), math.sin(kappa)
-    rw = np.array([[1.0, 0.0, 0.0], [0.0, co, -so], [0.0, so, co]])
-    rp = np.array([[cp, 0.0, sp], [0.0, 1.0, 0.0], [-sp, 0.0, cp]])
-    rk = np.array([[ck, -sk, 0.0], [sk, ck, 0.0], [0.0, 0.0, 1.0]])
-    return rw, rp, rk
-
-
 def _project(p: np.ndarray, ground: np.ndarray, focal_mm: float, pp) -> tuple[np.ndarray, np.ndarray]:
     """Ideal image coordinates (N,2) mm and camera vectors u (N,3) for parameters p."""
-    rw, rp, rk = _rotations(p[3], p[4], p[5])
+    rw, rp, rk = rotation_factors(p[3], p[4], p[5])
     u = (ground - p[:3]) @ (rw @ rp @ rk)
     with np.errstate(divide="ignore", invalid="ignore"):
         img = np.column_stack([pp[0] - focal_mm * u[:, 0] / u[:, 2], pp[1] - focal_mm * u[:, 1] / u[:, 2]])
@@ -57,7 +44,7 @@ def _camera_vector_jacobian(d: np.ndarray, rw: np.ndarray, rp: np.ndarray, rk: n
 
 def _jacobian(p: np.ndarray, ground: np.ndarray, focal_mm: float) -> tuple[np.ndarray, np.ndarray]:
     """Analytic Jacobian (2N, 6) of [ξ_1..ξ_N, η_1..η_N] w.r.t. (X0, Y0, Z0, ω, φ, κ)."""
-    rw, rp, rk = _rotations(p[3], p[4], p[5])
+    rw, rp, rk = rotation_factors(p[3], p[4], p[5])
     r = rw @ rp @ rk
     d = ground - p[:3]
     u = d @ r
@@ -189,7 +176,7 @@ def _data_snooping(w, v, threshold, floor_um) -> np.ndarray:
 
 def _model(p: np.ndarray, ground: np.ndarray, focal_mm: float, pp):
     """Projection (N,2) mm and analytic Jacobian (2N, 6) at p; None if a point is behind."""
-    rw, rp, rk = _rotations(p[3], p[4], p[5])
+    rw, rp, rk = rotation_factors(p[3], p[4], p[5])
     r = rw @ rp @ rk
     d = ground - p[:3]
     u = d @ r

@@ -13,19 +13,27 @@ with heights, or a local ENU frame), metres.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
 
-def rotation_matrix(omega: float, phi: float, kappa: float) -> np.ndarray:
-    """R = Rω·Rφ·Rκ for angles in radians (method.md §4)."""
-    co, so = np.cos(omega), np.sin(omega)
-    cp, sp = np.cos(phi), np.sin(phi)
-    ck, sk = np.cos(kappa), np.sin(kappa)
+def rotation_factors(omega: float, phi: float, kappa: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Rω, Rφ, Rκ (R = Rω·Rφ·Rκ) for scalar angles in radians; the adjustment's Jacobian
+    (core/frame/collinearity.py) needs the factors, not only their product."""
+    co, so = math.cos(omega), math.sin(omega)
+    cp, sp = math.cos(phi), math.sin(phi)
+    ck, sk = math.cos(kappa), math.sin(kappa)
     r_omega = np.array([[1.0, 0.0, 0.0], [0.0, co, -so], [0.0, so, co]])
     r_phi = np.array([[cp, 0.0, sp], [0.0, 1.0, 0.0], [-sp, 0.0, cp]])
     r_kappa = np.array([[ck, -sk, 0.0], [sk, ck, 0.0], [0.0, 0.0, 1.0]])
+    return r_omega, r_phi, r_kappa
+
+
+def rotation_matrix(omega: float, phi: float, kappa: float) -> np.ndarray:
+    """R = Rω·Rφ·Rκ for angles in radians (method.md §4)."""
+    r_omega, r_phi, r_kappa = rotation_factors(omega, phi, kappa)
     return r_omega @ r_phi @ r_kappa
 
 
