@@ -109,14 +109,24 @@ def test_snap_on_click_places_the_mark_at_its_centre(make_docks, scan_file):
     assert session.fiducials[k][0] == pytest.approx(c + 7.0, abs=1e-6)
 
 
-def test_detect_marks_can_be_cancelled(make_docks, scan_file, qgis_app):
+def test_detect_marks_can_be_cancelled(make_docks, scan_file, qgis_app, monkeypatch):
+    """Cancelled (as from the task bar) at its first progress report: deterministic, unlike a
+    cancel() racing the ~1 s task."""
+    from rpc_ortho.ui import tasks as ui_tasks
+
+    progress = ui_tasks.DetectMarksTask._progress
+
+    def cancel_first(task, fraction, message):
+        task.cancel()
+        return progress(task, fraction, message)
+
+    monkeypatch.setattr(ui_tasks.DetectMarksTask, "_progress", cancel_first)
     session, stack, fid, _gcp = make_docks()
     scan, path, camera = scan_file
     assert fid.open_scan(path)
     assert fid.load_camera(camera)
-    before = stack.count()
+    before, marks = stack.count(), dict(session.fiducials)  # (restored from the autosave, if any)
     assert fid.detect_marks()
-    fid._detect_task.cancel()
     _wait(fid, qgis_app)
-    assert session.fiducials == {} and stack.count() == before
+    assert session.fiducials == marks and stack.count() == before
     assert "cancelled" in fid.overviewLabel.text() and fid.detectButton.isEnabled()
