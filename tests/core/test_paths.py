@@ -90,6 +90,26 @@ def test_vrt_source_files_are_inputs(data, tmp_path):
     assert paths.raster_files(str(tmp_path / "missing.tif")) == [str(tmp_path / "missing.tif")]
 
 
+def test_input_files_expands_the_rasters_once_for_many_checks(data, tmp_path):
+    """core.files.input_files (batch's plan_outputs expands every photo once for all rows):
+    a raster input stands for the files GDAL reads for it, other inputs as given, empty
+    paths skipped; check_outputs on the expanded list refuses what it refuses unexpanded."""
+    vrt = str(data["dir"] / "scan.vrt")
+    gdal.Translate(vrt, data["scan"], format="VRT")
+    table = str(tmp_path / "table.csv")
+    got = paths.input_files([("INPUT", vrt), ("TABLE", table), ("DEM", "")], rasters=["INPUT"])
+    assert got[0] == ("INPUT", vrt)
+    assert ("TABLE", table) in got and all(label != "DEM" for label, _ in got)
+    read_for = [(label, f) for label, f in got if label.startswith("INPUT (")]
+    assert [label for label, _ in read_for] == ["INPUT (scan.tif, read for it)"], got
+    assert paths.same_file(read_for[0][1], data["scan"])
+    _refused(
+        [("OUTPUT", os.path.join(data["link"], "photos", "scan.tif"))],
+        got,
+        "same file as the INPUT (scan.tif, read for it) input",
+    )
+
+
 def test_read_only_output_and_folder_are_refused(data):
     ro = _tif(str(data["dir"] / "old_ortho.tif"))
     os.chmod(ro, stat.S_IRUSR | stat.S_IRGRP)
