@@ -20,8 +20,9 @@ deviations (σ0 a posteriori, or the caller's a-priori measurement σ), per-GCP 
 and after in px and in metres on the ground, standardized residuals (v / (σ·√q_vv)) with a
 blunder flag above a threshold (3 by default), check points (kept out of the fit) and
 leave-one-out residuals of every fit GCP (refit without it: the honest accuracy with few GCPs).
-GCPs outside the image or the RPC's validity box (lon/lat box, height offset ± scale) are not
-used: they are listed in the warnings.
+GCPs outside the image or the RPC's validity box (its lon/lat footprint, or offset ± scale when it
+carries none, as a TIFF tag or an .RPB; height offset ± scale) are not used: they are listed in
+the warnings.
 
 `CorrectedRpc` is the composed model as a `core.sensor.SensorModel`; `refined_rpc00b` refits it
 as a plain RPC00B with the terrain-independent fitter (any GIS reads the result; the correction
@@ -178,11 +179,14 @@ def _outside(rpc: RpcModel, lon, lat, h, col, row, width, height, ids) -> tuple[
     bad = np.zeros(lon.size, bool)
     h_lo, h_hi = rpc.height_off - abs(rpc.height_scale), rpc.height_off + abs(rpc.height_scale)
     box = [rpc.min_long, rpc.max_long, rpc.min_lat, rpc.max_lat]
+    if None in box:  # a TIFF tag or an .RPB has no footprint: the normalisation box (offset ± scale)
+        box = [rpc.long_off - abs(rpc.long_scale), rpc.long_off + abs(rpc.long_scale),
+               rpc.lat_off - abs(rpc.lat_scale), rpc.lat_off + abs(rpc.lat_scale)]  # fmt: skip
     for i in range(lon.size):
         why = []
         if not (0.0 <= col[i] <= width and 0.0 <= row[i] <= height):
             why.append(f"pixel ({col[i]:.1f}, {row[i]:.1f}) is outside the {width} × {height} px image")
-        if None not in box and not (box[0] <= lon[i] <= box[1] and box[2] <= lat[i] <= box[3]):
+        if not (box[0] <= lon[i] <= box[1] and box[2] <= lat[i] <= box[3]):
             why.append(
                 f"ground ({lon[i]:.6f}°, {lat[i]:.6f}°) is outside the RPC's validity box "
                 f"(lon {box[0]:.6f}…{box[1]:.6f}°, lat {box[2]:.6f}…{box[3]:.6f}°)"
@@ -339,6 +343,7 @@ def refine_rpc(
             f"{need}{' (not on one line)' if model == 'affine' else ''}"
             + (
                 f"; {int(excluded.sum())} were not used (outside the image or the RPC's box)"
+                + (": check the GCPs' CRS and height datum" if excluded.all() else "")
                 if excluded.any()
                 else ""
             )

@@ -238,6 +238,27 @@ def test_gcps_outside_the_image_or_the_rpc_box_are_warned_not_used(vendor_rpc):
         refine_rpc(vendor_rpc, lon[:3], lat[:3], h[:3], col[:3], row[:3], "shift")
 
 
+def test_rpc_box_without_a_footprint_is_offset_plus_scale(vendor_rpc, tmp_path):
+    """An RPC read from a GeoTIFF tag carries no MIN_LONG…MAX_LAT: GCPs in a wrong CRS (here
+    EOV coordinates read as UTM 34N, 1500 km away) are still excluded by the normalisation box
+    (offset ± scale), not fitted with 190 000 px residuals (regression: the box was skipped)."""
+    path = str(tmp_path / "tag.tif")
+    ds = gdal.GetDriverByName("GTiff").Create(path, W, H, 1, gdal.GDT_Byte, ["SPARSE_OK=YES"])
+    ds.SetMetadata(vendor_rpc.to_gdal_metadata(), "RPC")
+    ds = None
+    rpc = rpc_io.read_rpc(path)
+    assert rpc.min_long is None  # the tag has no footprint
+    rng = np.random.default_rng(3)
+    lon, lat, h, col, row = gcps(vendor_rpc, truth("shift"), 8, rng, noise=0.0)
+    lat[0] += 2 * rpc.lat_scale  # one far outside
+    res = refine_rpc(rpc, lon, lat, h, col, row, "shift", ids=list("ABCDEFGH"))
+    assert res.n_excluded == 1 and res.points[0]["role"] == "excluded"
+    assert "GCP A not used" in " ".join(res.warnings) and "validity box" in " ".join(res.warnings)
+    assert res.fit_rms_after_px < 1e-6
+    with pytest.raises(InputError, match="check the GCPs' CRS"):
+        refine_rpc(rpc, lon + 40.0, lat, h, col, row, "shift")
+
+
 def test_bad_numbers_and_an_image_without_rpcs(vendor_rpc, tmp_path):
     with pytest.raises(InputError, match="NaN"):
         refine_rpc(vendor_rpc, [19.0, np.nan], [47.0, 47.1], [0, 0], [1, 2], [1, 2], "shift")
