@@ -140,7 +140,8 @@ def check_outputs(outputs: Labelled, inputs: Labelled = (), rasters: Iterable[st
     labels of inputs that are rasters: every file GDAL reads for them (`raster_files`)
     counts as that input.  Refused: an output that is the same file as an input (OVERWRITE
     never covers an input), two outputs that are one file, an output that is an existing
-    folder or an existing read-only file.  Call it before writing anything."""
+    folder or an existing read-only file, an output whose folder does not exist (or is a
+    file).  Call it before writing anything."""
     ins = input_files(inputs, rasters)
     in_ids = [(label, p, _identity(p)) for label, p in ins]
     seen: list[tuple[str, str, tuple]] = []
@@ -165,6 +166,13 @@ def check_outputs(outputs: Labelled, inputs: Labelled = (), rasters: Iterable[st
                 )
         if os.path.isdir(path):
             raise InputError(f"{label} {path} is a folder: give a file name.")
+        folder = os.path.dirname(os.path.abspath(path))
+        if not os.path.isdir(folder):
+            raise InputError(
+                f"{label} {path}: the folder {folder} "
+                + ("is a file, not a folder" if os.path.lexists(folder) else "does not exist")
+                + "; create it or choose another output."
+            )
         if os.path.lexists(path) and path.lower().endswith(PROJECT_SUFFIX):
             raise InputError(
                 f"{label} {path} is an orientation project: it would be destroyed. Choose another "

@@ -119,6 +119,16 @@ def test_read_only_output_and_folder_are_refused(data):
     assert open(ro, "rb").read() == before
 
 
+def test_output_in_a_missing_folder_or_under_a_file_is_refused(data):
+    """Checked before anything is written (regression: Refine RPC wrote the VRT and the JSON
+    report, then failed on an HTML report under a file and left both at their final paths)."""
+    ok = str(data["dir"] / "refined.vrt")
+    under_file = os.path.join(data["scan"], "report.html")
+    _refused([("OUTPUT", ok), ("REPORT_HTML", under_file)], [], "is a file, not a folder")
+    _refused([("REPORT_JSON", str(data["dir"] / "no such" / "r.json"))], [], "does not exist")
+    paths.check_outputs([("OUTPUT", ok), ("REPORT_HTML", "relative.html")], [])  # the working folder
+
+
 def test_own_output_marker_and_backup(data):
     project = str(data["dir"] / "scan.rpcortho.json")
     other = str(data["dir"] / "other.rpcortho.json")

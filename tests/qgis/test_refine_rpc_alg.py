@@ -165,6 +165,18 @@ def test_clear_errors(provider_loaded, scene, tmp_path):
     assert not os.path.exists(os.path.join(scene["folder"], "scene_refined.vrt"))  # nothing written
 
 
+def test_a_report_under_a_file_fails_before_anything_is_written(provider_loaded, scene):
+    """Regression: the VRT and the JSON report were written, then the HTML report failed
+    ('[Errno 20] Not a directory' on its temp file) and both stayed at their final paths."""
+    from qgis.core import QgsProcessingException
+
+    vrt = os.path.join(scene["folder"], "ok.vrt")
+    with pytest.raises(QgsProcessingException, match="is a file, not a folder"):
+        _run({"INPUT": scene["raster"], "GCPS": scene["csv"], "GCP_CRS": UTM, "HEIGHTS": 1, "OUTPUT": vrt,
+              "REPORT_HTML": os.path.join(scene["csv"], "r.html")})  # fmt: skip
+    assert sorted(os.listdir(scene["folder"])) == ["gcps.csv", "scene.tif"]
+
+
 def test_qgis_process_runs_it(scene, tmp_path):
     """From a shell: `qgis_process run rpcortho:refinerpc` (the plugin in a temporary profile)."""
     from scripts.demo import QGIS_PROCESS, qgis_process_env, run_qgis_process
