@@ -1295,8 +1295,8 @@
         <translation>Jelentés megjelenítése</translation>
     </message>
     <message>
-        <source>Link to the map: the scan follows the main map</source>
-        <translation>Kapcsolás a térképhez: a kép követi a fő térképet</translation>
+        <source>Link to the map: the scan and the main map follow each other</source>
+        <translation>Kapcsolás a térképhez: a kép és a fő térkép követi egymást</translation>
     </message>
 </context>
 <context>

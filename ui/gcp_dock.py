@@ -155,6 +155,7 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
         self.undo_stack = undo_stack
         self.iface = iface
         self._updating = False
+        self._syncing = False  # the linked scan and map: a move caused by the other view
         self._main_items: list = []
         self._predicted_pixel = None
         self._task = None
@@ -169,7 +170,7 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
         self._setup_table()
         self.linkAction = self.scanBar.addAction(
             QgsApplication.getThemeIcon("/mActionLink.svg"),
-            tr("Link to the map: the scan follows the main map"),
+            tr("Link to the map: the scan and the main map follow each other"),
         )
         self.linkAction.setToolTip(self.linkAction.text())
         self.linkAction.setCheckable(True)
@@ -311,19 +312,31 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
         t.model().layoutChanged.connect(self._label_rows)  # after a sort
 
     def set_linked(self, on: bool) -> None:
-        """Linked: when the main map pans or zooms, the scan canvas centres on where the live
-        orientation sees the map's centre (ground → pixel at the DEM height there, else the GCPs'
-        mean height); nothing moves while there is no orientation yet."""
+        """Linked both ways: when the main map pans or zooms, the scan canvas centres on where
+        the live orientation sees the map's centre (ground → pixel at the DEM height there, else
+        the GCPs' mean height); when the scan pans or zooms, the main map recentres (its scale
+        kept) on the ground point of the scan's centre (pixel → ground through the same
+        orientation or RPC). Each side's move caused by the other is not sent back
+        (`_syncing`), so the two views never chase each other. Nothing moves while there is no
+        orientation yet."""
         if self.map_canvas is None:
             return
         if on:
             self.map_canvas.extentsChanged.connect(self.follow_map)
+            self.canvas.extentsChanged.connect(self.follow_scan)
             self.follow_map()
         else:
-            disconnect_quietly((self.map_canvas.extentsChanged, self.follow_map))
+            disconnect_quietly(
+                (self.map_canvas.extentsChanged, self.follow_map),
+                (self.canvas.extentsChanged, self.follow_scan),
+            )
+
+    def _mean_gcp_z(self) -> float:
+        zs = [g["z"] for g in self.session.gcps if g.get("z") is not None]
+        return sum(zs) / len(zs) if zs else 0.0
 
     def follow_map(self) -> None:
-        if self.map_canvas is None or self.session.scan_path is None:
+        if self._syncing or self.map_canvas is None or self.session.scan_path is None:
             return
         try:
             p = self.map_point_to_gcp_crs(self.map_canvas.extent().center())
@@ -331,12 +344,71 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
             return
         z = self.sample_dem(p.x(), p.y())
         if z is None:
-            zs = [g["z"] for g in self.session.gcps if g.get("z") is not None]
-            z = sum(zs) / len(zs) if zs else 0.0
+            z = self._mean_gcp_z()
         pixel = self.session.predict_gcp_pixel(p.x(), p.y(), z)
         if pixel is not None:
-            self.canvas.setCenter(QgsPointXY(pixel[0], -pixel[1]))
-            self.canvas.refresh()
+            self._syncing = True
+            try:
+                self.canvas.setCenter(QgsPointXY(pixel[0], -pixel[1]))
+                self.canvas.refresh()
+            finally:
+                self._syncing = False
+
+    def scan_point_to_ground(self, col: float, row: float):
+        """(x, y) in the dock's GCP CRS of scan pixel (col, row) through the live orientation
+        (or RPC), on the DEM when one is chosen (else the GCPs' mean height), or None. Solved
+        by Gauss-Newton on `predict_gcp_pixel` (ground → pixel, the one model the dock draws
+        with), so it is the exact inverse of what the scan shows: converged to 0.01 px."""
+        crs = self.gcp_crs_text()
+        known = [xy for xy in (self.session.gcp_xy(g, crs) for g in self.session.gcps) if xy is not None]
+        if not known:
+            return None
+        x = sum(p[0] for p in known) / len(known)
+        y = sum(p[1] for p in known) / len(known)
+        spread = max(max(p[0] for p in known) - min(p[0] for p in known), 1e-9)
+        h = max(spread * 1e-5, 1e-9)  # the finite-difference step: ~1e-5 of the GCPs' spread
+        z0 = self._mean_gcp_z()
+        for _ in range(20):
+            z = self.sample_dem(x, y)
+            z = z0 if z is None else z
+            p0 = self.session.predict_gcp_pixel(x, y, z)
+            px = self.session.predict_gcp_pixel(x + h, y, z)
+            py = self.session.predict_gcp_pixel(x, y + h, z)
+            if p0 is None or px is None or py is None:
+                return None
+            a, b = (px[0] - p0[0]) / h, (py[0] - p0[0]) / h
+            c, d = (px[1] - p0[1]) / h, (py[1] - p0[1]) / h
+            det = a * d - b * c
+            if not math.isfinite(det) or det == 0.0:
+                return None
+            ec, er = col - p0[0], row - p0[1]
+            x += (d * ec - b * er) / det
+            y += (a * er - c * ec) / det
+            if math.hypot(ec, er) < 0.01:
+                return x, y
+        return None
+
+    def follow_scan(self) -> None:
+        """The main map recentres (scale kept) on the ground point of the scan canvas's centre."""
+        if self._syncing or self.map_canvas is None or self.session.scan_path is None:
+            return
+        c = self.canvas.extent().center()
+        ground = self.scan_point_to_ground(c.x(), -c.y())
+        if ground is None:
+            return
+        xf = QgsCoordinateTransform(
+            self.gcp_crs(), self.map_canvas.mapSettings().destinationCrs(), QgsProject.instance()
+        )
+        try:
+            p = xf.transform(QgsPointXY(*ground))
+        except Exception:  # noqa: BLE001 - outside the map CRS's area: the map stays
+            return
+        self._syncing = True
+        try:
+            self.map_canvas.setCenter(p)
+            self.map_canvas.refresh()
+        finally:
+            self._syncing = False
 
     def _label_rows(self, *_args) -> None:
         """The row header shows each row's GCP id (rows move when sorted, header items do not)."""

@@ -7,6 +7,7 @@ Truth: the live resection's own residuals (session.resection) and the synthetic 
 
 from __future__ import annotations
 
+import math
 import os
 
 import pytest
@@ -226,3 +227,35 @@ def test_the_scan_follows_the_main_map_when_linked(docks, qgis_canvas):
     gcp.linkAction.setChecked(False)
     qgis_canvas.setCenter(QgsPointXY(g["x"] + 2000, g["y"]))
     assert gcp.canvas.extent().center() == c  # unlinked: the scan stays
+
+
+def test_the_main_map_follows_the_scan_when_linked_without_a_feedback_loop(docks, qgis_canvas):
+    """Two-way link: panning/zooming the scan recentres the main map (its scale kept) on the
+    ground point of the scan's centre through the live orientation — the map centre projects
+    back onto the scan centre (< 0.05 px) and lies near the GCP whose pixel was centred; each
+    view moves once per user action (no ping-pong between the two extentsChanged signals)."""
+    from qgis.core import QgsPointXY, QgsRectangle
+
+    scene, session, stack, fid, gcp = docks
+    g = session.gcps[5]
+    zs = [p["z"] for p in session.gcps]
+    qgis_canvas.setExtent(QgsRectangle(g["x"] - 3000, g["y"] - 3000, g["x"] + 3000, g["y"] + 3000))
+    gcp.linkAction.setChecked(True)
+    map_width = qgis_canvas.extent().width()
+    moves = {"map": 0, "scan": 0}
+    qgis_canvas.extentsChanged.connect(lambda: moves.__setitem__("map", moves["map"] + 1))
+    gcp.canvas.extentsChanged.connect(lambda: moves.__setitem__("scan", moves["scan"] + 1))
+    gcp.canvas.setCenter(QgsPointXY(g["col"], -g["row"]))  # the user pans the scan onto GCP g
+    assert moves == {"map": 1, "scan": 1}, moves
+    m = qgis_canvas.extent().center()
+    back = session.predict_gcp_pixel(m.x(), m.y(), sum(zs) / len(zs))
+    assert back[0] == pytest.approx(g["col"], abs=0.05) and back[1] == pytest.approx(g["row"], abs=0.05)
+    assert math.hypot(m.x() - g["x"], m.y() - g["y"]) < 30.0  # metres: the mean height, not g's
+    assert qgis_canvas.extent().width() == pytest.approx(map_width, rel=1e-6)  # the map's scale kept
+    gcp.canvas.zoom_to_pixel(g["col"] + 200.0, g["row"], half_width_px=50.0)  # a zoom moves it too
+    m2 = qgis_canvas.extent().center()
+    assert math.hypot(m2.x() - m.x(), m2.y() - m.y()) > 1.0
+    gcp.linkAction.setChecked(False)
+    c = qgis_canvas.extent().center()
+    gcp.canvas.setCenter(QgsPointXY(g["col"] - 300.0, -g["row"]))
+    assert qgis_canvas.extent().center() == c  # unlinked: the map stays
