@@ -249,6 +249,7 @@ class BatchRpcAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
 
     # ------------------------------------------------------------------ helpers
     def _settings(self, parameters, context):
+        from ..core import files
         from ..core import project as pj
 
         crs = self.parameterAsCrs(parameters, self.CRS, context)
@@ -261,7 +262,7 @@ class BatchRpcAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
         folder = None
         if _folder_value(parameters, self.OUTPUT_FOLDER):
             folder = self.parameterAsFileOutput(parameters, self.OUTPUT_FOLDER, context)
-            os.makedirs(folder, exist_ok=True)
+            files.make_output_folder("OUTPUT_FOLDER", folder)
         given = [parameters.get(k) not in (None, "") for k in (self.HEIGHT_MIN, self.HEIGHT_MAX)]
         if given[0] != given[1]:
             raise QgsProcessingException(

@@ -23,6 +23,7 @@ __all__, __getattr__, __dir__ = lazy_exports(
             "input_files",
             "is_own_output",
             "keep_backup",
+            "make_output_folder",
             "marked_project",
             "project_marker",
             "raster_files",

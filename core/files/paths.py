@@ -186,6 +186,17 @@ def check_outputs(outputs: Labelled, inputs: Labelled = (), rasters: Iterable[st
         seen.append((label, path, ident))
 
 
+def make_output_folder(label: str, folder: str) -> None:
+    """Create the output folder ``folder`` (and its parents) if missing; InputError naming
+    ``label`` when it cannot be (e.g. a path under a file, no permission)."""
+    try:
+        os.makedirs(folder, exist_ok=True)
+    except OSError as exc:
+        raise InputError(
+            f"{label} {folder}: the folder cannot be created ({exc.strerror or exc}); choose another folder."
+        ) from exc
+
+
 def project_marker(output_path: str, project_path: str) -> str:
     """The value of `PROJECT_KEY` for an output: the project's path relative to the
     output's folder (absolute when there is no relative path, e.g. another drive)."""

@@ -122,3 +122,15 @@ def test_bad_input_names_the_problem(provider_loaded, block, tmp_path):
         processing.run("rpcortho:batchrpc", _params(files, tmp_path, TABLE=str(bad), ANGLES=1))
     with pytest.raises(QgsProcessingException, match="must be projected"):
         processing.run("rpcortho:batchrpc", _params(files, tmp_path, CRS="EPSG:4326"))
+
+
+def test_an_output_folder_under_a_file_is_a_clear_error(provider_loaded, block, tmp_path):
+    """Regression: OUTPUT_FOLDER under a file (or not creatable) escaped as a Python
+    traceback (NotADirectoryError from os.makedirs)."""
+    import processing
+
+    _, files = block
+    under = os.path.join(files["camera"], "vrts")
+    with pytest.raises(QgsProcessingException, match="OUTPUT_FOLDER .*the folder cannot be created"):
+        processing.run("rpcortho:batchrpc", _params(files, tmp_path, OUTPUT_FOLDER=under))
+    assert os.path.isfile(files["camera"])
