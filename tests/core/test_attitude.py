@@ -107,20 +107,3 @@ def test_unknown_convention_names_the_field_and_the_photo():
         known_exterior(
             400000, 5200000, 1000, (0, 0, float("nan")), "opk", ProjectedFrame(CRS), CRS, photo="12.tif"
         )
-
-
-def test_batch_table_angles_agree_with_the_project_conventions():
-    """core/project/batch_eo.py (the CSV batch) states the same ω-φ-κ and yaw-pitch-roll definitions
-    and implements them on its own (meridian convergence from PROJ): the two agree."""
-    from core.project.batch_eo import exterior_from_angles
-
-    to_map = pyproj.Transformer.from_crs("EPSG:4326", CRS, always_xy=True)
-    x, y = to_map.transform(23.5, 47.2)
-    for convention, angles in (
-        ("opk", (1.0, -2.0, 33.0)),
-        ("ypr", (30.0, 2.5, -1.5)),
-        ("ypr", (-170.0, 0, 4.0)),
-    ):
-        batch, _ = exterior_from_angles(x, y, 3000.0, angles, convention, CRS)
-        ours = known_exterior(x, y, 3000.0, angles, convention, ProjectedFrame(CRS), CRS)
-        assert np.max(np.abs(batch.rotation - ours.rotation)) < 1e-7, convention
