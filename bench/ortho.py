@@ -308,7 +308,7 @@ def report(case: str, o: dict) -> None:
     w, h = ours["size"]
     print(f"\n== DEM {case}: output {w} × {h} px at {ours['resolution_m']} m, {ours['threads']} threads")
     print(
-        f"   ours: {ours['method']} (-et {ours['et']:g}), {ours['verifications']} -et replays; "
+        f"   ours: {ours['method']} (-et {ours['et']:g}), {ours['verifications']} candidate(s) measured; "
         f"{ours['reason']}"
     )
     print(f"   ours: {ours['command']}")

@@ -10,7 +10,6 @@ every pixel is F(x, y, h(x, y)), where
   which in another CRS than the target's are oblique or curved in the output grid.
 
 GDAL's ``-et`` and any regular node lattice interpolate across those kinks.  Here:
-
 * at lattice nodes every ``step_px`` output pixels, GDAL's own transformers give the exact
   source position (the plain command's RPC + DEM transformer) and its derivative ∂F/∂h (the
   RPC transformer with ``RPC_HEIGHT`` at three Chebyshev heights over the DEM's range); PROJ
@@ -25,15 +24,13 @@ GDAL's ``-et`` and any regular node lattice interpolate across those kinks.  Her
   bilinear between the nodes: exact where h = ĥ, to second order in h − ĥ elsewhere, so the
   kink is followed wherever it falls.
 
-Why this is exact enough: what remains is the bilinear interpolation of smooth functions, whose
-error is ≈ S²/8 · |∂²| at the centre of a lattice cell (S the node spacing).  It is measured
-when the map is built (:func:`build_pixel_map`), at lattice-cell centres against GDAL's exact
-transformer, the spacing lowered until it is ≤ ``PIXEL_MAP_TARGET_PX`` (0.01 px, a fifth of the
-advertised bound), and then on whole sample rows like every method
-(:func:`pixel_map_deviation`).  On the bench (1:6 000, 0.075 m, 60 m of relief, DEM in EOV,
-EPSG:4326 or UTM) both give 0.007 px at 16 px spacing — the derivative ∂F/∂h (up to 1.5 px per
-metre of height at the image's edge) changing across a cell while the terrain climbs —
-against GDAL's -et 0.05 at 0.17 px.
+Why this is exact enough: what remains is the bilinear interpolation of smooth functions, its
+error ≈ S²/8 · |∂²| at a lattice cell's centre (S the spacing).  It is measured when the map is
+built, at cell centres against GDAL's exact transformer, S lowered until it is ≤
+``PIXEL_MAP_TARGET_PX`` (0.01 px, a fifth of the advertised bound), and then on whole sample rows
+(:func:`pixel_map_deviation`).  Bench (1:6 000, 0.075 m, 60 m of relief; DEM in EOV, EPSG:4326
+or UTM): 0.004–0.007 px at 16 px — ∂F/∂h (up to 1.5 px/m at the edge) changes across a cell
+while the terrain climbs — against GDAL's -et 0.05 at 0.12–0.17 px.
 
 The DEM is used as GDAL uses it: the window of it under the output, read into memory.  The
 method applies only when GDAL's behaviour is replicated exactly: nearest-neighbour resampling,
@@ -73,9 +70,8 @@ PIXEL_MAP_HEIGHTS = 3
 """Heights h_k at which F is evaluated at every node, for ∂F/∂h (the derivative of the
 interpolating polynomial of degree one less)."""
 PIXEL_MAP_SAMPLE_POINTS = 100_000
-"""Exact transforms on whole sample rows for the verification (at least 16 rows): a quarter of
-SAMPLE_POINTS — the method's error is smooth, measured where it is largest (lattice-cell
-centres), not the erratic error of GDAL's -et that needs many rows."""
+"""Exact transforms on whole rows verifying it (≥ 16 rows): its error is smooth, measured where it
+is largest (cell centres), not the erratic error of GDAL's -et that needs SAMPLE_POINTS."""
 PIXEL_MAP_MAX_DEM_CELLS = 64_000_000
 """Largest DEM window read into memory (cells; float64: 512 MB)."""
 CELL_CHECK_POINTS = 4000
@@ -270,10 +266,8 @@ class PixelMap:
 
 
 def _chebyshev_heights(lo: float, hi: float, k: int) -> tuple[float, float, np.ndarray]:
-    centre = 0.5 * (lo + hi)
-    scale = max(0.5 * (hi - lo), 1.0) * 1.02
-    t = np.cos((2 * np.arange(k) + 1) * math.pi / (2 * k))
-    return centre, scale, t
+    centre, scale = 0.5 * (lo + hi), max(0.5 * (hi - lo), 1.0) * 1.02
+    return centre, scale, np.cos((2 * np.arange(k) + 1) * math.pi / (2 * k))
 
 
 def _dem_path(plan: OrthoPlan) -> str:
