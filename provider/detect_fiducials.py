@@ -127,7 +127,7 @@ class DetectFiducialsAlgorithm(QgsProcessingAlgorithm):
             raise QgsProcessingException(tr("The camera file cannot be read: ") + str(exc)) from exc
         try:
             camera = cp.camera_from_json_dict(doc)
-            mark = cp.fiducial_mark_from_json(doc)
+            mark = cp.fiducial_marks_from_json(doc)
         except OrientationError as exc:
             raise QgsProcessingException(str(exc)) from exc
         if mark is None:

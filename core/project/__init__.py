@@ -28,7 +28,7 @@ __all__, __getattr__, __dir__ = lazy_exports(
             "RowFailure",
             "read_photo_table",
         ),
-        "exchange": ("FIDUCIAL_EXTENSION", "fiducial_mark_from_json"),
+        "exchange": ("FIDUCIAL_EXTENSION", "fiducial_mark_from_json", "fiducial_marks_from_json"),
         "fiducial_batch": (
             "SUMMARY_COLUMNS",
             "batch_interior_orientation",

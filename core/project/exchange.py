@@ -40,6 +40,7 @@ CAMERA_JSON_FIELDS = (
     "distortion_table",
     "distortion_sign",
     "fiducial_mark",
+    "fiducial_marks",
 ) + frame_records.CAMERA_FIELDS
 FIDUCIAL_EXTENSION = "rpc_ortho_fiducials"
 """A project's extension for the fiducial search: ``{"mark": <camera fiducial_mark>,
@@ -59,6 +60,35 @@ def fiducial_mark_from_json(doc):
         return MarkSpec.from_dict(value)
     except InputError as exc:
         raise _fail("camera.fiducial_mark", str(exc)) from None
+
+
+def fiducial_marks_from_json(doc):
+    """The camera's marks for the detection: its ``fiducial_mark`` for every calibrated mark,
+    with ``fiducial_marks`` {id: mark} overriding it for some (cameras with several kinds, e.g.
+    dots in the corners, circle-dots on the sides) — a MarkSpec when all are alike, else a dict
+    id → MarkSpec; None without ``fiducial_mark``. ProjectFileError naming the field."""
+    from ..errors import InputError
+    from ..frame.fiducials.marks import MarkSpec
+
+    default = fiducial_mark_from_json(doc)
+    per_mark = doc.get("fiducial_marks") if isinstance(doc, dict) else None
+    if per_mark is None:
+        return default
+    _obj(per_mark, "camera.fiducial_marks")
+    fids = list(doc.get("fiducials_mm") or {})
+    out = {}
+    for k, v in per_mark.items():
+        if k not in fids:
+            raise _fail(
+                "camera.fiducial_marks", f"names {k!r}, which is not a fiducial of camera.fiducials_mm"
+            )
+        try:
+            out[k] = MarkSpec.from_dict(v)
+        except InputError as exc:
+            raise _fail(f"camera.fiducial_marks.{k}", str(exc)) from None
+    if default is None:
+        raise _fail("camera.fiducial_marks", "needs fiducial_mark for the other marks")
+    return {k: out.get(k, default) for k in fids}
 
 
 def _table_sign(value, where: str) -> int:
@@ -87,7 +117,7 @@ def camera_from_json_dict(doc) -> CameraCalibration:
     doc = _obj(doc, "the camera file")
     _keys(doc, "camera", ("focal_mm",), CAMERA_JSON_FIELDS[:1] + CAMERA_JSON_FIELDS[2:])
     c = {k: doc[k] for k in CAMERA_JSON_FIELDS[:6] + frame_records.CAMERA_FIELDS if k in doc}
-    fiducial_mark_from_json(doc)  # validated here; read by fiducial_mark_from_json
+    fiducial_marks_from_json(doc)  # validated here; read by fiducial_marks_from_json
     table = doc.get("distortion_table")
     if "distortion_sign" in doc and not isinstance(table, list):
         raise _fail(

@@ -124,13 +124,14 @@ def _project_for(scan_path: str, camera: cp.CameraCalibration, width: int, heigh
 def process_scan(
     scan_path: str,
     camera: cp.CameraCalibration,
-    mark: MarkSpec,
+    mark,
     pixel_size_um: float | None = None,
     replace_manual: bool = False,
     orientation_hint=None,
     io_model: str = "affine",
 ) -> tuple[dict, object]:
-    """Detect, fit the IO and write the project of one scan: (summary row, detection)."""
+    """Detect, fit the IO and write the project of one scan: (summary row, detection).
+    `mark`: a MarkSpec for all marks, or a dict id → MarkSpec (``fiducial_marks_from_json``)."""
     t0 = time.perf_counter()
     row = {"scan": os.path.basename(scan_path), "marks_total": len(camera.fiducials_mm)}
     src = GdalScan(scan_path)
@@ -160,7 +161,12 @@ def process_scan(
     project.fiducials = [cp.FiducialMeasurement(m.id, float(m.col), float(m.row)) for m in det.good]
     project.extensions = dict(project.extensions or {})
     ext = dict(project.extensions.get(cp.FIDUCIAL_EXTENSION, {}))
-    ext["mark"] = mark.to_dict()
+    if isinstance(mark, MarkSpec):
+        ext["mark"] = mark.to_dict()
+    else:  # several kinds: the most common one as the camera's mark, the others per id
+        kinds = [m.to_dict() for m in mark.values()]
+        ext["mark"] = max(kinds, key=kinds.count)
+        ext["marks"] = {k: m.to_dict() for k, m in mark.items() if m.to_dict() != ext["mark"]}
     ext["detection"] = _extension(det, io_, seconds)
     project.extensions[cp.FIDUCIAL_EXTENSION] = ext
     cp.save(project, path)
@@ -181,7 +187,7 @@ def summary_csv(rows: list[dict]) -> str:
 def batch_interior_orientation(
     scans: list[str],
     camera: cp.CameraCalibration,
-    mark: MarkSpec,
+    mark,
     pixel_size_um: float | None = None,
     replace_manual: bool = False,
     progress=None,

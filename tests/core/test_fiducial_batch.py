@@ -79,3 +79,32 @@ def test_batch_reports_a_failed_scan(folder, tmp_path):
     bad.write_bytes(b"not a tiff")
     rows = batch_interior_orientation([str(bad)], _camera(scans[0]), MarkSpec(), pixel_size_um=70.0)
     assert rows[0]["status"].startswith("failed: ") and "broken.tif" in rows[0]["status"]
+
+
+def test_camera_with_several_mark_kinds(tmp_path):
+    """fiducial_marks overrides fiducial_mark per id: a Zeiss-RMK-like camera (dots in the
+    corners, circle-dots on the sides) is detected whole; the project records both kinds."""
+    from core.errors import ProjectFileError
+    from core.frame.fiducials import MarkSpec as Spec
+    from core.project import fiducial_marks_from_json
+    from tests.synthetic.scans import CAMERAS
+
+    scan = random_scan(320, camera="zeiss_rmk", pixel_size_um=40.0, damage_rate=0.0)
+    path = scan.write_geotiff(str(tmp_path / "rmk.tif"))
+    marks = CAMERAS["zeiss_rmk"]["marks"]
+    doc = {
+        "focal_mm": 152.0,
+        "fiducials_mm": {k: list(v) for k, v in scan.layout_mm.items()},
+        "fiducial_mark": mark_spec_dict(marks["5"]),
+        "fiducial_marks": {k: mark_spec_dict(marks[k]) for k in "1234"},
+    }
+    spec = fiducial_marks_from_json(doc)
+    assert spec["1"].kind == "dot" and spec["6"].kind == "circle_dot"
+    camera = cp.camera_from_json_dict(doc)
+    row = batch_interior_orientation([path], camera, spec, pixel_size_um=40.0)[0]
+    assert row["status"] == "created" and row["marks_found"] == 8, row
+    ext = cp.load(cp.default_project_path(path)).extensions[cp.FIDUCIAL_EXTENSION]
+    assert ext["mark"]["kind"] == "dot" or ext["mark"]["kind"] == "circle_dot"
+    assert len(ext["marks"]) == 4 and isinstance(Spec.from_dict(next(iter(ext["marks"].values()))), Spec)
+    with pytest.raises(ProjectFileError, match="fiducial_marks"):
+        fiducial_marks_from_json(dict(doc, fiducial_marks={"9": mark_spec_dict(marks["1"])}))
