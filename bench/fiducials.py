@@ -16,8 +16,7 @@ Three parts, figures printed:
   GDAL (``GdalScan``): seconds per scan (wall and CPU) and the share of the scan read at full
   resolution; then the batch interior orientation of each (core.project.batch_interior_orientation,
   what rpcortho:detectfiducials runs: detection, IO fit, project written) with the camera's
-  largest mark kind as its one ``fiducial_mark`` — on the cameras with several kinds the marks
-  of the other kinds are flagged (weak match), as they must be.
+  marks per id (``fiducial_mark`` + ``fiducial_marks``).
 
     .venv/bin/python bench/fiducials.py                 # all (tens of minutes on the shared machine)
     .venv/bin/python bench/fiducials.py --scans 40 --full 1
@@ -148,11 +147,10 @@ def full_size(k: int, size_px: int = 17000, pixel_size_um: float = 14.0) -> None
 
     camera = CameraCalibration(focal_mm=152.0, fiducials_mm=dict(scan.layout_mm))
     paths = [p for p in scans_in(out) if os.path.basename(p).startswith(f"scan_{size_px}_")][:k]
-    for path in paths:  # the camera file holds one mark kind: marks of another kind are flagged
+    for path in paths:  # the camera's marks per id (fiducial_mark + fiducial_marks)
         i = int(os.path.splitext(path)[0].rsplit("_", 1)[1])
         s = random_scan(500 + i, pixel_size_um=pixel_size_um, size_px=size_px, damage_rate=0.0)
-        mark = _specs(s)[max(s.marks, key=lambda m: s.marks[m][1])]
-        row = batch_interior_orientation([path], camera, mark, pixel_size_um, replace_manual=True)[0]
+        row = batch_interior_orientation([path], camera, _specs(s), pixel_size_um, replace_manual=True)[0]
         print(
             f"batch IO {row['scan']}: {row['status']}, {row['marks_found']}/{row['marks_total']} marks, "
             f"RMS {row['rms_px']} px, {row['seconds']} s (flagged: {row.get('flagged') or 'none'})",
