@@ -374,6 +374,7 @@ class FiducialsDock(MarkSearchMixin, ScanDockMixin, QDockWidget, FORM_CLASS):
         self.session.save_failed.connect(self._on_save_failed)
         self._library_watcher = QFileSystemWatcher(self)
         self._library_watcher.directoryChanged.connect(self.refresh_library)
+        self.libraryCombo.currentIndexChanged.connect(self._library_tooltip)
         self.refresh_scan_list()
         self.refresh_library()
         self.refresh()
@@ -858,6 +859,11 @@ class FiducialsDock(MarkSearchMixin, ScanDockMixin, QDockWidget, FORM_CLASS):
         if i >= 0:
             self.libraryCombo.setCurrentIndex(i)
         self.libraryCombo.blockSignals(False)
+        self._library_tooltip()
+
+    def _library_tooltip(self, *_args) -> None:
+        """The library combo's tooltip: the chosen camera file's full path (else the folder)."""
+        self.libraryCombo.setToolTip(self.libraryCombo.currentData() or camera_library_dir())
 
     def save_camera(self) -> str:
         cam = self.session.camera

@@ -135,6 +135,12 @@ def test_both_docks_fit_a_laptop_screen_and_no_text_is_clipped(
         fid.tabs.setCurrentWidget(fid.cameraTab)
         settle()
         width = fid.width()
+        from rpc_ortho.ui.fiducials_dock import camera_library_dir
+
+        # the camera library combo spans the tab (was the form's field column, ~50 % of it)
+        combo, tab = fid.libraryCombo, fid.cameraTab
+        assert combo.width() >= 0.8 * tab.width(), (combo.width(), tab.width(), locale)
+        assert combo.toolTip() == (combo.currentData() or camera_library_dir())  # the full path
         fid.tabs.setCurrentWidget(fid.marksTab)
         settle()
         assert fid.width() == width  # the Camera tab does not widen the dock
