@@ -472,6 +472,12 @@ def propose_gcps(
     geom = _Geometry(sensor, ref.crs, dem, geodetic_crs, geoid)
     hmin, hmax = dem.value_range()
     bounds = _footprint(geom, (hmin, hmax))
+    rb = ref.bounds
+    if bounds[0] >= rb[2] or bounds[2] <= rb[0] or bounds[1] >= rb[3] or bounds[3] <= rb[1]:
+        raise InputError(
+            f"The reference orthophoto {ref.path} does not overlap the scan's footprint (where the "
+            "current model places it): choose a reference that covers the scan, or check the orientation."
+        )
     geom.load_dem(bounds)
     scan_gsd = _scan_gsd(geom, 0.5 * (hmin + hmax))
     ref_px = math.sqrt(ref.pixel[0] * ref.pixel[1])

@@ -196,6 +196,16 @@ def test_unusable_reference_is_an_input_error(matching_scene, tmp_path):
         propose_gcps(sensor, paths["scan"], geographic, paths["dem"])
     with pytest.raises(InputError):
         propose_gcps(sensor, paths["scan"], str(tmp_path / "missing.tif"), paths["dem"])
+    # a reference 300 km east of the scan: a clear error (was: "0 proposals from 0 candidate points")
+    far = str(tmp_path / "far.tif")
+    src = gdal.Open(paths["reference"])
+    gt = list(src.GetGeoTransform())
+    gt[0] += 300000.0
+    out = gdal.GetDriverByName("GTiff").CreateCopy(far, src)
+    out.SetGeoTransform(gt)
+    out = src = None
+    with pytest.raises(InputError, match="does not overlap the scan's footprint"):
+        propose_gcps(sensor, paths["scan"], far, paths["dem"])
 
 
 def test_options_grid_bounds_the_candidates(matching_scene):
