@@ -146,7 +146,7 @@ def test_the_dem_of_generate_rpc_vrt_says_when_it_is_needed(qgis_app, name):
 
 
 def test_no_text_is_clipped_in_the_algorithm_dialogs_in_hungarian(
-    qgis_app, qgis_processing, provider_loaded, monkeypatch
+    qgis_app, qgis_processing, provider_loaded, monkeypatch, qgis_new_project
 ):
     """Every algorithm's Processing dialog on a laptop screen (1000 × 700 px) under the Hungarian
     translation: no button, combo box or one-line label narrower than its text."""
