@@ -11,6 +11,14 @@ qgis_process, so a script or model never gets a guessed layer) sets
   QGIS would pre-select the active layer (an orthophoto) again;
 - TARGET_CRS: the object CRS of the project the chosen RPC raster was made for (its
   RPCORTHO_PROJECT metadata) — the GCPs' CRS —, else the QGIS project's CRS when projected.
+
+`apply_generate_rpc_vrt_defaults(alg)` (Generate RPC VRT's initAlgorithm, desktop only too) takes
+the orientation project of the selected scan (the active layer), else of the most recently added
+raster layer that has one (`<scan>.rpcortho.json` beside it, or an RPC raster's RPCORTHO_PROJECT),
+and sets
+- GCP_CRS: that project's object CRS (the GCPs' CRS);
+- DEM: that project's DEM file (settings.dem) when it reads as a DEM (one band, georeferenced,
+  not Byte) — never a guessed loaded layer: the DEM changes the RPC's height range.
 """
 
 from __future__ import annotations
@@ -96,7 +104,11 @@ def gcp_crs_of(rpc_layer: QgsRasterLayer | None) -> str:
 def project_dem_of(rpc_layer: QgsRasterLayer | None) -> str:
     """The DEM file of the project `rpc_layer` was made for (the dock's DEM, settings.dem) when it
     exists and reads as a DEM (one band, georeferenced, not Byte), or ''."""
-    project = _project_of(rpc_layer)
+    return _project_dem(_project_of(rpc_layer))
+
+
+def _project_dem(project) -> str:
+    """`project`'s DEM file (settings.dem) when it exists and reads as a DEM, or ''."""
     path = project.settings.dem if project is not None else None
     if not path or not os.path.isfile(path):
         return ""
@@ -123,3 +135,47 @@ def apply_orthorectify_defaults(alg) -> None:
         crs = project_crs.authid() if project_crs.isValid() and not project_crs.isGeographic() else ""
     if crs:
         alg.parameterDefinition("TARGET_CRS").setDefaultValue(crs)
+
+
+def _active_layer():
+    try:
+        from qgis.utils import iface
+    except ImportError:
+        return None
+    return iface.activeLayer() if iface is not None and hasattr(iface, "activeLayer") else None
+
+
+def scan_project():
+    """The orientation project of the selected scan (the active raster layer), else of the most
+    recently added raster layer that has one: `<scan>.rpcortho.json` beside a scan, or the
+    RPCORTHO_PROJECT of an RPC raster made from it; None when no layer has a readable one."""
+    from ..core.files import marked_project
+    from ..core.project import default_project_path, load
+
+    active = _active_layer()
+    layers = _raster_layers()
+    if isinstance(active, QgsRasterLayer) and active in layers:
+        layers.remove(active)
+        layers.insert(0, active)
+    for lyr in layers:
+        source = lyr.source()
+        for path in (marked_project(source), default_project_path(source)):
+            if path and os.path.isfile(path):
+                try:
+                    return load(path)
+                except Exception:  # noqa: BLE001 - an unreadable project gives no default, no error
+                    continue
+    return None
+
+
+def apply_generate_rpc_vrt_defaults(alg) -> None:
+    if not in_desktop():
+        return
+    project = scan_project()
+    if project is None:
+        return
+    if project.object_crs:
+        alg.parameterDefinition("GCP_CRS").setDefaultValue(project.object_crs)
+    dem = _project_dem(project)
+    if dem:
+        alg.parameterDefinition("DEM").setDefaultValue(dem)

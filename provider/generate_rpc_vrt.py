@@ -323,6 +323,9 @@ class GenerateRpcVrtAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
         ):
             self.addOutput(QgsProcessingOutputNumber(key, label))
         self.addOutput(QgsProcessingOutputString("HEIGHT_MODE", tr("Height mode")))
+        from .dialog_defaults import apply_generate_rpc_vrt_defaults
+
+        apply_generate_rpc_vrt_defaults(self)  # the GCP CRS and DEM of the selected scan's project
 
     # ------------------------------------------------------------------ helpers
     def _load_project(self, parameters, context, feedback):

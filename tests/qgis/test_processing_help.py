@@ -6,6 +6,7 @@
 - every algorithm has its own SVG icon (not the provider's);
 - Orthorectify's dialog pre-selects the raster with RPCs as input, a DEM as DEM (never the active
   8-bit orthophoto) and the GCPs' CRS of the RPC raster's project as target CRS.
+- Generate RPC VRT's dialog pre-selects the GCP CRS and the (checked) DEM of the scan's project.
 """
 
 from __future__ import annotations
@@ -179,3 +180,44 @@ def test_no_text_is_clipped_in_the_algorithm_dialogs_in_hungarian(
         QCoreApplication.removeTranslator(tr)
         laptop.window.close()
         laptop.window.deleteLater()
+
+
+def test_generate_rpc_vrt_dialog_defaults_are_the_gcp_crs_and_dem_of_the_scans_project(
+    qgis_app, qgis_new_project, tmp_path, monkeypatch, write_scene_project
+):
+    """The dialog's GCP CRS and DEM come from the project of the scan in the QGIS project (even
+    when an orthophoto was added after it); a project DEM that is not a DEM (8-bit) is not
+    offered; no desktop (qgis_process): no defaults."""
+    from rpc_ortho.core import project as pj
+    from rpc_ortho.provider import dialog_defaults
+
+    scene, paths = write_scene_project(str(tmp_path), 200.0)
+    project = pj.load(paths["project"])
+    assert project.settings.dem and os.path.isfile(project.settings.dem)
+    ds = gdal.Open(project.settings.dem)
+    assert ds.RasterCount == 1 and ds.GetRasterBand(1).DataType != gdal.GDT_Byte
+    ds = None
+    ortho = _raster(os.path.join(str(tmp_path), "other_ortho.tif"), gdal.GDT_Byte)  # no project
+    layers = [QgsRasterLayer(p, os.path.basename(p)) for p in (paths["scan"], ortho)]
+    assert all(lyr.isValid() for lyr in layers)
+    QgsProject.instance().addMapLayers(layers)  # the orthophoto last
+    QgsProject.instance().setCrs(QgsCoordinateReferenceSystem("EPSG:3857"))
+    monkeypatch.setattr(dialog_defaults, "in_desktop", lambda: True)
+
+    def defaults():
+        alg = [a for a in _algorithms() if a.name() == "generaterpcvrt"][0]
+        crs = alg.parameterDefinition("GCP_CRS").defaultValue()
+        return (QgsCoordinateReferenceSystem(crs).authid() if crs else None), alg.parameterDefinition(
+            "DEM"
+        ).defaultValue()
+
+    crs, dem = defaults()
+    assert crs == QgsCoordinateReferenceSystem(scene.crs).authid() != "EPSG:3857", crs  # the GCPs' CRS
+    assert dem == project.settings.dem
+    # a project whose DEM is an 8-bit raster: the CRS still, no DEM
+    project.settings.dem = _raster(os.path.join(str(tmp_path), "byte_dem.tif"), gdal.GDT_Byte)
+    pj.save(project, paths["project"])
+    assert defaults() == (crs, None)
+    monkeypatch.setattr(dialog_defaults, "in_desktop", lambda: False)
+    assert defaults() == (None, None)
+    QgsProject.instance().removeAllMapLayers()
