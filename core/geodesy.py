@@ -269,7 +269,12 @@ class LocalEnuFrame:
     ):
         vals = np.array([lon0, lat0, h0], float)
         if not np.all(np.isfinite(vals)) or abs(lat0) > 90:
-            raise InputError(f"Invalid ENU origin lon={lon0!r}°, lat={lat0!r}°, h={h0!r} m.")
+            raise InputError(
+                f"The ENU origin (the local frame's centre) lon {lon0:.6g}°, lat {lat0:.6g}°, h {h0:.6g} m "
+                "is not a place on Earth: check that the coordinates (GCPs, projection centres) are in the "
+                "CRS they are declared in (projected metres declared as a geographic CRS such as EPSG:4326 "
+                "give this)."
+            )
         self.lon0, self.lat0, self.h0 = (float(v) for v in vals)
         self.ellipsoid = ellipsoid
         ellipsoid_parameters(ellipsoid)

@@ -260,3 +260,10 @@ def test_height_converter_missing_grid_without_proj_program(tmp_path):
     assert abs(float(lines[0].split()[1]) - 43.7) < 0.1, out.stdout
     assert lines[1].startswith("InputError The geoid grid 'no_such_geoid.gtx' was not found"), out.stdout
     assert any(os.path.exists(os.path.join(d, "proj.db")) for d in _searched_folders(lines[1]))
+
+
+def test_enu_origin_off_the_earth_says_to_check_the_crs():
+    """UTM metres declared as EPSG:4326 (Generate RPC VRT from files, GCP_CRS wrong) make an
+    origin at 'lat 5 249 979°': the message says what to check (regression: 'Invalid ENU origin')."""
+    with pytest.raises(InputError, match="in the CRS they are declared in"):
+        LocalEnuFrame(419870.54, 5249979.32, 297.9)
