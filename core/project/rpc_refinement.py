@@ -78,6 +78,15 @@ def _geoid_converter(geoid: str):
 
     vert = vertical_crs(text)
     compound = pyproj.crs.CompoundCRS(f"WGS 84 + {vert.name}", [pyproj.CRS("EPSG:4326"), vert])
+    group = pyproj.transformer.TransformerGroup(compound, pyproj.CRS("EPSG:4979"), always_xy=True)
+    if not group.best_available:  # PROJ would fall back to a ballpark (zero) undulation
+        ops = group.unavailable_operations
+        grids = sorted({g.short_name for op in ops for g in op.grids if not g.available})
+        raise InputError(
+            f"The geoid of {vert.name} needs the PROJ grid {' or '.join(grids) or '(unnamed)'}, which is "
+            "not installed: install it into PROJ's data folder (e.g. projsync --file <name>), or name a "
+            "geoid grid you have, such as egm96_15.gtx."
+        )
     t = pyproj.Transformer.from_crs(compound, pyproj.CRS("EPSG:4979"), always_xy=True)
 
     def convert(lon, lat, H):

@@ -86,6 +86,18 @@ def test_orthometric_heights_need_a_geoid(scene):
     np.testing.assert_allclose(g2.h, scene["h_ell"], atol=0.05)
 
 
+def test_a_vertical_crs_whose_grid_is_not_installed_names_the_grid(scene):
+    """EPSG:3855 (EGM2008) without us_nga_egm08_25.tif: PROJ falls back to a ballpark (N = 0),
+    which was reported as 'GCP(s) 1, 2, … lie outside the geoid': now the missing grid is named."""
+    import pyproj
+
+    comp = pyproj.crs.CompoundCRS("c", [pyproj.CRS("EPSG:4326"), pyproj.CRS("EPSG:3855")])
+    if pyproj.transformer.TransformerGroup(comp, pyproj.CRS("EPSG:4979"), always_xy=True).best_available:
+        pytest.skip("the EGM2008 grid is installed here")
+    with pytest.raises(InputError, match="needs the PROJ grid .*us_nga_egm08_25.tif.*not installed"):
+        gcp_ground(scene["gcps"], "EPSG:32634", "orthometric", "EPSG:3855")
+
+
 def test_no_height_no_crs_and_no_rpcs(scene, tmp_path):
     pts = scene["gcps"]
     pts[3].z = None
