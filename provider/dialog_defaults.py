@@ -4,8 +4,8 @@ Without a default, QGIS pre-selects the active layer for every raster parameter:
 offered the last orthophoto as both its input and its DEM. `apply_orthorectify_defaults(alg)`
 (called at the end of Orthorectify's initAlgorithm, in the QGIS desktop only — never under
 qgis_process, so a script or model never gets a guessed layer) sets
-- INPUT: the most recently added raster layer with RPC metadata;
-- DEM: the most recently added single-band, georeferenced, non-Byte raster without RPCs (a DEM:
+- INPUT: the topmost raster layer (Layers panel; a new layer goes on top) with RPC metadata;
+- DEM: the topmost single-band, georeferenced, non-Byte raster without RPCs (a DEM:
   Float32/Int16…; an 8-bit orthophoto or scan is never taken for one); with none loaded, the DEM
   file of the RPC raster's project (the dock's DEM) — DEM is required, so without any default
   QGIS would pre-select the active layer (an orthophoto) again;
@@ -13,7 +13,7 @@ qgis_process, so a script or model never gets a guessed layer) sets
   RPCORTHO_PROJECT metadata) — the GCPs' CRS —, else the QGIS project's CRS when projected.
 
 `apply_generate_rpc_vrt_defaults(alg)` (Generate RPC VRT's initAlgorithm, desktop only too) takes
-the orientation project of the selected scan (the active layer), else of the most recently added
+the orientation project of the selected scan (the active layer), else of the topmost
 raster layer that has one (`<scan>.rpcortho.json` beside it, or an RPC raster's RPCORTHO_PROJECT),
 and sets
 - GCP_CRS: that project's object CRS (the GCPs' CRS);
@@ -49,13 +49,17 @@ def _open(path: str):
 
 
 def _raster_layers() -> list[QgsRasterLayer]:
-    """The project's GDAL raster layers on files, the most recently added first."""
-    layers = [
+    """The project's GDAL raster layers on files in the Layers panel's order, top first (QGIS
+    puts a newly added layer on top), then any not in the layer tree. Not mapLayers()'s order:
+    that is sorted by layer id (the name first), not by when a layer was added."""
+    project = QgsProject.instance()
+    tree = [node.layer() for node in project.layerTreeRoot().findLayers()]
+    rest = [lyr for lyr in project.mapLayers().values() if lyr not in tree]
+    return [
         lyr
-        for lyr in QgsProject.instance().mapLayers().values()
+        for lyr in tree + rest
         if isinstance(lyr, QgsRasterLayer) and lyr.providerType() == "gdal" and os.path.exists(lyr.source())
     ]
-    return list(reversed(layers))
 
 
 def rpc_raster_layer() -> QgsRasterLayer | None:

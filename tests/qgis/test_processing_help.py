@@ -221,3 +221,37 @@ def test_generate_rpc_vrt_dialog_defaults_are_the_gcp_crs_and_dem_of_the_scans_p
     monkeypatch.setattr(dialog_defaults, "in_desktop", lambda: False)
     assert defaults() == (None, None)
     QgsProject.instance().removeAllMapLayers()
+
+
+def test_generate_rpc_vrt_defaults_prefer_the_selected_scans_project(
+    qgis_app, qgis_new_project, tmp_path, monkeypatch, write_scene_project
+):
+    """Two scans with projects in different GCP CRSs: the selected one (the active layer) gives
+    the defaults, not the newest."""
+    import shutil
+
+    from rpc_ortho.core import project as pj
+    from rpc_ortho.provider import dialog_defaults
+
+    scene, paths = write_scene_project(str(tmp_path), 200.0)
+    other_scan = os.path.join(str(tmp_path), "other_scan.tif")
+    shutil.copyfile(paths["scan"], other_scan)
+    other = pj.load(paths["project"])
+    other.object_crs = "EPSG:32634"
+    other.settings.dem = None
+    pj.save(other, pj.default_project_path(other_scan))
+    layers = [QgsRasterLayer(p, os.path.basename(p)) for p in (paths["scan"], other_scan)]
+    assert all(lyr.isValid() for lyr in layers)
+    for lyr in layers:  # one by one, as a user adds them: the other scan is the newest, on top
+        QgsProject.instance().addMapLayer(lyr)
+    monkeypatch.setattr(dialog_defaults, "in_desktop", lambda: True)
+
+    def gcp_crs():
+        alg = [a for a in _algorithms() if a.name() == "generaterpcvrt"][0]
+        return QgsCoordinateReferenceSystem(alg.parameterDefinition("GCP_CRS").defaultValue()).authid()
+
+    monkeypatch.setattr(dialog_defaults, "_active_layer", lambda: None)
+    assert gcp_crs() == "EPSG:32634"  # nothing selected: the newest scan's project
+    monkeypatch.setattr(dialog_defaults, "_active_layer", lambda: layers[0])
+    assert gcp_crs() == QgsCoordinateReferenceSystem(scene.crs).authid() != "EPSG:32634"
+    QgsProject.instance().removeAllMapLayers()
