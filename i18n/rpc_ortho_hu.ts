@@ -1882,6 +1882,10 @@
         <translation>CSV id,col,row,x,y[,z,check,crs] (GDAL-pixelek) vagy QGIS Georeferencer .points fájl.</translation>
     </message>
     <message>
+        <source>Check-point ids that are not among the GCPs (check the spelling): </source>
+        <translation>Ellenőrzőpont-azonosítók, amelyek nincsenek a GCP-k között (ellenőrizze az írásmódot): </translation>
+    </message>
+    <message>
         <source>Cannot write the report: </source>
         <translation>A jelentés nem írható: </translation>
     </message>

@@ -354,6 +354,10 @@ class RefineRpcAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
             output = os.path.splitext(output)[0] + ".vrt"
         try:
             gcps, default_crs, gcp_inputs = self._gcps(parameters, context)
+            unknown = sorted(checks - {str(g.id) for g in gcps} - {""})
+            if unknown:
+                msg = tr("Check-point ids that are not among the GCPs (check the spelling): ")
+                raise QgsProcessingException(msg + ", ".join(unknown))
             for g in gcps:
                 if str(g.id) in checks:
                     g.check = True

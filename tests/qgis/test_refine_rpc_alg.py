@@ -177,6 +177,16 @@ def test_a_report_under_a_file_fails_before_anything_is_written(provider_loaded,
     assert sorted(os.listdir(scene["folder"])) == ["gcps.csv", "scene.tif"]
 
 
+def test_an_unknown_check_point_id_is_an_error(provider_loaded, scene):
+    """Regression: CHECK_IDS 'P99, P1' (a typo) silently made only P1 a check point."""
+    from qgis.core import QgsProcessingException
+
+    with pytest.raises(QgsProcessingException, match="not among the GCPs.*: P99$"):
+        _run({"INPUT": scene["raster"], "GCPS": scene["csv"], "GCP_CRS": UTM, "HEIGHTS": 1,
+              "CHECK_IDS": "P99, P1"})  # fmt: skip
+    assert not os.path.exists(os.path.join(scene["folder"], "scene_refined.vrt"))
+
+
 def test_qgis_process_runs_it(scene, tmp_path):
     """From a shell: `qgis_process run rpcortho:refinerpc` (the plugin in a temporary profile)."""
     from scripts.demo import QGIS_PROCESS, qgis_process_env, run_qgis_process
