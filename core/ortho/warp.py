@@ -179,6 +179,13 @@ def _warp_to(tmp: str, tmp_cog: str, plan: OrthoPlan, callback, warp_share: floa
         if plan.overviews and not plan.cog:
             levels = _overview_levels(*plan.size)
             if levels:
+                # on the file closed and opened again, as gdaladdo does: BuildOverviews on the
+                # dataset still open with NUM_THREADS compression hung in GDAL 3.6 (its job queue
+                # waiting on itself) once the output outgrew the block cache (full size, 340 Mpx)
+                ds.FlushCache()
+                ds = None
+                g.raise_if_failed()
+                ds = g.check(gdal.Open(tmp, gdal.GA_Update))
 
                 def ov_cb(complete, message, data):
                     return callback(1.0 + float(complete) * (1 - warp_share) / warp_share, message, data)
