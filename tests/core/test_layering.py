@@ -68,7 +68,6 @@ MAX_FUNCTION_LINES = 80
 REASON = "Long because"
 
 ALLOWED_LONG: dict[str, str] = {
-    "core/ortho/pixelmap.py": "ortho (606 lines, new in issue 12)",
 }
 """Modules still being split by their owner (file pattern → owner): their size is not checked
 yet. Shrinking: a pattern that no longer matches an offender fails
