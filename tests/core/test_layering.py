@@ -67,8 +67,7 @@ MAX_MODULE_LINES = 600
 MAX_FUNCTION_LINES = 80
 REASON = "Long because"
 
-ALLOWED_LONG: dict[str, str] = {
-}
+ALLOWED_LONG: dict[str, str] = {}
 """Modules still being split by their owner (file pattern → owner): their size is not checked
 yet. Shrinking: a pattern that no longer matches an offender fails
 `test_the_allowlist_names_only_current_offenders`."""
