@@ -15,7 +15,6 @@ change of the dock's CRS transforms only the GCPs in the object CRS (one undoabl
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import os
 
@@ -25,12 +24,8 @@ from qgis.core import (
     QgsCoordinateTransform,
     QgsMapLayerProxyModel,
     QgsPointXY,
-    QgsProcessingAlgRunnerTask,
-    QgsProcessingContext,
-    QgsProcessingFeedback,
     QgsProject,
     QgsRasterLayer,
-    QgsRectangle,
     QgsWkbTypes,
 )
 from qgis.gui import QgsMapLayerComboBox, QgsProjectionSelectionWidget, QgsRubberBand, QgsVertexMarker
@@ -40,111 +35,59 @@ from qgis.PyQt.QtGui import QColor, QKeySequence
 from qgis.PyQt.QtWidgets import (
     QComboBox,
     QDockWidget,
-    QFileDialog,
     QFrame,
-    QHeaderView,
-    QInputDialog,
     QLineEdit,
-    QMenu,
     QPushButton,
     QScrollArea,
-    QTableWidgetItem,
 )
 
-from .commands import AddGcpCommand, DeleteGcpCommand, EditGcpCommand, SessionStateCommand
-from .dock_base import ScanDockMixin, disconnect_quietly, natural_key, nearest_id, sigma0_text
+from .commands import SessionStateCommand
+from .dock_base import ScanDockMixin, disconnect_quietly, sigma0_text
 from .dock_base import fmt_number as _fmt
 from .dock_base import parse_number as _number
-from .scan_canvas import RESIDUAL_COLOR as SCAN_RESIDUAL_COLOR
-from .scan_canvas import PointPickTool, map_to_pixel, residual_exaggeration, xy_to_pixel
+from .gcp_common import (  # noqa: F401 (re-exported: tests and ui/ import them from here)
+    ALG_ORTHO,
+    ALG_REFINE,
+    ALG_RPC,
+    C_CHECK,
+    C_COL,
+    C_DX,
+    C_DY,
+    C_ID,
+    C_ROW,
+    C_USE,
+    C_VM,
+    C_VPX,
+    C_X,
+    C_Y,
+    C_Z,
+    C_ZSRC,
+    CHECK_COLOR,
+    GCP_COLOR,
+    ID_ROLE,
+    N_COLUMNS,
+    PREDICTED,
+    RESIDUAL_COLOR,
+    SORT_ROLE,
+    VENDOR_COLOR,
+    _GcpItem,
+    _rms_px,
+    sample_bilinear,
+    z_source_text,
+)
+from .gcp_dock_picking import GcpPickingMixin
+from .gcp_dock_table import GcpTableMixin
+from .gcp_dock_tasks import GcpTasksMixin
+from .scan_canvas import PointPickTool, residual_exaggeration
 
 FORM_CLASS, _ = uic.loadUiType(os.path.join(os.path.dirname(__file__), "gcp_dock.ui"))
-
-GCP_COLOR = QColor(0, 200, 255)
-CHECK_COLOR = QColor(255, 140, 0)
-RESIDUAL_COLOR = SCAN_RESIDUAL_COLOR  # magenta, readable next to the cyan/orange marks
-PREDICTED = QColor(255, 230, 0)
-VENDOR_COLOR = QColor(150, 150, 150)  # residuals of an RPC as given, before refinement
-(C_ID, C_COL, C_ROW, C_X, C_Y, C_Z, C_ZSRC, C_USE, C_CHECK, C_VPX, C_VM, C_DX, C_DY) = range(13)
-N_COLUMNS = 13
-ID_ROLE = Qt.UserRole + 1  # the GCP id on every cell: rows stay tied to their GCP when sorted
-SORT_ROLE = Qt.UserRole + 2  # the number a numeric column sorts by
-ALG_RPC = "rpcortho:generaterpcvrt"
-ALG_ORTHO = "rpcortho:orthorectify"
-ALG_REFINE = "rpcortho:refinerpc"
 
 
 def tr(text: str) -> str:
     return QCoreApplication.translate("GcpDock", text)
 
 
-def sample_bilinear(layer: QgsRasterLayer, x: float, y: float, band: int = 1) -> float | None:
-    """Bilinear value of `layer` at (x, y) in the layer's CRS; None outside or on no-data.
-
-    Pixel centres are at (i + 0.5) pixel sizes from the raster's corner (GDAL).
-    """
-    provider = layer.dataProvider()
-    ext = layer.extent()
-    w, h = layer.width(), layer.height()
-    if w < 1 or h < 1:
-        return None
-    sx = ext.width() / w
-    sy = ext.height() / h
-    u = (x - ext.xMinimum()) / sx - 0.5
-    v = (ext.yMaximum() - y) / sy - 0.5
-    if u < -0.5 or v < -0.5 or u > w - 0.5 or v > h - 0.5:
-        return None
-    i0 = min(max(int(math.floor(u)), 0), max(w - 2, 0))
-    j0 = min(max(int(math.floor(v)), 0), max(h - 2, 0))
-    nw, nh = min(2, w), min(2, h)
-    rect = QgsRectangle(
-        ext.xMinimum() + i0 * sx,
-        ext.yMaximum() - (j0 + nh) * sy,
-        ext.xMinimum() + (i0 + nw) * sx,
-        ext.yMaximum() - j0 * sy,
-    )
-    block = provider.block(band, rect, nw, nh)
-    vals = []
-    for j in range(nh):
-        for i in range(nw):
-            if block.isNoData(j, i):
-                return None
-            vals.append(block.value(j, i))
-    fu = min(max(u - i0, 0.0), 1.0) if nw == 2 else 0.0
-    fv = min(max(v - j0, 0.0), 1.0) if nh == 2 else 0.0
-    if nw == 1 and nh == 1:
-        return float(vals[0])
-    if nw == 1:
-        return float(vals[0] * (1 - fv) + vals[1] * fv)
-    if nh == 1:
-        return float(vals[0] * (1 - fu) + vals[1] * fu)
-    top = vals[0] * (1 - fu) + vals[1] * fu
-    bottom = vals[2] * (1 - fu) + vals[3] * fu
-    return float(top * (1 - fv) + bottom * fv)
-
-
-class _GcpItem(QTableWidgetItem):
-    """A cell that sorts numerically when it has a number (SORT_ROLE), else by its text;
-    empty cells last."""
-
-    def __lt__(self, other) -> bool:
-        a, b = self.data(SORT_ROLE), other.data(SORT_ROLE)
-        if a is not None or b is not None:
-            if a is None or b is None:
-                return b is None and a is not None
-            return float(a) < float(b)
-        return natural_key(self.text()) < natural_key(other.text())
-
-
-def z_source_text(z_source: str) -> str:
-    """The table's words for a GCP's `z_source` (project-format.md): typed, from the GCP file,
-    or sampled from the DEM layer named."""
-    if z_source.startswith("dem:"):
-        return tr("DEM {name}").format(name=z_source[4:])
-    return {"manual": tr("typed"), "gcp file": tr("GCP file")}.get(z_source, z_source)
-
-
-class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
+class GcpDock(GcpTableMixin, GcpPickingMixin, GcpTasksMixin, ScanDockMixin, QDockWidget, FORM_CLASS):
     """Dock widget to measure ground control points and watch the live resection."""
 
     def __init__(self, session, undo_stack, iface=None, parent=None) -> None:
@@ -293,24 +236,6 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
                 res[r.id] = r
         return res
 
-    def _setup_table(self) -> None:
-        """Sortable by any column (numbers as numbers); the GCP ids in the row header, which stays
-        in view however far the table is scrolled (the Id column itself is hidden: rename from the
-        context menu or by double-clicking the id); a context menu per GCP."""
-        t = self.gcpTable
-        t.setColumnHidden(C_ID, True)
-        t.verticalHeader().setSectionResizeMode(QHeaderView.ResizeToContents)
-        t.verticalHeader().setToolTip(tr("GCP id: double-click to rename"))
-        t.verticalHeader().sectionDoubleClicked.connect(lambda row: self.rename_gcp(self.gcp_id_at(row)))
-        t.horizontalHeader().setSortIndicator(-1, Qt.AscendingOrder)
-        t.setSortingEnabled(True)
-        t.setContextMenuPolicy(Qt.CustomContextMenu)
-        t.customContextMenuRequested.connect(self._table_menu)
-        t.verticalHeader().setContextMenuPolicy(Qt.CustomContextMenu)
-        t.verticalHeader().customContextMenuRequested.connect(self._table_menu)
-        t.doubleClicked.connect(lambda index: self.zoom_to_gcp(self.gcp_id_at(index.row())))
-        t.model().layoutChanged.connect(self._label_rows)  # after a sort
-
     def set_linked(self, on: bool) -> None:
         """Linked both ways: when the main map pans or zooms, the scan canvas centres on where
         the live orientation sees the map's centre (ground → pixel at the DEM height there, else
@@ -334,170 +259,6 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
     def _mean_gcp_z(self) -> float:
         zs = [g["z"] for g in self.session.gcps if g.get("z") is not None]
         return sum(zs) / len(zs) if zs else 0.0
-
-    def follow_map(self) -> None:
-        if self._syncing or self.map_canvas is None or self.session.scan_path is None:
-            return
-        try:
-            p = self.map_point_to_gcp_crs(self.map_canvas.extent().center())
-        except Exception:  # noqa: BLE001 - a map centre outside the GCP CRS's area: nothing to follow
-            return
-        z = self.sample_dem(p.x(), p.y())
-        if z is None:
-            z = self._mean_gcp_z()
-        pixel = self.session.predict_gcp_pixel(p.x(), p.y(), z)
-        if pixel is not None:
-            self._syncing = True
-            try:
-                self.canvas.setCenter(QgsPointXY(pixel[0], -pixel[1]))
-                self.canvas.refresh()
-            finally:
-                self._syncing = False
-
-    def scan_point_to_ground(self, col: float, row: float):
-        """(x, y) in the dock's GCP CRS of scan pixel (col, row) through the live orientation
-        (or RPC), on the DEM when one is chosen (else the GCPs' mean height), or None. Solved
-        by Gauss-Newton on `predict_gcp_pixel` (ground → pixel, the one model the dock draws
-        with), so it is the exact inverse of what the scan shows: converged to 0.01 px."""
-        crs = self.gcp_crs_text()
-        known = [xy for xy in (self.session.gcp_xy(g, crs) for g in self.session.gcps) if xy is not None]
-        if not known:
-            return None
-        x = sum(p[0] for p in known) / len(known)
-        y = sum(p[1] for p in known) / len(known)
-        spread = max(max(p[0] for p in known) - min(p[0] for p in known), 1e-9)
-        h = max(spread * 1e-5, 1e-9)  # the finite-difference step: ~1e-5 of the GCPs' spread
-        z0 = self._mean_gcp_z()
-        for _ in range(20):
-            z = self.sample_dem(x, y)
-            z = z0 if z is None else z
-            p0 = self.session.predict_gcp_pixel(x, y, z)
-            px = self.session.predict_gcp_pixel(x + h, y, z)
-            py = self.session.predict_gcp_pixel(x, y + h, z)
-            if p0 is None or px is None or py is None:
-                return None
-            a, b = (px[0] - p0[0]) / h, (py[0] - p0[0]) / h
-            c, d = (px[1] - p0[1]) / h, (py[1] - p0[1]) / h
-            det = a * d - b * c
-            if not math.isfinite(det) or det == 0.0:
-                return None
-            ec, er = col - p0[0], row - p0[1]
-            x += (d * ec - b * er) / det
-            y += (a * er - c * ec) / det
-            if math.hypot(ec, er) < 0.01:
-                return x, y
-        return None
-
-    def follow_scan(self) -> None:
-        """The main map recentres (scale kept) on the ground point of the scan canvas's centre."""
-        if self._syncing or self.map_canvas is None or self.session.scan_path is None:
-            return
-        c = self.canvas.extent().center()
-        ground = self.scan_point_to_ground(c.x(), -c.y())
-        if ground is None:
-            return
-        xf = QgsCoordinateTransform(
-            self.gcp_crs(), self.map_canvas.mapSettings().destinationCrs(), QgsProject.instance()
-        )
-        try:
-            p = xf.transform(QgsPointXY(*ground))
-        except Exception:  # noqa: BLE001 - outside the map CRS's area: the map stays
-            return
-        self._syncing = True
-        try:
-            self.map_canvas.setCenter(p)
-            self.map_canvas.refresh()
-        finally:
-            self._syncing = False
-
-    def _label_rows(self, *_args) -> None:
-        """The row header shows each row's GCP id (rows move when sorted, header items do not)."""
-        for row in range(self.gcpTable.rowCount()):
-            gid = self.gcp_id_at(row)
-            item = self.gcpTable.verticalHeaderItem(row)
-            if item is None:
-                self.gcpTable.setVerticalHeaderItem(row, QTableWidgetItem(gid))
-            elif item.text() != gid:
-                item.setText(gid)
-
-    def original_order(self) -> None:
-        """The rows in the session's order (the order the GCPs were made or imported)."""
-        self.gcpTable.horizontalHeader().setSortIndicator(-1, Qt.AscendingOrder)
-        self.refresh()
-
-    def _table_menu(self, pos) -> None:
-        sender = self.sender()
-        row = sender.logicalIndexAt(pos) if isinstance(sender, QHeaderView) else self.gcpTable.rowAt(pos.y())
-        gid = self.gcp_id_at(row) if row >= 0 else ""
-        menu = self.table_menu(gid)
-        menu.exec_(
-            sender.mapToGlobal(pos)
-            if isinstance(sender, QHeaderView)
-            else self.gcpTable.viewport().mapToGlobal(pos)
-        )
-
-    def table_menu(self, gid: str) -> QMenu:
-        """The context menu of GCP `gid` ('' for the table's own entries only)."""
-        menu = QMenu(self)
-        if gid:
-            self.select_gcp(gid)
-            menu.addAction(tr("Zoom to {id}").format(id=gid), lambda: self.zoom_to_gcp(gid))
-            menu.addAction(tr("Recenter on {id}").format(id=gid), lambda: self.zoom_to_gcp(gid, zoom=False))
-            menu.addAction(tr("Rename {id}…").format(id=gid), lambda: self.rename_gcp(gid))
-            menu.addAction(tr("Delete {id}").format(id=gid), self.delete_selected)
-            menu.addSeparator()
-        menu.addAction(tr("Original order"), self.original_order)
-        return menu
-
-    def zoom_to_gcp(self, gid: str, zoom: bool = True) -> None:
-        """Show GCP `gid` in the middle of the scan canvas and of the main map: zoomed in
-        (`zoom`: 200 px of the scan around it, the main map at 1:5000 or closer) or at the
-        present scale (recenter)."""
-        g = self.session.gcp(gid) if gid else None
-        if g is None:
-            return
-        if g.get("col") is not None:
-            if zoom:
-                self.canvas.zoom_to_pixel(g["col"], g["row"], half_width_px=100.0)
-            else:
-                self.canvas.setCenter(QgsPointXY(g["col"], -g["row"]))
-                self.canvas.refresh()
-        xy = self.session.gcp_xy(g, self.gcp_crs_text())
-        if self.map_canvas is not None and xy is not None:
-            xf = QgsCoordinateTransform(
-                self.gcp_crs(), self.map_canvas.mapSettings().destinationCrs(), QgsProject.instance()
-            )
-            try:
-                p = xf.transform(QgsPointXY(*xy))
-            except Exception:  # noqa: BLE001 - outside the map CRS's area: the scan view is enough
-                return
-            if self.map_canvas.extent().isEmpty():  # nothing shown yet: an extent to centre
-                self.map_canvas.setExtent(QgsRectangle(p.x() - 1, p.y() - 1, p.x() + 1, p.y() + 1))
-                zoom = True
-            self.map_canvas.setCenter(p)
-            if zoom and self.map_canvas.scale() > 5000.0:
-                self.map_canvas.zoomScale(5000.0)
-            self.map_canvas.refresh()
-
-    def rename_gcp(self, gid: str, new: str | None = None) -> bool:
-        """Give GCP `gid` the id `new` (asked for when None); refused if taken or empty."""
-        if not gid or self.session.gcp(gid) is None:
-            return False
-        if new is None:
-            new, ok = QInputDialog.getText(
-                self, tr("Rename GCP"), tr("New id of {id}:").format(id=gid), text=gid
-            )
-            if not ok:
-                return False
-        new = new.strip()
-        if not new or new == gid:
-            return False
-        if self.session.gcp(new) is not None:
-            self._message(tr("The id {id} is taken by another GCP.").format(id=new), error=True)
-            return False
-        self.undo_stack.push(EditGcpCommand(self.session, gid, tr("Rename GCP"), id=new))
-        self.select_gcp(new)
-        return True
 
     # --- CRS / DEM -----------------------------------------------------------------
     def gcp_crs(self) -> QgsCoordinateReferenceSystem:
@@ -560,563 +321,6 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
         src = self.map_canvas.mapSettings().destinationCrs()
         xf = QgsCoordinateTransform(src, self.gcp_crs(), QgsProject.instance())
         return xf.transform(point)
-
-    # --- picking ---------------------------------------------------------------------
-    def selected_gcp(self) -> str:
-        model = self.gcpTable.selectionModel()
-        rows = model.selectedRows() if model is not None else []
-        if not rows:
-            return ""
-        gid = self.gcp_id_at(rows[0].row())
-        return gid if self.session.gcp(gid) is not None else ""
-
-    def gcp_id_at(self, row: int) -> str:
-        """The id of the GCP shown in table row `row` (the table may be sorted); '' if none."""
-        item = self.gcpTable.item(row, C_ID)
-        return (item.data(ID_ROLE) or "") if item is not None else ""
-
-    def gcp_row(self, gid: str) -> int:
-        """The table row that shows GCP `gid` (-1 if none)."""
-        for row in range(self.gcpTable.rowCount()):
-            if self.gcp_id_at(row) == gid:
-                return row
-        return -1
-
-    def selected_pixel(self):
-        g = self.session.gcp(self.selected_gcp()) if self.selected_gcp() else None
-        if g is not None and g.get("col") is not None:
-            return g["col"], g["row"]
-        return self._predicted_pixel
-
-    def select_gcp(self, gid: str) -> None:
-        row = self.gcp_row(gid)
-        if row >= 0:
-            self.gcpTable.selectRow(row)
-
-    def _on_scan_pick(self, x: float, y: float) -> None:
-        if not self.pickScanButton.isChecked() or self.session.scan_path is None:
-            return
-        col, row = xy_to_pixel(x, y)
-        if self._inside_scan(col, row):
-            self.place_on_scan(col, row)
-
-    def place_on_scan(self, col: float, row: float) -> str:
-        """Give the selected GCP its pixel if it has none, else add a new GCP. Returns its id."""
-        gid = self.selected_gcp()
-        g = self.session.gcp(gid) if gid else None
-        if g is not None and g.get("col") is None:
-            self.undo_stack.push(EditGcpCommand(self.session, gid, tr("Place GCP on scan"), col=col, row=row))
-        else:
-            gid = self.session.new_gcp_id()
-            self.undo_stack.push(AddGcpCommand(self.session, {"id": gid, "col": col, "row": row}))
-            self.select_gcp(gid)
-            if self.map_tool is not None:
-                self.pickMapButton.setChecked(True)
-        return gid
-
-    def _on_scan_moved(self, gid: str, x: float, y: float) -> None:
-        col, row = xy_to_pixel(x, y)
-        if not self._inside_scan(col, row):
-            self.refresh()
-            return
-        self.undo_stack.push(EditGcpCommand(self.session, gid, tr("Move GCP"), col=col, row=row))
-
-    def _hit_gcp(self, point, tolerance: float) -> str:
-        col, row = map_to_pixel(point)
-        placed = ((g["id"], g["col"], g["row"]) for g in self.session.gcps if g.get("col") is not None)
-        return nearest_id(placed, col, row, tolerance)
-
-    def _on_pick_map_toggled(self, on: bool) -> None:
-        if self.map_canvas is None or self.map_tool is None:
-            return
-        if on:
-            if self.map_canvas.mapTool() is not self.map_tool:
-                self._previous_map_tool = self.map_canvas.mapTool()
-                self.map_canvas.setMapTool(self.map_tool)
-        elif self.map_canvas.mapTool() is self.map_tool:
-            self.map_canvas.unsetMapTool(self.map_tool)
-            if self._previous_map_tool is not None:
-                try:
-                    self.map_canvas.setMapTool(self._previous_map_tool)
-                except RuntimeError:
-                    pass
-            self._previous_map_tool = None
-
-    def _on_map_pick(self, x: float, y: float) -> None:
-        """One ground click: place it, then give the main map its previous tool back (Pick on
-        map off), so that later clicks on the map pan or select as before instead of adding
-        ground-only GCPs."""
-        p = self.map_point_to_gcp_crs(QgsPointXY(x, y))
-        try:
-            self.place_on_ground(p.x(), p.y())
-        finally:
-            self.pickMapButton.setChecked(False)
-
-    def place_on_ground(self, x: float, y: float, z: float | None = None) -> str:
-        """Ground (x, y[, z]) in the GCP CRS for the selected GCP, or a new one (guided)."""
-        z_source = "manual"
-        if z is None:
-            z = self.sample_dem(x, y)
-            if z is not None:
-                dem = self.dem_layer()
-                z_source = "dem:" + dem.name()
-        gid = self.selected_gcp()
-        g = self.session.gcp(gid) if gid else None
-        fields = {"x": x, "y": y, "crs": self._own_crs_field()}
-        if z is not None:
-            fields.update(z=z, z_source=z_source)
-        if g is not None and g.get("x") is None:
-            self.undo_stack.push(EditGcpCommand(self.session, gid, tr("Place GCP on map"), **fields))
-        else:
-            gid = self.session.new_gcp_id()
-            self.undo_stack.push(AddGcpCommand(self.session, dict(fields, id=gid)))
-            self.select_gcp(gid)
-            self.show_prediction(gid)
-        return gid
-
-    def show_prediction(self, gid: str) -> None:
-        """Guided picking: mark and zoom to where the resection expects the GCP on the scan."""
-        g = self.session.gcp(gid)
-        self._predicted_pixel = None
-        if g is None or g.get("x") is None or g.get("col") is not None:
-            return
-        z = g.get("z")
-        if z is None:
-            zs = [p["z"] for p in self.session.gcps if p.get("z") is not None]
-            z = sum(zs) / len(zs) if zs else 0.0
-        xy = self.session.gcp_xy(g)
-        pred = self.session.predict_gcp_pixel(xy[0], xy[1], z) if xy is not None else None
-        if pred is not None:
-            self._predicted_pixel = pred
-            self.canvas.zoom_to_pixel(*pred, half_width_px=max(100.0, 0.03 * self.session.width))
-            self._draw()
-
-    def delete_selected(self) -> None:
-        gid = self.selected_gcp()
-        if gid:
-            self.undo_stack.push(DeleteGcpCommand(self.session, gid))
-
-    # --- table -------------------------------------------------------------------------
-    def _on_item(self, item: QTableWidgetItem) -> None:
-        g = None if self._updating else self.session.gcp(item.data(ID_ROLE) or "")
-        if g is None:
-            return
-        gid, c = g["id"], item.column()
-        if c in (C_USE, C_CHECK):
-            key = "enabled" if c == C_USE else "check"
-            value = item.checkState() == Qt.Checked
-            if bool(g.get(key)) != value:
-                self.undo_stack.push(EditGcpCommand(self.session, gid, tr("Edit GCP"), **{key: value}))
-            return
-        text = item.text().strip()
-        if c == C_ID:
-            if text and text != gid and self.session.gcp(text) is None:
-                self.undo_stack.push(EditGcpCommand(self.session, gid, tr("Rename GCP"), id=text))
-            else:
-                self.refresh()
-            return
-        key = {C_COL: "col", C_ROW: "row", C_X: "x", C_Y: "y", C_Z: "z"}.get(c)
-        value = _number(text)
-        if key is None or (value is None and text):
-            self.refresh()
-            return
-        fields = {key: value}
-        if key in ("col", "row") and value is not None:
-            col = value if key == "col" else g.get("col")
-            row = value if key == "row" else g.get("row")
-            if not self._inside_scan(0.0 if col is None else col, 0.0 if row is None else row):
-                self.refresh()
-                return
-        if key == "z":
-            fields["z_source"] = "manual"
-        if key in ("x", "y"):
-            # typed in the dock's CRS: a GCP kept in its own CRS is stored in the dock's CRS from now on
-            own = self._own_crs_field()
-            if (g.get("crs") or None) != own:
-                xy = self.session.gcp_xy(g, self.gcp_crs_text())
-                other = "y" if key == "x" else "x"
-                fields[other] = None if xy is None else xy[1 if other == "y" else 0]
-                fields["crs"] = own
-        if key in ("x", "y") and value is not None and g.get("z") is None:
-            x = fields.get("x", g.get("x"))
-            y = fields.get("y", g.get("y"))
-            if x is not None and y is not None:
-                z = self.sample_dem(x, y)
-                if z is not None:
-                    fields.update(z=z, z_source="dem:" + self.dem_layer().name())
-        self.undo_stack.push(EditGcpCommand(self.session, gid, tr("Edit GCP"), **fields))
-
-    def _on_selection(self) -> None:
-        gid = self.selected_gcp()
-        if gid:
-            self.show_prediction(gid)
-        self._draw()
-
-    # --- import / export ----------------------------------------------------------------
-    def import_points(self, path: str | None = None) -> int:
-        from ..core import project as cp
-
-        if not path:
-            path, _ = QFileDialog.getOpenFileName(
-                self, tr("Import GCPs"), "", tr("GCP files (*.points *.csv);;All files (*)")
-            )
-        if not path:
-            return 0
-        try:
-            if path.lower().endswith(".points"):
-                pf = cp.read_georeferencer_points(path)
-                points = pf.gcps
-            else:
-                points = cp.read_gcp_csv(path)
-        except Exception as e:
-            self._message(tr("The GCP file cannot be read: {error}").format(error=e), error=True)
-            return 0
-        before = self.session.state()
-        after = self.session.state()
-        used = {g["id"] for g in after["gcps"]}
-        for p in points:
-            gid = p.id if p.id not in used else f"{p.id}_{len(used) + 1}"
-            used.add(gid)
-            z, zsrc = p.z, p.z_source
-            if z is not None and zsrc == "manual":
-                zsrc = "gcp file"  # read from the file, not typed: the format's word for it
-            if z is None:
-                z = self.sample_dem(p.x, p.y, p.crs)
-                zsrc = "dem:" + self.dem_layer().name() if z is not None else "manual"
-            after["gcps"].append(
-                {
-                    "id": gid,
-                    "col": p.col,
-                    "row": p.row,
-                    "x": p.x,
-                    "y": p.y,
-                    "z": z,
-                    "z_source": zsrc,
-                    "enabled": p.enabled,
-                    "check": p.check,
-                    "crs": p.crs,  # the file's CRS (`.points` #CRS:, CSV crs column); None: the object CRS
-                }
-            )
-        self.undo_stack.push(SessionStateCommand(self.session, tr("Import GCPs"), before, after))
-        return len(points)
-
-    def export_points(self, path: str | None = None) -> str:
-        from ..core import project as cp
-
-        if self.session.scan_path is None or not self.session.gcps:
-            self._message(tr("Nothing to export: open a scan and place GCPs first."), error=True)
-            return ""
-        if not path:
-            path, _ = QFileDialog.getSaveFileName(
-                self, tr("Export GCPs"), "", tr("Georeferencer points (*.points);;CSV (*.csv)")
-            )
-        if not path:
-            return ""
-        from ..core import files as cfiles
-
-        gcps = self.session.to_project().gcps
-        dem = self.dem_layer()
-        inputs = [
-            ("scan", self.session.scan_path),
-            ("project", self.session.project_path),
-            ("project backup", self.session.project_path and self.session.project_path + ".bak"),
-            ("DEM", dem.source() if dem is not None else None),
-        ]
-        try:
-            cfiles.check_outputs([("GCP export", path)], inputs, rasters=("scan", "DEM"))
-            if path.lower().endswith(".csv"):
-                cp.write_gcp_csv(path, gcps)  # each GCP with its own CRS (crs column)
-            else:
-                res = {}
-                if self.session.resection is not None:
-                    for r in self.session.resection.residuals + self.session.resection.checks:
-                        res[r.id] = (r.dcol_px, -r.drow_px)
-                crs = self.gcp_crs_text()
-                cp.write_georeferencer_points(path, self._in_crs(gcps, crs), crs, res)
-        except Exception as e:
-            self._message(tr("GCPs not exported: {error}").format(error=e), error=True)
-            return ""
-        self._message(tr("Exported {n} GCPs to {path}").format(n=len(gcps), path=path))
-        return path
-
-    def _in_crs(self, gcps, crs: str) -> list:
-        """`ControlPoint`s with x, y transformed into `crs` (a `.points` file has one map CRS)."""
-        out = []
-        for g in gcps:
-            xy = self.session.gcp_xy({"x": g.x, "y": g.y, "crs": g.crs}, crs)
-            if xy is None:
-                raise ValueError(
-                    tr("GCP {id} cannot be transformed from {src} to {dst}").format(
-                        id=g.id, src=g.crs or self.session.crs, dst=crs
-                    )
-                )
-            # the Georeferencer has no check points: a check point is written with enable=0, so
-            # that it never enters a transformation fitted from the file
-            out.append(dataclasses.replace(g, x=xy[0], y=xy[1], crs=None, enabled=g.enabled and not g.check))
-        return out
-
-    # --- processing actions ---------------------------------------------------------------
-    def rpc_raster(self) -> str:
-        """The raster with RPCs made by "Generate RPC VRT" for this scan ('' if none yet); on an
-        RPC scene the refined VRT (Refine RPC), else the scene itself."""
-        if self._rpc_raster and os.path.exists(self._rpc_raster):
-            return self._rpc_raster
-        if getattr(self.session, "rpc_active", False):
-            refined = self.default_refined_vrt()
-            return refined if os.path.exists(refined) else self.session.scan_path
-        guess = self.default_rpc_vrt()
-        if guess and os.path.exists(guess):
-            return guess
-        return ""
-
-    def default_rpc_vrt(self) -> str:
-        """Where Generate RPC VRT writes for this scan: the scan's base name beside the project
-        file (the project is beside the scan, so: beside the scan); '' without a scan."""
-        if not (self.session.scan_path and self.session.project_path):
-            return ""
-        folder = os.path.dirname(os.path.abspath(self.session.project_path))
-        return os.path.join(folder, os.path.splitext(os.path.basename(self.session.scan_path))[0] + ".vrt")
-
-    def default_refined_vrt(self) -> str:
-        """Where Refine RPC writes for this scene: ``<scene>_refined.vrt`` beside it."""
-        return os.path.splitext(self.session.scan_path)[0] + "_refined.vrt" if self.session.scan_path else ""
-
-    def refine_parameters(self) -> dict:
-        """Refine RPC's parameters from the session: the scene, its GCPs (a CSV of the enabled
-        GCPs in the system temporary folder, each in its own CRS), the dock's CRS, DEM, heights,
-        geoid and model, the dock's own output (marked with the project)."""
-        import tempfile
-
-        from ..core import project as pj
-
-        s = self.session
-        gcps = [g for g in s.to_project().gcps if g.enabled]
-        fd, csv = tempfile.mkstemp(prefix="rpcortho_gcps_", suffix=".csv")
-        os.close(fd)
-        pj.write_gcp_csv(csv, gcps)
-        self._temp_csv = csv
-        params = {
-            "INPUT": s.scan_path, "GCPS": csv, "GCP_CRS": QgsCoordinateReferenceSystem(s.crs),
-            "HEIGHTS": 0 if s.rpc_heights == "orthometric" else 1, "GEOID": s.rpc_geoid or "",
-            "MODEL": ("shift", "shift_drift", "affine").index(s.refine_model),
-            "OUTPUT": self.default_refined_vrt(), "OWNER_PROJECT": s.project_path,
-        }  # fmt: skip
-        dem = self.dem_layer()
-        if dem is not None:
-            params["DEM"] = dem.source()
-        return params
-
-    def _drop_temp_csv(self) -> None:
-        """Remove Refine RPC's temporary GCP file (`refine_parameters`), if any."""
-        if getattr(self, "_temp_csv", None):
-            try:
-                os.remove(self._temp_csv)
-            except OSError:
-                pass
-            self._temp_csv = None
-
-    def default_ortho(self) -> str:
-        """Where Orthorectify writes for this scan: ``<scan>_ortho.tif`` beside it."""
-        return os.path.splitext(self.session.scan_path)[0] + "_ortho.tif" if self.session.scan_path else ""
-
-    def algorithm_parameters(self, alg) -> dict:
-        """The algorithm's parameters from the session: the autosaved project, the DEM,
-        the RPC raster (Orthorectify's input), the GCP CRS as the ortho's CRS and the dock's
-        own output paths (`default_rpc_vrt`, `default_ortho`); OVERWRITE is never set here
-        (see `_replace_own_output`)."""
-        names = {p.name() for p in alg.parameterDefinitions()}
-        params = {}
-        dem = self.dem_layer()
-        if "PROJECT" in names:
-            params["PROJECT"] = self.session.project_path
-        if "DEM" in names and dem is not None:
-            params["DEM"] = dem.source()
-        if "INPUT" in names and "PROJECT" not in names:
-            params["INPUT"] = self.rpc_raster()
-        if "TARGET_CRS" in names and self.session.crs:
-            params["TARGET_CRS"] = QgsCoordinateReferenceSystem(self.session.crs)
-        if "OUTPUT" in names and "PROJECT" in names and self.default_rpc_vrt():
-            params["OUTPUT"] = self.default_rpc_vrt()
-        if "OUTPUT" in names and "INPUT" in params and self.session.scan_path:
-            params["OUTPUT"] = self.default_ortho()
-        if alg.name() == "orthorectify" and self.session.scan_path:
-            params.update(self.ortho_options.parameters(self.default_ortho()))  # the options tab
-        return params
-
-    def _replace_own_output(self, alg, params: dict) -> bool:
-        """An existing output of the dock is replaced only when the dock made it for this very
-        project (core.files.paths.is_own_output: its RPCORTHO_PROJECT metadata names the project
-        file); the previous version is kept as ``<output>.bak`` first.  Any other existing file
-        is left untouched: a message, False."""
-        from ..core import OrientationError
-        from ..core import files as cfiles
-
-        out = params.get("OUTPUT")
-        if not out or not os.path.exists(out):
-            return True
-        if not cfiles.is_own_output(out, self.session.project_path):
-            self._message(
-                tr(
-                    "{path} exists and was not written by RPC Ortho for this project: it was left "
-                    "untouched. Rename or move it, then press again."
-                ).format(path=out),
-                error=True,
-            )
-            return False
-        try:
-            dem = self.dem_layer()
-            inputs = [
-                ("scan", self.session.scan_path),
-                ("project", self.session.project_path),
-                ("DEM", dem.source() if dem is not None else None),
-                ("INPUT", params.get("INPUT")),
-            ]
-            cfiles.keep_backup(out, inputs, rasters=("scan", "DEM", "INPUT"))
-        except OrientationError as e:
-            self._message(str(e), error=True)
-            return False
-        if "OVERWRITE" in {p.name() for p in alg.parameterDefinitions()}:
-            params["OVERWRITE"] = True
-        return True
-
-    def run_algorithm(self, algorithm_id: str) -> bool:
-        """Run a Processing algorithm as a task (progress, cancel); add raster outputs."""
-        if self.session.scan_path is None:
-            self._message(tr("Open a scan first."), error=True)
-            return False
-        alg = QgsApplication.processingRegistry().createAlgorithmById(algorithm_id)
-        if alg is None:
-            self._message(
-                tr("The Processing algorithm {id} is not available; enable the RPC Ortho provider.").format(
-                    id=algorithm_id
-                ),
-                error=True,
-            )
-            return False
-        if self._task is not None:
-            self._message(tr("An RPC Ortho task is already running."), error=True)
-            return False
-        self.session.autosave()
-        params = self.refine_parameters() if algorithm_id == ALG_REFINE else self.algorithm_parameters(alg)
-        if "INPUT" in params and not params["INPUT"]:
-            self._message(
-                tr("Generate the RPC VRT first: Orthorectify needs the raster with RPCs."), error=True
-            )
-            return False
-        if not self._replace_own_output(alg, params):
-            self._drop_temp_csv()
-            return False
-        # The task runs the algorithm in a worker thread (prepareAlgorithm in this thread) and uses
-        # the context and the feedback until the task manager deletes it; they are kept alive by the
-        # task, not by the dock, so that closing the dock or unloading the plugin while a task runs
-        # never frees them under the worker. Progress reaches the widgets through a queued
-        # connection, i.e. in this (the main) thread.
-        context = QgsProcessingContext()
-        context.setProject(QgsProject.instance())
-        feedback = QgsProcessingFeedback()
-        feedback.progressChanged.connect(self._on_task_progress, type=Qt.QueuedConnection)
-        task = QgsProcessingAlgRunnerTask(alg, params, context, feedback)
-        task.rpcortho_keep_alive = (context, feedback)
-        self._context, self._feedback = context, feedback
-        self._running_id = algorithm_id
-        # queued: the results reach the dock (layers added, messages) after QgsTaskManager has
-        # finished with the task, never from inside the task's finished()
-        task.executed.connect(self._on_task_executed, type=Qt.QueuedConnection)
-        self._task = task
-        self.taskProgress.setValue(0)
-        self.taskProgress.show()
-        self.cancelButton.setEnabled(True)
-        QgsApplication.taskManager().addTask(task)
-        return True
-
-    def _on_task_progress(self, value: float) -> None:
-        self.taskProgress.setValue(int(value))
-
-    def _on_task_executed(self, ok: bool, results: dict) -> None:
-        self._on_executed(self._running_id, ok, results)
-
-    def cancel_task(self) -> None:
-        if self._feedback is not None:
-            self._feedback.cancel()
-
-    def _on_executed(self, algorithm_id: str, ok: bool, results: dict) -> None:
-        self._task = None
-        self._drop_temp_csv()
-        self.cancelButton.setEnabled(False)
-        self.taskProgress.hide()
-        if not ok:
-            if self._feedback is not None and self._feedback.isCanceled():
-                # the user pressed Cancel: not an error; the algorithm says what was (not) written
-                self._message(
-                    tr("{id} cancelled: {reason}").format(id=algorithm_id, reason=self._failure_reason())
-                )
-                return
-            self._message(
-                tr("{id} failed: {reason}").format(id=algorithm_id, reason=self._failure_reason()), error=True
-            )
-            return
-        self.last_results = dict(results or {})
-        report = ""
-        for key, value in self.last_results.items():
-            if not isinstance(value, str) or not os.path.exists(value):
-                continue
-            low = value.lower()
-            if low.endswith((".tif", ".tiff", ".vrt")) and "REPORT" not in key.upper():
-                if algorithm_id in (ALG_RPC, ALG_REFINE) and key == "OUTPUT":
-                    self._rpc_raster = value
-                loaded = [
-                    lyr
-                    for lyr in QgsProject.instance().mapLayers().values()
-                    if isinstance(lyr, QgsRasterLayer) and lyr.source() == value
-                ]
-                for lyr in loaded:  # a replaced output: the layer reads the new file
-                    lyr.reload()
-                    lyr.triggerRepaint()
-                layer = None if loaded else QgsRasterLayer(value, os.path.basename(value))
-                if layer is not None and layer.isValid():
-                    QgsProject.instance().addMapLayer(layer)
-            elif key.upper().startswith("REPORT") and low.endswith((".html", ".htm")):
-                report = value
-        self._message(tr("{id} finished.").format(id=algorithm_id))
-        if report:
-            self.report_ready(report)
-
-    def report_ready(self, path: str) -> None:
-        """An HTML report was written: its path in the dock and in the message bar with a "Show
-        report" button; shown at once inside QGIS (ui/report_view.py) when `open_reports`."""
-        self.last_report = path
-        self.saveLabel.setText(self.saveLabel.text() + " " + tr("Report: {path}").format(path=path))
-        self.saveLabel.setToolTip(path)
-        self._last_message = self.saveLabel.text()
-        if self.iface is not None and hasattr(self.iface, "messageBar"):
-            try:
-                from qgis.core import Qgis
-                from qgis.PyQt.QtWidgets import QPushButton
-
-                bar = self.iface.messageBar()
-                item = bar.createMessage(tr("RPC Ortho"), tr("Report written: {path}").format(path=path))
-                button = QPushButton(tr("Show report"), item)
-                button.clicked.connect(lambda: self.show_report(path))
-                item.layout().addWidget(button)
-                bar.pushWidget(item, Qgis.Info, 15)
-                self.report_message = item
-            except Exception:  # noqa: BLE001 - the message bar is a convenience; the dock shows the path
-                pass
-        if self.open_reports:
-            self.show_report(path)
-
-    def show_report(self, path: str):
-        from .report_view import show_report
-
-        self.report_viewer = show_report(path, self)
-        return self.report_viewer
-
-    def _failure_reason(self) -> str:
-        """The error the algorithm reported (the last line of the feedback's log), e.g. the
-        QgsProcessingException's message."""
-        log = self._feedback.textLog() if self._feedback is not None else ""
-        lines = [ln.strip() for ln in (log or "").splitlines() if ln.strip()]
-        return lines[-1] if lines else tr("cancelled or stopped without a message (see the log)")
 
     # --- display ------------------------------------------------------------------------------
     def _on_scan_changed(self) -> None:
@@ -1356,15 +560,3 @@ class GcpDock(ScanDockMixin, QDockWidget, FORM_CLASS):
         self.linkAction.setChecked(False)
         self.scanBar.cleanup()
         self.canvas.cleanup()
-
-
-def _rms_px(session) -> float:
-    live = getattr(session, "rpc_live", None)
-    if live is not None and live.vendor:  # an RPC scene: both sets of vectors on the RPC's scale
-        v = math.sqrt(sum(r.length_px**2 for r in live.vendor.values()) / len(live.vendor))
-        return v if math.isfinite(v) and v > 0 else 1.0
-    r = session.resection
-    if r is None:
-        return 1.0
-    v = r.rms_px
-    return v if math.isfinite(v) and v > 0 else 1.0

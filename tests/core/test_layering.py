@@ -11,7 +11,8 @@
     core.sensor.
 (c) No QGIS or Qt in core: tests/core/test_no_qgis.py.
 (d) No core module over `MAX_MODULE_LINES` lines and no core function over `MAX_FUNCTION_LINES`
-    lines unless its docstring says why in a sentence starting "Long because".
+    lines unless its docstring says why in a sentence starting "Long because"; no ui/ or
+    provider/ module over `MAX_MODULE_LINES` lines either (their functions are not measured).
 
 Each checker is also fed a forbidden source (a string, not the tree) to show that it reports it.
 """
@@ -67,7 +68,11 @@ MAX_MODULE_LINES = 600
 MAX_FUNCTION_LINES = 80
 REASON = "Long because"
 
-ALLOWED_LONG: dict[str, str] = {}
+ALLOWED_LONG: dict[str, str] = {
+    "ui/fiducials_dock.py": "1143 lines: not split yet (issue 17; split like gcp_dock.py, into mixins)",
+    "provider/generate_rpc_vrt.py": "763 lines: one algorithm; its helpers not moved out yet (issue 17)",
+    "provider/orthorectify.py": "643 lines: one algorithm per file; its helpers not moved out yet (issue 17)",
+}
 """Modules still being split by their owner (file pattern → owner): their size is not checked
 yet. Shrinking: a pattern that no longer matches an offender fails
 `test_the_allowlist_names_only_current_offenders`."""
@@ -356,12 +361,19 @@ def test_the_public_name_check_lets_public_names_through():
 # --------------------------------------------------------------------------- (d) sizes
 
 
-def size_problems(relpath: str, source: str) -> list[str]:
-    """Modules over MAX_MODULE_LINES, functions over MAX_FUNCTION_LINES without a reason."""
+SIZED = ("core", "ui", "provider")
+"""The trees whose module sizes are checked; function lengths only in core."""
+
+
+def size_problems(relpath: str, source: str, functions: bool = True) -> list[str]:
+    """Modules over MAX_MODULE_LINES, functions over MAX_FUNCTION_LINES without a reason
+    (functions only if `functions`)."""
     problems = []
     n = len(source.splitlines())
     if n > MAX_MODULE_LINES:
         problems.append(f"{relpath}: {n} lines (> {MAX_MODULE_LINES}): split it")
+    if not functions:
+        return problems
     for node in ast.walk(ast.parse(source)):
         if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
             length = node.end_lineno - node.lineno + 1
@@ -386,13 +398,23 @@ def test_no_core_module_or_function_is_too_long():
     assert problems == []
 
 
+def test_no_ui_or_provider_module_is_too_long():
+    problems = []
+    for top in ("ui", "provider"):
+        for rel in _python_files(top):
+            if not _allowed(rel):
+                problems += size_problems(rel, _read(rel), functions=False)
+    assert problems == []
+
+
 def test_the_allowlist_names_only_current_offenders():
     stale = [
         pat
         for pat in ALLOWED_LONG
         if not any(
-            size_problems(rel, _read(rel))
-            for rel in _python_files("core")
+            size_problems(rel, _read(rel), functions=rel.startswith("core"))
+            for top in SIZED
+            for rel in _python_files(top)
             if fnmatch.fnmatch(rel.replace(os.sep, "/"), pat)
         )
     ]
@@ -407,3 +429,5 @@ def test_the_size_check_reports_a_long_module_and_function():
     assert size_problems("core/x.py", reasoned) == []
     assert size_problems("core/x.py", "x = 1\n" * 601) != []
     assert size_problems("core/x.py", "x = 1\n" * 600) == []
+    assert size_problems("ui/x.py", "def f():\n" + body, functions=False) == []  # ui: modules only
+    assert size_problems("ui/x.py", "x = 1\n" * 601, functions=False) != []
