@@ -10,6 +10,7 @@ In reading order:
 * plan.py — :class:`OrthoPlan`, what the warp runs (and its equivalent command line);
 * planner.py — :func:`plan_orthorectify`: checks, heights, the extent, the method chosen;
 * verify.py — the exact transform on sample rows and the one acceptance rule;
+* pixelmap.py, lattice.py, pixelwarp.py — the per-pixel method (our exact position at every pixel);
 * demgrid.py — the DEM-grid method (exact nodes on the DEM's cell lines);
 * approx.py — GDAL's ``-et`` replayed and its threshold chosen;
 * warp.py — :func:`run_orthorectify`: the warp, overviews, the checks of the result;

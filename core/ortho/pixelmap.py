@@ -48,6 +48,7 @@ import numpy as np
 from osgeo import gdal, osr
 
 from .inputs import _dem_srs, _srs, _transform, open_raster
+from .lattice import _batched, _every_second, _upsample
 from .plan import MAX_DEVIATION_PX, OrthoPlan
 from .progress import _planning_stage, _planning_tick
 from .verify import (
@@ -383,8 +384,7 @@ def build_pixel_map(
     fields = {"u": uv[:, 0].reshape(ny, nx), "v": uv[:, 1].reshape(ny, nx)}
     pm = PixelMap(int(step_px), nx, ny, fields, z, (src_ds.RasterXSize, src_ds.RasterYSize), heights)
     node_h = _node_heights(pm)
-    exact, ok = _transform(_output_transformer(plan, src_ds), 1, pts)
-    _planning_tick(0.3, "the per-pixel map")
+    exact, ok = _batched(_output_transformer(plan, src_ds), pts, 0.05, 0.3)
     exact[~ok] = _OUTSIDE
     centre, scale, tk = _chebyshev_heights(float(z.min()), float(z.max()), heights)
     dst = gdal.GetDriverByName("MEM").Create("", 1, 1, 1, gdal.GDT_Byte)
@@ -398,7 +398,7 @@ def build_pixel_map(
     for k, t in enumerate(tk):
         _planning_tick(0.3 + 0.45 * k / heights, "the per-pixel map")
         tr = gdal.Transformer(src_ds, dst, ["METHOD=RPC", f"RPC_HEIGHT={centre + scale * t!r}"])
-        at_h[k], _ = _transform(tr, 1, coarse)
+        at_h[k], _ = _batched(tr, coarse, 0.3 + 0.45 * k / heights, 0.3 + 0.45 * (k + 1) / heights)
     coef = np.tensordot(np.linalg.inv(np.vander(tk, heights, increasing=True)), at_h, axes=1)
     coef = _upsample(coef.reshape(heights, len(cj), len(ci), 2), cj, ci, ny, nx).reshape(heights, -1, 2)
     t_node = (np.where(np.isfinite(node_h), node_h, centre) - centre) / scale
@@ -417,27 +417,6 @@ def build_pixel_map(
     _planning_tick(0.75, "the per-pixel map")
     pm.checks = _cell_centre_check(plan, src_ds, pm)
     return pm
-
-
-def _every_second(n: int) -> np.ndarray:
-    """Node indices 0, 2, 4, … and the last one."""
-    idx = np.arange(0, n, 2)
-    return idx if idx[-1] == n - 1 else np.append(idx, n - 1)
-
-
-def _upsample(a: np.ndarray, cj: np.ndarray, ci: np.ndarray, ny: int, nx: int) -> np.ndarray:
-    """Linear interpolation of ``a`` (…, len(cj), len(ci), 2), given at the nodes ``cj`` × ``ci``,
-    to every node (…, ny, nx, 2)."""
-
-    def along(arr: np.ndarray, given: np.ndarray, n: int, axis: int) -> np.ndarray:
-        k = np.clip(np.searchsorted(given, np.arange(n), side="right") - 1, 0, len(given) - 2)
-        w = (np.arange(n) - given[k]) / (given[k + 1] - given[k])
-        shape = [1] * arr.ndim
-        shape[axis] = n
-        lo, hi = np.take(arr, k, axis=axis), np.take(arr, k + 1, axis=axis)
-        return lo + w.reshape(shape) * (hi - lo)
-
-    return along(along(a, cj, ny, a.ndim - 3), ci, nx, a.ndim - 2)
 
 
 def _kinked_cells(pm: PixelMap, node_h: np.ndarray, exact_ok: np.ndarray) -> np.ndarray:
