@@ -69,7 +69,6 @@ MAX_FUNCTION_LINES = 80
 REASON = "Long because"
 
 ALLOWED_LONG: dict[str, str] = {
-    "ui/fiducials_dock.py": "1143 lines: not split yet (issue 17; split like gcp_dock.py, into mixins)",
     "provider/generate_rpc_vrt.py": "763 lines: one algorithm; its helpers not moved out yet (issue 17)",
     "provider/orthorectify.py": "643 lines: one algorithm per file; its helpers not moved out yet (issue 17)",
 }
