@@ -132,9 +132,14 @@ def main() -> int:
     app.processEvents()
     QgsProject.instance().removeAllMapLayers()
     shutil.rmtree(work, ignore_errors=True)
-    app.exitQgis()
     return 0
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    rc = main()
+    # QGIS 3.22's teardown after the offscreen grabs (exitQgis, then the interpreter's) crashed
+    # with a segmentation fault, failing `make screenshots` after every image was written and
+    # closed: leave without the teardown, keeping the script's own exit status.
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(rc)
