@@ -310,13 +310,14 @@ class OrientationSession(QObject):
         self.crs = project.object_crs
         self.dem_layer = ui.get("dem_layer", "")
         ref = ui.get("rpc_refinement") if isinstance(ui.get("rpc_refinement"), dict) else {}
+        model, heights, geoid = RPC_REFINEMENT_DEFAULTS
         self.refine_model = (
-            ref.get("model") if ref.get("model") in ("shift", "shift_drift", "affine") else "shift"
+            ref.get("model") if ref.get("model") in ("shift", "shift_drift", "affine") else model
         )
         self.rpc_heights = (
-            ref.get("heights") if ref.get("heights") in ("orthometric", "ellipsoidal") else "orthometric"
+            ref.get("heights") if ref.get("heights") in ("orthometric", "ellipsoidal") else heights
         )
-        self.rpc_geoid = str(ref.get("geoid", "egm96_15.gtx") or "")
+        self.rpc_geoid = str(ref.get("geoid", geoid) or "")
         self.proposals = [dict(p) for p in ui.get("proposed_gcps", []) if isinstance(p, dict)]
         self.settings = project.settings
         self.extensions = {k: v for k, v in (project.extensions or {}).items() if k != UI_EXTENSION}
