@@ -49,6 +49,7 @@ from osgeo import gdal, osr
 
 from .inputs import _dem_srs, _srs, _transform, open_raster
 from .lattice import _batched, _every_second, _upsample
+from .pixelblock import block_positions, coefficients, dem_cells
 from .plan import MAX_DEVIATION_PX, OrthoPlan
 from .progress import _planning_stage, _planning_tick
 from .verify import (
@@ -104,165 +105,40 @@ class PixelMap:
     def nodes(self) -> int:
         return int(self.nx * self.ny)
 
-    def _field(self, name: str, x0: int, y0: int, w: int, h: int) -> np.ndarray:
-        """Bilinear interpolation of a node field at the pixel centres of the block: along x on
-        the node rows it needs, then along y by broadcasting over groups of ``step_px`` rows."""
-        s = self.step_px
-        i0 = min(x0 // s, self.nx - 2)
-        j0 = min(y0 // s, self.ny - 2)
-        i1 = min((x0 + w - 1) // s + 1, self.nx - 1)
-        j1 = min((y0 + h - 1) // s + 1, self.ny - 1)
-        f = self.fields[name][j0 : j1 + 1, i0 : i1 + 1]
-        a = (x0 + np.arange(w)) / s - i0  # node coordinate of the pixel centres, from node i0
-        ix = np.minimum(a.astype(np.int64), i1 - i0 - 1)
-        tx = a - ix
-        along = f[:, ix] + tx * (f[:, ix + 1] - f[:, ix])  # (node rows, w)
-        t = np.arange(s) / s
-        full = np.empty((along.shape[0] - 1, s, w))
-        np.multiply(t[None, :, None], (along[1:] - along[:-1])[:, None, :], out=full)
-        full += along[:-1, None, :]
-        full = full.reshape(-1, w)
-        r0 = y0 - j0 * s
-        if r0 + h > full.shape[0]:  # rows on (or past) the last node
-            full = np.concatenate([full, along[-1:]])
-        return full[r0 : r0 + h]
-
-    def _grid_field(self, name: str, ys: np.ndarray, xs: np.ndarray) -> np.ndarray:
-        """Bilinear interpolation of a node field at the pixel centres of rows ``ys`` × columns
-        ``xs`` (pixel indices): (len(ys), len(xs))."""
-        s = self.step_px
-        ay, ax = ys / s, xs / s
-        jy = np.clip(ay.astype(np.int64), 0, self.ny - 2)
-        ix = np.clip(ax.astype(np.int64), 0, self.nx - 2)
-        j0, i0 = int(jy.min()), int(ix.min())
-        f = self.fields[name][j0 : int(jy.max()) + 2, i0 : int(ix.max()) + 2]
-        jy, ix = jy - j0, ix - i0
-        tx = ax - ix - i0
-        along = f[:, ix] + tx * (f[:, ix + 1] - f[:, ix])
-        ty = (ay - jy - j0)[:, None]
-        return along[jy] + ty * (along[jy + 1] - along[jy])
-
-    def _exact(
-        self, ys: np.ndarray, xs: np.ndarray, check_dem: bool = True
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
-        """:meth:`coords` where a lattice cell holds a kink of the DEM (or a node off it): F̂ +
-        ∂F/∂h·(h − ĥ), h GDAL's bilinear DEM at every pixel of rows ``ys`` × columns ``xs``
-        (pixel indices; the rows between the same two node rows).  ``check_dem=False``: every
-        node of these cells is on the DEM, so is every pixel (a convex combination of them), and
-        the validity returned is None."""
-        s = self.step_px
-        j = min(int(ys[0]) // s, self.ny - 2)
-        ty = (ys / s - j)[None, :, None]
-        ax = xs / s
-        ix = np.minimum(ax.astype(np.int64), self.nx - 2)
-        tx = ax - ix
-        f = self._stack  # (7, ny, nx): u, v, h, dcol, col, drow, row
-        top = f[:, j, ix]
-        top += tx * (f[:, j, ix + 1] - top)
-        bottom = f[:, j + 1, ix]
-        bottom += tx * (f[:, j + 1, ix + 1] - bottom)
-        bottom -= top
-        fields = ty * bottom[:, None, :]
-        fields += top[:, None, :]  # (7, len(ys), len(xs)): every field, bilinear
-        u, v, h_hat, dcol, col, drow, row = fields
-        u -= 0.5
-        v -= 0.5
-        rows_d, cols_d = self.dem.shape
-        ok = None
-        if check_dem:
-            ok = (u >= 0) & (v >= 0) & (u < cols_d - 1) & (v < rows_d - 1)
-            if not ok.all():
-                u[~ok] = 0.0
-                v[~ok] = 0.0
-        iu = u.astype(np.int64)  # ⌊u⌋, u ≥ 0
-        iv = v.astype(np.int64)
-        u -= iu
-        v -= iv
-        iv *= cols_d
-        iv += iu  # the cell (its top-left DEM sample)
-        a, b, c, d = (q.take(iv) for q in self._cells)
-        d *= u
-        d += c
-        d *= v
-        b *= u
-        a += b
-        a += d  # h = a + b·fu + fv·(c + d·fu): GDAL's bilinear DEM at the pixel
-        a -= h_hat  # h − ĥ
-        dcol *= a
-        col += dcol
-        drow *= a
-        row += drow
-        return col, row, ok
-
     def coords(self, x0: int, y0: int, w: int, h: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Source (column, row) at the pixel centres of the output block [x0, x0 + w) ×
         [y0, y0 + h), and where the transform succeeds (the DEM has the point), GDAL's
-        corner convention, as GDAL's exact transformer gives them.
+        corner convention, as GDAL's exact transformer gives them: the positions the warp uses
+        (:func:`~core.ortho.pixelblock.block_positions`, the same arithmetic), made absolute.
 
         In a lattice cell inside one DEM cell the map is smooth: the exact node values are
         interpolated bilinearly.  In a cell that a DEM cell-centre line crosses (``kinked``),
-        every pixel gets :meth:`_exact`."""
-        if h < self.step_px:  # a few rows (the verification's): no broadcasting over a node interval
-            ys, xs = np.arange(y0, y0 + h), np.arange(x0, x0 + w)
-            col, row = self._grid_field("col", ys, xs), self._grid_field("row", ys, xs)
-        else:
-            col = self._field("col", x0, y0, w, h)
-            row = self._field("row", x0, y0, w, h)
-        ok = np.ones((h, w), dtype=bool)
-        s = self.step_px
-        xs = np.arange(x0, x0 + w)
-        cell_x = np.minimum(xs // s, self.nx - 2)
-        ys_all = np.arange(y0, y0 + h)
-        cell_y = np.minimum(ys_all // s, self.ny - 2)
-        for j in range(int(cell_y[0]), int(cell_y[-1]) + 1):
-            sel = self.kinked[j, cell_x]
-            if not sel.any():
-                continue
-            rows = np.flatnonzero(cell_y == j)
-            at = (slice(int(rows[0]), int(rows[-1]) + 1), np.flatnonzero(sel))
-            check = bool(self.off_dem[j, cell_x[sel]].any())
-            col[at], row[at], valid = self._exact(ys_all[rows], xs[sel], check)
-            if valid is not None:
-                ok[at] = valid
-        return col, row, ok
+        every pixel gets GDAL's bilinear DEM height and the correction ∂F/∂h·(h − ĥ)."""
+        col, row, cref, rref, ok = block_positions(self, x0, y0, w, h)
+        if ok is None:
+            ok = np.ones((h, w), dtype=bool)
+        return col.astype(np.float64) + cref, row.astype(np.float64) + rref, ok
 
     def coords_at(self, xs: np.ndarray, y: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """:meth:`coords` at the pixels ``xs`` (indices) of output row ``y``: the same arithmetic."""
-        ya = np.array([int(y)])
-        col, row = self._grid_field("col", ya, xs)[0], self._grid_field("row", ya, xs)[0]
-        ok = np.ones(len(xs), dtype=bool)
-        cy = min(int(y) // self.step_px, self.ny - 2)
-        kinked = self.kinked[cy, np.minimum(xs // self.step_px, self.nx - 2)]
-        if kinked.any():
-            c, r, o = self._exact(ya, xs[kinked])
-            col[kinked], row[kinked], ok[kinked] = c[0], r[0], o[0]  # checked: the same validity
-        return col, row, ok
+        x0 = int(xs.min())
+        col, row, ok = self.coords(x0, int(y), int(xs.max()) - x0 + 1, 1)
+        return col[0, xs - x0], row[0, xs - x0], ok[0, xs - x0]
 
     @property
-    def _stack(self) -> np.ndarray:
-        """The fields :meth:`_exact` interpolates, stacked (7, ny, nx)."""
-        cached = getattr(self, "_stack_cache", None)
+    def _coef(self) -> dict:
+        """Per lattice cell, the bilinear coefficients of the fields (pixelblock.coefficients)."""
+        cached = getattr(self, "_coef_cache", None)
         if cached is None:
-            names = ("u", "v", "h", "dcol", "col", "drow", "row")
-            cached = self._stack_cache = np.stack([self.fields[n] for n in names])
+            cached = self._coef_cache = coefficients(self.fields, self.kinked, self.off_dem)
         return cached
 
     @property
-    def _cells(self) -> tuple[np.ndarray, ...]:
-        """The bilinear DEM per cell (indexed by its top-left sample): h = a + b·fu + c·fv +
-        d·fu·fv with fu, fv the position in the cell (GDAL's weights, expanded)."""
-        cached = getattr(self, "_cells_cache", None)
+    def _dem_cells(self) -> tuple[np.ndarray, ...]:
+        """GDAL's bilinear DEM per cell of the window (pixelblock.dem_cells)."""
+        cached = getattr(self, "_dem_cells_cache", None)
         if cached is None:
-            z = self.dem
-            z00, z01 = z[:-1, :-1], z[:-1, 1:]
-            z10, z11 = z[1:, :-1], z[1:, 1:]
-            pad = np.zeros_like(z)
-            out = []
-            for q in (z00, z01 - z00, z10 - z00, z00 - z01 - z10 + z11):
-                full = pad.copy()
-                full[:-1, :-1] = q
-                out.append(full.ravel())
-            cached = self._cells_cache = tuple(out)
+            cached = self._dem_cells_cache = dem_cells(self.dem)
         return cached
 
 

@@ -5,14 +5,16 @@ compressed once): the source position of every pixel centre from the plan's
 :class:`~core.ortho.pixelmap.PixelMap`, the source window those positions need read through
 GDAL, and the pixel whose area contains the position copied — what GDAL's warper does with
 ``-r near`` (the source pixel ``⌊col⌋, ⌊row⌋``; pixels whose position is outside the source,
-or whose transform fails, keep the nodata value, as with ``INIT_DEST=NO_DATA``).  Blocks are
-computed by ``plan.threads`` worker threads (numpy only; numpy releases the GIL) and read and
-written in order by the calling thread, which makes every GDAL call; at most two blocks per
-thread are in flight, so memory stays bounded whatever the output's size.
+or whose transform fails, keep the nodata value, as with ``INIT_DEST=NO_DATA``).  The positions
+(:func:`~core.ortho.pixelblock.block_positions`) and the gathering of the pixels are computed by
+``plan.threads`` worker threads (numpy only; numpy releases the GIL); the source windows are read
+and the blocks written in order by the calling thread, which makes every GDAL call; a bounded
+number of blocks is in flight, so memory stays bounded whatever the output's size.
 """
 
 from __future__ import annotations
 
+from collections import deque
 from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
@@ -20,6 +22,7 @@ from osgeo import gdal, gdal_array
 
 from ..errors import RpcError
 from .inputs import open_raster
+from .pixelblock import block_positions
 from .plan import OrthoPlan
 
 BLOCK_PX = (1024, 512)
@@ -40,46 +43,62 @@ class _Worker:
 
     def __call__(self, block: tuple[int, int, int, int]):
         """(window (c0, r0, c1, r1) or None when nothing falls in the source, index of every
-        pixel's source pixel in the window (h, w) int32, the pixels without one or None)."""
+        pixel's source pixel in the window (h, w) intp, the pixels without one or None)."""
         x0, y0, w, h = block
-        col, row, ok = self.pm.coords(x0, y0, w, h)
+        col, row, cref, rref, ok = block_positions(self.pm, x0, y0, w, h)
         sw, sh = self.pm.source_size
-        ok &= col >= 0
-        ok &= row >= 0
-        ok &= col < sw
-        ok &= row < sh
-        if not ok.any():
-            return None, None, None
-        # ⌊col⌋, ⌊row⌋ where ok (≥ 0 there); elsewhere anything inside the window (masked below)
-        ic = np.clip(col, 0, sw - 1, out=col).astype(np.int32)
-        ir = np.clip(row, 0, sh - 1, out=row).astype(np.int32)
-        if ok.all():
-            c0, c1, r0, r1 = int(ic.min()), int(ic.max()) + 1, int(ir.min()), int(ir.max()) + 1
+        # inside the source: 0 ≤ col + cref < sw, 0 ≤ row + rref < sh
+        cmin, cmax, rmin, rmax = float(col.min()), float(col.max()), float(row.min()), float(row.max())
+        inside_all = cmin >= -cref and cmax < sw - cref and rmin >= -rref and rmax < sh - rref
+        if not inside_all or ok is not None:
+            good = (col >= -cref) & (col < sw - cref) & (row >= -rref) & (row < sh - rref)
+            if ok is not None:
+                good &= ok
+            if not good.any():
+                return None, None, None
+            if good.all():
+                bad = None
+            else:
+                bad = ~good
+                cmin, cmax = float(col[good].min()), float(col[good].max())
+                rmin, rmax = float(row[good].min()), float(row[good].max())
         else:
-            cols_ok, rows_ok = ic[ok], ir[ok]
-            c0, c1 = int(cols_ok.min()), int(cols_ok.max()) + 1
-            r0, r1 = int(rows_ok.min()), int(rows_ok.max()) + 1
-            np.clip(ic, c0, c1 - 1, out=ic)
-            np.clip(ir, r0, r1 - 1, out=ir)
+            bad = None
+        if min(cmin, rmin) < 0:  # truncation is the floor only for positive values
+            np.floor(col, out=col)
+            np.floor(row, out=row)
+        ic = col.astype(np.intp)  # numpy's take wants intp: an int32 index is converted first
+        ir = row.astype(np.intp)
+        c0, c1 = int(np.floor(cmin)) + cref, int(np.floor(cmax)) + cref + 1
+        r0, r1 = int(np.floor(rmin)) + rref, int(np.floor(rmax)) + rref + 1
         if (c1 - c0) * (r1 - r0) >= 2**31:
             raise RpcError("the source window of an output block is too large for the per-pixel warp")
-        ir -= r0
+        if bad is not None:  # anything inside the window (masked when filled)
+            np.putmask(ic, bad, c0 - cref)
+            np.putmask(ir, bad, r0 - rref)
         ir *= c1 - c0
-        ic -= c0
-        ir += ic  # index in the source window
-        return (c0, r0, c1, r1), ir, (None if ok.all() else ~ok)
+        ir += ic
+        ir -= (r0 - rref) * (c1 - c0) + (c0 - cref)  # index in the source window
+        return (c0, r0, c1, r1), ir, bad
 
 
-def _fill(src: gdal.Dataset, bands: int, dtype: np.dtype, nodata: float, h: int, w: int, found) -> np.ndarray:
-    """The block's pixels: the source window read (in the calling thread) and indexed."""
-    window, index, bad = found
+def _read(src: gdal.Dataset, bands: int, found) -> np.ndarray | None:
+    """The source window a block needs, (bands, pixels), read in the calling thread."""
+    window = found[0]
     if window is None:
-        return np.full((bands, h, w), nodata, dtype=dtype)
+        return None
     c0, r0, c1, r1 = window
     win = src.ReadAsArray(c0, r0, c1 - c0, r1 - r0, band_list=list(range(1, bands + 1)))
     if win is None:
         raise RpcError(f"Reading the source failed: {gdal.GetLastErrorMsg()}")
-    win = win.reshape(bands, -1)
+    return win.reshape(bands, -1)
+
+
+def _gather(win: np.ndarray | None, found, bands: int, dtype: np.dtype, nodata: float, h: int, w: int):
+    """The block's pixels (bands, h, w) from its source window (numpy only: a worker thread)."""
+    _, index, bad = found
+    if win is None:
+        return np.full((bands, h, w), nodata, dtype=dtype)
     out = np.empty((bands, h, w), dtype=dtype)
     for b in range(bands):
         win[b].take(index, out=out[b])
@@ -92,10 +111,14 @@ def pixel_warp_into(ds: gdal.Dataset, plan: OrthoPlan, callback=None) -> gdal.Da
     """Fill the output ``ds`` (created by warp.py's ``_create_output``) block by block; None
     when cancelled (``callback(fraction, message, data)`` returned 0) or when GDAL fails.
 
-    Every GDAL call (reading the source, writing the output) is made in the calling thread: a
-    worker thread reading while another writes lets GDAL's shared block cache flush a dirty
-    output block from the reader's thread, which deadlocked as soon as the output outgrew the
-    cache (full size, 340 Mpx)."""
+    A block goes through four steps: its source positions (a worker thread), its source window
+    read (the calling thread), the pixels taken from the window (a worker thread), the block
+    written (the calling thread), in order.  Every GDAL call (reading the source, writing the
+    output) is made in the calling thread: a worker thread reading while another writes lets
+    GDAL's shared block cache flush a dirty output block from the reader's thread, which
+    deadlocked as soon as the output outgrew the cache (full size, 340 Mpx).  At most
+    ``2 × threads`` blocks are positioned ahead and ``threads`` gathered ahead of the writing,
+    so memory stays bounded whatever the output's size."""
     src = open_raster(plan.source_path)
     bands = src.RasterCount
     dtype = np.dtype(gdal_array.GDALTypeCodeToNumericTypeCode(src.GetRasterBand(1).DataType))
@@ -105,22 +128,35 @@ def pixel_warp_into(ds: gdal.Dataset, plan: OrthoPlan, callback=None) -> gdal.Da
     worker = _Worker(plan)
     threads = max(1, int(plan.threads))
     ahead = 2 * threads
+    pending: deque = deque()  # (index, block, future of its pixels), in block order
+
+    def write(i: int, block, future) -> bool:
+        x0, y0, _, _ = block
+        arr = future.result()
+        for b in range(bands):
+            if ds.GetRasterBand(b + 1).WriteArray(arr[b], x0, y0) != 0:
+                return False
+        return callback is None or bool(callback((i + 1) / len(blocks), "warping", None))
+
     with ThreadPoolExecutor(max_workers=threads, thread_name_prefix="rpcortho-warp") as pool:
         futures = [pool.submit(worker, b) for b in blocks[:ahead]]
-        for i, block in enumerate(blocks):
-            found = futures[i].result()
-            futures[i] = None  # its memory is released once written
-            if i + ahead < len(blocks):
-                futures.append(pool.submit(worker, blocks[i + ahead]))
-            x0, y0, bw, bh = block
-            arr = _fill(src, bands, dtype, nodata, bh, bw, found)
-            for b in range(bands):
-                if ds.GetRasterBand(b + 1).WriteArray(arr[b], x0, y0) != 0:
-                    _cancel(futures)
+        try:
+            for i, block in enumerate(blocks):
+                found = futures[i].result()
+                futures[i] = None  # its memory is released once gathered
+                if i + ahead < len(blocks):
+                    futures.append(pool.submit(worker, blocks[i + ahead]))
+                win = _read(src, bands, found)
+                _, _, bw, bh = block
+                pending.append((i, block, pool.submit(_gather, win, found, bands, dtype, nodata, bh, bw)))
+                while pending and (len(pending) > threads or pending[0][2].done()):
+                    if not write(*pending.popleft()):
+                        return None
+            while pending:
+                if not write(*pending.popleft()):
                     return None
-            if callback is not None and not callback((i + 1) / len(blocks), "warping", None):
-                _cancel(futures)
-                return None
+        finally:
+            _cancel(futures + [p[2] for p in pending])
     return ds
 
 

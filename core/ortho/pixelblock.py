@@ -1,0 +1,196 @@
+"""The per-pixel method's arithmetic on an output block (core/ortho/pixelmap.py holds the map).
+
+A :class:`~core.ortho.pixelmap.PixelMap` gives, at lattice nodes every ``s = step_px`` output
+pixels, the exact source position (col, row), its height derivative (dcol, drow), the node's
+DEM height ĥ and DEM position (u, v).  Here every output pixel of a block gets its source
+position, in *lattice-cell layout*: the block's pixels as an array (cell rows, s, cell columns,
+s), so that every lattice cell is an ``s × s`` tile and each node field is, per cell, the
+bilinear ``A + B·tx + ty·(C + D·tx)`` (``tx, ty = k/s`` the pixel centre's place in the cell,
+the coefficients from the cell's four nodes, precomputed once per map by :func:`coefficients`):
+
+* every pixel: col and row by that bilinear formula — two passes over the block per field;
+* pixels of the cells a DEM cell-centre line crosses (``kinked``, ~20 % of them; the others lie
+  in one DEM cell, where the map is smooth): GDAL's bilinear DEM height h at the pixel's own DEM
+  position (u, v bilinear), and the correction ∂F/∂h·(h − ĥ) added — computed on those cells
+  only, gathered and scattered as ``s × s`` tiles.
+
+Positions are returned relative to integer references (``col − col_ref``, ``row − row_ref``) in
+float32: a block spans a few thousand source pixels at most, where float32 resolves 1e-4 px,
+while absolute positions (up to 17 698 px on a full scan) would only resolve 0.002 px.  ``tx``
+and ``ty`` are exact binary fractions (s a power of two).  The lattice is padded by one node
+column and row (linear extrapolation) so that the pixel on the last node has a cell; the padded
+values only ever meet weight 0.  Pixel convention: GDAL's (centres at ``i + 0.5``).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+_SMOOTH = ("col", "row")
+_KINKED = ("u", "v", "h", "dcol", "drow")
+_VALID_ABOVE = -1e6
+"""Node values below this are the map's "transform failed" marker (pixelmap._OUTSIDE)."""
+REFERENCE_MARGIN_PX = 64
+"""The integer references sit this far below the block's smallest valid node value, so that the
+relative positions of pixels inside the source are positive (truncation is then the floor)."""
+
+
+def _padded(f: np.ndarray) -> np.ndarray:
+    """``f`` (ny, nx) with one more node row and column, linearly extrapolated."""
+    ny, nx = f.shape
+    g = np.empty((ny + 1, nx + 1))
+    g[:ny, :nx] = f
+    g[ny, :nx] = 2 * f[-1] - f[-2] if ny > 1 else f[-1]
+    g[:, nx] = 2 * g[:, nx - 1] - g[:, nx - 2] if nx > 1 else g[:, nx - 1]
+    return g
+
+
+def _extended(cells: np.ndarray) -> np.ndarray:
+    """A (ny − 1, nx − 1) cell flag extended to (ny, nx): the padded cells copy their neighbour."""
+    out = np.zeros((cells.shape[0] + 1, cells.shape[1] + 1), dtype=bool)
+    out[:-1, :-1] = cells
+    out[-1, :-1] = cells[-1]
+    out[:, -1] = out[:, -2]
+    return out
+
+
+def coefficients(fields: dict, kinked: np.ndarray, off_dem: np.ndarray) -> dict:
+    """Per lattice cell (the padded lattice: (ny, nx) cells), the bilinear coefficients
+    (A, B, C, D) of every field :func:`block_positions` interpolates, stacked (4, ny, nx); the
+    DEM position fields shifted by −½ (GDAL's bilinear DEM looks up cells ``⌊u − ½⌋``); and the
+    cell flags ``kinked`` and ``off_dem`` extended to the padded cells."""
+    out = {}
+    for name in _SMOOTH + _KINKED:
+        g = _padded(fields[name] - (0.5 if name in ("u", "v") else 0.0))
+        a = g[:-1, :-1]
+        b = g[:-1, 1:] - a
+        c = g[1:, :-1] - a
+        d = g[1:, 1:] - g[1:, :-1] - b
+        out[name] = np.stack([a, b, c, d])
+    out["kinked"] = _extended(kinked)
+    out["off_dem"] = _extended(off_dem)
+    return out
+
+
+def dem_cells(z: np.ndarray) -> tuple[float, tuple[np.ndarray, ...]]:
+    """GDAL's bilinear DEM per cell (indexed by its top-left sample, flat): h = z_ref + a + b·fu +
+    fv·(c + d·fu), fu, fv the position in the cell (GDAL's weights, expanded); a, b, c, d float32
+    (heights relative to the window's mean z_ref: a few hundred metres at most, resolved to
+    1e-5 m)."""
+    z_ref = float(z.mean())
+    z = z - z_ref
+    z00, z01 = z[:-1, :-1], z[:-1, 1:]
+    z10, z11 = z[1:, :-1], z[1:, 1:]
+    out = []
+    for q in (z00, z01 - z00, z10 - z00, z00 - z01 - z10 + z11):
+        full = np.zeros(z.shape, dtype=np.float32)
+        full[:-1, :-1] = q
+        out.append(full.ravel())
+    return z_ref, tuple(out)
+
+
+def _reference(a: np.ndarray, b: np.ndarray, c: np.ndarray, d: np.ndarray) -> int:
+    """The integer reference of a block: below the smallest valid value of its cells' corners
+    (A, A + B, A + C, A + B + C + D) by the margin."""
+    corners = np.concatenate([a, a + b, a + c, a + b + c + d], axis=None)
+    valid = corners[corners > _VALID_ABOVE]
+    if not valid.size:
+        return 0
+    return int(np.floor(valid.min())) - REFERENCE_MARGIN_PX
+
+
+def block_positions(pm, x0: int, y0: int, w: int, h: int):
+    """Source positions of the output pixels [x0, x0 + w) × [y0, y0 + h): ``(col, row, col_ref,
+    row_ref, ok)`` with ``col + col_ref``, ``row + row_ref`` the position (float32 (h, w)
+    arrays, GDAL's corner convention) and ``ok`` False where a pixel of a cell with a node off
+    the DEM falls off it (None when every pixel is on the DEM)."""
+    s = pm.step_px
+    co = pm._coef
+    i0, j0 = x0 // s, y0 // s
+    i1, j1 = -(-(x0 + w) // s), -(-(y0 + h) // s)
+    ncx, ncy = i1 - i0, j1 - j0
+    t = np.arange(s, dtype=np.float64) / s
+    tx = t[None, None, None, :]
+    ty = t.astype(np.float32)[None, :, None, None]
+    out, refs = [], []
+    for name in _SMOOTH:
+        a, b, c, d = (q[j0:j1, i0:i1, None, None].transpose(0, 2, 1, 3) for q in co[name])
+        ref = _reference(a, b, c, d)
+        inner = (a - ref + b * tx).astype(np.float32)  # (ncy, 1, ncx, s)
+        slope = (c + d * tx).astype(np.float32)
+        full = np.empty((ncy, s, ncx, s), dtype=np.float32)
+        np.multiply(slope, ty, out=full)
+        full += inner
+        out.append(full)
+        refs.append(ref)
+    ok = _kinked_correction(pm, co, out, i0, j0, i1, j1)
+    ys, xs = slice(y0 - j0 * s, y0 - j0 * s + h), slice(x0 - i0 * s, x0 - i0 * s + w)
+    col, row = (f.reshape(ncy * s, ncx * s)[ys, xs] for f in out)
+    if ok is not None:
+        ok = ok.reshape(ncy * s, ncx * s)[ys, xs]
+    return col, row, refs[0], refs[1], ok
+
+
+def _tiles(coef: np.ndarray, t: np.ndarray, ref: float = 0.0) -> np.ndarray:
+    """A field at every pixel of n cells, less ``ref``, in float32: (n, s, s), axes (cell, ty,
+    tx), from the cells' coefficients ``coef`` (4, n)."""
+    a, b, c, d = coef
+    tx = t[None, :]
+    inner = ((a - ref)[:, None] + b[:, None] * tx).astype(np.float32)[:, None, :]
+    slope = (c[:, None] + d[:, None] * tx).astype(np.float32)[:, None, :]
+    out = slope * t.astype(np.float32)[None, :, None]
+    out += inner
+    return out
+
+
+def _kinked_correction(pm, co: dict, out: list, i0: int, j0: int, i1: int, j1: int):
+    """Add ∂F/∂h·(h − ĥ) to ``out`` (col, row in cell layout) in the block's kinked cells, h
+    GDAL's bilinear DEM at every pixel's DEM position; the validity (cell layout) when a node of
+    such a cell is off the DEM, else None.  DEM positions are taken relative to the cells'
+    smallest whole DEM column and row, heights relative to the DEM window's mean: float32
+    throughout."""
+    jj, ii = np.nonzero(co["kinked"][j0:j1, i0:i1])
+    if not jj.size:
+        return None
+    s = pm.step_px
+    t = np.arange(s, dtype=np.float64) / s
+    gj, gi = jj + j0, ii + i0
+    cu, cv = co["u"][:, gj, gi], co["v"][:, gj, gi]
+    uref = max(0, int(np.floor(cu[0].min())) - REFERENCE_MARGIN_PX)
+    vref = max(0, int(np.floor(cv[0].min())) - REFERENCE_MARGIN_PX)
+    u = _tiles(cu, t, uref)
+    v = _tiles(cv, t, vref)
+    rows_d, cols_d = pm.dem.shape
+    ok = None
+    if co["off_dem"][gj, gi].any():
+        valid = (u >= -uref) & (v >= -vref) & (u < cols_d - 1 - uref) & (v < rows_d - 1 - vref)
+        if not valid.all():
+            u[~valid] = -uref
+            v[~valid] = -vref
+            ok = np.ones(out[0].shape, dtype=bool)
+            ok[jj, :, ii, :] = valid
+    if min(float(u.min()), float(v.min())) < 0:  # truncation is the floor only for positive values
+        iu = np.floor(u).astype(np.intp)
+        iv = np.floor(v).astype(np.intp)
+    else:
+        iu = u.astype(np.intp)
+        iv = v.astype(np.intp)
+    u -= iu
+    v -= iv
+    iv *= cols_d
+    iv += iu
+    iv += vref * cols_d + uref  # the DEM cell (its top-left sample)
+    z_ref, tables = pm._dem_cells
+    a, b, c, d = (q.take(iv) for q in tables)
+    d *= u
+    d += c
+    d *= v
+    b *= u
+    a += b
+    a += d  # h − z_ref = a + b·fu + fv·(c + d·fu): GDAL's bilinear DEM at the pixel
+    a -= _tiles(co["h"][:, gj, gi], t, z_ref)  # h − ĥ
+    for k, name in enumerate(("dcol", "drow")):
+        corr = _tiles(co[name][:, gj, gi], t)
+        corr *= a
+        out[k][jj, :, ii, :] += corr
+    return ok
