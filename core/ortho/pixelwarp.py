@@ -60,26 +60,33 @@ class _Worker:
                 bad = None
             else:
                 bad = ~good
-                cmin, cmax = float(col[good].min()), float(col[good].max())
-                rmin, rmax = float(row[good].min()), float(row[good].max())
+                cmin = float(col.min(where=good, initial=np.inf))
+                cmax = float(col.max(where=good, initial=-np.inf))
+                rmin = float(row.min(where=good, initial=np.inf))
+                rmax = float(row.max(where=good, initial=-np.inf))
         else:
             bad = None
-        if min(cmin, rmin) < 0:  # truncation is the floor only for positive values
-            np.floor(col, out=col)
-            np.floor(row, out=row)
-        ic = col.astype(np.intp)  # numpy's take wants intp: an int32 index is converted first
-        ir = row.astype(np.intp)
         c0, c1 = int(np.floor(cmin)) + cref, int(np.floor(cmax)) + cref + 1
         r0, r1 = int(np.floor(rmin)) + rref, int(np.floor(rmax)) + rref + 1
-        if (c1 - c0) * (r1 - r0) >= 2**31:
+        size = (c1 - c0) * (r1 - r0)
+        if size >= 2**31:
             raise RpcError("the source window of an output block is too large for the per-pixel warp")
+        # ⌊col⌋ − c0 and ⌊row⌋ − r0, whole numbers in float32 (exact below 2**24)
+        np.floor(col, out=col)
+        np.floor(row, out=row)
+        col -= c0 - cref
+        row -= r0 - rref
         if bad is not None:  # anything inside the window (masked when filled)
-            np.putmask(ic, bad, c0 - cref)
-            np.putmask(ir, bad, r0 - rref)
-        ir *= c1 - c0
-        ir += ic
-        ir -= (r0 - rref) * (c1 - c0) + (c0 - cref)  # index in the source window
-        return (c0, r0, c1, r1), ir, bad
+            np.putmask(col, bad, 0)
+            np.putmask(row, bad, 0)
+        if size < 2**24:  # the index (row · width + col) exact in float32 too
+            row *= c1 - c0
+            row += col
+            return (c0, r0, c1, r1), row.astype(np.intp), bad
+        index = row.astype(np.intp)
+        index *= c1 - c0
+        index += col.astype(np.intp)
+        return (c0, r0, c1, r1), index, bad
 
 
 def _read(src: gdal.Dataset, bands: int, found) -> np.ndarray | None:
