@@ -80,7 +80,14 @@ def _reference(pm: PixelMap, x0: int, y0: int, w: int, h: int):
     return col, row, ok | ~kinked
 
 
-BLOCKS = [(0, 0, 64, 48), (5, 3, 100, 77), (16, 32, 48, 16), (0, 0, 353, 257), (340, 250, 13, 7), (352, 256, 1, 1)]
+BLOCKS = [
+    (0, 0, 64, 48),
+    (5, 3, 100, 77),
+    (16, 32, 48, 16),
+    (0, 0, 353, 257),
+    (340, 250, 13, 7),
+    (352, 256, 1, 1),
+]
 
 
 @pytest.mark.parametrize("off_dem", [False, True])
