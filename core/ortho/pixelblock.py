@@ -6,7 +6,7 @@ DEM height ĥ and DEM position (u, v).  Here every output pixel of a block gets 
 position, in *lattice-cell layout*: the block's pixels as an array (cell rows, s, cell columns,
 s), so that every lattice cell is an ``s × s`` tile and each node field is, per cell, the
 bilinear ``A + B·tx + ty·(C + D·tx)`` (``tx, ty = k/s`` the pixel centre's place in the cell,
-the coefficients from the cell's four nodes, precomputed once per map by :func:`coefficients`):
+the coefficients from the cell's four nodes, computed per block by :func:`block_coefficients`):
 
 * every pixel: col and row by that bilinear formula — two passes over the block per field;
 * pixels of the cells a DEM cell-centre line crosses (``kinked``, ~20 % of them; the others lie
@@ -18,8 +18,8 @@ Positions are returned relative to integer references (``col − col_ref``, ``ro
 float32: a block spans a few thousand source pixels at most, where float32 resolves 1e-4 px,
 while absolute positions (up to 17 698 px on a full scan) would only resolve 0.002 px.  ``tx``
 and ``ty`` are exact binary fractions (s a power of two).  The lattice is padded by one node
-column and row (linear extrapolation) so that the pixel on the last node has a cell; the padded
-values only ever meet weight 0.  Pixel convention: GDAL's (centres at ``i + 0.5``).
+column and row (linear extrapolation, per block) so that the pixel on the last node has a cell;
+the padded values only ever meet weight 0.  Pixel convention: GDAL's (centres at ``i + 0.5``).
 """
 
 from __future__ import annotations
@@ -35,40 +35,52 @@ REFERENCE_MARGIN_PX = 64
 relative positions of pixels inside the source are positive (truncation is then the floor)."""
 
 
-def _padded(f: np.ndarray) -> np.ndarray:
-    """``f`` (ny, nx) with one more node row and column, linearly extrapolated."""
+def _nodes(f: np.ndarray, j0: int, j1: int, i0: int, i1: int) -> np.ndarray:
+    """Node rows j0…j1 × columns i0…i1 of ``f`` (ny, nx), inclusive; a row j1 = ny or column
+    i1 = nx (the padding) linearly extrapolated from the last two."""
     ny, nx = f.shape
-    g = np.empty((ny + 1, nx + 1))
-    g[:ny, :nx] = f
-    g[ny, :nx] = 2 * f[-1] - f[-2] if ny > 1 else f[-1]
-    g[:, nx] = 2 * g[:, nx - 1] - g[:, nx - 2] if nx > 1 else g[:, nx - 1]
+    if j1 < ny and i1 < nx:
+        return f[j0 : j1 + 1, i0 : i1 + 1]
+    rr = np.minimum(np.arange(j0, j1 + 1), ny - 1)
+    cc = np.minimum(np.arange(i0, i1 + 1), nx - 1)
+    g = f[np.ix_(rr, cc)]
+    if j1 >= ny:
+        g[-1] = 2 * f[ny - 1, cc] - f[ny - 2, cc]
+    if i1 >= nx:
+        last, before = f[rr, nx - 1], f[rr, nx - 2]
+        if j1 >= ny:
+            last[-1] = 2 * f[ny - 1, nx - 1] - f[ny - 2, nx - 1]
+            before[-1] = 2 * f[ny - 1, nx - 2] - f[ny - 2, nx - 2]
+        g[:, -1] = 2 * last - before
     return g
 
 
-def _extended(cells: np.ndarray) -> np.ndarray:
-    """A (ny − 1, nx − 1) cell flag extended to (ny, nx): the padded cells copy their neighbour."""
-    out = np.zeros((cells.shape[0] + 1, cells.shape[1] + 1), dtype=bool)
-    out[:-1, :-1] = cells
-    out[-1, :-1] = cells[-1]
-    out[:, -1] = out[:, -2]
-    return out
+def _cell_flags(cells: np.ndarray, j0: int, j1: int, i0: int, i1: int) -> np.ndarray:
+    """A (ny − 1, nx − 1) cell flag for the cells j0…j1 − 1 × i0…i1 − 1, the padded cells
+    (j = ny − 1 or i = nx − 1) copying their neighbour."""
+    rr = np.minimum(np.arange(j0, j1), cells.shape[0] - 1)
+    cc = np.minimum(np.arange(i0, i1), cells.shape[1] - 1)
+    return cells[np.ix_(rr, cc)]
 
 
-def coefficients(fields: dict, kinked: np.ndarray, off_dem: np.ndarray) -> dict:
-    """Per lattice cell (the padded lattice: (ny, nx) cells), the bilinear coefficients
-    (A, B, C, D) of every field :func:`block_positions` interpolates, stacked (4, ny, nx); the
-    DEM position fields shifted by −½ (GDAL's bilinear DEM looks up cells ``⌊u − ½⌋``); and the
-    cell flags ``kinked`` and ``off_dem`` extended to the padded cells."""
+def block_coefficients(pm, j0: int, j1: int, i0: int, i1: int) -> dict:
+    """For the lattice cells j0…j1 − 1 × i0…i1 − 1 (cells of the padded lattice), the bilinear
+    coefficients (A, B, C, D) of every field :func:`block_positions` interpolates, stacked
+    (4, cells down, cells across); the DEM position fields shifted by −½ (GDAL's bilinear DEM
+    looks up cells ``⌊u − ½⌋``); and the cell flags ``kinked`` and ``off_dem``.  Computed per
+    block (a few thousand cells: microseconds), not held for the whole lattice."""
     out = {}
     for name in _SMOOTH + _KINKED:
-        g = _padded(fields[name] - (0.5 if name in ("u", "v") else 0.0))
+        g = _nodes(pm.fields[name], j0, j1, i0, i1)
+        if name in ("u", "v"):
+            g = g - 0.5
         a = g[:-1, :-1]
         b = g[:-1, 1:] - a
         c = g[1:, :-1] - a
         d = g[1:, 1:] - g[1:, :-1] - b
         out[name] = np.stack([a, b, c, d])
-    out["kinked"] = _extended(kinked)
-    out["off_dem"] = _extended(off_dem)
+    out["kinked"] = _cell_flags(pm.kinked, j0, j1, i0, i1)
+    out["off_dem"] = _cell_flags(pm.off_dem, j0, j1, i0, i1)
     return out
 
 
@@ -105,16 +117,16 @@ def block_positions(pm, x0: int, y0: int, w: int, h: int):
     arrays, GDAL's corner convention) and ``ok`` False where a pixel of a cell with a node off
     the DEM falls off it (None when every pixel is on the DEM)."""
     s = pm.step_px
-    co = pm._coef
     i0, j0 = x0 // s, y0 // s
     i1, j1 = -(-(x0 + w) // s), -(-(y0 + h) // s)
+    co = block_coefficients(pm, j0, j1, i0, i1)
     ncx, ncy = i1 - i0, j1 - j0
     t = np.arange(s, dtype=np.float64) / s
     tx = t[None, None, None, :]
     ty = t.astype(np.float32)[None, :, None, None]
     out, refs = [], []
     for name in _SMOOTH:
-        a, b, c, d = (q[j0:j1, i0:i1, None, None].transpose(0, 2, 1, 3) for q in co[name])
+        a, b, c, d = (q[:, :, None, None].transpose(0, 2, 1, 3) for q in co[name])
         ref = _reference(a, b, c, d)
         inner = (a - ref + b * tx).astype(np.float32)  # (ncy, 1, ncx, s)
         slope = (c + d * tx).astype(np.float32)
@@ -123,7 +135,7 @@ def block_positions(pm, x0: int, y0: int, w: int, h: int):
         full += inner
         out.append(full)
         refs.append(ref)
-    ok = _kinked_correction(pm, co, out, i0, j0, i1, j1)
+    ok = _kinked_correction(pm, co, out)
     ys, xs = slice(y0 - j0 * s, y0 - j0 * s + h), slice(x0 - i0 * s, x0 - i0 * s + w)
     col, row = (f.reshape(ncy * s, ncx * s)[ys, xs] for f in out)
     if ok is not None:
@@ -143,26 +155,25 @@ def _tiles(coef: np.ndarray, t: np.ndarray, ref: float = 0.0) -> np.ndarray:
     return out
 
 
-def _kinked_correction(pm, co: dict, out: list, i0: int, j0: int, i1: int, j1: int):
+def _kinked_correction(pm, co: dict, out: list):
     """Add ∂F/∂h·(h − ĥ) to ``out`` (col, row in cell layout) in the block's kinked cells, h
     GDAL's bilinear DEM at every pixel's DEM position; the validity (cell layout) when a node of
     such a cell is off the DEM, else None.  DEM positions are taken relative to the cells'
     smallest whole DEM column and row, heights relative to the DEM window's mean: float32
     throughout."""
-    jj, ii = np.nonzero(co["kinked"][j0:j1, i0:i1])
+    jj, ii = np.nonzero(co["kinked"])
     if not jj.size:
         return None
     s = pm.step_px
     t = np.arange(s, dtype=np.float64) / s
-    gj, gi = jj + j0, ii + i0
-    cu, cv = co["u"][:, gj, gi], co["v"][:, gj, gi]
+    cu, cv = co["u"][:, jj, ii], co["v"][:, jj, ii]
     uref = max(0, int(np.floor(cu[0].min())) - REFERENCE_MARGIN_PX)
     vref = max(0, int(np.floor(cv[0].min())) - REFERENCE_MARGIN_PX)
     u = _tiles(cu, t, uref)
     v = _tiles(cv, t, vref)
     rows_d, cols_d = pm.dem.shape
     ok = None
-    if co["off_dem"][gj, gi].any():
+    if co["off_dem"][jj, ii].any():
         valid = (u >= -uref) & (v >= -vref) & (u < cols_d - 1 - uref) & (v < rows_d - 1 - vref)
         if not valid.all():
             u[~valid] = -uref
@@ -188,9 +199,9 @@ def _kinked_correction(pm, co: dict, out: list, i0: int, j0: int, i1: int, j1: i
     b *= u
     a += b
     a += d  # h − z_ref = a + b·fu + fv·(c + d·fu): GDAL's bilinear DEM at the pixel
-    a -= _tiles(co["h"][:, gj, gi], t, z_ref)  # h − ĥ
+    a -= _tiles(co["h"][:, jj, ii], t, z_ref)  # h − ĥ
     for k, name in enumerate(("dcol", "drow")):
-        corr = _tiles(co[name][:, gj, gi], t)
+        corr = _tiles(co[name][:, jj, ii], t)
         corr *= a
         out[k][jj, :, ii, :] += corr
     return ok

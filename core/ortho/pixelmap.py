@@ -49,7 +49,7 @@ from osgeo import gdal, osr
 
 from .inputs import _dem_srs, _srs, _transform, open_raster
 from .lattice import _batched, _every_second, _upsample
-from .pixelblock import block_positions, coefficients, dem_cells
+from .pixelblock import block_positions, dem_cells
 from .plan import MAX_DEVIATION_PX, OrthoPlan
 from .progress import _planning_stage, _planning_tick
 from .verify import (
@@ -124,14 +124,6 @@ class PixelMap:
         x0 = int(xs.min())
         col, row, ok = self.coords(x0, int(y), int(xs.max()) - x0 + 1, 1)
         return col[0, xs - x0], row[0, xs - x0], ok[0, xs - x0]
-
-    @property
-    def _coef(self) -> dict:
-        """Per lattice cell, the bilinear coefficients of the fields (pixelblock.coefficients)."""
-        cached = getattr(self, "_coef_cache", None)
-        if cached is None:
-            cached = self._coef_cache = coefficients(self.fields, self.kinked, self.off_dem)
-        return cached
 
     @property
     def _dem_cells(self) -> tuple[np.ndarray, ...]:
