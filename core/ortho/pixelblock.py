@@ -122,40 +122,46 @@ def block_positions(pm, x0: int, y0: int, w: int, h: int):
     co = block_coefficients(pm, j0, j1, i0, i1)
     ncx, ncy = i1 - i0, j1 - j0
     t = np.arange(s, dtype=np.float64) / s
+    # one cell row (the verification's sample rows): only the rows asked for, not the cell's s
+    r_lo, r_hi = (y0 - j0 * s, y0 - j0 * s + h) if ncy == 1 else (0, s)
+    tr = t[r_lo:r_hi]
     tx = t[None, None, None, :]
-    ty = t.astype(np.float32)[None, :, None, None]
+    ty = tr.astype(np.float32)[None, :, None, None]
     out, refs = [], []
     for name in _SMOOTH:
         a, b, c, d = (q[:, :, None, None].transpose(0, 2, 1, 3) for q in co[name])
         ref = _reference(a, b, c, d)
         inner = (a - ref + b * tx).astype(np.float32)  # (ncy, 1, ncx, s)
         slope = (c + d * tx).astype(np.float32)
-        full = np.empty((ncy, s, ncx, s), dtype=np.float32)
+        full = np.empty((ncy, r_hi - r_lo, ncx, s), dtype=np.float32)
         np.multiply(slope, ty, out=full)
         full += inner
         out.append(full)
         refs.append(ref)
-    ok = _kinked_correction(pm, co, out)
-    ys, xs = slice(y0 - j0 * s, y0 - j0 * s + h), slice(x0 - i0 * s, x0 - i0 * s + w)
-    col, row = (f.reshape(ncy * s, ncx * s)[ys, xs] for f in out)
+    ok = _kinked_correction(pm, co, out, t, tr)
+    ys = slice(y0 - j0 * s - r_lo, y0 - j0 * s - r_lo + h)
+    xs = slice(x0 - i0 * s, x0 - i0 * s + w)
+    n_rows = ncy * (r_hi - r_lo)
+    col, row = (f.reshape(n_rows, ncx * s)[ys, xs] for f in out)
     if ok is not None:
-        ok = ok.reshape(ncy * s, ncx * s)[ys, xs]
+        ok = ok.reshape(n_rows, ncx * s)[ys, xs]
     return col, row, refs[0], refs[1], ok
 
 
-def _tiles(coef: np.ndarray, t: np.ndarray, ref: float = 0.0) -> np.ndarray:
-    """A field at every pixel of n cells, less ``ref``, in float32: (n, s, s), axes (cell, ty,
-    tx), from the cells' coefficients ``coef`` (4, n)."""
+def _tiles(coef: np.ndarray, t: np.ndarray, tr: np.ndarray, ref: float = 0.0) -> np.ndarray:
+    """A field at the pixels (rows ``tr`` × columns ``t``, cell-relative) of n cells, less
+    ``ref``, in float32: (n, len(tr), s), axes (cell, ty, tx), from the cells' coefficients
+    ``coef`` (4, n)."""
     a, b, c, d = coef
     tx = t[None, :]
     inner = ((a - ref)[:, None] + b[:, None] * tx).astype(np.float32)[:, None, :]
     slope = (c[:, None] + d[:, None] * tx).astype(np.float32)[:, None, :]
-    out = slope * t.astype(np.float32)[None, :, None]
+    out = slope * tr.astype(np.float32)[None, :, None]
     out += inner
     return out
 
 
-def _kinked_correction(pm, co: dict, out: list):
+def _kinked_correction(pm, co: dict, out: list, t: np.ndarray, tr: np.ndarray):
     """Add ∂F/∂h·(h − ĥ) to ``out`` (col, row in cell layout) in the block's kinked cells, h
     GDAL's bilinear DEM at every pixel's DEM position; the validity (cell layout) when a node of
     such a cell is off the DEM, else None.  DEM positions are taken relative to the cells'
@@ -164,13 +170,11 @@ def _kinked_correction(pm, co: dict, out: list):
     jj, ii = np.nonzero(co["kinked"])
     if not jj.size:
         return None
-    s = pm.step_px
-    t = np.arange(s, dtype=np.float64) / s
     cu, cv = co["u"][:, jj, ii], co["v"][:, jj, ii]
     uref = max(0, int(np.floor(cu[0].min())) - REFERENCE_MARGIN_PX)
     vref = max(0, int(np.floor(cv[0].min())) - REFERENCE_MARGIN_PX)
-    u = _tiles(cu, t, uref)
-    v = _tiles(cv, t, vref)
+    u = _tiles(cu, t, tr, uref)
+    v = _tiles(cv, t, tr, vref)
     rows_d, cols_d = pm.dem.shape
     ok = None
     if co["off_dem"][jj, ii].any():
@@ -199,9 +203,9 @@ def _kinked_correction(pm, co: dict, out: list):
     b *= u
     a += b
     a += d  # h − z_ref = a + b·fu + fv·(c + d·fu): GDAL's bilinear DEM at the pixel
-    a -= _tiles(co["h"][:, jj, ii], t, z_ref)  # h − ĥ
+    a -= _tiles(co["h"][:, jj, ii], t, tr, z_ref)  # h − ĥ
     for k, name in enumerate(("dcol", "drow")):
-        corr = _tiles(co[name][:, jj, ii], t)
+        corr = _tiles(co[name][:, jj, ii], t, tr)
         corr *= a
         out[k][jj, :, ii, :] += corr
     return ok

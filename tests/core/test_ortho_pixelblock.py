@@ -87,6 +87,8 @@ BLOCKS = [
     (0, 0, 353, 257),
     (340, 250, 13, 7),
     (352, 256, 1, 1),
+    (7, 37, 200, 1),  # rows inside one cell row: only those rows computed
+    (0, 41, 353, 5),
 ]
 
 
