@@ -22,6 +22,7 @@ from osgeo import gdal, gdal_array
 
 from ..errors import RpcError
 from .inputs import open_raster
+from .overviews import OverviewPyramid
 from .pixelblock import block_positions
 from .plan import OrthoPlan
 
@@ -114,9 +115,16 @@ def _gather(win: np.ndarray | None, found, bands: int, dtype: np.dtype, nodata: 
     return out
 
 
-def pixel_warp_into(ds: gdal.Dataset, plan: OrthoPlan, callback=None) -> gdal.Dataset | None:
+def pixel_warp_into(
+    ds: gdal.Dataset, plan: OrthoPlan, callback=None, overview_factors: list[int] | None = None
+) -> gdal.Dataset | None:
     """Fill the output ``ds`` (created by warp.py's ``_create_output``) block by block; None
     when cancelled (``callback(fraction, message, data)`` returned 0) or when GDAL fails.
+
+    ``overview_factors``: the overview levels already created in ``ds`` (``BuildOverviews("NONE",
+    …)``), whose AVERAGE pixels are computed from each finished row of blocks in memory
+    (core/ortho/overviews.py, in one more worker thread, exactly as ``gdaladdo -r average``) and
+    written as they come, whole rows of the overview's blocks at a time.
 
     A block goes through four steps: its source positions (a worker thread), its source window
     read (the calling thread), the pixels taken from the window (a worker thread), the block
@@ -136,6 +144,7 @@ def pixel_warp_into(ds: gdal.Dataset, plan: OrthoPlan, callback=None) -> gdal.Da
     threads = max(1, int(plan.threads))
     ahead = 2 * threads
     pending: deque = deque()  # (index, block, future of its pixels), in block order
+    ovr = _OverviewRows(ds, plan, dtype, overview_factors) if overview_factors else None
 
     def write(i: int, block, future) -> bool:
         x0, y0, _, _ = block
@@ -143,6 +152,8 @@ def pixel_warp_into(ds: gdal.Dataset, plan: OrthoPlan, callback=None) -> gdal.Da
         for b in range(bands):
             if ds.GetRasterBand(b + 1).WriteArray(arr[b], x0, y0) != 0:
                 return False
+        if ovr is not None and not ovr.add(arr, x0, y0):
+            return False
         return callback is None or bool(callback((i + 1) / len(blocks), "warping", None))
 
     with ThreadPoolExecutor(max_workers=threads, thread_name_prefix="rpcortho-warp") as pool:
@@ -162,9 +173,71 @@ def pixel_warp_into(ds: gdal.Dataset, plan: OrthoPlan, callback=None) -> gdal.Da
             while pending:
                 if not write(*pending.popleft()):
                     return None
+            if ovr is not None and not ovr.finish():
+                return None
         finally:
             _cancel(futures + [p[2] for p in pending])
+            if ovr is not None:
+                ovr.close()
     return ds
+
+
+class _OverviewRows:
+    """The overview levels of the output, from its rows of blocks as they are finished: the
+    numpy work in one worker thread (the levels are computed in order, each from the one
+    above), the writing in the calling thread, whole rows of the overview's blocks at a time
+    (every block is written once, complete)."""
+
+    def __init__(self, ds: gdal.Dataset, plan: OrthoPlan, dtype: np.dtype, factors: list[int]):
+        self.ds, self.size, self.bands = ds, plan.size, ds.RasterCount
+        self.pyramid = OverviewPyramid(plan.size, factors, dtype, plan.nodata)
+        self.strip = None
+        self.pending = [[] for _ in factors]  # per level: (first row, rows) computed, not written
+        self.heights = [ds.GetRasterBand(1).GetOverview(i).GetBlockSize()[1] for i in range(len(factors))]
+        self.pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="rpcortho-ovr")
+        self.futures = []
+
+    def add(self, arr: np.ndarray, x0: int, y0: int) -> bool:
+        """One written block (bands, h, w) at (x0, y0); False when writing an overview failed."""
+        bh, bw = arr.shape[1:]
+        if self.strip is None:
+            self.strip = np.empty((self.bands, bh, self.size[0]), dtype=arr.dtype)
+        self.strip[:, :, x0 : x0 + bw] = arr
+        if x0 + bw < self.size[0]:
+            return True
+        self.futures.append(self.pool.submit(self.pyramid.push, self.strip))
+        self.strip = None
+        return self._write(wait=False)
+
+    def finish(self) -> bool:
+        return self._write(wait=True)
+
+    def close(self) -> None:
+        for f in self.futures:
+            f.cancel()
+        self.pool.shutdown(wait=True)
+
+    def _write(self, wait: bool) -> bool:
+        while self.futures and (wait or self.futures[0].done()):
+            for level, y0, rows in self.futures.pop(0).result():
+                self.pending[level].append((y0, rows))
+        for level, pending in enumerate(self.pending):
+            if not pending:
+                continue
+            oh = self.pyramid.sizes[level][1]
+            y0 = pending[0][0]
+            rows = pending[0][1] if len(pending) == 1 else np.concatenate([r for _, r in pending], 1)
+            n = rows.shape[1]
+            if y0 + n < oh:  # whole rows of blocks only, but the last
+                n -= n % self.heights[level]
+            self.pending[level] = [(y0 + n, rows[:, n:])] if n < rows.shape[1] else []
+            if n == 0:
+                continue
+            for b in range(self.bands):
+                band = self.ds.GetRasterBand(b + 1).GetOverview(level)
+                if band.WriteArray(rows[b, :n], 0, y0) != 0:
+                    return False
+        return True
 
 
 def _cancel(futures: list) -> None:

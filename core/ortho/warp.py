@@ -14,13 +14,15 @@ import time
 from dataclasses import dataclass
 from typing import Callable
 
-from osgeo import gdal
+import numpy as np
+from osgeo import gdal, gdal_array
 
 from ..errors import InputError, RpcError
 from ..files.gdal_errors import GdalErrors, check_tiff_blocks
 from ..files.tempfiles import fsync_path, remove_stale, temp_path
 from .demgrid import _GridWarpSetup
 from .inputs import open_raster
+from .overviews import in_memory_overviews_unavailable
 from .pixelwarp import pixel_warp_into
 from .plan import OrthoPlan
 from .progress import ProgressFn, WarpCancelledError
@@ -115,7 +117,7 @@ def run_orthorectify(
     tmp = temp_path(plan.output_path, ".part.tif")
     tmp_cog = tmp[:-9] + ".cog.part.tif"
     cancelled = []
-    warp_share = 0.85 if (plan.overviews or plan.cog) else 1.0
+    warp_share = 0.85 if ((plan.overviews and not _overviews_in_warp(plan)) or plan.cog) else 1.0
 
     def callback(complete, _message, _data):
         if progress is not None and not progress(float(complete) * warp_share, "warping"):
@@ -161,9 +163,12 @@ def _warp_to(tmp: str, tmp_cog: str, plan: OrthoPlan, callback, warp_share: floa
     checks of :func:`_check_written`; returns early when cancelled, raises RpcError when GDAL
     fails (every result and every CPLError failure of this thread is checked)."""
     with GdalErrors("Writing the orthophoto", plan.output_path) as g:
+        in_warp = _overviews_in_warp(plan)
         if plan.method == "per-pixel":
             ds = _create_output(tmp, plan)
-            ds = pixel_warp_into(ds, plan, callback)
+            if in_warp:  # the overview directories, empty: their pixels come with the blocks
+                g.check_code(ds.BuildOverviews("NONE", in_warp))
+            ds = pixel_warp_into(ds, plan, callback, in_warp)
         elif plan.method == "dem-grid":
             ds = _create_output(tmp, plan)
             ds = _grid_warp_into(ds, plan, callback)
@@ -176,7 +181,7 @@ def _warp_to(tmp: str, tmp_cog: str, plan: OrthoPlan, callback, warp_share: floa
         if cancelled:
             return
         g.check(ds)  # never BuildOverviews on a failed dataset (a segfault in GDAL 3.6)
-        if plan.overviews and not plan.cog:
+        if plan.overviews and not plan.cog and not in_warp:
             levels = _overview_levels(*plan.size)
             if levels:
                 # on the file closed and opened again, as gdaladdo does: BuildOverviews on the
@@ -223,6 +228,21 @@ def _warp_to(tmp: str, tmp_cog: str, plan: OrthoPlan, callback, warp_share: floa
         _check_written(tmp_cog, plan, overviews=False)
         _remove_quietly(tmp)
         os.replace(tmp_cog, tmp)
+
+
+def _overviews_in_warp(plan: OrthoPlan) -> list[int]:
+    """The overview levels the per-pixel warp computes from its blocks in memory
+    (core/ortho/overviews.py, the same pixels as BuildOverviews("AVERAGE")); [] when
+    BuildOverviews computes them after the warp (another method, a COG, no overviews, or data
+    that overviews.py does not replicate: see in_memory_overviews_unavailable)."""
+    if plan.method != "per-pixel" or not plan.overviews or plan.cog:
+        return []
+    src = open_raster(plan.source_path)
+    dtype = gdal_array.GDALTypeCodeToNumericTypeCode(src.GetRasterBand(1).DataType)
+    src = None
+    if dtype is None or in_memory_overviews_unavailable(np.dtype(dtype), plan.nodata):
+        return []
+    return _overview_levels(*plan.size)
 
 
 def _check_written(path: str, plan: OrthoPlan, overviews: bool) -> None:
