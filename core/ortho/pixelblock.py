@@ -30,6 +30,9 @@ _SMOOTH = ("col", "row")
 _KINKED = ("u", "v", "h", "dcol", "drow")
 _VALID_ABOVE = -1e6
 """Node values below this are the map's "transform failed" marker (pixelmap._OUTSIDE)."""
+BLOCK_PX = (1024, 512)
+"""The canonical blocks (columns, rows): the warp computes these (two of the GeoTIFF's 512 × 512
+blocks each); the integer references are per canonical block."""
 REFERENCE_MARGIN_PX = 64
 """The integer references sit this far below the block's smallest valid node value, so that the
 relative positions of pixels inside the source are positive (truncation is then the floor)."""
@@ -101,21 +104,39 @@ def dem_cells(z: np.ndarray) -> tuple[float, tuple[np.ndarray, ...]]:
     return z_ref, tuple(out)
 
 
-def _reference(a: np.ndarray, b: np.ndarray, c: np.ndarray, d: np.ndarray) -> int:
-    """The integer reference of a block: below the smallest valid value of its cells' corners
-    (A, A + B, A + C, A + B + C + D) by the margin."""
-    corners = np.concatenate([a, a + b, a + c, a + b + c + d], axis=None)
-    valid = corners[corners > _VALID_ABOVE]
+def _reference(pm, name: str, x0: int, y0: int, shift: float = 0.0) -> int:
+    """The integer reference of the field ``name`` for any request inside the canonical block
+    (:data:`BLOCK_PX`) that holds the pixel (x0, y0): below the smallest valid value of the
+    block's nodes (``shift`` added) by the margin, never below 0 for a DEM position.  The same
+    for the warp's block and for any verification request inside it, so that both compute
+    every pixel with the same float32 arithmetic, bit for bit."""
+    s, (bw, bh) = pm.step_px, BLOCK_PX
+    bx, by = x0 // bw * bw, y0 // bh * bh
+    f = pm.fields[name][by // s : (by + bh) // s + 1, bx // s : (bx + bw) // s + 1]
+    valid = f[f > _VALID_ABOVE]
     if not valid.size:
         return 0
-    return int(np.floor(valid.min())) - REFERENCE_MARGIN_PX
+    ref = int(np.floor(valid.min() + shift)) - REFERENCE_MARGIN_PX
+    return max(0, ref) if name in ("u", "v") else ref
+
+
+def split_at_blocks(x0: int, y0: int, w: int, h: int) -> list[tuple[int, int, int, int]]:
+    """The request [x0, x0 + w) × [y0, y0 + h) cut at the canonical blocks' edges."""
+    bw, bh = BLOCK_PX
+    xs = [x0, *range((x0 // bw + 1) * bw, x0 + w, bw), x0 + w]
+    ys = [y0, *range((y0 // bh + 1) * bh, y0 + h, bh), y0 + h]
+    return [(xa, ya, xb - xa, yb - ya) for ya, yb in zip(ys, ys[1:]) for xa, xb in zip(xs, xs[1:])]
 
 
 def block_positions(pm, x0: int, y0: int, w: int, h: int):
     """Source positions of the output pixels [x0, x0 + w) × [y0, y0 + h): ``(col, row, col_ref,
     row_ref, ok)`` with ``col + col_ref``, ``row + row_ref`` the position (float32 (h, w)
     arrays, GDAL's corner convention) and ``ok`` False where a pixel of a cell with a node off
-    the DEM falls off it (None when every pixel is on the DEM)."""
+    the DEM falls off it (None when every pixel is on the DEM).  The request lies inside one
+    canonical block (:func:`split_at_blocks` cuts others)."""
+    bw, bh = BLOCK_PX
+    if x0 // bw != (x0 + w - 1) // bw or y0 // bh != (y0 + h - 1) // bh:
+        raise ValueError(f"the request {(x0, y0, w, h)} crosses a canonical block's edge")
     s = pm.step_px
     i0, j0 = x0 // s, y0 // s
     i1, j1 = -(-(x0 + w) // s), -(-(y0 + h) // s)
@@ -130,7 +151,7 @@ def block_positions(pm, x0: int, y0: int, w: int, h: int):
     out, refs = [], []
     for name in _SMOOTH:
         a, b, c, d = (q[:, :, None, None].transpose(0, 2, 1, 3) for q in co[name])
-        ref = _reference(a, b, c, d)
+        ref = _reference(pm, name, x0, y0)
         inner = (a - ref + b * tx).astype(np.float32)  # (ncy, 1, ncx, s)
         slope = (c + d * tx).astype(np.float32)
         full = np.empty((ncy, r_hi - r_lo, ncx, s), dtype=np.float32)
@@ -138,7 +159,8 @@ def block_positions(pm, x0: int, y0: int, w: int, h: int):
         full += inner
         out.append(full)
         refs.append(ref)
-    ok = _kinked_correction(pm, co, out, t, tr)
+    dem_refs = (_reference(pm, "u", x0, y0, -0.5), _reference(pm, "v", x0, y0, -0.5))
+    ok = _kinked_correction(pm, co, out, t, tr, dem_refs)
     ys = slice(y0 - j0 * s - r_lo, y0 - j0 * s - r_lo + h)
     xs = slice(x0 - i0 * s, x0 - i0 * s + w)
     n_rows = ncy * (r_hi - r_lo)
@@ -161,7 +183,7 @@ def _tiles(coef: np.ndarray, t: np.ndarray, tr: np.ndarray, ref: float = 0.0) ->
     return out
 
 
-def _kinked_correction(pm, co: dict, out: list, t: np.ndarray, tr: np.ndarray):
+def _kinked_correction(pm, co: dict, out: list, t: np.ndarray, tr: np.ndarray, refs: tuple[int, int]):
     """Add ∂F/∂h·(h − ĥ) to ``out`` (col, row in cell layout) in the block's kinked cells, h
     GDAL's bilinear DEM at every pixel's DEM position; the validity (cell layout) when a node of
     such a cell is off the DEM, else None.  DEM positions are taken relative to the cells'
@@ -171,8 +193,7 @@ def _kinked_correction(pm, co: dict, out: list, t: np.ndarray, tr: np.ndarray):
     if not jj.size:
         return None
     cu, cv = co["u"][:, jj, ii], co["v"][:, jj, ii]
-    uref = max(0, int(np.floor(cu[0].min())) - REFERENCE_MARGIN_PX)
-    vref = max(0, int(np.floor(cv[0].min())) - REFERENCE_MARGIN_PX)
+    uref, vref = refs
     u = _tiles(cu, t, tr, uref)
     v = _tiles(cv, t, tr, vref)
     rows_d, cols_d = pm.dem.shape

@@ -49,7 +49,7 @@ from osgeo import gdal, osr
 
 from .inputs import _dem_srs, _srs, _transform, open_raster
 from .lattice import _batched, _every_second, _upsample
-from .pixelblock import block_positions, dem_cells
+from .pixelblock import block_positions, dem_cells, split_at_blocks
 from .plan import MAX_DEVIATION_PX, OrthoPlan
 from .progress import _planning_stage, _planning_tick
 from .verify import (
@@ -114,10 +114,19 @@ class PixelMap:
         In a lattice cell inside one DEM cell the map is smooth: the exact node values are
         interpolated bilinearly.  In a cell that a DEM cell-centre line crosses (``kinked``),
         every pixel gets GDAL's bilinear DEM height and the correction ∂F/∂h·(h − ĥ)."""
-        col, row, cref, rref, ok = block_positions(self, x0, y0, w, h)
-        if ok is None:
-            ok = np.ones((h, w), dtype=bool)
-        return col.astype(np.float64) + cref, row.astype(np.float64) + rref, ok
+        col = np.empty((h, w))
+        row = np.empty((h, w))
+        ok = np.ones((h, w), dtype=bool)
+        for bx, by, bw, bh in split_at_blocks(x0, y0, w, h):
+            c, r, cref, rref, valid = block_positions(self, bx, by, bw, bh)
+            at = (slice(by - y0, by - y0 + bh), slice(bx - x0, bx - x0 + bw))
+            col[at] = c
+            col[at] += cref
+            row[at] = r
+            row[at] += rref
+            if valid is not None:
+                ok[at] = valid
+        return col, row, ok
 
     def coords_at(self, xs: np.ndarray, y: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """:meth:`coords` at the pixels ``xs`` (indices) of output row ``y``: the same arithmetic."""

@@ -21,13 +21,14 @@ import numpy as np
 from osgeo import gdal, gdal_array
 
 from ..errors import RpcError
+from . import pixelblock
 from .inputs import open_raster
 from .overviews import OverviewPyramid
 from .pixelblock import block_positions
 from .plan import OrthoPlan
 
-BLOCK_PX = (1024, 512)
-"""Output pixels per computed block (columns, rows): two of the GeoTIFF's 512 × 512 blocks."""
+BLOCK_PX = pixelblock.BLOCK_PX
+"""Output pixels per computed block (columns, rows): the canonical blocks of pixelblock.py."""
 
 
 def _blocks(w: int, h: int) -> list[tuple[int, int, int, int]]:

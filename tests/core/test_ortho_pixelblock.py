@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from core.ortho import pixelwarp
+from core.ortho import pixelblock, pixelwarp
 from core.ortho.pixelmap import PixelMap
 
 
@@ -131,3 +131,30 @@ def test_the_window_index_picks_the_pixel_containing_the_position():
     assert (got == want)[~near_edge[inside]].all()
     assert index.min() >= 0 and index.max() < (c1 - c0) * (r1 - r0)
     assert c0 == int(np.floor(col[inside].min())) and c1 == int(np.floor(col[inside].max())) + 1
+
+
+@pytest.mark.parametrize("block_px", [(1024, 512), (64, 32)])
+def test_the_verification_rows_get_the_warp_s_positions_bit_for_bit(monkeypatch, block_px):
+    """pixel_map_deviation measures ``coords(0, y, w, 1)``; the warp computes whole canonical
+    blocks.  Both give every pixel the same float32 value (the references are per canonical
+    block), so what is verified is what is warped.  With small canonical blocks the requests are
+    cut at their edges (coords) and still equal the pixel-by-pixel method."""
+    monkeypatch.setattr(pixelblock, "BLOCK_PX", block_px)
+    pm = _random_map(4, off_dem=True)
+    w, h = 353, 257
+    bw, bh = block_px
+    warped = {}
+    for bx, by, cw, ch in pixelblock.split_at_blocks(0, 0, w, h):
+        c, r, cref, rref, _ = pixelblock.block_positions(pm, bx, by, cw, ch)
+        warped[(bx, by)] = (c.astype(np.float64) + cref, r.astype(np.float64) + rref)
+    for y in (0, 5, 31, 32, 100, 255, 256):
+        col, row, _ = pm.coords(0, y, w, 1)
+        for x0 in range(0, w, bw):
+            wc, wr = warped[(x0, y // bh * bh)]
+            assert np.array_equal(col[0, x0 : x0 + bw], wc[y % bh]), (y, x0)
+            assert np.array_equal(row[0, x0 : x0 + bw], wr[y % bh]), (y, x0)
+    col, row, ok = pm.coords(0, 0, w, h)
+    rc, rr, rok = _reference(pm, 0, 0, w, h)
+    assert (ok == rok).all() and np.hypot(col - rc, row - rr)[rok].max() < 2e-3
+    with pytest.raises(ValueError, match="canonical block"):
+        pixelblock.block_positions(pm, bw - 2, 0, 4, 1)
