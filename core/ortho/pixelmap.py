@@ -10,12 +10,14 @@ every pixel is F(x, y, h(x, y)), where
   which in another CRS than the target's are oblique or curved in the output grid.
 
 GDAL's ``-et`` and any regular node lattice interpolate across those kinks.  Here:
-* at lattice nodes every ``step_px`` output pixels, GDAL's own transformers give the exact
-  source position (the plain command's RPC + DEM transformer) and its derivative ∂F/∂h (the
-  RPC transformer with ``RPC_HEIGHT`` at three Chebyshev heights over the DEM's range); PROJ
-  gives the node's DEM position and the DEM window gives its height, exactly as GDAL computes
-  it (cells ``⌊u − ½⌋, ⌊u − ½⌋ + 1``, weights ``u − ½ − ⌊u − ½⌋``; checked equal to GDAL's to
-  1e-10 px);
+* at lattice nodes every ``step_px`` output pixels, the exact source position F(x, y, h) and
+  its derivative ∂F/∂h, evaluated by RPC Ortho as GDAL's transformer does (core/ortho/nodes.py:
+  PROJ on a coarse lattice, cubic between, checked; the RPC polynomials; ∂F/∂h analytic) and
+  checked against GDAL's own transformers at ~2000 nodes to 1e-6 px — else GDAL's transformers
+  evaluate them (the plain command's RPC + DEM transformer; ``RPC_HEIGHT`` at three Chebyshev
+  heights for ∂F/∂h), the reason in the map's checks and the plan's notes; the node's DEM
+  position is PROJ's and its height the DEM window's, exactly as GDAL computes it (cells
+  ``⌊u − ½⌋, ⌊u − ½⌋ + 1``, weights ``u − ½ − ⌊u − ½⌋``; checked equal to GDAL's to 1e-10 px);
 * a lattice cell whose four nodes lie in one DEM cell (no kink inside: the cell's image in the
   DEM is a parallelogram, the DEM cell convex) gets the exact node positions interpolated
   bilinearly — the map is smooth there;
@@ -45,10 +47,11 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from osgeo import gdal, osr
+from osgeo import gdal
 
-from .inputs import _dem_srs, _srs, _transform, open_raster
-from .lattice import _batched, _every_second, _upsample
+from ..rpc.model import RpcModel
+from . import nodes
+from .inputs import _transform, open_raster
 from .pixelblock import block_positions, dem_cells, split_at_blocks
 from .plan import MAX_DEVIATION_PX, OrthoPlan
 from .progress import _planning_stage, _planning_tick
@@ -183,29 +186,6 @@ def _node_positions(plan: OrthoPlan, step: int) -> tuple[int, int, np.ndarray]:
     return nx, ny, np.column_stack([gx.ravel(), gy.ravel()])
 
 
-def _dem_positions(plan: OrthoPlan, dem_ds: gdal.Dataset, pts: np.ndarray) -> np.ndarray:
-    """(N, 2) DEM (column, row), corner convention, of output pixel positions ``pts`` (NaN
-    where PROJ fails): target CRS → WGS 84 → the DEM's horizontal CRS, as GDAL's RPC
-    transformer looks the DEM up."""
-    gt = plan.geotransform
-    xy = np.column_stack([gt[0] + pts[:, 0] * gt[1], gt[3] + pts[:, 1] * gt[5]])
-    wgs84 = _srs("EPSG:4326")
-    dem_srs = _dem_srs(dem_ds)
-    if dem_srs.IsCompound():
-        dem_srs.StripVertical()
-    ll = np.asarray(osr.CoordinateTransformation(_srs(plan.target_wkt), wgs84).TransformPoints(xy), float)
-    if dem_srs.IsSame(wgs84):
-        dxy = ll[:, :2]
-    else:
-        dxy = np.asarray(osr.CoordinateTransformation(wgs84, dem_srs).TransformPoints(ll[:, :2]), float)
-    inv = gdal.InvGeoTransform(dem_ds.GetGeoTransform())
-    u = inv[0] + inv[1] * dxy[:, 0] + inv[2] * dxy[:, 1]
-    v = inv[3] + inv[4] * dxy[:, 0] + inv[5] * dxy[:, 1]
-    out = np.column_stack([u, v])
-    out[~np.isfinite(out).all(axis=1)] = np.nan
-    return out
-
-
 def _dem_window(dem_ds: gdal.Dataset, uv: np.ndarray) -> tuple[int, int, np.ndarray] | str:
     """(c0, r0, heights) of the DEM window the nodes' positions need (one cell of margin),
     or why it cannot be used."""
@@ -244,14 +224,16 @@ def build_pixel_map(
 ) -> PixelMap | str:
     """The :class:`PixelMap` of the plan, or why it cannot be built: at the lattice nodes, the
     DEM position (PROJ), the height (GDAL's bilinear DEM, replicated), the exact source position
-    (GDAL's RPC + DEM transformer, the plain command's) and its derivative in h (GDAL's RPC
-    transformer at ``heights`` Chebyshev heights over the DEM's range, the interpolating
-    polynomial's derivative at the node's height).  ``checks`` holds the error measured at
+    F(x, y, h) and its derivative in h: by RPC Ortho's evaluation (core/ortho/nodes.py) when it
+    replicates GDAL's and agrees with GDAL's transformers at the check nodes, else by GDAL's
+    transformers (the plain command's RPC + DEM one; the RPC one at ``heights`` Chebyshev heights
+    over the DEM's range for ∂F/∂h).  ``checks`` holds which, why, and the error measured at
     lattice-cell centres against GDAL's exact transformer."""
     dem_ds = open_raster(_dem_path(plan), "DEM")
     nx, ny, pts = _node_positions(plan, step_px)
     _planning_tick(0.05, "the per-pixel map")
-    uv = _dem_positions(plan, dem_ds, pts)
+    geo, proj_info = nodes.node_geodesy(plan, dem_ds, nx, ny, step_px)
+    uv = geo[:, 2:]
     win = _dem_window(dem_ds, uv)
     if isinstance(win, str):
         return win
@@ -261,38 +243,41 @@ def build_pixel_map(
     fields = {"u": uv[:, 0].reshape(ny, nx), "v": uv[:, 1].reshape(ny, nx)}
     pm = PixelMap(int(step_px), nx, ny, fields, z, (src_ds.RasterXSize, src_ds.RasterYSize), heights)
     node_h = _node_heights(pm)
-    exact, ok = _batched(_output_transformer(plan, src_ds), pts, 0.05, 0.3)
-    exact[~ok] = _OUTSIDE
     centre, scale, tk = _chebyshev_heights(float(z.min()), float(z.max()), heights)
-    dst = gdal.GetDriverByName("MEM").Create("", 1, 1, 1, gdal.GDT_Byte)
-    dst.SetGeoTransform(plan.geotransform)
-    dst.SetProjection(plan.target_wkt)
-    # F at the heights on every second node (its coefficients in h are smooth in x, y: linear in
-    # between, the derivative's error × (h − ĥ) ≪ 1e-4 px), then at every node
-    cj, ci = _every_second(ny), _every_second(nx)
-    coarse = pts.reshape(ny, nx, 2)[np.ix_(cj, ci)].reshape(-1, 2)
-    at_h = np.empty((heights, len(coarse), 2))
-    for k, t in enumerate(tk):
-        _planning_tick(0.3 + 0.45 * k / heights, "the per-pixel map")
-        tr = gdal.Transformer(src_ds, dst, ["METHOD=RPC", f"RPC_HEIGHT={centre + scale * t!r}"])
-        at_h[k], _ = _batched(tr, coarse, 0.3 + 0.45 * k / heights, 0.3 + 0.45 * (k + 1) / heights)
-    coef = np.tensordot(np.linalg.inv(np.vander(tk, heights, increasing=True)), at_h, axes=1)
-    coef = _upsample(coef.reshape(heights, len(cj), len(ci), 2), cj, ci, ny, nx).reshape(heights, -1, 2)
-    t_node = (np.where(np.isfinite(node_h), node_h, centre) - centre) / scale
-    deriv = sum(k * coef[k] * t_node[:, None] ** (k - 1) for k in range(1, heights)) / scale
-    deriv[~np.isfinite(deriv)] = 0.0
+    why = nodes.own_evaluation_unavailable(plan, dem_ds)
+    if not why:
+        rpc = RpcModel.from_gdal_metadata(src_ds.GetMetadata("RPC"))
+        values = nodes.own_nodes(rpc, geo, node_h, centre)
+        size = (dem_ds.RasterXSize, dem_ds.RasterYSize)
+        proj_info["dem_edge_nodes"] = nodes.take_dem_edge_from_gdal(
+            plan, src_ds, pts, geo, node_h, size, values
+        )
+        why, check = nodes.check_against_gdal(
+            plan, src_ds, rpc, pts, geo, values, (centre - scale, centre + scale), (ny, nx)
+        )
+        proj_info.update(check)
+    if why:
+        values = nodes.gdal_nodes(plan, src_ds, pts, node_h, (ny, nx), centre, scale, tk)
+    ok = np.isfinite(values[:, :2]).all(axis=1)
+    values[~ok, :2] = _OUTSIDE
     fields.update(
-        col=exact[:, 0].reshape(ny, nx),
-        row=exact[:, 1].reshape(ny, nx),
-        dcol=deriv[:, 0].reshape(ny, nx),
-        drow=deriv[:, 1].reshape(ny, nx),
+        col=values[:, 0].reshape(ny, nx),
+        row=values[:, 1].reshape(ny, nx),
+        dcol=values[:, 2].reshape(ny, nx),
+        drow=values[:, 3].reshape(ny, nx),
         h=np.where(np.isfinite(node_h), node_h, centre).reshape(ny, nx),
     )
     pm.kinked = _kinked_cells(pm, node_h, ok)
     off = ~np.isfinite(node_h).reshape(ny, nx)
     pm.off_dem = off[:-1, :-1] | off[:-1, 1:] | off[1:, :-1] | off[1:, 1:]
     _planning_tick(0.75, "the per-pixel map")
-    pm.checks = _cell_centre_check(plan, src_ds, pm)
+    pm.checks = {
+        **proj_info,
+        "node_evaluation": "GDAL's transformers" if why else "RPC Ortho",
+        "node_reason": why,
+        "heights": heights,
+        **_cell_centre_check(plan, src_ds, pm),
+    }
     return pm
 
 
@@ -374,7 +359,6 @@ def pixel_map_deviation(plan: OrthoPlan, rows_data) -> dict:
     dev = {
         "method": "per-pixel",
         "step_px": pm.step_px,
-        "heights": pm.heights,
         "nodes": pm.nodes,
         **pm.checks,
         **_deviation_stats(parts, len(rows_data), 0.0),
@@ -390,8 +374,20 @@ def pixel_map_bound_text(dev: dict) -> str:
     return (
         f"max {dev['max_px']:.5f} px on {dev['rows']} whole rows and {dev['cell_centre_max_px']:.5f} px "
         f"at {dev['cell_centres']} lattice-cell centres ≤ {MAX_DEVIATION_PX:g} px (nodes every "
-        f"{dev['step_px']} px, {dev['heights']} heights)"
+        f"{dev['step_px']} px, {node_evaluation_text(dev)})"
     )
+
+
+def node_evaluation_text(checks: dict) -> str:
+    """Who evaluated the nodes, in words: RPC Ortho (and its agreement with GDAL's transformer),
+    or GDAL's transformers and why."""
+    if checks.get("node_evaluation") == "RPC Ortho":
+        return (
+            f"evaluated by RPC Ortho, equal to GDAL's transformer to {checks['node_check_max_px']:.1g} px "
+            f"at {checks['node_check_points']} check nodes"
+        )
+    heights = checks.get("heights", PIXEL_MAP_HEIGHTS)
+    return f"GDAL's transformer at {heights} heights because {checks['node_reason']}"
 
 
 def _adaptive_pixel_map(plan: OrthoPlan, src_ds: gdal.Dataset) -> PixelMap | str:

@@ -227,11 +227,15 @@ class OrthoPlan:
             )
         if self.method == "per-pixel":
             pm = self.pixel_map
+            by = (
+                "the RPCs evaluated by RPC Ortho (checked against GDAL's transformer)"
+                if pm.checks.get("node_evaluation") == "RPC Ortho"
+                else f"GDAL's RPC transformer at {pm.heights} heights"
+            )
             cmd += (
-                "  # this exact transform is evaluated by RPC Ortho at every output pixel: GDAL's RPC "
-                f"transformer at {pm.heights} heights on nodes every {pm.step_px} output px (smooth in x, y "
-                "and h: bilinear between nodes, a polynomial in h), GDAL's bilinear DEM interpolation at "
-                "every pixel, then the nearest source pixel"
+                f"  # this exact transform is evaluated by RPC Ortho at every output pixel: {by} on nodes "
+                f"every {pm.step_px} output px (smooth in x, y and h: bilinear between nodes, with ∂/∂h), "
+                "GDAL's bilinear DEM interpolation at every pixel, then the nearest source pixel"
             )
         if self.cog:
             cmd += "  # then: gdal_translate -of COG -co COMPRESS=" + self.compress + " (internal overviews)"
