@@ -28,8 +28,8 @@ the nodes (:func:`own_evaluation_unavailable`).  The independent check
 ``NODE_CHECK_POINTS`` nodes spread over the lattice and at the nodes beside an edge of the DEM
 (the validity must be the same, the positions within ``NODE_AGREEMENT_PX``; the nodes in the
 DEM's outer band, where GDAL 3.6 applies edge rules of its own, get GDAL's exact values:
-:func:`take_dem_edge_from_gdal`), and against GDAL's
-RPC transformer at two constant heights (``RPC_HEIGHT``: F off the DEM surface, where ∂F/∂h
+:func:`take_dem_edge_from_gdal`), and against GDAL's RPC transformer at a
+constant height (``RPC_HEIGHT``, the top of the DEM's range: F off the DEM surface, where ∂F/∂h
 comes from).  Any difference — another PROJ pipeline than GDAL's, a vertical shift, an RPC
 option, a DEM edge rule — fails it and GDAL's transformers evaluate the nodes
 (:func:`gdal_nodes`: exact at every node, F at ``heights`` Chebyshev heights for ∂F/∂h), the

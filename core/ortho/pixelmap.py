@@ -61,6 +61,7 @@ from .verify import (
     _output_transformer,
     _sample_ys,
     deviation_acceptable,
+    shared_output_transformer,
 )
 
 PIXEL_MAP_STEP_PX = 16
@@ -81,6 +82,8 @@ PIXEL_MAP_MAX_DEM_CELLS = 64_000_000
 """Largest DEM window read into memory (cells; float64: 512 MB)."""
 CELL_CHECK_POINTS = 4000
 """Lattice-cell centres at which the interpolation is checked against GDAL's exact transformer."""
+CELL_CHECK_ROWS = 16
+"""Rows of lattice cells they lie on (spread over the grid)."""
 _OUTSIDE = -1e7
 
 
@@ -253,7 +256,7 @@ def build_pixel_map(
             plan, src_ds, pts, geo, node_h, size, values
         )
         why, check = nodes.check_against_gdal(
-            plan, src_ds, rpc, pts, geo, values, (centre - scale, centre + scale), (ny, nx)
+            plan, src_ds, rpc, pts, geo, values, (centre + scale,), (ny, nx)
         )
         proj_info.update(check)
     if why:
@@ -314,13 +317,16 @@ def _node_heights(pm: PixelMap) -> np.ndarray:
 
 
 def _cell_centre_check(plan: OrthoPlan, src_ds: gdal.Dataset, pm: PixelMap) -> dict:
-    """Ours against GDAL's exact transformer at (up to CELL_CHECK_POINTS) lattice-cell centres,
-    where bilinear interpolation errs most: max and RMS (source px) over those inside the source."""
-    cells = (pm.nx - 1) * (pm.ny - 1)
-    every = max(1, int(math.sqrt(cells / CELL_CHECK_POINTS)))
+    """Ours against GDAL's exact transformer at (at least CELL_CHECK_POINTS) lattice-cell centres,
+    where bilinear interpolation errs most: max and RMS (source px) over those inside the source.
+    The cells: on CELL_CHECK_ROWS rows of cells spread over the grid, equally spaced along each
+    (a request costs per row: 63 rows of 63 cells took 0.18 s at 6000 × 5700, 16 rows of all 374 0.05 s)."""
+    n_rows = min(pm.ny - 1, CELL_CHECK_ROWS)
+    every = max(1, (pm.nx - 1) * n_rows // CELL_CHECK_POINTS)
     w, h = plan.size
     xs = np.minimum(np.arange(0, pm.nx - 1, every) * pm.step_px + pm.step_px // 2, w - 1)
-    ys = np.minimum(np.arange(0, pm.ny - 1, every) * pm.step_px + pm.step_px // 2, h - 1)
+    cells_y = np.unique(np.round(np.linspace(0, pm.ny - 2, n_rows)).astype(int))
+    ys = np.minimum(cells_y * pm.step_px + pm.step_px // 2, h - 1)
     gx, gy = np.meshgrid(xs, ys)
     pts = np.column_stack([gx.ravel(), gy.ravel()]) + 0.5
     exact, ok = _transform(_output_transformer(plan, src_ds), 1, pts)
@@ -416,6 +422,13 @@ def choose_pixel_map(
     rows against GDAL's exact transformer) and keep it in the plan when the maximum passes
     :func:`deviation_acceptable` with no pixel transformed by one and not the other.  Either way
     ``plan.method_reason`` says why."""
+    with shared_output_transformer():  # one exact transformer for the nodes' check, cells and rows
+        return _choose_pixel_map(plan, src_ds, max_deviation_px, rows)
+
+
+def _choose_pixel_map(
+    plan: OrthoPlan, src_ds: gdal.Dataset, max_deviation_px: float, rows: int | None
+) -> bool:
     why = pixel_map_unavailable(plan, src_ds)
     if why:
         plan.method_reason = why

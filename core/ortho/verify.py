@@ -9,6 +9,10 @@ one rule, :func:`deviation_acceptable`: the maximum ≤ ``MAX_DEVIATION_PX``.
 
 from __future__ import annotations
 
+import contextvars
+from contextlib import contextmanager
+from typing import Iterator
+
 import numpy as np
 from osgeo import gdal
 
@@ -16,13 +20,34 @@ from .inputs import _rpc_transformer, _transform
 from .plan import MAX_DEVIATION_PX, OrthoPlan
 from .progress import _planning_tick
 
+_SHARED: contextvars.ContextVar[dict | None] = contextvars.ContextVar("shared_transformers", default=None)
+
+
+@contextmanager
+def shared_output_transformer() -> Iterator[None]:
+    """Inside the block :func:`_output_transformer` builds one transformer per plan, source and
+    options and hands it out again (building one costs 3–15 ms: PROJ and the DEM opened); it is
+    freed when the block ends, so no dataset outlives the planning."""
+    token = _SHARED.set({})
+    try:
+        yield
+    finally:
+        _SHARED.reset(token)
+
 
 def _output_transformer(plan: OrthoPlan, src_ds: gdal.Dataset) -> gdal.Transformer:
     """The exact transformer the plain command uses: output pixel ↔ source pixel."""
+    shared = _SHARED.get()
+    key = (id(plan), id(src_ds), tuple(plan.geotransform), plan.target_wkt, tuple(plan.transformer_options))
+    if shared is not None and key in shared:
+        return shared[key][0]
     dst = gdal.GetDriverByName("MEM").Create("", 1, 1, 1, gdal.GDT_Byte)
     dst.SetGeoTransform(plan.geotransform)
     dst.SetProjection(plan.target_wkt)
-    return _rpc_transformer(src_ds, dst, plan.transformer_options)
+    tr = _rpc_transformer(src_ds, dst, plan.transformer_options)
+    if shared is not None:
+        shared[key] = (tr, src_ds, dst)  # the datasets too: the ids stay theirs while shared
+    return tr
 
 
 def _sample_ys(h: int, rows: int) -> np.ndarray:
