@@ -36,6 +36,8 @@ HEIGHT_RANGE_M = (-12_000.0, 10_000.0)
 mistake (−1e9 m sends GDAL's RPC inverse into minutes of iterations)."""
 DEFAULT_WARP_MEMORY_MB = 128
 WARP_MEMORY_RANGE_MB = (16, 4096)
+OVERVIEW_MIN_SIZE_PX = 256
+"""Overview levels 2, 4, 8, … are built while the level is at least this large (columns or rows)."""
 RESAMPLING_METHODS = ("near", "bilinear", "cubic", "cubicspline", "lanczos", "average", "mode")
 
 

@@ -57,6 +57,7 @@ from .plan import (
     DEFAULT_WARP_MEMORY_MB,
     HEIGHT_RANGE_M,
     MAX_ERROR_THRESHOLD_PX,
+    OVERVIEW_MIN_SIZE_PX,
     RESAMPLING_METHODS,
     WARP_MEMORY_RANGE_MB,
     OrthoPlan,
@@ -192,9 +193,12 @@ def _plan_orthorectify(
     )
     options = transformer_options(rpc_dem_path, dem_srs, mode, dem_missing_height_m)
 
+    auto_extent = bounds is None
     coverage, gsd, resolution_m, bounds = _extent(
         src_ds, dem_ds, target_srs, options, resolution_m, bounds, dem_missing_height_m, notes
     )
+    if auto_extent and overviews:
+        bounds = _halving_extent(bounds, resolution_m, notes)
     if nodata is None and not alpha:
         nodata = 0.0
 
@@ -320,6 +324,33 @@ def _heights(src_ds, dem_ds, dem_srs, dem_path: str, height_mode, dem_heights, g
                 "needing no vertical shift"
             )
     return mode, notes, heights, height_dem, rpc_dem_path, dem_ds, dem_srs
+
+
+def _halving_extent(bounds: tuple, resolution_m: float, notes: list) -> tuple:
+    """The footprint's extent widened on the right and at the bottom (by fewer pixels than the
+    largest overview factor) so that its size in pixels is a multiple of that factor: every
+    overview level then halves the one above exactly (GDAL's plain 2 × 2 average, no window of
+    weight < 1 at an odd edge; the per-pixel method computes them in memory the same way)."""
+    xmin, ymin, xmax, ymax = bounds
+    w = round((xmax - xmin) / resolution_m)
+    h = round((ymax - ymin) / resolution_m)
+    f = 1
+    for _ in range(3):  # the padding may add a level (at most once in practice)
+        f = 1
+        while max(w, h) / (2 * f) >= OVERVIEW_MIN_SIZE_PX:
+            f *= 2
+        w2, h2 = -(-w // f) * f, -(-h // f) * f
+        if (w2, h2) == (w, h):
+            break
+        w, h = w2, h2
+    pad_x = w - round((xmax - xmin) / resolution_m)
+    pad_y = h - round((ymax - ymin) / resolution_m)
+    if pad_x or pad_y:
+        notes.append(
+            f"extent: the footprint's widened by {pad_x} px on the right and {pad_y} px at the bottom "
+            f"(nodata), to {w} × {h} px, a multiple of the largest overview factor ({f})"
+        )
+    return (xmin, ymax - h * resolution_m, xmin + w * resolution_m, ymax)
 
 
 def _extent(src_ds, dem_ds, target_srs, options, resolution_m, bounds, dem_missing_height_m, notes):

@@ -24,7 +24,7 @@ from .demgrid import _GridWarpSetup
 from .inputs import open_raster
 from .overviews import in_memory_overviews_unavailable
 from .pixelwarp import pixel_warp_into
-from .plan import OrthoPlan
+from .plan import OVERVIEW_MIN_SIZE_PX, OrthoPlan
 from .progress import ProgressFn, WarpCancelledError
 
 GDAL_CACHE_MAX_BYTES = 256 * 1024 * 1024
@@ -330,7 +330,7 @@ def _grid_warp_into(ds: gdal.Dataset, plan: OrthoPlan, callback=None, resampling
     return ds if res not in (None, 0) else None
 
 
-def _overview_levels(w: int, h: int, min_size: int = 256) -> list[int]:
+def _overview_levels(w: int, h: int, min_size: int = OVERVIEW_MIN_SIZE_PX) -> list[int]:
     levels, f = [], 2
     while max(w, h) / f >= min_size:
         levels.append(f)

@@ -217,6 +217,26 @@ def test_footprint_bounds_contain_all_valid_pixels(scene):
     assert (out[:, 1] >= ymin).all() and (out[:, 1] <= ymax).all()
 
 
+def test_the_automatic_extent_is_a_multiple_of_the_largest_overview_factor(scene):
+    """The footprint's extent (rounded out to the resolution) is widened on the right and at the
+    bottom by fewer pixels than the largest overview factor, so every overview level halves the
+    one above exactly; the top-left corner (the grid's origin) stays; not with overviews off or
+    an extent the user gave."""
+    from core.ortho import warp
+
+    plan = _plan(scene)
+    bare = _plan(scene, overviews=False)
+    w, h = plan.size
+    levels = warp._overview_levels(w, h)
+    assert levels and w % levels[-1] == 0 and h % levels[-1] == 0
+    bw, bh = bare.size
+    assert 0 <= w - bw < levels[-1] and 0 <= h - bh < levels[-1] and (w, h) != (bw, bh)
+    assert plan.bounds[0] == bare.bounds[0] and plan.bounds[3] == bare.bounds[3]
+    assert any(n.startswith("extent: the footprint's widened") for n in plan.notes)
+    given = _plan(scene, bounds=bare.bounds)
+    assert given.size == bare.size
+
+
 def test_transformer_options_for_each_height_mode():
     srs = osr.SpatialReference()
     srs.ImportFromEPSG(23700)
