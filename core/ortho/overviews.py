@@ -169,18 +169,30 @@ class _Level:
             if self.nodata != 0:
                 a, b = np.where(ma, a, 0), np.where(mb, b, 0)
             return a.astype(np.int32) + b, ma.astype(np.int32) + mb
-        total = weight = None
-        for k in range(self.x.k):
-            v = rows.take(self.x.n0 + np.minimum(k, self.x.width - 1), axis=2)
-            wk = self.x.weights[k]
-            if nd is not None:
-                m = v != nd
-                if self.nodata != 0:
-                    v = np.where(m, v, 0)
-                wterm = m * wk
-                weight = wterm if weight is None else weight + wterm
-            term = v * wk
-            total = term if total is None else total + term
+        vs = [rows.take(self.x.n0 + np.minimum(k, self.x.width - 1), axis=2) for k in range(self.x.k)]
+        weight = None
+        if nd is not None:
+            ms = [v != nd for v in vs]
+            for k in range(1, self.x.k):
+                ms[k] &= self.x.weights[k] > 0  # beyond the window (a repeated pixel)
+            count = ms[0].astype(np.uint8)
+            for m in ms[1:]:
+                count += m
+            # all valid: GDAL's sum of the weights is the full line's (w0 + 1 + w2, same order)
+            weight = np.where(count == self.x.width, self.x.full, 0.0)
+            part = np.nonzero((count > 0) & (count < self.x.width))
+            if part[0].size:
+                wp = 0.0
+                for k, m in enumerate(ms):
+                    wp = wp + np.where(m[part], self.x.weights[k][part[2]], 0.0)
+                weight[part] = wp
+            if self.nodata != 0:  # (a nodata pixel of value 0 adds 0 as it is)
+                vs = [np.where(m, v, 0) for m, v in zip(ms, vs)]
+        total = np.multiply(vs[0], self.x.weights[0])
+        term = np.empty_like(total)
+        for k in range(1, self.x.k):
+            np.multiply(vs[k], self.x.weights[k], out=term)
+            total += term
         return total, weight
 
     def _rows_weighted(self, j0: int, j1: int) -> np.ndarray:
@@ -189,10 +201,9 @@ class _Level:
         sums, weights = self.buf
         first = self.y.n0[js] - self.buf_y0
         if self.y.exact2:  # two rows of weight 1: 0 + a·1 + b·1 = a + b
-            total = (sums[:, first] + sums[:, first + 1]).astype(np.float64)
-            weight = (
-                None if weights is None else (weights[:, first] + weights[:, first + 1]).astype(np.float64)
-            )
+            r0, r1 = slice(first[0], first[-1] + 1, 2), slice(first[0] + 1, first[-1] + 2, 2)
+            total = np.add(sums[:, r0], sums[:, r1], dtype=np.float64)
+            weight = None if weights is None else np.add(weights[:, r0], weights[:, r1], dtype=np.float64)
         else:
             total = 0.0
             weight = None if weights is None else 0.0
