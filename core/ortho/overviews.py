@@ -37,6 +37,8 @@ import math
 import numpy as np
 
 _TYPES = (np.dtype(np.uint8), np.dtype(np.uint16))
+CHUNK_ROWS = 64
+"""Level 0 rows computed at a time (full size, 18 559 px wide: ~40 MB of temporaries)."""
 
 
 def overview_sizes(size: tuple[int, int], factors: list[int]) -> list[tuple[int, int]]:
@@ -252,15 +254,18 @@ class OverviewPyramid:
 
     def push(self, rows: np.ndarray) -> list[tuple[int, int, np.ndarray]]:
         """Level 0's next rows (bands, n, w) → [(level index, first row, rows (bands, m, w_l))]
-        for every level that got new rows (levels in order, 0 = the first overview)."""
+        for every level that got new rows (levels in order, 0 = the first overview, a level's
+        rows in order).  Taken ``CHUNK_ROWS`` at a time, to bound the float64 temporaries."""
         self.rows_in += rows.shape[1]
         if self.rows_in > self.height:
             raise ValueError("more rows than the image has")
         out = []
-        for i, level in enumerate(self.levels):
-            y0 = level.next_row
-            rows = level.push(rows)
-            if rows.shape[1] == 0:
-                break
-            out.append((i, y0, rows))
+        for c0 in range(0, rows.shape[1], CHUNK_ROWS):
+            chunk = rows[:, c0 : c0 + CHUNK_ROWS]
+            for i, level in enumerate(self.levels):
+                y0 = level.next_row
+                chunk = level.push(chunk)
+                if chunk.shape[1] == 0:
+                    break
+                out.append((i, y0, chunk))
         return out

@@ -213,13 +213,17 @@ class _OverviewRows:
     def finish(self) -> bool:
         return self._write(wait=True)
 
+    IN_FLIGHT = 2
+    """Rows of blocks handed to the pyramid and not written yet, at most (then the writing
+    waits): memory stays bounded even if the pyramid falls behind the warp."""
+
     def close(self) -> None:
         for f in self.futures:
             f.cancel()
         self.pool.shutdown(wait=True)
 
     def _write(self, wait: bool) -> bool:
-        while self.futures and (wait or self.futures[0].done()):
+        while self.futures and (wait or self.futures[0].done() or len(self.futures) > self.IN_FLIGHT):
             for level, y0, rows in self.futures.pop(0).result():
                 self.pending[level].append((y0, rows))
         for level, pending in enumerate(self.pending):
