@@ -39,6 +39,7 @@ reason kept in the map's checks and logged in the plan's notes.
 from __future__ import annotations
 
 import math
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 from osgeo import gdal, osr
@@ -228,16 +229,26 @@ def rpc_pixel(rpc: RpcModel, lon: np.ndarray, lat: np.ndarray, h: np.ndarray) ->
 
 
 @blas_single_threaded  # (4, 20) @ (20, n): a second BLAS thread costs CPU, saves nothing
-def own_nodes(rpc: RpcModel, geo: np.ndarray, node_h: np.ndarray, fill_h: float) -> np.ndarray:
-    """(n, 4) col, row, ∂col/∂h, ∂row/∂h at the nodes (:func:`rpc_pixel` in batches, progress
-    and cancel between them); off the DEM (NaN height) the derivative at ``fill_h`` and NaN
-    positions (GDAL's transformer fails there)."""
+def own_nodes(
+    rpc: RpcModel, geo: np.ndarray, node_h: np.ndarray, fill_h: float, threads: int = 1
+) -> np.ndarray:
+    """(n, 4) col, row, ∂col/∂h, ∂row/∂h at the nodes (:func:`rpc_pixel` in batches on
+    ``threads`` threads — NumPy releases the GIL — progress and cancel between them in the
+    calling thread); off the DEM (NaN height) the derivative at ``fill_h`` and NaN positions
+    (GDAL's transformer fails there)."""
     h = np.where(np.isfinite(node_h), node_h, fill_h)
     out = np.empty((len(h), 4))
-    for i in range(0, len(h), _BATCH):
-        _planning_tick(0.15 + 0.5 * i / len(h), "the per-pixel map")
-        s = slice(i, i + _BATCH)
+    batches = [slice(i, i + _BATCH) for i in range(0, len(h), _BATCH)]
+
+    def one(s: slice) -> None:
         out[s] = rpc_pixel(rpc, geo[s, 0], geo[s, 1], h[s])
+
+    pool = ThreadPoolExecutor(max_workers=max(1, int(threads)))
+    try:
+        for k, _ in enumerate(pool.map(one, batches)):
+            _planning_tick(0.15 + 0.5 * k / len(batches), "the per-pixel map")
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
     out[~np.isfinite(node_h), :2] = np.nan
     return out
 

@@ -250,7 +250,7 @@ def build_pixel_map(
     why = nodes.own_evaluation_unavailable(plan, dem_ds)
     if not why:
         rpc = RpcModel.from_gdal_metadata(src_ds.GetMetadata("RPC"))
-        values = nodes.own_nodes(rpc, geo, node_h, centre)
+        values = nodes.own_nodes(rpc, geo, node_h, centre, plan.threads)
         size = (dem_ds.RasterXSize, dem_ds.RasterYSize)
         proj_info["dem_edge_nodes"] = nodes.take_dem_edge_from_gdal(
             plan, src_ds, pts, geo, node_h, size, values

@@ -10,6 +10,8 @@ one rule, :func:`deviation_acceptable`: the maximum ≤ ``MAX_DEVIATION_PX``.
 from __future__ import annotations
 
 import contextvars
+import queue
+import threading
 from contextlib import contextmanager
 from typing import Iterator
 
@@ -41,13 +43,17 @@ def _output_transformer(plan: OrthoPlan, src_ds: gdal.Dataset) -> gdal.Transform
     key = (id(plan), id(src_ds), tuple(plan.geotransform), plan.target_wkt, tuple(plan.transformer_options))
     if shared is not None and key in shared:
         return shared[key][0]
+    tr = _new_output_transformer(plan, src_ds)
+    if shared is not None:
+        shared[key] = (tr, src_ds)  # the dataset too: the id stays its own while shared
+    return tr
+
+
+def _new_output_transformer(plan: OrthoPlan, src_ds: gdal.Dataset) -> gdal.Transformer:
     dst = gdal.GetDriverByName("MEM").Create("", 1, 1, 1, gdal.GDT_Byte)
     dst.SetGeoTransform(plan.geotransform)
     dst.SetProjection(plan.target_wkt)
-    tr = _rpc_transformer(src_ds, dst, plan.transformer_options)
-    if shared is not None:
-        shared[key] = (tr, src_ds, dst)  # the datasets too: the ids stay theirs while shared
-    return tr
+    return _rpc_transformer(src_ds, dst, plan.transformer_options)
 
 
 def _sample_ys(h: int, rows: int) -> np.ndarray:
@@ -59,18 +65,54 @@ def _exact_rows(
     plan: OrthoPlan, src_ds: gdal.Dataset, rows: int
 ) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
     """Exact source (col, row) at every pixel centre of ``rows`` output rows spread over the
-    grid: (exact (w, 2), transform ok (w,), inside the source image (w,)) per row."""
+    grid: (exact (w, 2), transform ok (w,), inside the source image (w,)) per row.  In
+    ``plan.threads`` threads, each with its own transformer (GDAL's TransformPoints releases the
+    GIL), built here; progress and cancel between rows in the calling thread."""
     w, h = plan.size
-    tr = _output_transformer(plan, src_ds)
-    xs = np.arange(w) + 0.5
-    out = []
-    for i, y in enumerate(_sample_ys(h, rows)):
-        _planning_tick(i / rows, "verifying the geometry")
-        exact, ok = _transform(tr, 1, np.column_stack([xs, np.full(w, y)]))
-        inside = ok & (exact[:, 0] >= 0) & (exact[:, 1] >= 0)
-        inside &= (exact[:, 0] <= src_ds.RasterXSize) & (exact[:, 1] <= src_ds.RasterYSize)
-        out.append((exact, ok, inside))
+    ys = _sample_ys(h, rows)
+    size = (src_ds.RasterXSize, src_ds.RasterYSize)
+    n = max(1, min(int(plan.threads or 1), rows))
+    trs = [_output_transformer(plan, src_ds)] + [_new_output_transformer(plan, src_ds) for _ in range(n - 1)]
+    out: list = [None] * rows
+    if n == 1:
+        for i, y in enumerate(ys):
+            _planning_tick(i / rows, "verifying the geometry")
+            out[i] = _exact_row(trs[0], w, y, size)
+        return out
+    done: queue.Queue = queue.Queue()
+    stop = threading.Event()
+
+    def work(k: int) -> None:
+        try:
+            for i in range(k, rows, n):
+                if stop.is_set():
+                    return
+                done.put((i, _exact_row(trs[k], w, ys[i], size)))
+        except BaseException as e:  # handed to the calling thread
+            done.put((-1, e))
+
+    workers = [threading.Thread(target=work, args=(k,), daemon=True) for k in range(n)]
+    for t in workers:
+        t.start()
+    try:
+        for count in range(rows):
+            _planning_tick(count / rows, "verifying the geometry")
+            i, result = done.get()
+            if i < 0:
+                raise result
+            out[i] = result
+    finally:
+        stop.set()
+        for t in workers:
+            t.join()
     return out
+
+
+def _exact_row(tr: gdal.Transformer, w: int, y: float, size: tuple[int, int]) -> tuple:
+    exact, ok = _transform(tr, 1, np.column_stack([np.arange(w) + 0.5, np.full(w, y)]))
+    inside = ok & (exact[:, 0] >= 0) & (exact[:, 1] >= 0)
+    inside &= (exact[:, 0] <= size[0]) & (exact[:, 1] <= size[1])
+    return exact, ok, inside
 
 
 def _deviation_stats(parts: list, rows: int, error_threshold_px: float) -> dict:

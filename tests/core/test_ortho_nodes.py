@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 import os
+import threading
 
 import numpy as np
 import pytest
@@ -196,3 +197,38 @@ def test_the_proj_lattice_falls_back_to_every_node_when_its_interpolation_errs(s
     assert pm.checks["proj_lattice_px"] == pm.step_px and pm.checks["proj_points"] == pm.nodes
     assert pm.checks["proj_ground_px"] > nodes.PROJ_TOLERANCE_GROUND_PX
     assert pm.checks["node_evaluation"] == "RPC Ortho"
+
+
+def test_threads_give_the_same_rows_and_nodes_and_a_cancel_stops_them(scene):
+    """The exact sample rows and our nodes computed in two threads are those of one thread, bit for
+    bit; a cancel while the rows are verified stops the planning (and its threads)."""
+    plan = _plan(scene, _reprojected_dem(scene, 4326), "threads.tif")
+    src = gdal.Open(scene["src"])
+    plan.threads = 1
+    one = verify._exact_rows(plan, src, 9)
+    plan.threads = 2
+    two = verify._exact_rows(plan, src, 9)
+    assert all((a == b).all() for r1, r2 in zip(one, two) for a, b in zip(r1, r2))
+    pm = plan.pixel_map
+    geo, _ = nodes.node_geodesy(plan, gdal.Open(_reprojected_dem(scene, 4326)), pm.nx, pm.ny, pm.step_px)
+    rpc = RpcModel.from_gdal_metadata(src.GetMetadata("RPC"))
+    h = pm.fields["h"].ravel()
+    assert (nodes.own_nodes(rpc, geo, h, 200.0, 1) == nodes.own_nodes(rpc, geo, h, 200.0, 2)).all()
+    before = threading.active_count()
+    state = {"map": False, "rows": 0}
+
+    def progress(f, msg):  # cancel at the 3rd row of the verification, after the map
+        state["map"] |= msg == "the per-pixel map"
+        state["rows"] += state["map"] and msg == "verifying the geometry"
+        return state["rows"] < 3
+
+    with pytest.raises(ortho.WarpCancelledError):
+        ortho.plan_orthorectify(
+            scene["src"],
+            _reprojected_dem(scene, 4326),
+            os.path.join(scene["folder"], "cancel_rows.tif"),
+            "EPSG:23700",
+            threads=2,
+            progress=progress,
+        )
+    assert state["rows"] == 3 and threading.active_count() == before
