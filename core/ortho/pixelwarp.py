@@ -9,7 +9,10 @@ or whose transform fails, keep the nodata value, as with ``INIT_DEST=NO_DATA``).
 (:func:`~core.ortho.pixelblock.block_positions`) and the gathering of the pixels are computed by
 ``plan.threads`` worker threads (numpy only; numpy releases the GIL); the source windows are read
 and the blocks written in order by the calling thread, which makes every GDAL call; a bounded
-number of blocks is in flight, so memory stays bounded whatever the output's size.
+number of blocks is in flight, so memory stays bounded whatever the output's size.  When the
+output's overview levels are given, each finished row of blocks also goes to one more worker
+thread that computes their AVERAGE pixels (core/ortho/overviews.py, as ``gdaladdo -r average``),
+written by the calling thread as well.
 """
 
 from __future__ import annotations
