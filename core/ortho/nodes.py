@@ -167,14 +167,21 @@ def node_geodesy(
 
 
 def _geodesy_error(plan: OrthoPlan, ours: np.ndarray, exact: np.ndarray) -> tuple[float, float]:
-    """The interpolation's largest error: on the ground in source px (metres over the GSD), and
-    in DEM cells."""
+    """The interpolation's largest error: on the ground in source px (metres over the GSD, which
+    is in the target CRS's units: metres of a degree at the scene's latitude for a geographic
+    one, the linear unit otherwise), and in DEM cells."""
     if not np.isfinite(exact).all():
         return math.inf, math.inf
     d = ours - exact
     m_per_deg = 111_320.0
     ground_m = np.hypot(d[:, 0] * m_per_deg * np.cos(np.radians(exact[:, 1])), d[:, 1] * m_per_deg)
-    return float(ground_m.max() / plan.gsd_m), float(np.hypot(d[:, 2], d[:, 3]).max())
+    target = _srs(plan.target_wkt)
+    if target.IsGeographic():
+        lat = float(np.abs(exact[:, 1]).max())
+        unit_m = m_per_deg * math.cos(math.radians(min(lat, 89.0))) * math.degrees(target.GetAngularUnits())
+    else:
+        unit_m = target.GetLinearUnits()
+    return float(ground_m.max() / (plan.gsd_m * unit_m)), float(np.hypot(d[:, 2], d[:, 3]).max())
 
 
 _DH_TERMS = np.array([3, 5, 6, 9, 10, 13, 16, 17, 18, 19])

@@ -72,8 +72,8 @@ def _dem_case(scene, case: str) -> str:
     return _reprojected_dem(scene, int(case))
 
 
-def _plan(scene, dem: str, out: str):
-    return ortho.plan_orthorectify(scene["src"], dem, os.path.join(scene["folder"], out), "EPSG:23700")
+def _plan(scene, dem: str, out: str, target: str = "EPSG:23700"):
+    return ortho.plan_orthorectify(scene["src"], dem, os.path.join(scene["folder"], out), target)
 
 
 def _gdal_at_nodes(plan, src: str) -> tuple[np.ndarray, np.ndarray]:
@@ -84,11 +84,15 @@ def _gdal_at_nodes(plan, src: str) -> tuple[np.ndarray, np.ndarray]:
     return exact, ok
 
 
-@pytest.mark.parametrize("case", ["aligned", "4326", "32634", "rotated", "edge"])
+@pytest.mark.parametrize("case", ["aligned", "4326", "32634", "rotated", "edge", "geographic target"])
 def test_every_node_equals_gdal_s_exact_transformer(scene, case):
     """At every node (not only the check nodes): the same validity as GDAL's exact RPC + DEM
-    transformer and the same source position to ≤ 1e-6 px; at the edge DEM, nodes off it."""
-    plan = _plan(scene, _dem_case(scene, case), f"nodes_{case}.tif")
+    transformer and the same source position to ≤ 1e-6 px; at the edge DEM, nodes off it; into a
+    geographic target CRS (its GSD in degrees) PROJ still on the coarse lattice."""
+    if case == "geographic target":
+        plan = _plan(scene, scene["dem"], "nodes_geo.tif", "EPSG:4326")
+    else:
+        plan = _plan(scene, _dem_case(scene, case), f"nodes_{case}.tif")
     assert plan.method == "per-pixel", plan.method_reason
     pm = plan.pixel_map
     assert pm.checks["node_evaluation"] == "RPC Ortho", pm.checks["node_reason"]
