@@ -45,6 +45,7 @@ import numpy as np
 from osgeo import gdal, osr
 
 from .._blas import blas_single_threaded
+from ..errors import RpcError
 from ..rpc.model import PIXEL_CENTRE_OFFSET, RpcModel
 from .demgrid import NODE_BATCH_POINTS
 from .inputs import _dem_srs, _srs, _transform
@@ -83,6 +84,14 @@ def own_evaluation_unavailable(plan: OrthoPlan, dem_ds: gdal.Dataset) -> str:
     if srs is not None and srs.IsCompound() and not shift_off:
         return "GDAL shifts the compound DEM's heights vertically, which RPC Ortho's evaluation does not"
     return ""
+
+
+def rpc_model(src_ds: gdal.Dataset) -> RpcModel | str:
+    """The source's RPCs for our evaluation, or why they cannot be read (GDAL may still)."""
+    try:
+        return RpcModel.from_gdal_metadata(src_ds.GetMetadata("RPC"))
+    except RpcError as e:
+        return f"RPC Ortho cannot read the RPCs ({e})"
 
 
 def _lagrange(n: int, given: np.ndarray) -> np.ndarray:

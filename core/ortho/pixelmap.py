@@ -49,7 +49,6 @@ from dataclasses import dataclass, field
 import numpy as np
 from osgeo import gdal
 
-from ..rpc.model import RpcModel
 from . import nodes
 from .inputs import _transform, open_raster
 from .pixelblock import block_positions, dem_cells, split_at_blocks
@@ -248,8 +247,10 @@ def build_pixel_map(
     node_h = _node_heights(pm)
     centre, scale, tk = _chebyshev_heights(float(z.min()), float(z.max()), heights)
     why = nodes.own_evaluation_unavailable(plan, dem_ds)
+    rpc = None if why else nodes.rpc_model(src_ds)
+    if isinstance(rpc, str):
+        why = rpc
     if not why:
-        rpc = RpcModel.from_gdal_metadata(src_ds.GetMetadata("RPC"))
         values = nodes.own_nodes(rpc, geo, node_h, centre, plan.threads)
         size = (dem_ds.RasterXSize, dem_ds.RasterYSize)
         proj_info["dem_edge_nodes"] = nodes.take_dem_edge_from_gdal(

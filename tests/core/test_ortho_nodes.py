@@ -180,6 +180,11 @@ def test_an_option_ours_does_not_replicate_leaves_the_nodes_to_gdal(scene):
     assert nodes.own_evaluation_unavailable(plan, dem).startswith("GDAL shifts the compound DEM's heights")
     plan.transformer_options.append("RPC_DEM_APPLY_VDATUM_SHIFT=FALSE")
     assert nodes.own_evaluation_unavailable(plan, dem) == ""
+    bad = gdal.GetDriverByName("MEM").Create("", 1, 1)
+    md = gdal.Open(scene["src"]).GetMetadata("RPC")
+    bad.SetMetadata({**md, "LINE_NUM_COEFF": " ".join(md["LINE_NUM_COEFF"].split()[:19])}, "RPC")
+    why = nodes.rpc_model(bad)
+    assert why.startswith("RPC Ortho cannot read the RPCs (") and "LINE_NUM_COEFF has 19 values" in why
 
 
 def test_the_proj_lattice_falls_back_to_every_node_when_its_interpolation_errs(scene, monkeypatch):
