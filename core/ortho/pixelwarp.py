@@ -153,9 +153,8 @@ def pixel_warp_into(
     def write(i: int, block, future) -> bool:
         x0, y0, _, _ = block
         arr = future.result()
-        for b in range(bands):
-            if ds.GetRasterBand(b + 1).WriteArray(arr[b], x0, y0) != 0:
-                return False
+        if ds.WriteArray(arr, x0, y0) != 0:  # all bands: each pixel-interleaved block written whole
+            return False
         if ovr is not None and not ovr.add(arr, x0, y0):
             return False
         return callback is None or bool(callback((i + 1) / len(blocks), "warping", None))
@@ -241,10 +240,12 @@ class _OverviewRows:
             self.pending[level] = [(y0 + n, rows[:, n:])] if n < rows.shape[1] else []
             if n == 0:
                 continue
-            for b in range(self.bands):
-                band = self.ds.GetRasterBand(b + 1).GetOverview(level)
-                if band.WriteArray(rows[b, :n], 0, y0) != 0:
-                    return False
+            # all bands at once, through the level's dataset: each pixel-interleaved block is
+            # written whole (band by band, a small cache flushed it with the other bands missing
+            # and rewrote it later, a second copy in the file)
+            level_ds = self.ds.GetRasterBand(1).GetOverview(level).GetDataset()
+            if level_ds.WriteArray(rows[:, :n], 0, y0) != 0:
+                return False
         return True
 
 

@@ -148,9 +148,9 @@ def _plan(scene, name: str, size: tuple[int, int], res_m: float, **kw):
     return plan
 
 
-def _check_like_gdaladdo(plan, tmp_path) -> None:
+def _check_like_gdaladdo(plan, tmp_path) -> str:
     """Our overviews equal gdaladdo's on a copy of our level 0, level by level, band by band,
-    with the same directories (size, tiling, compression, predictor)."""
+    with the same directories (size, tiling, compression, predictor); the copy's path."""
     out = gdal.Open(plan.output_path)
     copy = str(tmp_path / ("copy_" + os.path.basename(plan.output_path)))
     gdal.Translate(copy, out, creationOptions=plan.creation_options())
@@ -170,6 +170,7 @@ def _check_like_gdaladdo(plan, tmp_path) -> None:
         assert a.GetRasterBand(1).GetBlockSize() == b.GetRasterBand(1).GetBlockSize()
         assert a.GetMetadata("IMAGE_STRUCTURE") == b.GetMetadata("IMAGE_STRUCTURE")
     out = None
+    return copy
 
 
 @pytest.mark.parametrize(
@@ -201,7 +202,9 @@ def test_no_hang_and_the_same_overviews_with_a_small_block_cache(rgb_scene, tmp_
     """The output (3 × 2400 × 2200 px, 16 MB) far larger than GDAL's block cache (2 MB, so
     blocks are flushed and compressed by NUM_THREADS while the warp goes on): it finishes (a
     hang, as BuildOverviews on the open dataset did in GDAL 3.6, fails here after 300 s) and
-    the overviews are still gdaladdo's."""
+    the overviews are still gdaladdo's.  Every block is written once: the file is no larger
+    than gdaladdo's (written band by band, a pixel-interleaved block flushed before its other
+    bands came was written again later: 3.07 MB against 1.86 MB)."""
     plan = _plan(rgb_scene, "small_cache.tif", (2400, 2200), 0.45, nodata=0.0)
     before = gdal.GetCacheMax()
     errors = []
@@ -221,7 +224,8 @@ def test_no_hang_and_the_same_overviews_with_a_small_block_cache(rgb_scene, tmp_
     finally:
         gdal.SetCacheMax(before)
     assert not errors, errors
-    _check_like_gdaladdo(plan, tmp_path)
+    copy = _check_like_gdaladdo(plan, tmp_path)
+    assert os.path.getsize(plan.output_path) <= os.path.getsize(copy) + 64
 
 
 def test_float_data_keep_gdal_s_build_overviews(tmp_path):
