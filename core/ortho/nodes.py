@@ -40,6 +40,7 @@ from __future__ import annotations
 
 import math
 from concurrent.futures import ThreadPoolExecutor
+from typing import Callable
 
 import numpy as np
 from osgeo import gdal, osr
@@ -118,26 +119,30 @@ def _coarse(n: int, every: int) -> np.ndarray:
     return idx if len(idx) >= 4 else np.arange(n)
 
 
-def _proj(plan: OrthoPlan, dem_ds: gdal.Dataset, pts: np.ndarray) -> np.ndarray:
-    """(N, 4) lon°, lat°, DEM column, DEM row (corner convention) of output pixel positions
-    ``pts`` by PROJ as GDAL's transformers do (NaN where PROJ fails)."""
+def _projector(plan: OrthoPlan, dem_ds: gdal.Dataset) -> Callable[[np.ndarray], np.ndarray]:
+    """pts (N, 2) output pixel positions → (N, 4) lon°, lat°, DEM column, DEM row (corner
+    convention) by PROJ as GDAL's transformers do (NaN where PROJ fails); the PROJ
+    transformations built once (7 ms each for EOV ↔ WGS 84)."""
     gt = plan.geotransform
-    xy = np.column_stack([gt[0] + pts[:, 0] * gt[1], gt[3] + pts[:, 1] * gt[5]])
     wgs84 = _srs("EPSG:4326")
     dem_srs = _dem_srs(dem_ds)
     if dem_srs.IsCompound():
         dem_srs.StripVertical()
-    ll = np.asarray(osr.CoordinateTransformation(_srs(plan.target_wkt), wgs84).TransformPoints(xy), float)
-    if dem_srs.IsSame(wgs84):
-        dxy = ll[:, :2]
-    else:
-        dxy = np.asarray(osr.CoordinateTransformation(wgs84, dem_srs).TransformPoints(ll[:, :2]), float)
+    to_ll = osr.CoordinateTransformation(_srs(plan.target_wkt), wgs84)
+    to_dem = None if dem_srs.IsSame(wgs84) else osr.CoordinateTransformation(wgs84, dem_srs)
     inv = gdal.InvGeoTransform(dem_ds.GetGeoTransform())
-    u = inv[0] + inv[1] * dxy[:, 0] + inv[2] * dxy[:, 1]
-    v = inv[3] + inv[4] * dxy[:, 0] + inv[5] * dxy[:, 1]
-    out = np.column_stack([ll[:, 0], ll[:, 1], u, v])
-    out[~np.isfinite(out).all(axis=1)] = np.nan
-    return out
+
+    def proj(pts: np.ndarray) -> np.ndarray:
+        xy = np.column_stack([gt[0] + pts[:, 0] * gt[1], gt[3] + pts[:, 1] * gt[5]])
+        ll = np.asarray(to_ll.TransformPoints(xy), float)
+        dxy = ll[:, :2] if to_dem is None else np.asarray(to_dem.TransformPoints(ll[:, :2]), float)
+        u = inv[0] + inv[1] * dxy[:, 0] + inv[2] * dxy[:, 1]
+        v = inv[3] + inv[4] * dxy[:, 0] + inv[5] * dxy[:, 1]
+        out = np.column_stack([ll[:, 0], ll[:, 1], u, v])
+        out[~np.isfinite(out).all(axis=1)] = np.nan
+        return out
+
+    return proj
 
 
 @blas_single_threaded
@@ -147,12 +152,13 @@ def node_geodesy(
     """(nx·ny, 4) lon, lat, DEM column, DEM row at the nodes (``step`` output px apart, at the
     pixel centres ``i·step + ½``) and what was measured: PROJ exactly on a coarse lattice, cubic
     Lagrange between, checked at the coarse cells' centres (PROJ at every node if that fails)."""
+    proj = _projector(plan, dem_ds)
     every = max(1, PROJ_LATTICE_PX // step)
     cj, ci = _coarse(ny, every), _coarse(nx, every)
     info: dict = {}
     if len(cj) < ny or len(ci) < nx:
         gx, gy = np.meshgrid(ci * step + 0.5, cj * step + 0.5)
-        coarse = _proj(plan, dem_ds, np.column_stack([gx.ravel(), gy.ravel()]))
+        coarse = proj(np.column_stack([gx.ravel(), gy.ravel()]))
         if np.isfinite(coarse).all():
             ref = coarse.mean(axis=0)
             wy, wx = _lagrange(ny, cj), _lagrange(nx, ci)
@@ -160,7 +166,7 @@ def node_geodesy(
             full = np.stack([wy @ c[:, :, k] @ wx.T for k in range(4)], axis=-1) + ref  # (ny, nx, 4)
             mj, mi = (cj[:-1] + cj[1:]) // 2, (ci[:-1] + ci[1:]) // 2
             gx, gy = np.meshgrid(mi * step + 0.5, mj * step + 0.5)
-            exact = _proj(plan, dem_ds, np.column_stack([gx.ravel(), gy.ravel()]))
+            exact = proj(np.column_stack([gx.ravel(), gy.ravel()]))
             ground_px, cells = _geodesy_error(plan, full[np.ix_(mj, mi)].reshape(-1, 4), exact)
             info = {"proj_lattice_px": every * step, "proj_points": len(coarse) + len(exact)}
             info.update(proj_ground_px=ground_px, proj_dem_cells=cells)
@@ -171,7 +177,7 @@ def node_geodesy(
     out = np.empty((len(pts), 4))
     for i in range(0, len(pts), 5 * _BATCH):
         _planning_tick(0.05 + 0.1 * i / len(pts), "the per-pixel map")
-        out[i : i + 5 * _BATCH] = _proj(plan, dem_ds, pts[i : i + 5 * _BATCH])
+        out[i : i + 5 * _BATCH] = proj(pts[i : i + 5 * _BATCH])
     return out, {**info, "proj_lattice_px": step, "proj_points": len(pts)}
 
 

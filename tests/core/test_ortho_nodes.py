@@ -190,17 +190,22 @@ def test_an_option_ours_does_not_replicate_leaves_the_nodes_to_gdal(scene):
 def test_the_proj_lattice_falls_back_to_every_node_when_its_interpolation_errs(scene, monkeypatch):
     """PROJ interpolated from the coarse lattice is checked at the coarse cells' centres: made
     to err there (a kink, as a grid-based datum shift would have), PROJ runs at every node."""
-    real = nodes._proj
+    real = nodes._projector
     calls = []
 
-    def bent(plan, dem_ds, pts):
-        out = real(plan, dem_ds, pts)
-        calls.append(len(pts))
-        if len(calls) == 2:  # the check at the coarse cells' centres
-            out[:, 0] += 1e-9
-        return out
+    def bent(plan, dem_ds):
+        proj = real(plan, dem_ds)
 
-    monkeypatch.setattr(nodes, "_proj", bent)
+        def bent_proj(pts):
+            out = proj(pts)
+            calls.append(len(pts))
+            if len(calls) == 2:  # the check at the coarse cells' centres
+                out[:, 0] += 1e-9
+            return out
+
+        return bent_proj
+
+    monkeypatch.setattr(nodes, "_projector", bent)
     plan = _plan(scene, _reprojected_dem(scene, 4326), "projfall.tif")
     pm = plan.pixel_map
     assert pm.checks["proj_lattice_px"] == pm.step_px and pm.checks["proj_points"] == pm.nodes
