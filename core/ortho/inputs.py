@@ -10,6 +10,7 @@ footprint, the footprint's bounds in the target CRS and the ground sample distan
 from __future__ import annotations
 
 import math
+import threading
 from dataclasses import dataclass
 from typing import Sequence
 
@@ -36,6 +37,31 @@ def _srs(wkt_or_user: str) -> osr.SpatialReference:
             f"unknown CRS {wkt_or_user!r}: give an EPSG code (e.g. EPSG:23700), WKT or PROJ string"
         )
     return srs
+
+
+_CTS = threading.local()
+_CT_CACHE_SIZE = 8
+
+
+def _coordinate_transformation(
+    src: osr.SpatialReference, dst: osr.SpatialReference
+) -> osr.CoordinateTransformation:
+    """osr.CoordinateTransformation(src, dst), built once per thread and pair of CRSs and axis
+    orders (building EOV ↔ WGS 84 costs 7 ms; PROJ chooses the same operation for the same pair).
+    Per thread: a transformation is not for two threads at once."""
+    cache = getattr(_CTS, "cache", None)
+    if cache is None:
+        cache = _CTS.cache = {}
+    key = tuple(
+        (s.ExportToWkt(["FORMAT=WKT2_2019"]), tuple(s.GetDataAxisToSRSAxisMapping())) for s in (src, dst)
+    )
+    ct = cache.get(key)
+    if ct is None:
+        ct = osr.CoordinateTransformation(src, dst)
+        if len(cache) >= _CT_CACHE_SIZE:
+            cache.pop(next(iter(cache)))
+        cache[key] = ct
+    return ct
 
 
 def _quiet() -> None:
@@ -99,8 +125,8 @@ def check_target_crs(target_srs: osr.SpatialReference, lon: float, lat: float) -
     wgs84 = _srs("EPSG:4326")
     _quiet()
     try:
-        fwd = osr.CoordinateTransformation(wgs84, target_srs)
-        inv = osr.CoordinateTransformation(target_srs, wgs84)
+        fwd = _coordinate_transformation(wgs84, target_srs)
+        inv = _coordinate_transformation(target_srs, wgs84)
         ok = fwd is not None and inv is not None
         if ok:
             x, y, _ = fwd.TransformPoint(lon, lat, 0.0)
@@ -258,7 +284,7 @@ def dem_coverage(
         raise RpcError("the RPCs cannot project the image to the ground: check the RPC metadata")
 
     dem_srs = _dem_srs(dem_ds)
-    ct = osr.CoordinateTransformation(target_srs, dem_srs)
+    ct = _coordinate_transformation(target_srs, dem_srs)
     dem_xy = np.asarray(ct.TransformPoints([tuple(p) for p in ground]), dtype=float)[:, :2]
     gt = dem_ds.GetGeoTransform()
     inv = gdal.InvGeoTransform(gt)

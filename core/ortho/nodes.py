@@ -43,13 +43,13 @@ from concurrent.futures import ThreadPoolExecutor
 from typing import Callable
 
 import numpy as np
-from osgeo import gdal, osr
+from osgeo import gdal
 
 from .._blas import blas_single_threaded
 from ..errors import RpcError
 from ..rpc.model import PIXEL_CENTRE_OFFSET, RpcModel
 from .demgrid import NODE_BATCH_POINTS
-from .inputs import _dem_srs, _srs, _transform
+from .inputs import _coordinate_transformation, _dem_srs, _srs, _transform
 from .lattice import _batched, _every_second, _upsample
 from .plan import OrthoPlan
 from .progress import _planning_tick
@@ -122,14 +122,14 @@ def _coarse(n: int, every: int) -> np.ndarray:
 def _projector(plan: OrthoPlan, dem_ds: gdal.Dataset) -> Callable[[np.ndarray], np.ndarray]:
     """pts (N, 2) output pixel positions → (N, 4) lon°, lat°, DEM column, DEM row (corner
     convention) by PROJ as GDAL's transformers do (NaN where PROJ fails); the PROJ
-    transformations built once (7 ms each for EOV ↔ WGS 84)."""
+    transformations built once per thread (7 ms each for EOV ↔ WGS 84)."""
     gt = plan.geotransform
     wgs84 = _srs("EPSG:4326")
     dem_srs = _dem_srs(dem_ds)
     if dem_srs.IsCompound():
         dem_srs.StripVertical()
-    to_ll = osr.CoordinateTransformation(_srs(plan.target_wkt), wgs84)
-    to_dem = None if dem_srs.IsSame(wgs84) else osr.CoordinateTransformation(wgs84, dem_srs)
+    to_ll = _coordinate_transformation(_srs(plan.target_wkt), wgs84)
+    to_dem = None if dem_srs.IsSame(wgs84) else _coordinate_transformation(wgs84, dem_srs)
     inv = gdal.InvGeoTransform(dem_ds.GetGeoTransform())
 
     def proj(pts: np.ndarray) -> np.ndarray:
