@@ -1,5 +1,7 @@
 """Profile: the per-pixel warp with its overviews computed in memory against the warp followed
-by BuildOverviews("AVERAGE") on the reopened file (the same plan, the same product).
+by BuildOverviews("AVERAGE") on the reopened file (the same plan, the same product), and a
+third variant (not the product's code: patched here) that flushes GDAL's block cache after
+every row of blocks, to see whether NUM_THREADS compression overlapping the warp pays.
 
     .venv/bin/python bench/ortho_overviews.py --data-dir bench/output --size 6000x5700 --dem 4326
 
@@ -23,13 +25,27 @@ import numpy as np  # noqa: E402
 from osgeo import gdal  # noqa: E402
 
 import core.ortho as ortho  # noqa: E402
-from core.ortho import warp  # noqa: E402
+from core.ortho import pixelwarp, warp  # noqa: E402
 
 
 def _levels(path: str) -> list[np.ndarray]:
     ds = gdal.Open(path)
     band = ds.GetRasterBand(1)
     return [band.ReadAsArray()] + [band.GetOverview(i).ReadAsArray() for i in range(band.GetOverviewCount())]
+
+
+def _flushing_rows():
+    """_OverviewRows.add patched to call FlushCache after each finished row of blocks (every
+    block in the cache is complete then: rows of blocks and whole rows of overview blocks)."""
+    real = pixelwarp._OverviewRows.add
+
+    def add(self, arr, x0, y0):
+        ok = real(self, arr, x0, y0)
+        if ok and x0 + arr.shape[2] >= self.size[0]:
+            self.ds.FlushCache()
+        return ok
+
+    return real, add
 
 
 def main() -> None:
@@ -44,7 +60,8 @@ def main() -> None:
     vrt = os.path.join(a.data_dir, f"in_{a.size}.vrt")
     out_dir = a.out_dir or tempfile.mkdtemp(prefix="ortho_ovr_")
     real = warp._overviews_in_warp
-    variants = {"BuildOverviews after": lambda plan: [], "in memory": real}
+    variants = {"BuildOverviews after": lambda plan: [], "in memory": real, "in memory, flushed": real}
+    real_add, flushing_add = _flushing_rows()
     paths = {}
     for run in range(a.runs):
         for name, fn in variants.items():
@@ -52,18 +69,20 @@ def main() -> None:
             plan = ortho.plan_orthorectify(vrt, dem, out, "EPSG:23700")
             assert plan.method == "per-pixel", plan.method
             warp._overviews_in_warp = fn
+            pixelwarp._OverviewRows.add = flushing_add if name.endswith("flushed") else real_add
             try:
                 t0, c0 = time.perf_counter(), time.process_time()
                 ortho.run_orthorectify(plan)
                 wall, cpu = time.perf_counter() - t0, time.process_time() - c0
             finally:
                 warp._overviews_in_warp = real
+                pixelwarp._OverviewRows.add = real_add
             paths[name] = out
             mb = os.path.getsize(out) / 1e6
-            print(f"run {run + 1} {name:>21}: wall {wall:5.2f} s, CPU {cpu:5.2f} s, {mb:.1f} MB")
-    a_levels, b_levels = (_levels(p) for p in paths.values())
-    same = len(a_levels) == len(b_levels) and all(np.array_equal(x, y) for x, y in zip(a_levels, b_levels))
-    print(f"levels {[x.shape[::-1] for x in b_levels]}: identical pixels: {same}")
+            print(f"run {run + 1} {name:>20}: wall {wall:5.2f} s, CPU {cpu:5.2f} s, {mb:.1f} MB")
+    ref, *others = (_levels(p) for p in paths.values())
+    same = all(len(o) == len(ref) and all(np.array_equal(x, y) for x, y in zip(o, ref)) for o in others)
+    print(f"levels {[x.shape[::-1] for x in ref]}: identical pixels in the three: {same}")
 
 
 if __name__ == "__main__":
