@@ -198,6 +198,24 @@ def test_the_warp_s_overviews_equal_gdaladdo_s(rgb_scene, tmp_path, monkeypatch,
     assert 0.2 < valid.mean() < 0.95  # the image and nodata around it
 
 
+def test_16_bit_data_too(rgb_scene, tmp_path):
+    """A UInt16 source (GDAL's other integer work type): the warp's overviews are gdaladdo's."""
+    src = gdal.Open(rgb_scene["src"])
+    a = src.GetRasterBand(1).ReadAsArray().astype(np.uint16) * 257
+    path = os.path.join(rgb_scene["folder"], "u16.tif")
+    ds = gdal.GetDriverByName("GTiff").Create(path, src.RasterXSize, src.RasterYSize, 1, gdal.GDT_UInt16)
+    ds.GetRasterBand(1).WriteArray(a)
+    ds.SetMetadata(src.GetMetadata("RPC"), "RPC")
+    ds = None
+    plan = _plan(dict(rgb_scene, src=path), "u16_out.tif", (1111, 1037), 0.9, nodata=0.0)
+    assert warp._overviews_in_warp(plan) == [2, 4]
+    ortho.run_orthorectify(plan)
+    out = gdal.Open(plan.output_path)
+    assert out.GetRasterBand(1).DataType == gdal.GDT_UInt16
+    out = None
+    _check_like_gdaladdo(plan, tmp_path)
+
+
 def test_no_hang_and_the_same_overviews_with_a_small_block_cache(rgb_scene, tmp_path):
     """The output (3 × 2400 × 2200 px, 16 MB) far larger than GDAL's block cache (2 MB, so
     blocks are flushed and compressed by NUM_THREADS while the warp goes on): it finishes (a
