@@ -105,37 +105,50 @@ def dem_cells(z: np.ndarray) -> tuple[float, tuple[np.ndarray, ...]]:
 
 
 def _reference(pm, name: str, x0: int, y0: int, shift: float = 0.0) -> int:
-    """The integer reference of the field ``name`` for any request inside the canonical block
+    """The integer reference of the field ``name`` for the pixels of the canonical block
     (:data:`BLOCK_PX`) that holds the pixel (x0, y0): below the smallest valid value of the
     block's nodes (``shift`` added) by the margin, never below 0 for a DEM position.  The same
-    for the warp's block and for any verification request inside it, so that both compute
-    every pixel with the same float32 arithmetic, bit for bit."""
+    for the warp's block and for any verification request there, so that both compute every
+    pixel with the same float32 arithmetic, bit for bit.  Cached on the map."""
     s, (bw, bh) = pm.step_px, BLOCK_PX
     bx, by = x0 // bw * bw, y0 // bh * bh
-    f = pm.fields[name][by // s : (by + bh) // s + 1, bx // s : (bx + bw) // s + 1]
-    valid = f[f > _VALID_ABOVE]
-    if not valid.size:
-        return 0
-    ref = int(np.floor(valid.min() + shift)) - REFERENCE_MARGIN_PX
-    return max(0, ref) if name in ("u", "v") else ref
+    cache = pm.__dict__.setdefault("_reference_cache", {})
+    key = (name, bx, by, shift, bw, bh)
+    if key not in cache:
+        f = pm.fields[name][by // s : (by + bh) // s + 1, bx // s : (bx + bw) // s + 1]
+        valid = f[f > _VALID_ABOVE]
+        ref = int(np.floor(valid.min() + shift)) - REFERENCE_MARGIN_PX if valid.size else 0
+        cache[key] = max(0, ref) if name in ("u", "v") else ref
+    return cache[key]
 
 
-def split_at_blocks(x0: int, y0: int, w: int, h: int) -> list[tuple[int, int, int, int]]:
-    """The request [x0, x0 + w) × [y0, y0 + h) cut at the canonical blocks' edges."""
-    bw, bh = BLOCK_PX
-    xs = [x0, *range((x0 // bw + 1) * bw, x0 + w, bw), x0 + w]
+def _cell_references(pm, name: str, i0: int, i1: int, y0: int, shift: float = 0.0) -> np.ndarray:
+    """The reference of each lattice-cell column i0 … i1 − 1 (its canonical block's), int64."""
+    s, bw = pm.step_px, BLOCK_PX[0]
+    blocks = np.arange(i0, i1) * s // bw
+    first, last = int(blocks[0]), int(blocks[-1])
+    if first == last:
+        return np.full(i1 - i0, _reference(pm, name, first * bw, y0, shift), dtype=np.int64)
+    refs = np.array([_reference(pm, name, b * bw, y0, shift) for b in range(first, last + 1)])
+    return refs[blocks - first]
+
+
+def split_at_block_rows(y0: int, h: int) -> list[tuple[int, int]]:
+    """The rows [y0, y0 + h) cut at the canonical blocks' edges: (first row, rows)."""
+    bh = BLOCK_PX[1]
     ys = [y0, *range((y0 // bh + 1) * bh, y0 + h, bh), y0 + h]
-    return [(xa, ya, xb - xa, yb - ya) for ya, yb in zip(ys, ys[1:]) for xa, xb in zip(xs, xs[1:])]
+    return [(ya, yb - ya) for ya, yb in zip(ys, ys[1:])]
 
 
 def block_positions(pm, x0: int, y0: int, w: int, h: int):
     """Source positions of the output pixels [x0, x0 + w) × [y0, y0 + h): ``(col, row, col_ref,
-    row_ref, ok)`` with ``col + col_ref``, ``row + row_ref`` the position (float32 (h, w)
-    arrays, GDAL's corner convention) and ``ok`` False where a pixel of a cell with a node off
-    the DEM falls off it (None when every pixel is on the DEM).  The request lies inside one
-    canonical block (:func:`split_at_blocks` cuts others)."""
-    bw, bh = BLOCK_PX
-    if x0 // bw != (x0 + w - 1) // bw or y0 // bh != (y0 + h - 1) // bh:
+    row_ref, ok)`` with ``col + col_ref``, ``row + row_ref`` the position (``col``, ``row``
+    float32 (h, w); the references int64 (w,), one per canonical block the request crosses;
+    GDAL's corner convention) and ``ok`` False where a pixel of a cell with a node off the DEM
+    falls off it (None when every pixel is on the DEM).  The rows lie inside one row of
+    canonical blocks (:func:`split_at_block_rows` cuts others)."""
+    bh = BLOCK_PX[1]
+    if y0 // bh != (y0 + h - 1) // bh:
         raise ValueError(f"the request {(x0, y0, w, h)} crosses a canonical block's edge")
     s = pm.step_px
     i0, j0 = x0 // s, y0 // s
@@ -148,21 +161,21 @@ def block_positions(pm, x0: int, y0: int, w: int, h: int):
     tr = t[r_lo:r_hi]
     tx = t[None, None, None, :]
     ty = tr.astype(np.float32)[None, :, None, None]
+    xs = slice(x0 - i0 * s, x0 - i0 * s + w)
     out, refs = [], []
     for name in _SMOOTH:
         a, b, c, d = (q[:, :, None, None].transpose(0, 2, 1, 3) for q in co[name])
-        ref = _reference(pm, name, x0, y0)
-        inner = (a - ref + b * tx).astype(np.float32)  # (ncy, 1, ncx, s)
+        ref = _cell_references(pm, name, i0, i1, y0)
+        inner = (a - ref[None, None, :, None] + b * tx).astype(np.float32)  # (ncy, 1, ncx, s)
         slope = (c + d * tx).astype(np.float32)
         full = np.empty((ncy, r_hi - r_lo, ncx, s), dtype=np.float32)
         np.multiply(slope, ty, out=full)
         full += inner
         out.append(full)
-        refs.append(ref)
-    dem_refs = (_reference(pm, "u", x0, y0, -0.5), _reference(pm, "v", x0, y0, -0.5))
+        refs.append(np.repeat(ref, s)[xs])
+    dem_refs = tuple(_cell_references(pm, n, i0, i1, y0, -0.5) for n in ("u", "v"))
     ok = _kinked_correction(pm, co, out, t, tr, dem_refs)
     ys = slice(y0 - j0 * s - r_lo, y0 - j0 * s - r_lo + h)
-    xs = slice(x0 - i0 * s, x0 - i0 * s + w)
     n_rows = ncy * (r_hi - r_lo)
     col, row = (f.reshape(n_rows, ncx * s)[ys, xs] for f in out)
     if ok is not None:
@@ -170,10 +183,10 @@ def block_positions(pm, x0: int, y0: int, w: int, h: int):
     return col, row, refs[0], refs[1], ok
 
 
-def _tiles(coef: np.ndarray, t: np.ndarray, tr: np.ndarray, ref: float = 0.0) -> np.ndarray:
+def _tiles(coef: np.ndarray, t: np.ndarray, tr: np.ndarray, ref=0.0) -> np.ndarray:
     """A field at the pixels (rows ``tr`` × columns ``t``, cell-relative) of n cells, less
-    ``ref``, in float32: (n, len(tr), s), axes (cell, ty, tx), from the cells' coefficients
-    ``coef`` (4, n)."""
+    ``ref`` (a number or one per cell), in float32: (n, len(tr), s), axes (cell, ty, tx), from the
+    cells' coefficients ``coef`` (4, n)."""
     a, b, c, d = coef
     tx = t[None, :]
     inner = ((a - ref)[:, None] + b[:, None] * tx).astype(np.float32)[:, None, :]
@@ -183,7 +196,7 @@ def _tiles(coef: np.ndarray, t: np.ndarray, tr: np.ndarray, ref: float = 0.0) ->
     return out
 
 
-def _kinked_correction(pm, co: dict, out: list, t: np.ndarray, tr: np.ndarray, refs: tuple[int, int]):
+def _kinked_correction(pm, co: dict, out: list, t: np.ndarray, tr: np.ndarray, refs: tuple):
     """Add ∂F/∂h·(h − ĥ) to ``out`` (col, row in cell layout) in the block's kinked cells, h
     GDAL's bilinear DEM at every pixel's DEM position; the validity (cell layout) when a node of
     such a cell is off the DEM, else None.  DEM positions are taken relative to the cells'
@@ -193,16 +206,17 @@ def _kinked_correction(pm, co: dict, out: list, t: np.ndarray, tr: np.ndarray, r
     if not jj.size:
         return None
     cu, cv = co["u"][:, jj, ii], co["v"][:, jj, ii]
-    uref, vref = refs
+    uref, vref = refs[0][ii], refs[1][ii]  # per kinked cell (its canonical block's)
+    ur, vr = uref[:, None, None], vref[:, None, None]
     u = _tiles(cu, t, tr, uref)
     v = _tiles(cv, t, tr, vref)
     rows_d, cols_d = pm.dem.shape
     ok = None
     if co["off_dem"][jj, ii].any():
-        valid = (u >= -uref) & (v >= -vref) & (u < cols_d - 1 - uref) & (v < rows_d - 1 - vref)
+        valid = (u >= -ur) & (v >= -vr) & (u < cols_d - 1 - ur) & (v < rows_d - 1 - vr)
         if not valid.all():
-            u[~valid] = -uref
-            v[~valid] = -vref
+            u[~valid] = np.broadcast_to(-ur, u.shape)[~valid]
+            v[~valid] = np.broadcast_to(-vr, v.shape)[~valid]
             ok = np.ones(out[0].shape, dtype=bool)
             ok[jj, :, ii, :] = valid
     if min(float(u.min()), float(v.min())) < 0:  # truncation is the floor only for positive values
@@ -215,7 +229,7 @@ def _kinked_correction(pm, co: dict, out: list, t: np.ndarray, tr: np.ndarray, r
     v -= iv
     iv *= cols_d
     iv += iu
-    iv += vref * cols_d + uref  # the DEM cell (its top-left sample)
+    iv += vref[:, None, None] * cols_d + ur  # the DEM cell (its top-left sample)
     z_ref, tables = pm._dem_cells
     a, b, c, d = (q.take(iv) for q in tables)
     d *= u

@@ -51,7 +51,7 @@ from osgeo import gdal
 
 from . import nodes
 from .inputs import _transform, open_raster
-from .pixelblock import block_positions, dem_cells, split_at_blocks
+from .pixelblock import block_positions, dem_cells, split_at_block_rows
 from .plan import MAX_DEVIATION_PX, OrthoPlan
 from .progress import _planning_stage, _planning_tick
 from .verify import (
@@ -122,9 +122,9 @@ class PixelMap:
         col = np.empty((h, w))
         row = np.empty((h, w))
         ok = np.ones((h, w), dtype=bool)
-        for bx, by, bw, bh in split_at_blocks(x0, y0, w, h):
-            c, r, cref, rref, valid = block_positions(self, bx, by, bw, bh)
-            at = (slice(by - y0, by - y0 + bh), slice(bx - x0, bx - x0 + bw))
+        for by, bh in split_at_block_rows(y0, h):
+            c, r, cref, rref, valid = block_positions(self, x0, by, w, bh)
+            at = slice(by - y0, by - y0 + bh)
             col[at] = c
             col[at] += cref
             row[at] = r

@@ -50,7 +50,8 @@ class _Worker:
         """(window (c0, r0, c1, r1) or None when nothing falls in the source, index of every
         pixel's source pixel in the window (h, w) intp, the pixels without one or None)."""
         x0, y0, w, h = block
-        col, row, cref, rref, ok = block_positions(self.pm, x0, y0, w, h)
+        col, row, crefs, rrefs, ok = block_positions(self.pm, x0, y0, w, h)
+        cref, rref = int(crefs[0]), int(rrefs[0])  # one canonical block: one reference each
         sw, sh = self.pm.source_size
         # inside the source: 0 ≤ col + cref < sw, 0 ≤ row + rref < sh
         cmin, cmax, rmin, rmax = float(col.min()), float(col.max()), float(row.min()), float(row.max())

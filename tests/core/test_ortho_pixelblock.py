@@ -137,16 +137,20 @@ def test_the_window_index_picks_the_pixel_containing_the_position():
 def test_the_verification_rows_get_the_warp_s_positions_bit_for_bit(monkeypatch, block_px):
     """pixel_map_deviation measures ``coords(0, y, w, 1)``; the warp computes whole canonical
     blocks.  Both give every pixel the same float32 value (the references are per canonical
-    block), so what is verified is what is warped.  With small canonical blocks the requests are
-    cut at their edges (coords) and still equal the pixel-by-pixel method."""
+    block), so what is verified is what is warped.  With small canonical blocks a request crossing
+    several of them gets each one's references, one crossing a row of blocks is cut at its edge
+    (coords); all equal the pixel-by-pixel method."""
     monkeypatch.setattr(pixelblock, "BLOCK_PX", block_px)
     pm = _random_map(4, off_dem=True)
     w, h = 353, 257
     bw, bh = block_px
     warped = {}
-    for bx, by, cw, ch in pixelblock.split_at_blocks(0, 0, w, h):
-        c, r, cref, rref, _ = pixelblock.block_positions(pm, bx, by, cw, ch)
-        warped[(bx, by)] = (c.astype(np.float64) + cref, r.astype(np.float64) + rref)
+    for by in range(0, h, bh):
+        for bx in range(0, w, bw):
+            cw, ch = min(bw, w - bx), min(bh, h - by)
+            c, r, cref, rref, _ = pixelblock.block_positions(pm, bx, by, cw, ch)
+            assert (cref == cref[0]).all() and (rref == rref[0]).all()
+            warped[(bx, by)] = (c.astype(np.float64) + cref, r.astype(np.float64) + rref)
     for y in (0, 5, 31, 32, 100, 255, 256):
         col, row, _ = pm.coords(0, y, w, 1)
         for x0 in range(0, w, bw):
@@ -157,4 +161,4 @@ def test_the_verification_rows_get_the_warp_s_positions_bit_for_bit(monkeypatch,
     rc, rr, rok = _reference(pm, 0, 0, w, h)
     assert (ok == rok).all() and np.hypot(col - rc, row - rr)[rok].max() < 2e-3
     with pytest.raises(ValueError, match="canonical block"):
-        pixelblock.block_positions(pm, bw - 2, 0, 4, 1)
+        pixelblock.block_positions(pm, 0, bh - 1, 4, 2)
