@@ -67,6 +67,7 @@ def make_data(folder: str, width: int, height: int, cases: list[str]) -> dict:
     """The scan (tiled 8-bit GTiff, synthetic texture), in.vrt with the RPCs, and a DEM per case."""
     # the same synthetic camera as the tests; imported here, not in the timed worker (pytest)
     from tests.core.test_ortho import eov, frame_rpc, write_dem
+
     os.makedirs(folder, exist_ok=True)
     scan = os.path.join(folder, f"scan_{width}x{height}.tif")
     ds = gdal.Open(scan) if os.path.exists(scan) else None
