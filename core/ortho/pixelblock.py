@@ -151,6 +151,8 @@ def block_positions(pm, x0: int, y0: int, w: int, h: int):
     if y0 // bh != (y0 + h - 1) // bh:
         raise ValueError(f"the request {(x0, y0, w, h)} crosses a canonical block's edge")
     s = pm.step_px
+    if BLOCK_PX[0] % s or bh % s:
+        raise ValueError(f"the lattice spacing {s} px does not divide the canonical block {BLOCK_PX}")
     i0, j0 = x0 // s, y0 // s
     i1, j1 = -(-(x0 + w) // s), -(-(y0 + h) // s)
     co = block_coefficients(pm, j0, j1, i0, i1)
