@@ -301,15 +301,18 @@ class BatchRpcAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
 
     def _check_reports(self, reports, rows, inputs):
         """The reports against every input (the table, the camera, each photo and the files GDAL
-        reads for it, the fiducial CSVs) and each other, before anything is written."""
+        reads for it, the fiducial CSVs) and each other, before anything is written; an existing
+        report must be one of ours (its previous version is kept as .bak, checked too)."""
         from ..core import files
+        from ..core import project as pj
 
         photos = [(f"photo {r.photo}", r.path) for r in rows if os.path.exists(r.path)]
         fids = [(f"fiducials of {r.photo}", r.fiducials) for r in rows if r.fiducials]
         try:
-            files.check_outputs(
-                reports, inputs + photos + fids, rasters=["DEM"] + [label for label, _ in photos]
-            )
+            rasters = ["DEM"] + [label for label, _ in photos]
+            files.check_outputs(reports, inputs + photos + fids, rasters=rasters)
+            backups = pj.check_report_paths(dict(reports)["REPORT_JSON"], dict(reports)["REPORT_HTML"])
+            files.check_outputs(reports + backups, inputs + photos + fids, rasters=rasters)
         except OrientationError as exc:
             raise QgsProcessingException(str(exc)) from exc
 
@@ -357,6 +360,8 @@ class BatchRpcAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
         html, json_ = reports[0][1], reports[1][1]
         try:
             pj.write_batch_report(report, json_, html)
+        except OrientationError as exc:  # a file of a report's name appeared during the run
+            raise QgsProcessingException(str(exc)) from exc
         except OSError as exc:
             raise QgsProcessingException(tr("Cannot write the summary report: ") + str(exc)) from exc
         counts = report["counts"]

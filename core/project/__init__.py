@@ -19,6 +19,8 @@ __all__, __getattr__, __dir__ = lazy_exports(
             "run_batch",
         ),
         "batch_report": (
+            "check_report_paths",
+            "is_own_report",
             "summary_report",
             "write_batch_report",
         ),

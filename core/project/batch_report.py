@@ -16,6 +16,11 @@ JSON layout (``"format": "rpc_ortho.batch_report"``, version 1; units in the key
      "failures": [{"line", "photo", "stage", "field", "reason", "message"}]}
 
 Every row of the table appears in ``photos`` in file order, exactly once.
+
+A second run into the same report paths replaces only reports of this module, recognised by
+their content (the JSON's ``"format"`` key first, the HTML's head: `is_own_report`); the
+previous one is kept as ``<report>.bak``. Any other file of that name is never replaced
+(`check_report_paths`: InputError naming it).
 """
 
 from __future__ import annotations
@@ -24,12 +29,17 @@ import html
 import json
 import math
 import os
+import re
 
+from ..errors import InputError
 from .batch import BatchResult, BatchSettings
 from .document import write_atomically
 
 FORMAT = "rpc_ortho.batch_report"
 VERSION = 1
+HTML_HEAD = "<!DOCTYPE html><html><head><meta charset='utf-8'><title>RPC Ortho batch report</title>"
+"""The first characters of every HTML report (`render_batch_html`): how a report is recognised."""
+_JSON_HEAD = re.compile(rb'\A\s*\{\s*"format"\s*:\s*"' + re.escape(FORMAT.encode()) + rb'"')
 
 
 def summary_report(
@@ -141,7 +151,7 @@ def render_batch_html(report: dict) -> str:
         else "terrain from the DEM " + e(str(report["dem"])) + " over each footprint"
     )
     parts = [
-        "<!DOCTYPE html><html><head><meta charset='utf-8'><title>RPC Ortho batch report</title>",
+        HTML_HEAD,
         "<style>body{font-family:sans-serif}td,th{padding:2px 8px;border-bottom:1px solid #ccc}"
         ".failed td{color:#a00}.cancelled td{color:#777}</style></head><body>",
         "<h1>RPC Ortho batch report</h1>",
@@ -174,15 +184,53 @@ def render_batch_html(report: dict) -> str:
     return "\n".join(parts)
 
 
+def is_own_report(path: str, kind: str) -> bool:
+    """True when the file at `path` is a summary report of this module: ``kind`` "json" (its
+    first key is ``"format": "rpc_ortho.batch_report"``) or "html" (it starts with `HTML_HEAD`).
+    Only the file's first 4 KiB are read; False for anything else or an unreadable file."""
+    try:
+        with open(path, "rb") as f:
+            head = f.read(4096)
+    except OSError:
+        return False
+    if kind == "json":
+        return _JSON_HEAD.match(head) is not None
+    return head.startswith(HTML_HEAD.encode("utf-8"))
+
+
+def check_report_paths(json_path: str | None, html_path: str | None) -> list[tuple[str, str]]:
+    """Before anything is written: each existing report path must be a report of this module
+    (`is_own_report`), else InputError naming the file (it is never replaced). Returns
+    (label, ``<report>.bak``) of the reports a run will replace: the previous versions are kept
+    there (the caller checks them against its inputs)."""
+    backups = []
+    for label, kind, path in (("REPORT_JSON", "json", json_path), ("REPORT_HTML", "html", html_path)):
+        if not path or not os.path.lexists(path):
+            continue
+        if not os.path.isfile(path) or not is_own_report(path, kind):
+            raise InputError(
+                f"{label} {path} exists and is not a summary report written by RPC Ortho: it was left "
+                "untouched. Rename or move it, or choose another report path."
+            )
+        backups.append((f"{label} backup", os.path.realpath(path) + ".bak"))
+    return backups
+
+
 def write_batch_report(report: dict, json_path: str | None, html_path: str | None) -> None:
-    """Write the JSON and the HTML, each atomically (temp file + rename); OSError on failure."""
+    """Write the JSON and the HTML, each atomically (temp file + rename). An existing report
+    of ours is replaced, the previous one kept as ``<report>.bak``; any other existing file is
+    left untouched: InputError before anything is written (`check_report_paths`). OSError on a
+    failed write."""
+    check_report_paths(json_path, html_path)
     report.update(_clean(report))  # NaN → null
     if json_path:
         report["json_report"] = json_path
     if html_path:
         report["html_report"] = html_path
-    if json_path:
-        data = json.dumps(report, indent=2, allow_nan=False, ensure_ascii=False)
-        write_atomically(os.path.abspath(json_path), data.encode("utf-8"))
-    if html_path:
-        write_atomically(os.path.abspath(html_path), render_batch_html(report).encode("utf-8"))
+    for path, text in (
+        (json_path, lambda: json.dumps(report, indent=2, allow_nan=False, ensure_ascii=False)),
+        (html_path, lambda: render_batch_html(report)),
+    ):
+        if path:
+            path = os.path.abspath(path)
+            write_atomically(path, text().encode("utf-8"), keep_backup=os.path.isfile(path))

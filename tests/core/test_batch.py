@@ -396,3 +396,51 @@ def _dummy_rpc():
         line_scale=1000, samp_scale=1500, lat_scale=0.01, long_scale=0.01, height_scale=100,
         line_num=num2, line_den=den, samp_num=num, samp_den=den,
     )  # fmt: skip
+
+
+def _report(reason: str) -> dict:
+    """A summary report of a batch whose one row failed with `reason` (no photo run)."""
+    failure = batch_table.RowFailure(2, "p01.tif", "z", reason, "table")
+    settings = batch.BatchSettings(crs=bk.CRS, height_range_m=bk.TERRAIN_M, pixel_size_um=bk.PIXEL_UM)
+    result = batch.BatchResult([], [failure])
+    return batch_report.summary_report(result, settings, "photos.csv", "camera.json", "omega-phi-kappa")
+
+
+def test_a_second_run_keeps_the_first_report_as_bak(tmp_path):
+    """Regression: a second run replaced the first run's summary report without a trace. Now
+    the previous report (ours, recognised by its content) is kept as <report>.bak."""
+    jpath, hpath = str(tmp_path / "batch.json"), str(tmp_path / "batch.html")
+    batch_report.write_batch_report(_report("reason of the first run"), jpath, hpath)
+    first = {p: open(p, "rb").read() for p in (jpath, hpath)}
+    batch_report.write_batch_report(_report("reason of the second run"), jpath, hpath)
+    for p in (jpath, hpath):
+        assert open(p + ".bak", "rb").read() == first[p]
+        assert "reason of the second run" in open(p, encoding="utf-8").read()
+    assert (
+        json.load(open(jpath + ".bak", encoding="utf-8"))["failures"][0]["reason"]
+        == "reason of the first run"
+    )
+    assert sorted(os.listdir(tmp_path)) == ["batch.html", "batch.html.bak", "batch.json", "batch.json.bak"]
+    assert batch_report.is_own_report(jpath, "json") and batch_report.is_own_report(hpath, "html")
+
+
+@pytest.mark.parametrize("foreign", ["json", "html"])
+def test_a_foreign_file_of_a_report_name_is_left_untouched(tmp_path, foreign):
+    """Regression: a file of the report's name that the plugin did not write (another program's
+    JSON or HTML) was replaced. Now InputError naming it; nothing written (neither report)."""
+    jpath, hpath = str(tmp_path / "batch.json"), str(tmp_path / "batch.html")
+    theirs = {
+        "json": (jpath, b'{"format": "someone else", "counts": 3}\n'),
+        "html": (hpath, b"<html>mine</html>"),
+    }
+    path, data = theirs[foreign]
+    with open(path, "wb") as f:
+        f.write(data)
+    with pytest.raises(InputError, match="not a summary report written by RPC Ortho") as err:
+        batch_report.write_batch_report(_report("a reason"), jpath, hpath)
+    assert path in str(err.value) and "left untouched" in str(err.value)
+    assert open(path, "rb").read() == data
+    assert os.listdir(tmp_path) == [os.path.basename(path)]  # the other report not written, no temp file
+    assert not batch_report.is_own_report(path, foreign)
+    with pytest.raises(InputError, match="not a summary report"):
+        batch_report.check_report_paths(jpath, hpath)

@@ -88,11 +88,16 @@ def test_twenty_photos_and_a_broken_row(provider_loaded, block, tmp_path):
     assert "20 succeeded" in html and "z: the field is empty" in html
     # again without OVERWRITE: every VRT exists, each row fails with that reason, nothing replaced
     before = {v: os.stat(v).st_mtime_ns for v in res["VRTS"]}
+    first = {p: open(p, "rb").read() for p in (res["REPORT_JSON"], res["REPORT_HTML"])}
     with pytest.raises(QgsProcessingException, match="No photo succeeded"):
         processing.run("rpcortho:batchrpc", _params(files, tmp_path))
     assert before == {v: os.stat(v).st_mtime_ns for v in res["VRTS"]}
     doc = json.load(open(res["REPORT_JSON"], encoding="utf-8"))
     assert doc["counts"]["failed"] == 21 and all("exists" in f["reason"] for f in doc["failures"][:-1])
+    # the first run's reports are kept as .bak (regression: they were replaced unasked)
+    for p, data in first.items():
+        assert open(p + ".bak", "rb").read() == data
+    assert json.load(open(res["REPORT_JSON"] + ".bak", encoding="utf-8"))["counts"]["succeeded"] == 20
 
 
 def test_cancel_lists_the_rows_not_run(provider_loaded, block, tmp_path):
@@ -134,3 +139,18 @@ def test_an_output_folder_under_a_file_is_a_clear_error(provider_loaded, block, 
     with pytest.raises(QgsProcessingException, match="OUTPUT_FOLDER .*the folder cannot be created"):
         processing.run("rpcortho:batchrpc", _params(files, tmp_path, OUTPUT_FOLDER=under))
     assert os.path.isfile(files["camera"])
+
+
+def test_a_foreign_file_of_the_report_name_is_never_replaced(provider_loaded, block, tmp_path):
+    """Regression: a file of REPORT_JSON's name that RPC Ortho did not write was replaced by the
+    summary report. Now the run is refused before anything is written, naming the file."""
+    import processing
+
+    _, files = block
+    theirs = tmp_path / "batch.json"
+    theirs.write_bytes(b'{"results": [1, 2, 3]}\n')
+    with pytest.raises(QgsProcessingException, match="not a summary report written by RPC Ortho") as err:
+        processing.run("rpcortho:batchrpc", _params(files, tmp_path))
+    assert str(theirs) in str(err.value)
+    assert theirs.read_bytes() == b'{"results": [1, 2, 3]}\n'
+    assert os.listdir(tmp_path) == ["batch.json"]  # no VRT, no HTML report, no temp file
