@@ -34,6 +34,11 @@ MAX_ERROR_THRESHOLD_PX = 0.5
 HEIGHT_RANGE_M = (-12_000.0, 10_000.0)
 """Heights a terrain can have (m): a constant height for a DEM's missing part outside it is a
 mistake (−1e9 m sends GDAL's RPC inverse into minutes of iterations)."""
+RESOLUTION_GSD_RATIO = (0.01, 1000.0)
+"""Resolutions a user can mean, as a fraction of the scan's GSD (both in the target CRS's unit):
+finer than GSD/100 is 10 000 orthophoto pixels per scan pixel, coarser than GSD × 1000 turns a
+10 000 px scan into 10 px.  A resolution in the wrong unit (degrees for metres or back: one
+degree ≈ 111 km) is ≈ 1e5 times off whatever the GSD, so both bounds catch it with a margin."""
 DEFAULT_WARP_MEMORY_MB = 128
 WARP_MEMORY_RANGE_MB = (16, 4096)
 OVERVIEW_MIN_SIZE_PX = 256

@@ -59,6 +59,7 @@ from .plan import (
     MAX_ERROR_THRESHOLD_PX,
     OVERVIEW_MIN_SIZE_PX,
     RESAMPLING_METHODS,
+    RESOLUTION_GSD_RATIO,
     WARP_MEMORY_RANGE_MB,
     OrthoPlan,
 )
@@ -353,6 +354,36 @@ def _halving_extent(bounds: tuple, resolution_m: float, notes: list) -> tuple:
     return (xmin, ymax - h * resolution_m, xmin + w * resolution_m, ymax)
 
 
+def _check_resolution(resolution: float, gsd: float, target_srs: osr.SpatialReference, lat: float) -> None:
+    """InputError when the resolution (target CRS units) is finer than GSD/100 or coarser than
+    GSD × 1000 (``RESOLUTION_GSD_RATIO``; ``gsd`` in the same unit, ``lat`` in degrees): most
+    likely it was given in degrees for a CRS in metres (too fine), or in metres for one in
+    degrees (too coarse)."""
+    ratio = resolution / gsd
+    if RESOLUTION_GSD_RATIO[0] <= ratio <= RESOLUTION_GSD_RATIO[1]:
+        return
+    if target_srs.IsGeographic():
+        unit = target_srs.GetAngularUnitsName() or "degree"
+        # a degree of longitude is shorter by cos(lat): the GSD is the root of the pixel's area
+        deg_m = 111_320.0 * math.sqrt(math.cos(math.radians(lat)))
+        gsd_m = gsd * deg_m * math.degrees(target_srs.GetAngularUnits())
+        wrong, likely = "metres", ratio > 1
+    else:
+        unit = target_srs.GetLinearUnitsName() or "metre"
+        gsd_m = gsd * (target_srs.GetLinearUnits() or 1.0)
+        wrong, likely = "degrees", ratio < 1
+    kind = "geographic" if target_srs.IsGeographic() else "projected"
+    mistake = f"did you give {wrong}? " if likely else ""
+    how = f"{1 / ratio:.3g} times finer" if ratio < 1 else f"{ratio:.3g} times coarser"
+    lo, hi = (r * gsd for r in RESOLUTION_GSD_RATIO)
+    raise InputError(
+        f"the resolution {resolution:g} {unit} is {how} than the scan's GSD ({gsd:.3g} {unit}, "
+        f"≈ {gsd_m:.3g} m on the ground): {mistake}the target CRS is {kind}, its "
+        f"resolution's unit is the {unit}. Give a resolution between {lo:.4g} and {hi:.4g} {unit} "
+        f"(e.g. {gsd:.3g}), or 0 for the GSD"
+    )
+
+
 def _extent(src_ds, dem_ds, target_srs, options, resolution_m, bounds, dem_missing_height_m, notes):
     """The DEM's coverage (InputError when it misses part of the footprint and no constant
     height is given), the GSD, the resolution and the bounds (checked, or the footprint's)."""
@@ -375,6 +406,8 @@ def _extent(src_ds, dem_ds, target_srs, options, resolution_m, bounds, dem_missi
         digits = 2 - int(math.floor(math.log10(gsd)))
         resolution_m = round(gsd, digits)
         notes.append(f"resolution: {resolution_m:g} (GSD estimate {gsd:.4f} m at the scene centre)")
+    else:
+        _check_resolution(resolution_m, gsd, target_srs, float(rpc_metadata(src_ds)["LAT_OFF"]))
     if bounds is None:
         xmin, ymin, xmax, ymax = footprint_bounds(src_ds, target_srs, options)
         _planning_tick(0.08, "footprint")

@@ -678,6 +678,46 @@ def test_unknown_crs_and_out_of_range_parameters(scene):
     assert issubclass(ortho.WarpCancelledError, OrientationError)
 
 
+def _number_after(msg: str, before: str) -> float:
+    return float(msg.split(before, 1)[1].split()[0].rstrip(",)"))
+
+
+def test_a_resolution_in_the_wrong_unit_is_refused_naming_the_mistake(scene):
+    """The scene's GSD is 1.0 m (test_gsd_estimate_matches_the_camera).  1e-6 (a pixel of
+    ≈ 0.1 m given in degrees) for EOV, in metres, is a millionth of it; 1.0 (a metre given
+    for EPSG:4326, in degrees) is ≈ 1e5 GSDs.  Both are refused in the planner, before any
+    footprint or warp, with the value, the unit, the GSD in metres and the likely mistake."""
+    with pytest.raises(InputError) as e:
+        _plan(scene, resolution_m=1e-6)
+    msg = str(e.value)
+    assert "the resolution 1e-06 metre is 1e+06 times finer than the scan's GSD" in msg
+    assert _number_after(msg, "≈ ") == pytest.approx(1.0, rel=0.01)  # metres on the ground
+    assert "did you give degrees?" in msg and "or 0 for the GSD" in msg
+    assert _number_after(msg, "between ") == pytest.approx(0.01, rel=0.01)
+    assert _number_after(msg, " and ") == pytest.approx(1000.0, rel=0.01)
+
+    with pytest.raises(InputError) as e:
+        _plan(scene, target_crs="EPSG:4326", resolution_m=1.0)
+    msg = str(e.value)
+    assert "the resolution 1 degree is" in msg and "times coarser than the scan's GSD" in msg
+    # the GSD in degrees: 1 m over a degree's length (lat 47.5°: 111.32 km × √cos φ of the area)
+    gsd_deg = _number_after(msg, "GSD (")
+    assert gsd_deg == pytest.approx(1.0 / (111_320.0 * math.sqrt(math.cos(math.radians(47.5)))), rel=0.02)
+    assert _number_after(msg, "≈ ") == pytest.approx(1.0, rel=0.02)
+    assert "did you give metres?" in msg and "geographic, its resolution's unit is the degree" in msg
+
+
+def test_resolutions_within_the_bounds_are_planned(scene):
+    """GSD/50 and GSD × 500 are odd but legitimate: planned (on a small extent)."""
+    x, y = scene["centre"]
+    fine = _plan(
+        scene, resolution_m=0.02, bounds=(x - 5, y - 5, x + 5, y + 5), error_threshold_px=0.05, verify=False
+    )
+    assert fine.size == (500, 500)
+    coarse = _plan(scene, resolution_m=500.0, error_threshold_px=0.05, verify=False)
+    assert coarse.resolution_m == 500.0 and max(coarse.size) <= 3
+
+
 def test_height_mode_recorded_by_rpc_io_is_used(scene, tmp_path):
     """A raster whose metadata says its RPCs are ellipsoidal (core/rpc/io.HeightMode) is
     orthorectified with the DEM taken as orthometric on the recorded geoid grid (made
