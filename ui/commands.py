@@ -25,13 +25,14 @@ class PlaceFiducialCommand(QUndoCommand):
         self.fid = fid
         old = session.fiducials.get(fid)
         self.old = list(old) if old is not None else None
+        self.old_enabled = fid not in session.fiducials_off  # restored by undo of a removal
         self.new = [float(pos[0]), float(pos[1])] if pos is not None else None
 
     def redo(self) -> None:
         self.session.set_fiducial(self.fid, self.new)
 
     def undo(self) -> None:
-        self.session.set_fiducial(self.fid, self.old)
+        self.session.set_fiducial(self.fid, self.old, enabled=self.old_enabled)
 
 
 class AddGcpCommand(QUndoCommand):

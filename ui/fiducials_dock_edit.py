@@ -143,6 +143,7 @@ class FiducialsMarksMixin:
 
         def mutate(s):
             s["fiducials"] = {mapping[k]: v for k, v in s["fiducials"].items()}
+            s["fiducials_off"] = sorted(mapping[k] for k in s.get("fiducials_off", []) if k in mapping)
 
         self._camera_edit(tr("Turn mark ids") if turn else tr("Mirror mark ids"), mutate)
         return True
@@ -274,6 +275,7 @@ class FiducialsMarksMixin:
                 s["camera"]["fiducials_mm"] = {(new if k == fid else k): v for k, v in cal.items()}
                 if fid in s["fiducials"]:
                     s["fiducials"][new] = s["fiducials"].pop(fid)
+                s["fiducials_off"] = [new if k == fid else k for k in s.get("fiducials_off", [])]
 
             self._camera_edit(tr("Rename mark"), rename)
             return

@@ -78,6 +78,9 @@ class OrientationSession(QObject):
         self.camera = default_camera()
         self.io_model = "affine"
         self.fiducials: dict[str, list[float]] = {}
+        # ids of measured marks the user switched off (FiducialMeasurement.enabled False): kept
+        # and saved, left out of the interior orientation
+        self.fiducials_off: set[str] = set()
         self.gcps: list[dict] = []
         # GCPs proposed by "Find more GCPs" (ui/gcp_proposals.py): reviewed by the user, never
         # part of the adjustment until accepted; autosaved in extensions["rpc_ortho_ui"]
@@ -123,6 +126,7 @@ class OrientationSession(QObject):
         ppath = self.project_path
         self.autosave_enabled = True
         self.fiducials, self.gcps = {}, []
+        self.fiducials_off = set()
         self.proposals = []
         self.settings, self.extensions = None, {}
         self.exterior = None
@@ -153,6 +157,7 @@ class OrientationSession(QObject):
                 "camera": self.camera,
                 "io_model": self.io_model,
                 "fiducials": self.fiducials,
+                "fiducials_off": sorted(self.fiducials_off),
                 "gcps": self.gcps,
                 "crs": self.crs,
                 "dem_layer": self.dem_layer,
@@ -166,6 +171,7 @@ class OrientationSession(QObject):
         self.camera = default_camera() | state.get("camera", {})
         self.io_model = state.get("io_model", "affine")
         self.fiducials = {str(k): [float(v[0]), float(v[1])] for k, v in state.get("fiducials", {}).items()}
+        self.fiducials_off = {str(k) for k in state.get("fiducials_off", []) if str(k) in self.fiducials}
         self.gcps = [_gcp_defaults(g) for g in state.get("gcps", [])]
         self.crs = state.get("crs", self.crs)
         self.dem_layer = state.get("dem_layer", "")
@@ -211,10 +217,11 @@ class OrientationSession(QObject):
         )
         fiducials, orphans = [], []
         for k, v in self.fiducials.items():
+            on = k not in self.fiducials_off
             if k in camera.fiducials_mm:
-                fiducials.append(cp.FiducialMeasurement(id=k, col=v[0], row=v[1]))
+                fiducials.append(cp.FiducialMeasurement(id=k, col=v[0], row=v[1], enabled=on))
             else:
-                orphans.append({"id": k, "col": v[0], "row": v[1]})
+                orphans.append({"id": k, "col": v[0], "row": v[1], "enabled": on})
         gcps, pending = [], []
         for i, g in enumerate(self.gcps):
             if all(g.get(k) is not None for k in ("col", "row", "x", "y")):
@@ -286,8 +293,11 @@ class OrientationSession(QObject):
         self.io_model = project.interior_model
         ui = (project.extensions or {}).get(UI_EXTENSION, {})
         self.fiducials = {f.id: [float(f.col), float(f.row)] for f in project.fiducials}
+        self.fiducials_off = {f.id for f in project.fiducials if not f.enabled}
         for f in ui.get("orphan_fiducials", []):
             self.fiducials[str(f["id"])] = [float(f["col"]), float(f["row"])]
+            if not f.get("enabled", True):  # older files: no flag, enabled
+                self.fiducials_off.add(str(f["id"]))
         self.gcps = [
             _gcp_defaults(
                 {
@@ -353,11 +363,18 @@ class OrientationSession(QObject):
         self.camera = default_camera() | dict(camera)
         self.touch()
 
-    def set_fiducial(self, fid: str, pos) -> None:
+    def set_fiducial(self, fid: str, pos, enabled: bool | None = None) -> None:
+        """Place or move mark `fid` at `pos` (col, row px), or remove it (None: its flag goes too).
+        `enabled` None keeps the mark's flag (a new mark is enabled)."""
         if pos is None:
             self.fiducials.pop(fid, None)
+            self.fiducials_off.discard(fid)
         else:
             self.fiducials[fid] = [float(pos[0]), float(pos[1])]
+            if enabled is True:
+                self.fiducials_off.discard(fid)
+            elif enabled is False:
+                self.fiducials_off.add(fid)
         self.touch()
 
     def gcp_index(self, gid: str) -> int:
@@ -425,7 +442,10 @@ class OrientationSession(QObject):
 
     # --- live solution ---------------------------------------------------------
     def fiducial_arrays(self):
-        ids = [k for k in self.camera.get("fiducials_mm", {}) if k in self.fiducials]
+        """Ids, pixel (col, row) and calibrated (ξ, η mm) of the enabled measured marks the camera
+        lists: what the interior orientation is fitted to (as core.project.orientation does)."""
+        used = set(self.fiducials) - self.fiducials_off
+        ids = [k for k in self.camera.get("fiducials_mm", {}) if k in used]
         pixel = [self.fiducials[k] for k in ids]
         image = [self.camera["fiducials_mm"][k] for k in ids]
         return ids, pixel, image
