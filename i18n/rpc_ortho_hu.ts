@@ -1656,12 +1656,12 @@
         <translation>Konzisztens: a z és a terepmagasságok a DEM magassági dátumában vannak (pl. normálmagasság), ezt hordozzák az RPC-magasságok. Ellipszoidi: ellipszoidi magasságok; az Ortorektifikálás ekkor ellipszoidi DEM-magasságokat ad a GDAL-nak.</translation>
     </message>
     <message>
-        <source>Default: &lt;table name&gt;_batch_report.html beside the table.</source>
-        <translation>Alapértelmezés: &lt;táblázat neve&gt;_batch_report.html a táblázat mellett.</translation>
+        <source>Default: &lt;table name&gt;_batch_report.html beside the table. A report of an earlier run is kept as .bak; a file of this name that RPC Ortho did not write is never replaced.</source>
+        <translation>Alapértelmezés: &lt;táblázat neve&gt;_batch_report.html a táblázat mellett. Egy korábbi futás jelentése .bak néven megmarad; az ilyen nevű fájlt, amelyet nem az RPC Ortho írt, soha nem írja felül.</translation>
     </message>
     <message>
-        <source>Default: &lt;table name&gt;_batch_report.json beside the table.</source>
-        <translation>Alapértelmezés: &lt;táblázat neve&gt;_batch_report.json a táblázat mellett.</translation>
+        <source>Default: &lt;table name&gt;_batch_report.json beside the table. A report of an earlier run is kept as .bak; a file of this name that RPC Ortho did not write is never replaced.</source>
+        <translation>Alapértelmezés: &lt;táblázat neve&gt;_batch_report.json a táblázat mellett. Egy korábbi futás jelentése .bak néven megmarad; az ilyen nevű fájlt, amelyet nem az RPC Ortho írt, soha nem írja felül.</translation>
     </message>
     <message>
         <source>Ellipsoidal</source>

@@ -235,13 +235,19 @@ class BatchRpcAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
             QgsProcessingParameterFileDestination(
                 self.REPORT_HTML, tr("Summary report (HTML)"), fileFilter="HTML (*.html)", optional=True
             ),
-            tr("Default: <table name>_batch_report.html beside the table."),
+            tr(
+                "Default: <table name>_batch_report.html beside the table. A report of an earlier run "
+                "is kept as .bak; a file of this name that RPC Ortho did not write is never replaced."
+            ),
         )
         add(
             QgsProcessingParameterFileDestination(
                 self.REPORT_JSON, tr("Summary report (JSON)"), fileFilter="JSON (*.json)", optional=True
             ),
-            tr("Default: <table name>_batch_report.json beside the table."),
+            tr(
+                "Default: <table name>_batch_report.json beside the table. A report of an earlier run "
+                "is kept as .bak; a file of this name that RPC Ortho did not write is never replaced."
+            ),
         )
         self.addOutput(QgsProcessingOutputNumber("SUCCEEDED", tr("Photos written")))
         self.addOutput(QgsProcessingOutputNumber("FAILED", tr("Photos failed")))
