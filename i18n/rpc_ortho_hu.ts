@@ -1910,8 +1910,12 @@
         <translation>DEM hiányzó magasságokhoz</translation>
     </message>
     <message>
-        <source>Default: &lt;name&gt;_refined.vrt beside the image.</source>
-        <translation>Alapértelmezés: &lt;név&gt;_refined.vrt a kép mellett.</translation>
+        <source>A .vrt file (another extension is refused before the run). Default: &lt;name&gt;_refined.vrt beside the image.</source>
+        <translation>Egy .vrt fájl (más kiterjesztést a futás előtt elutasít). Alapértelmezés: &lt;név&gt;_refined.vrt a kép mellett.</translation>
+    </message>
+    <message>
+        <source>The refined RPC raster is a VRT (a small XML file referring to the image): name the output {vrt} instead of {output}.</source>
+        <translation>A finomított RPC-raszter VRT (a képre hivatkozó kis XML-fájl): a kimenetet {vrt} néven adja meg {output} helyett.</translation>
     </message>
     <message>
         <source>Default: beside the refined VRT.</source>
@@ -2304,8 +2308,16 @@
         <translation>Azonos nevű VRT/kísérőfájl felülírása; kikapcsolva a meglévő fájl hiba. Bemenetet (a képet és a hozzá olvasott fájlokat, DEM-et, a projektet) vagy írásvédett fájlt sosem ír felül.</translation>
     </message>
     <message>
-        <source>The VRT (or GeoTIFF) carrying the RPCs; empty or a temporary output means the scan's base name beside the project file (beside the raw scan without a project). The extension follows the format (.vrt, .tif); the path written is returned. For RPB/_RPC.TXT the sidecar goes beside the raw scan and this output is the scan itself.</source>
-        <translation>Az RPC-ket hordozó VRT (vagy GeoTIFF); üres vagy ideiglenes kimenet esetén a kép alapneve a projektfájl mellett (projekt nélkül a nyers kép mellett). A kiterjesztés a formátumot követi (.vrt, .tif); a megírt utat adja vissza. RPB/_RPC.TXT esetén a kísérőfájl a nyers kép mellé kerül, és ez a kimenet maga a kép.</translation>
+        <source>The VRT (or GeoTIFF) carrying the RPCs; empty or a temporary output means the scan's base name beside the project file (beside the raw scan without a project). For the VRT format the name ends in .vrt (another extension is refused before the run); for GeoTIFF it becomes .tif (the log says so); the path written is returned. For RPB/_RPC.TXT the sidecar goes beside the raw scan and this output is the scan itself.</source>
+        <translation>Az RPC-ket hordozó VRT (vagy GeoTIFF); üres vagy ideiglenes kimenet esetén a kép alapneve a projektfájl mellett (projekt nélkül a nyers kép mellett). VRT formátumnál a név .vrt-re végződik (más kiterjesztést a futás előtt elutasít); GeoTIFF esetén .tif lesz belőle (a napló jelzi); a megírt utat adja vissza. RPB/_RPC.TXT esetén a kísérőfájl a nyers kép mellé kerül, és ez a kimenet maga a kép.</translation>
+    </message>
+    <message>
+        <source>The format is VRT, so the output is a VRT: name it {vrt} instead of {output}, or choose the format "GeoTIFF copy with RPC tags" for a GeoTIFF.</source>
+        <translation>A formátum VRT, így a kimenet VRT: nevezze {vrt} néven {output} helyett, vagy GeoTIFF-hez válassza a „GeoTIFF-másolat RPC-címkékkel” formátumot.</translation>
+    </message>
+    <message>
+        <source>The format is GeoTIFF: the output is written as {written}, not {named}.</source>
+        <translation>A formátum GeoTIFF: a kimenet {written} néven készül, nem {named} néven.</translation>
     </message>
     <message>
         <source>Accuracy report for people: the table, residual vectors, EO table. Default: beside the output.</source>

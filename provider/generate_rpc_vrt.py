@@ -35,7 +35,7 @@ from ..core import OrientationError
 from .gcp_heights import heights_from_dem
 from .geometry_params import apply_geometry_choices, geometry_parameters
 from .rasters import MainThreadRasters
-from .rpc_destination import RpcRasterDestination, default_destination, load_written
+from .rpc_destination import RpcRasterDestination, default_destination, load_written, other_extension
 
 METHODS = ("terrain", "closed", "gcp")
 MAX_REGULARIZED_FIT_PX = 1.0
@@ -124,8 +124,12 @@ class GenerateRpcVrtAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
         """The dialog's (and processing.run's) check before a run: the DEM is optional except
         when the files route's GCPs lack heights (a Georeferencer .points file, or CSV rows with
         an empty z) — then it is named before anything runs. With a project, or GCPs with
-        heights, no DEM is asked for."""
+        heights, no DEM is asked for. An OUTPUT named x.tif for the VRT format is refused,
+        naming x.vrt (the file the user named would never appear)."""
         ok, message = super().checkParameterValues(parameters, context)
+        wrong = self._wrong_extension(parameters, context) if ok else None
+        if wrong:
+            return False, wrong
         if not ok or self.parameterAsFile(parameters, self.PROJECT, context):
             return ok, message
         gcp_path = self.parameterAsFile(parameters, self.GCPS, context)
@@ -145,6 +149,24 @@ class GenerateRpcVrtAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
         if any(g.z is None for g in gcps):
             return False, tr("The GCP file has no heights (a .points file): give a DEM to take them from.")
         return ok, message
+
+    def _wrong_extension(self, parameters, context) -> str | None:
+        """The message refusing an OUTPUT for the VRT format that ends in another extension.
+
+        Only for the VRT format: a GeoTIFF output named .vrt is written as .tif and said so in
+        the log (a model's generated destination ends in .vrt, the parameter's default)."""
+        if FORMATS[self.parameterAsEnum(parameters, self.FORMAT, context)] != "vrt":
+            return None
+        if default_destination(parameters.get(self.OUTPUT))[0]:
+            return None
+        output = self.parameterAsOutputLayer(parameters, self.OUTPUT, context)
+        vrt = other_extension(output, (".vrt",))
+        if vrt is None:
+            return None
+        return tr(
+            "The format is VRT, so the output is a VRT: name it {vrt} instead of {output}, or choose "
+            'the format "GeoTIFF copy with RPC tags" for a GeoTIFF.'
+        ).format(vrt=vrt, output=output)
 
     def initAlgorithm(self, config=None):
         def add(param, help_text, advanced=False):
@@ -293,8 +315,9 @@ class GenerateRpcVrtAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
             RpcRasterDestination(self.OUTPUT, tr("Raster with RPCs"), optional=True, createByDefault=True),
             tr(
                 "The VRT (or GeoTIFF) carrying the RPCs; empty or a temporary output means the scan's "
-                "base name beside the project file (beside the raw scan without a project). The "
-                "extension follows the format (.vrt, .tif); the path written is returned. For "
+                "base name beside the project file (beside the raw scan without a project). For the "
+                "VRT format the name ends in .vrt (another extension is refused before the run); for "
+                "GeoTIFF it becomes .tif (the log says so); the path written is returned. For "
                 "RPB/_RPC.TXT the sidecar goes beside the raw scan and this output is the scan itself."
             ),
         )
@@ -589,10 +612,19 @@ class GenerateRpcVrtAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
             apply_geometry_choices(self, parameters, context, project.settings)
             scan_path = project.image.path
             _check_scan_size(project, scan_path)
+            wrong = self._wrong_extension(parameters, context)
+            if wrong:  # a caller that skipped checkParameterValues: still nothing written
+                raise QgsProcessingException(wrong)
             if output and fmt == "vrt" and not output.lower().endswith(".vrt"):
-                output = os.path.splitext(output)[0] + ".vrt"
+                output = output + ".vrt"  # no extension: the default one, as QGIS adds it
             if output and fmt == "gtiff" and not output.lower().endswith((".tif", ".tiff")):
-                output = os.path.splitext(output)[0] + ".tif"
+                named, output = output, os.path.splitext(output)[0] + ".tif"
+                if os.path.splitext(named)[1]:  # no extension: the default one, no surprise
+                    steps.pushWarning(
+                        tr("The format is GeoTIFF: the output is written as {written}, not {named}.").format(
+                            written=output, named=named
+                        )
+                    )
             if output and not os.path.isdir(os.path.dirname(os.path.abspath(output))):
                 raise QgsProcessingException(
                     tr("The output folder does not exist: ") + os.path.dirname(os.path.abspath(output))

@@ -34,7 +34,7 @@ from qgis.PyQt.QtCore import QCoreApplication
 from ..core import OrientationError
 from .gcp_heights import heights_from_dem
 from .rasters import MainThreadRasters
-from .rpc_destination import RpcRasterDestination, default_destination, load_written
+from .rpc_destination import VrtDestination, default_destination, load_written, other_extension
 
 MODELS = ("shift", "shift_drift", "affine")
 HEIGHTS = ("orthometric", "ellipsoidal")
@@ -254,8 +254,11 @@ class RefineRpcAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
             tr("Replace <name>_refined.vrt if it exists (never the input)."),
         )
         add(
-            RpcRasterDestination(self.OUTPUT, tr("Refined RPC raster (VRT)"), optional=True),
-            tr("Default: <name>_refined.vrt beside the image."),
+            VrtDestination(self.OUTPUT, tr("Refined RPC raster (VRT)"), optional=True),
+            tr(
+                "A .vrt file (another extension is refused before the run). "
+                "Default: <name>_refined.vrt beside the image."
+            ),
         )
         add(
             QgsProcessingParameterFileDestination(
@@ -286,6 +289,26 @@ class RefineRpcAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
         ):  # fmt: skip
             self.addOutput(QgsProcessingOutputNumber(key, label))
         self.addOutput(QgsProcessingOutputString("BLUNDERS", tr("Suspected blunders")))
+
+    def checkParameterValues(self, parameters, context):  # noqa: N802 (QGIS API name)
+        """The dialog's (and processing.run's, qgis_process's) check before a run: an OUTPUT
+        named with another extension than .vrt (x.tif) is refused, naming the .vrt path, so
+        that the file the user named is not silently another one."""
+        ok, message = super().checkParameterValues(parameters, context)
+        wrong = self._wrong_extension(parameters, context) if ok else None
+        return (False, wrong) if wrong else (ok, message)
+
+    def _wrong_extension(self, parameters, context) -> str | None:
+        if default_destination(parameters.get(self.OUTPUT))[0]:
+            return None
+        output = self.parameterAsOutputLayer(parameters, self.OUTPUT, context)
+        vrt = other_extension(output, (".vrt",))
+        if vrt is None:
+            return None
+        return tr(
+            "The refined RPC raster is a VRT (a small XML file referring to the image): name the "
+            "output {vrt} instead of {output}."
+        ).format(vrt=vrt, output=output)
 
     # ------------------------------------------------------------------ GCPs
     def prepareAlgorithm(self, parameters, context, feedback) -> bool:
@@ -350,8 +373,11 @@ class RefineRpcAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
         }
         beside, load_into = default_destination(parameters.get(self.OUTPUT))
         output = None if beside else self.parameterAsOutputLayer(parameters, self.OUTPUT, context)
+        wrong = self._wrong_extension(parameters, context)
+        if wrong:  # a caller that skipped checkParameterValues: still nothing written
+            raise QgsProcessingException(wrong)
         if output and not output.lower().endswith(".vrt"):
-            output = os.path.splitext(output)[0] + ".vrt"
+            output = output + ".vrt"  # no extension: the default one, as QGIS adds it
         try:
             gcps, default_crs, gcp_inputs = self._gcps(parameters, context)
             unknown = sorted(checks - {str(g.id) for g in gcps} - {""})

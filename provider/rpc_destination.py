@@ -1,8 +1,9 @@
 """The RPC raster output of Generate RPC VRT and Refine RPC with GCPs (not an algorithm).
 
-`RpcRasterDestination` is the parameter (a generated name ends in .vrt), `default_destination`
-reads what the OUTPUT value asks for, `load_written` makes the layer QGIS loads on completion
-the file actually written.
+`RpcRasterDestination` is the parameter (a generated name ends in .vrt; `VrtDestination`: VRT
+only), `default_destination` reads what the OUTPUT value asks for, `other_extension` the path
+to name instead of one whose extension the output cannot have, `load_written` makes the layer
+QGIS loads on completion the file actually written.
 """
 
 from __future__ import annotations
@@ -22,7 +23,7 @@ class RpcRasterDestination(QgsProcessingParameterRasterDestination):
     .vrt (the default format) instead of the provider's .tif; .tif is accepted for GeoTIFF."""
 
     def clone(self):
-        copy = RpcRasterDestination(
+        copy = type(self)(
             self.name(),
             self.description(),
             self.defaultValue(),
@@ -41,6 +42,29 @@ class RpcRasterDestination(QgsProcessingParameterRasterDestination):
 
     def supportedOutputRasterLayerExtensions(self):
         return ["vrt", "tif", "tiff"]
+
+
+class VrtDestination(RpcRasterDestination):
+    """The raster destination of Refine RPC with GCPs: a VRT, nothing else (the file dialog
+    offers only .vrt)."""
+
+    def createFileFilter(self):
+        return "VRT (*.vrt *.VRT)"
+
+    def supportedOutputRasterLayerExtensions(self):
+        return ["vrt"]
+
+
+def other_extension(path: str | None, extensions: tuple[str, ...]) -> str | None:
+    """``path`` with ``extensions[0]`` (".vrt") when it ends in an extension not among
+    ``extensions`` (compared in lower case), else None (fine; also for no path, or a path
+    without an extension: the writer adds the default one, as QGIS does)."""
+    if not path:
+        return None
+    stem, ext = os.path.splitext(path)
+    if not ext or ext.lower() in extensions:
+        return None
+    return stem + extensions[0]
 
 
 def default_destination(value) -> tuple[bool, object]:

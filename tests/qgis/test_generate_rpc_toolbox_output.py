@@ -85,6 +85,52 @@ def test_an_explicit_vrt_destination_with_geotiff_format(
     assert res["OUTPUT"] in _loaded_sources()
 
 
+def test_a_vrt_format_output_named_tif_is_refused_before_the_run(provider_loaded, project_copy, tmp_path):
+    """Regression: FORMAT=VRT with OUTPUT=x.tif wrote x.vrt silently (the file named never
+    appeared).  checkParameterValues (the dialog, processing.run, qgis_process) now refuses it,
+    naming x.vrt and the GeoTIFF format; nothing is written.  x.vrt is written as asked."""
+    import processing
+    from qgis.core import QgsApplication, QgsProcessingContext, QgsProcessingException
+
+    tif, vrt = str(tmp_path / "mine.tif"), str(tmp_path / "mine.vrt")
+    before = sorted(os.listdir(tmp_path))
+    params = {"PROJECT": project_copy["project"], "FORMAT": 0}
+    alg = QgsApplication.processingRegistry().algorithmById("rpcortho:generaterpcvrt")
+    ok, msg = alg.checkParameterValues({**params, "OUTPUT": tif}, QgsProcessingContext())
+    assert not ok and f"name it {vrt} instead of {tif}" in msg and "GeoTIFF copy with RPC tags" in msg
+    with pytest.raises(QgsProcessingException, match="the output is a VRT"):
+        processing.run("rpcortho:generaterpcvrt", {**params, "OUTPUT": tif})
+    assert sorted(os.listdir(tmp_path)) == before  # nothing written
+    # the same name with the GeoTIFF format is what it says
+    assert alg.checkParameterValues({**params, "FORMAT": 3, "OUTPUT": tif}, QgsProcessingContext())[0]
+    res = processing.run("rpcortho:generaterpcvrt", {**params, "OUTPUT": vrt})
+    assert res["OUTPUT"] == vrt and gdal.Open(vrt).GetMetadata("RPC")["LINE_OFF"]
+
+
+def test_a_geotiff_named_vrt_is_said_in_the_log(provider_loaded, project_copy, tmp_path):
+    """FORMAT=GeoTIFF with a .vrt name (a model's generated destination): written as .tif, the
+    log says so and OUTPUT returns it."""
+    import processing
+    from qgis.core import QgsProcessingFeedback
+
+    class Log(QgsProcessingFeedback):
+        warnings: list = []
+
+        def pushWarning(self, text):  # noqa: N802 (QGIS API name)
+            self.warnings.append(text)
+
+    log = Log()
+    vrt = str(tmp_path / "chosen.vrt")
+    res = processing.run(
+        "rpcortho:generaterpcvrt",
+        {"PROJECT": project_copy["project"], "FORMAT": 3, "OUTPUT": vrt},
+        feedback=log,
+    )
+    tif = str(tmp_path / "chosen.tif")
+    assert res["OUTPUT"] == tif and os.path.exists(tif) and not os.path.exists(vrt)
+    assert f"The format is GeoTIFF: the output is written as {tif}, not {vrt}." in log.warnings
+
+
 def test_temporary_output_string_through_processing_run(provider_loaded, project_copy):
     import processing
 

@@ -260,3 +260,28 @@ def test_in_a_model_refine_then_orthorectify(provider_loaded, scene):
     o = gdal.Open(target)  # the intermediate refined VRT went to Processing's temporary folder
     assert o.GetRasterBand(1).ReadAsArray().max() > 0
     o = None
+
+
+def test_an_output_named_tif_is_refused_before_the_run(provider_loaded, scene):
+    """Regression: OUTPUT=x.tif wrote x.vrt (and x_report.*) silently, the file named never
+    appeared.  Now checkParameterValues (the dialog, processing.run, qgis_process) refuses it
+    naming x.vrt, nothing is written; x.vrt is written as asked; the file dialog offers VRT only."""
+    from qgis.core import QgsApplication, QgsProcessingContext, QgsProcessingException
+
+    tif = os.path.join(scene["folder"], "mine.tif")
+    vrt = os.path.join(scene["folder"], "mine.vrt")
+    params = {"INPUT": scene["raster"], "GCPS": scene["csv"], "GCP_CRS": UTM, "HEIGHTS": 1, "MODEL": 0}
+    alg = QgsApplication.processingRegistry().algorithmById("rpcortho:refinerpc")
+    ok, msg = alg.checkParameterValues({**params, "OUTPUT": tif}, QgsProcessingContext())
+    assert not ok and f"name the output {vrt} instead of {tif}" in msg and "is a VRT" in msg
+    assert alg.checkParameterValues({**params, "OUTPUT": vrt}, QgsProcessingContext())[0]
+    with pytest.raises(QgsProcessingException, match="is a VRT"):
+        _run({**params, "OUTPUT": tif})
+    assert sorted(os.listdir(scene["folder"])) == ["gcps.csv", "scene.tif"]  # nothing written
+    res = _run({**params, "OUTPUT": vrt})
+    assert res["OUTPUT"] == vrt and gdal.Open(vrt).GetMetadata("RPC")["LINE_OFF"]
+    param = alg.parameterDefinition("OUTPUT")
+    assert (
+        param.createFileFilter() == "VRT (*.vrt *.VRT)"
+        and param.clone().createFileFilter() == "VRT (*.vrt *.VRT)"
+    )
