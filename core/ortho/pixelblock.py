@@ -26,6 +26,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .demedge import dem_heights_gdal
+
 _SMOOTH = ("col", "row")
 _KINKED = ("u", "v", "h", "dcol", "drow")
 _VALID_ABOVE = -1e6
@@ -200,8 +202,9 @@ def _tiles(coef: np.ndarray, t: np.ndarray, tr: np.ndarray, ref=0.0) -> np.ndarr
 
 def _kinked_correction(pm, co: dict, out: list, t: np.ndarray, tr: np.ndarray, refs: tuple):
     """Add ∂F/∂h·(h − ĥ) to ``out`` (col, row in cell layout) in the block's kinked cells, h
-    GDAL's bilinear DEM at every pixel's DEM position; the validity (cell layout) when a node of
-    such a cell is off the DEM, else None.  DEM positions are taken relative to the cells'
+    GDAL's DEM height at every pixel's DEM position (its edge rules in the DEM's outer band:
+    core/ortho/demedge.py); the validity (cell layout) when a pixel of such a cell has no
+    height, else None.  DEM positions are taken relative to the cells'
     smallest whole DEM column and row, heights relative to the DEM window's mean: float32
     throughout."""
     jj, ii = np.nonzero(co["kinked"])
@@ -213,14 +216,23 @@ def _kinked_correction(pm, co: dict, out: list, t: np.ndarray, tr: np.ndarray, r
     u = _tiles(cu, t, tr, uref)
     v = _tiles(cv, t, tr, vref)
     rows_d, cols_d = pm.dem.shape
-    ok = None
+    ok = edge = None
     if co["off_dem"][jj, ii].any():
-        valid = (u >= -ur) & (v >= -vr) & (u < cols_d - 1 - ur) & (v < rows_d - 1 - vr)
-        if not valid.all():
-            u[~valid] = np.broadcast_to(-ur, u.shape)[~valid]
-            v[~valid] = np.broadcast_to(-vr, v.shape)[~valid]
-            ok = np.ones(out[0].shape, dtype=bool)
-            ok[jj, :, ii, :] = valid
+        inside = (u >= -ur) & (v >= -vr) & (u < cols_d - 1 - ur) & (v < rows_d - 1 - vr)
+        if not inside.all():
+            # outside the window's cell centres: GDAL's edge rules (demedge.py), in float64
+            # window coordinates (corner convention); the bilinear below on a safe cell
+            edge = ~inside
+            ue = u[edge].astype(np.float64) + np.broadcast_to(ur, u.shape)[edge] + 0.5
+            ve = v[edge].astype(np.float64) + np.broadcast_to(vr, v.shape)[edge] + 0.5
+            h_edge, _ = dem_heights_gdal(pm.dem, ue, ve, getattr(pm, "dem_edges", None))
+            u[edge] = np.broadcast_to(-ur, u.shape)[edge]
+            v[edge] = np.broadcast_to(-vr, v.shape)[edge]
+            valid = inside.copy()
+            valid[edge] = np.isfinite(h_edge)
+            if not valid.all():
+                ok = np.ones(out[0].shape, dtype=bool)
+                ok[jj, :, ii, :] = valid
     if min(float(u.min()), float(v.min())) < 0:  # truncation is the floor only for positive values
         iu = np.floor(u).astype(np.intp)
         iv = np.floor(v).astype(np.intp)
@@ -240,6 +252,8 @@ def _kinked_correction(pm, co: dict, out: list, t: np.ndarray, tr: np.ndarray, r
     b *= u
     a += b
     a += d  # h − z_ref = a + b·fu + fv·(c + d·fu): GDAL's bilinear DEM at the pixel
+    if edge is not None:
+        a[edge] = np.where(np.isfinite(h_edge), h_edge - z_ref, 0.0)
     a -= _tiles(co["h"][:, jj, ii], t, tr, z_ref)  # h − ĥ
     for k, name in enumerate(("dcol", "drow")):
         corr = _tiles(co[name][:, jj, ii], t, tr)

@@ -50,6 +50,7 @@ import numpy as np
 from osgeo import gdal
 
 from . import nodes
+from .demedge import dem_heights_gdal
 from .inputs import _transform, open_raster
 from .pixelblock import block_positions, dem_cells, split_at_block_rows
 from .plan import MAX_DEVIATION_PX, OrthoPlan
@@ -104,6 +105,9 @@ class PixelMap:
     heights: int = PIXEL_MAP_HEIGHTS
     kinked: np.ndarray | None = None  # (ny − 1, nx − 1) bool: a DEM kink (or no DEM) in the cell
     off_dem: np.ndarray | None = None  # (ny − 1, nx − 1) bool: a node of the cell is off the DEM
+    # (or in its outer band)
+    dem_edges: tuple | None = None  # the DEM raster's (left, top, right, bottom) in window
+    # coordinates (None: the window is the whole raster)
     checks: dict = field(default_factory=dict)  # what was measured when built
 
     @property
@@ -244,7 +248,8 @@ def build_pixel_map(
     uv[~np.isfinite(uv).all(axis=1)] = _OUTSIDE
     fields = {"u": uv[:, 0].reshape(ny, nx), "v": uv[:, 1].reshape(ny, nx)}
     pm = PixelMap(int(step_px), nx, ny, fields, z, (src_ds.RasterXSize, src_ds.RasterYSize), heights)
-    node_h = _node_heights(pm)
+    pm.dem_edges = (-c0, -r0, dem_ds.RasterXSize - c0, dem_ds.RasterYSize - r0)
+    node_h, node_inside = _node_heights(pm)
     centre, scale, tk = _chebyshev_heights(float(z.min()), float(z.max()), heights)
     why = nodes.own_evaluation_unavailable(plan, dem_ds)
     rpc = None if why else nodes.rpc_model(src_ds)
@@ -262,6 +267,8 @@ def build_pixel_map(
         proj_info.update(check)
     if why:
         values = nodes.gdal_nodes(plan, src_ds, pts, node_h, (ny, nx), centre, scale, tk)
+    else:
+        node_h = _virtual_heights(pm, rpc, geo, node_h, values)
     ok = np.isfinite(values[:, :2]).all(axis=1)
     values[~ok, :2] = _OUTSIDE
     fields.update(
@@ -271,8 +278,8 @@ def build_pixel_map(
         drow=values[:, 3].reshape(ny, nx),
         h=np.where(np.isfinite(node_h), node_h, centre).reshape(ny, nx),
     )
-    pm.kinked = _kinked_cells(pm, node_h, ok)
-    off = ~np.isfinite(node_h).reshape(ny, nx)
+    pm.kinked = _kinked_cells(pm, node_inside, ok)
+    off = ~node_inside.reshape(ny, nx)
     pm.off_dem = off[:-1, :-1] | off[:-1, 1:] | off[1:, :-1] | off[1:, 1:]
     _planning_tick(0.75, "the per-pixel map")
     pm.checks = {
@@ -285,14 +292,38 @@ def build_pixel_map(
     return pm
 
 
-def _kinked_cells(pm: PixelMap, node_h: np.ndarray, exact_ok: np.ndarray) -> np.ndarray:
+def _virtual_heights(
+    pm: PixelMap, rpc, geo: np.ndarray, node_h: np.ndarray, values: np.ndarray
+) -> np.ndarray:
+    """At the nodes where GDAL has no DEM height (off the DEM, its edge rules included) but PROJ
+    placed the node: a height for interpolation only, the DEM cell nearest to the node (its
+    index clamped to the window), and F there (RPC Ortho's evaluation) in ``values``.  F is
+    smooth in x, y and h whatever the DEM, so a lattice cell across the DEM's edge interpolates F
+    from these and corrects every pixel with a DEM height to it (∂F/∂h·(h − ĥ), ĥ close to h:
+    the nearest cell's height); the pixels without one stay invalid (their own DEM rule).
+    Returns the node heights with those filled in."""
+    off = ~np.isfinite(node_h) & np.isfinite(geo[:, :4]).all(axis=1)
+    if not off.any():
+        return node_h
+    rows_d, cols_d = pm.dem.shape
+    iu = np.clip(np.floor(pm.fields["u"].ravel()[off]), 0, cols_d - 1)  # window coordinates
+    iv = np.clip(np.floor(pm.fields["v"].ravel()[off]), 0, rows_d - 1)
+    hv = pm.dem[iv.astype(np.int64), iu.astype(np.int64)]
+    values[off] = nodes.rpc_pixel(rpc, geo[off, 0], geo[off, 1], hv)
+    filled = node_h.copy()
+    filled[off] = hv
+    return filled
+
+
+def _kinked_cells(pm: PixelMap, node_inside: np.ndarray, exact_ok: np.ndarray) -> np.ndarray:
     """Lattice cells whose four nodes do not all lie in one DEM cell (between the same DEM
-    cell-centre lines), or where a node is off the DEM or its exact transform fails.  The
+    cell-centre lines), or where a node is outside the window's cell centres (off the DEM or
+    in its outer band, where GDAL's edge rules apply) or its exact transform fails.  The
     others lie wholly in one DEM cell (the cell's image in the DEM is a parallelogram, the
     DEM cell convex), where GDAL's bilinear DEM — and so the map — is smooth."""
     iu = np.floor(pm.fields["u"] - 0.5)
     iv = np.floor(pm.fields["v"] - 0.5)
-    bad = ~(np.isfinite(node_h) & exact_ok).reshape(pm.ny, pm.nx)
+    bad = ~(node_inside & exact_ok).reshape(pm.ny, pm.nx)
     kinked = np.zeros((pm.ny - 1, pm.nx - 1), dtype=bool)
     for q in (iu, iv, bad):
         kinked |= q[:-1, :-1] != q[:-1, 1:]
@@ -301,25 +332,12 @@ def _kinked_cells(pm: PixelMap, node_h: np.ndarray, exact_ok: np.ndarray) -> np.
     return kinked | bad[:-1, :-1]
 
 
-def _node_heights(pm: PixelMap) -> np.ndarray:
-    """GDAL's bilinear DEM height at every node (NaN off the DEM), as :meth:`PixelMap.coords`
-    evaluates it at every pixel (the four samples by flat index: the same values, 1.5× faster than
-    2-D indexing at 1.2 M nodes)."""
-    u = pm.fields["u"].ravel() - 0.5
-    v = pm.fields["v"].ravel() - 0.5
-    rows_d, cols_d = pm.dem.shape
-    ok = (u >= 0) & (v >= 0) & (u < cols_d - 1) & (v < rows_d - 1)
-    iu = np.where(ok, np.floor(u), 0).astype(np.int64)
-    iv = np.where(ok, np.floor(v), 0).astype(np.int64)
-    fu, fv = u - iu, v - iv
-    idx = iv * cols_d + iu
-    z = pm.dem.ravel()
-    z00, z01 = z.take(idx), z.take(idx + 1)
-    idx += cols_d
-    z10, z11 = z.take(idx), z.take(idx + 1)
-    top = z00 + fu * (z01 - z00)
-    bottom = z10 + fu * (z11 - z10)
-    return np.where(ok, top + fv * (bottom - top), np.nan)
+def _node_heights(pm: PixelMap) -> tuple[np.ndarray, np.ndarray]:
+    """GDAL's DEM height at every node (NaN where GDAL has none), its edge rules included
+    (core/ortho/demedge.py), and where the node lies between the window's cell centres (where
+    :meth:`PixelMap.coords` may interpolate; elsewhere every pixel of the node's cells gets
+    GDAL's rule)."""
+    return dem_heights_gdal(pm.dem, pm.fields["u"].ravel(), pm.fields["v"].ravel(), pm.dem_edges)
 
 
 def _cell_centre_check(plan: OrthoPlan, src_ds: gdal.Dataset, pm: PixelMap) -> dict:
@@ -357,7 +375,7 @@ def _inside(exact: np.ndarray, ok: np.ndarray, size: tuple[int, int]) -> np.ndar
 def pixel_map_deviation(plan: OrthoPlan, rows_data) -> dict:
     """Ours against GDAL's exact transformer at every pixel centre of the sample rows
     (:func:`_exact_rows`): the statistics of :func:`_deviation_stats` plus ``mismatches``,
-    pixels inside the source for one and not transformed by the other (must be 0)."""
+    pixels inside the source for one and not transformed by the other, either way (must be 0)."""
     pm = plan.pixel_map
     w, h = plan.size
     parts, mismatches = [], 0
@@ -365,7 +383,9 @@ def pixel_map_deviation(plan: OrthoPlan, rows_data) -> dict:
         _planning_tick(i / max(len(rows_data), 1), "verifying the geometry")
         col, row, ok = pm.coords(0, int(y), w, 1)
         col, row, ok = col[0], row[0], ok[0]
-        mismatches += int((inside & ~ok).sum())
+        sw, sh = pm.source_size
+        ours_inside = ok & (col >= 0) & (row >= 0) & (col < sw) & (row < sh)
+        mismatches += int((inside & ~ok).sum()) + int((ours_inside & ~_ok).sum())
         m = inside & ok
         parts.append(np.hypot(col[m] - exact[m, 0], row[m] - exact[m, 1]))
     dev = {

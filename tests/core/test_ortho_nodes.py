@@ -98,10 +98,14 @@ def test_every_node_equals_gdal_s_exact_transformer(scene, case):
     assert pm.checks["node_evaluation"] == "RPC Ortho", pm.checks["node_reason"]
     assert pm.checks["proj_lattice_px"] > pm.step_px  # PROJ on the coarse lattice, interpolated
     exact, ok = _gdal_at_nodes(plan, scene["src"])
-    ours_ok = pm.fields["col"].ravel() > -1e6
-    assert (ours_ok == ok).all()
+    assert (pm.fields["col"].ravel() > -1e6)[ok].all()
     if case == "edge":
         assert 0 < (~ok).sum() < 0.3 * ok.size and pm.off_dem.any()
+        # a node off the DEM carries F at a virtual height (the nearest DEM cell's), for the
+        # interpolation only: its cells are flagged, each of their pixels gets its own DEM rule
+        off = (~ok).reshape(pm.ny, pm.nx)
+        touching = off[:-1, :-1] | off[:-1, 1:] | off[1:, :-1] | off[1:, 1:]
+        assert pm.off_dem[touching].all() and pm.kinked[touching].all()
     else:
         assert ok.all()
     d = np.hypot(pm.fields["col"].ravel()[ok] - exact[ok, 0], pm.fields["row"].ravel()[ok] - exact[ok, 1])

@@ -16,7 +16,7 @@ from osgeo import gdal
 
 import core.ortho as ortho
 from core.ortho import pixelmap, verify
-from core.ortho.inputs import _transform
+from core.ortho.inputs import _srs, _transform
 from tests.core.test_ortho import _reprojected_dem, make_scene
 
 DEMS = (None, 4326, 32634)
@@ -171,3 +171,61 @@ def test_cancel_while_warping_leaves_nothing(scene):
         ortho.run_orthorectify(plan, progress=lambda f, m: f < 0.3)
     assert not os.path.exists(plan.output_path)
     assert not [n for n in os.listdir(scene["folder"]) if n.startswith(".cancel_warp")]
+
+
+@pytest.mark.parametrize("side", ["west", "south"])
+def test_a_dem_ending_in_the_footprint_s_outer_half_cell(scene, tmp_path, side):
+    """A DEM cut so that its edge lies a quarter cell beyond the footprint's edge: the scan's
+    edge pixels fall in the DEM's outer half cell, where GDAL 3.6 still gives heights by its own
+    rules (extrapolated on the west and north, the nearest cell on the east and south:
+    core/ortho/demedge.py).  The per-pixel method replicates them: it is chosen, verified with
+    no pixel transformed by one and not the other, and equals GDAL's exact transformer there.
+    Before, those pixels were off the DEM for it and the method fell back (mismatches)."""
+    full = _plan(scene, out=f"edge_full_{side}.tif")
+    fx0, fy0, fx1, fy1 = footprint = ortho.footprint_bounds(
+        gdal.Open(scene["src"]), _srs(full.target_wkt), full.transformer_options
+    )
+    gt = gdal.Open(scene["dem"]).GetGeoTransform()
+    cell = gt[1]
+    x0, y0, x1, y1 = fx0 - 40 * cell, fy0 - 40 * cell, fx1 + 40 * cell, fy1 + 40 * cell
+    if side == "west":
+        x0 = fx0 - 0.25 * cell
+    else:
+        y0 = fy0 - 0.25 * cell
+    dem = str(tmp_path / f"dem_{side}.tif")
+    assert gdal.Warp(
+        dem, scene["dem"], outputBounds=(x0, y0, x1, y1), xRes=cell, yRes=cell, resampleAlg="bilinear"
+    )
+    plan = ortho.plan_orthorectify(
+        scene["src"], dem, os.path.join(scene["folder"], f"edge_{side}.tif"), "EPSG:23700", bounds=footprint
+    )
+    assert plan.method == "per-pixel", plan.notes
+    assert plan.deviation["mismatches"] == 0 and plan.deviation["max_px"] <= pixelmap.PIXEL_MAP_TARGET_PX * 2
+    # the pixels whose DEM position lies in the outer half cell, against GDAL's exact transformer
+    pm = plan.pixel_map
+    w, h = plan.size
+    col, row, ok = pm.coords(0, 0, w, h)
+    dgt = gdal.Open(dem).GetGeoTransform()
+    xs = plan.bounds[0] + (np.arange(w) + 0.5) * plan.resolution_m
+    ys = plan.bounds[3] - (np.arange(h) + 0.5) * plan.resolution_m
+    u = (xs - dgt[0]) / dgt[1]
+    v = (ys - dgt[3]) / dgt[5]
+    if side == "west":
+        j, i = np.nonzero(np.broadcast_to((u < 0.5)[None, :], (h, w)))
+    else:
+        rows_d = gdal.Open(dem).RasterYSize
+        j, i = np.nonzero(np.broadcast_to((v > rows_d - 0.5)[:, None], (h, w)))
+    inside = (
+        (col[j, i] >= 0)
+        & (row[j, i] >= 0)
+        & (col[j, i] < pm.source_size[0])
+        & (row[j, i] < pm.source_size[1])
+    )
+    j, i = j[inside & ok[j, i]], i[inside & ok[j, i]]
+    assert len(j) > 20
+    exact, good = _transform(
+        verify._output_transformer(plan, gdal.Open(scene["src"])), 1, np.column_stack([i + 0.5, j + 0.5])
+    )
+    assert good.all()
+    d = np.hypot(col[j, i] - exact[:, 0], row[j, i] - exact[:, 1])
+    assert d.max() <= pixelmap.PIXEL_MAP_TARGET_PX * 2

@@ -14,10 +14,13 @@ import numpy as np
 import pytest
 
 from core.ortho import pixelblock, pixelwarp
+from core.ortho.demedge import dem_heights_gdal
 from core.ortho.pixelmap import PixelMap
 
 
-def _random_map(seed: int, step: int = 16, nx: int = 23, ny: int = 17, off_dem: bool = False) -> PixelMap:
+def _random_map(
+    seed: int, step: int = 16, nx: int = 23, ny: int = 17, off_dem: bool = False, shift_u: float = 0.0
+) -> PixelMap:
     rng = np.random.default_rng(seed)
     gx, gy = np.meshgrid(np.arange(nx) * step + 0.5, np.arange(ny) * step + 0.5)
     rows_d, cols_d = 40, 50
@@ -32,29 +35,16 @@ def _random_map(seed: int, step: int = 16, nx: int = 23, ny: int = 17, off_dem: 
     }
     if off_dem:  # the last node columns leave the DEM
         fields["u"] += np.where(gx > (nx - 4) * step, 30.0, 0.0)
+    fields["u"] += shift_u  # into the DEM's outer band (GDAL's edge rules) and beyond
     pm = PixelMap(step, nx, ny, fields, dem, (8000, 7000))
-    pm.fields["h"] = _gdal_bilinear(pm, fields["u"], fields["v"])[0]
-    pm.fields["h"] = np.where(np.isfinite(pm.fields["h"]), pm.fields["h"], 215.0)
+    node_h, inside = dem_heights_gdal(dem, fields["u"], fields["v"])
+    pm.fields["h"] = np.where(np.isfinite(node_h), node_h, 215.0)
     kinked = rng.random((ny - 1, nx - 1)) < 0.3
-    off = ~np.isfinite(_gdal_bilinear(pm, fields["u"], fields["v"])[0])
+    off = ~inside  # as build_pixel_map flags them: outside the window's cell centres
     off_cells = off[:-1, :-1] | off[:-1, 1:] | off[1:, :-1] | off[1:, 1:]
     pm.kinked = kinked | off_cells
     pm.off_dem = off_cells
     return pm
-
-
-def _gdal_bilinear(pm: PixelMap, u: np.ndarray, v: np.ndarray):
-    """GDAL's bilinear DEM at DEM positions (corner convention): (h or NaN off the DEM, valid)."""
-    uu, vv = u - 0.5, v - 0.5
-    rows_d, cols_d = pm.dem.shape
-    ok = (uu >= 0) & (vv >= 0) & (uu < cols_d - 1) & (vv < rows_d - 1)
-    iu = np.where(ok, np.floor(uu), 0).astype(int)
-    iv = np.where(ok, np.floor(vv), 0).astype(int)
-    fu, fv = uu - iu, vv - iv
-    z = pm.dem
-    top = z[iv, iu] + fu * (z[iv, iu + 1] - z[iv, iu])
-    bottom = z[iv + 1, iu] + fu * (z[iv + 1, iu + 1] - z[iv + 1, iu])
-    return np.where(ok, top + fv * (bottom - top), np.nan), ok
 
 
 def _reference(pm: PixelMap, x0: int, y0: int, w: int, h: int):
@@ -73,11 +63,24 @@ def _reference(pm: PixelMap, x0: int, y0: int, w: int, h: int):
 
     col, row = bil("col"), bil("row")
     kinked = pm.kinked[j, i]
-    hh, ok = _gdal_bilinear(pm, bil("u"), bil("v"))
+    hh, _ = dem_heights_gdal(pm.dem, bil("u"), bil("v"))  # GDAL's rule (test_ortho_demedge.py)
+    ok = np.isfinite(hh)
     dh = np.where(kinked & ok, hh - bil("h"), 0.0)
     col = col + bil("dcol") * dh
     row = row + bil("drow") * dh
     return col, row, ok | ~kinked
+
+
+def _reference_field(pm: PixelMap, name: str, w: int, h: int) -> np.ndarray:
+    """The field ``name`` bilinear at every pixel centre of [0, w) × [0, h)."""
+    s = pm.step_px
+    xs, ys = np.meshgrid(np.arange(w), np.arange(h))
+    i, j = np.minimum(xs // s, pm.nx - 2), np.minimum(ys // s, pm.ny - 2)
+    tx, ty = (xs - i * s) / s, (ys - j * s) / s
+    f = pm.fields[name]
+    top = f[j, i] + tx * (f[j, i + 1] - f[j, i])
+    bottom = f[j + 1, i] + tx * (f[j + 1, i + 1] - f[j + 1, i])
+    return top + ty * (bottom - top)
 
 
 BLOCKS = [
@@ -92,10 +95,12 @@ BLOCKS = [
 ]
 
 
-@pytest.mark.parametrize("off_dem", [False, True])
+@pytest.mark.parametrize("off_dem, shift_u", [(False, 0.0), (True, 0.0), (False, 6.6), (False, -2.3)])
 @pytest.mark.parametrize("seed", [1, 2])
-def test_block_positions_equal_the_method_pixel_by_pixel(seed, off_dem):
-    pm = _random_map(seed, off_dem=off_dem)
+def test_block_positions_equal_the_method_pixel_by_pixel(seed, off_dem, shift_u):
+    """shift_u 6.6: the right nodes in the outer band (nearest cell) and off the DEM; −2.3: the
+    left ones in the extrapolated half cell, the nearest-cell band and off it."""
+    pm = _random_map(seed, off_dem=off_dem, shift_u=shift_u)
     assert (pm.nx - 1) * pm.step_px == 352 and (pm.ny - 1) * pm.step_px == 256  # the last node's pixel
     for block in BLOCKS:
         col, row, ok = pm.coords(*block)
@@ -107,8 +112,14 @@ def test_block_positions_equal_the_method_pixel_by_pixel(seed, off_dem):
             continue
         assert d.max() < 2e-3, (block, d.max())  # float32 relative to the block's references
         assert np.median(d) < 2e-4
-    if off_dem:
+    if off_dem or shift_u:
         assert not pm.coords(0, 0, 353, 257)[2].all()
+    if shift_u:
+        col, row, ok = pm.coords(0, 0, 353, 257)
+        rc, rr, rok = _reference(pm, 0, 0, 353, 257)
+        u = _reference_field(pm, "u", 353, 257)
+        band = rok & ((u < 0.5) | (u > pm.dem.shape[1] - 0.5))
+        assert band.sum() > 100 and np.hypot(col - rc, row - rr)[band].max() < 2e-3
 
 
 def test_the_window_index_picks_the_pixel_containing_the_position():
