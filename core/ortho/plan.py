@@ -43,6 +43,17 @@ DEFAULT_WARP_MEMORY_MB = 128
 WARP_MEMORY_RANGE_MB = (16, 4096)
 OVERVIEW_MIN_SIZE_PX = 256
 """Overview levels 2, 4, 8, … are built while the level is at least this large (columns or rows)."""
+
+
+def overview_levels(w: int, h: int, min_size: int = OVERVIEW_MIN_SIZE_PX) -> list[int]:
+    """The overview factors 2, 4, 8, … of a w × h px output: while the level is ≥ ``min_size``."""
+    levels, f = [], 2
+    while max(w, h) / f >= min_size:
+        levels.append(f)
+        f *= 2
+    return levels
+
+
 RESAMPLING_METHODS = ("near", "bilinear", "cubic", "cubicspline", "lanczos", "average", "mode")
 
 

@@ -57,11 +57,11 @@ from .plan import (
     DEFAULT_WARP_MEMORY_MB,
     HEIGHT_RANGE_M,
     MAX_ERROR_THRESHOLD_PX,
-    OVERVIEW_MIN_SIZE_PX,
     RESAMPLING_METHODS,
     RESOLUTION_GSD_RATIO,
     WARP_MEMORY_RANGE_MB,
     OrthoPlan,
+    overview_levels,
 )
 from .progress import ProgressFn, _planning_progress, _planning_range, _planning_stage, _planning_tick
 
@@ -335,11 +335,8 @@ def _halving_extent(bounds: tuple, resolution_m: float, notes: list) -> tuple:
     xmin, ymin, xmax, ymax = bounds
     w = round((xmax - xmin) / resolution_m)
     h = round((ymax - ymin) / resolution_m)
-    f = 1
     for _ in range(3):  # the padding may add a level (at most once in practice)
-        f = 1
-        while max(w, h) / (2 * f) >= OVERVIEW_MIN_SIZE_PX:
-            f *= 2
+        f = (overview_levels(w, h) or [1])[-1]
         w2, h2 = -(-w // f) * f, -(-h // f) * f
         if (w2, h2) == (w, h):
             break

@@ -24,7 +24,8 @@ from .demgrid import _GridWarpSetup
 from .inputs import open_raster
 from .overviews import in_memory_overviews_unavailable
 from .pixelwarp import pixel_warp_into
-from .plan import OVERVIEW_MIN_SIZE_PX, OrthoPlan
+from .plan import OrthoPlan
+from .plan import overview_levels as _overview_levels
 from .progress import ProgressFn, WarpCancelledError
 
 GDAL_CACHE_MAX_BYTES = 256 * 1024 * 1024
@@ -328,11 +329,3 @@ def _grid_warp_into(ds: gdal.Dataset, plan: OrthoPlan, callback=None, resampling
             ds.SetMetadata(None, "GEOLOCATION")
     # with a destination dataset gdal.Warp returns 1 on success, 0 (or None) on failure
     return ds if res not in (None, 0) else None
-
-
-def _overview_levels(w: int, h: int, min_size: int = OVERVIEW_MIN_SIZE_PX) -> list[int]:
-    levels, f = [], 2
-    while max(w, h) / f >= min_size:
-        levels.append(f)
-        f *= 2
-    return levels
