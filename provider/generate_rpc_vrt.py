@@ -35,7 +35,7 @@ from ..core import OrientationError
 from .gcp_heights import heights_from_dem
 from .geometry_params import apply_geometry_choices, geometry_parameters
 from .rasters import MainThreadRasters
-from .rpc_destination import RpcRasterDestination, default_destination, load_written, other_extension
+from .rpc_destination import RpcRasterDestination, default_destination, load_written, misnamed_vrt
 
 METHODS = ("terrain", "closed", "gcp")
 MAX_REGULARIZED_FIT_PX = 1.0
@@ -157,12 +157,10 @@ class GenerateRpcVrtAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
         the log (a model's generated destination ends in .vrt, the parameter's default)."""
         if FORMATS[self.parameterAsEnum(parameters, self.FORMAT, context)] != "vrt":
             return None
-        if default_destination(parameters.get(self.OUTPUT))[0]:
+        misnamed = misnamed_vrt(self, parameters, context, self.OUTPUT)
+        if misnamed is None:
             return None
-        output = self.parameterAsOutputLayer(parameters, self.OUTPUT, context)
-        vrt = other_extension(output, (".vrt",))
-        if vrt is None:
-            return None
+        output, vrt = misnamed
         return tr(
             "The format is VRT, so the output is a VRT: name it {vrt} instead of {output}, or choose "
             'the format "GeoTIFF copy with RPC tags" for a GeoTIFF.'

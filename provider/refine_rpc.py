@@ -34,7 +34,7 @@ from qgis.PyQt.QtCore import QCoreApplication
 from ..core import OrientationError
 from .gcp_heights import heights_from_dem
 from .rasters import MainThreadRasters
-from .rpc_destination import VrtDestination, default_destination, load_written, other_extension
+from .rpc_destination import VrtDestination, default_destination, load_written, misnamed_vrt
 
 MODELS = ("shift", "shift_drift", "affine")
 HEIGHTS = ("orthometric", "ellipsoidal")
@@ -299,12 +299,10 @@ class RefineRpcAlgorithm(MainThreadRasters, QgsProcessingAlgorithm):
         return (False, wrong) if wrong else (ok, message)
 
     def _wrong_extension(self, parameters, context) -> str | None:
-        if default_destination(parameters.get(self.OUTPUT))[0]:
+        misnamed = misnamed_vrt(self, parameters, context, self.OUTPUT)
+        if misnamed is None:
             return None
-        output = self.parameterAsOutputLayer(parameters, self.OUTPUT, context)
-        vrt = other_extension(output, (".vrt",))
-        if vrt is None:
-            return None
+        output, vrt = misnamed
         return tr(
             "The refined RPC raster is a VRT (a small XML file referring to the image): name the "
             "output {vrt} instead of {output}."

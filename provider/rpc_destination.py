@@ -2,7 +2,8 @@
 
 `RpcRasterDestination` is the parameter (a generated name ends in .vrt; `VrtDestination`: VRT
 only), `default_destination` reads what the OUTPUT value asks for, `other_extension` the path
-to name instead of one whose extension the output cannot have, `load_written` makes the layer
+to name instead of one whose extension the output cannot have (`misnamed_vrt`: both for a VRT
+OUTPUT, as both algorithms refuse it), `load_written` makes the layer
 QGIS loads on completion the file actually written.
 """
 
@@ -75,6 +76,17 @@ def default_destination(value) -> tuple[bool, object]:
         sink = value.sink.staticValue()
         return sink in (None, "", QgsProcessing.TEMPORARY_OUTPUT), value.destinationProject
     return value in (None, "", QgsProcessing.TEMPORARY_OUTPUT), None
+
+
+def misnamed_vrt(alg, parameters, context, key: str = "OUTPUT") -> tuple[str, str] | None:
+    """(the output path given, the .vrt path to use instead) when the VRT output ``key`` of
+    ``alg`` was named with another extension (x.tif), else None (a default path, a .vrt name or
+    no extension)."""
+    if default_destination(parameters.get(key))[0]:
+        return None
+    output = alg.parameterAsOutputLayer(parameters, key, context)
+    vrt = other_extension(output, (".vrt",))
+    return None if vrt is None else (output, vrt)
 
 
 def load_written(context, registered: str | None, written: str, project) -> None:
