@@ -213,6 +213,23 @@ def _deviations(data: dict, dem: str, r: dict, rows: int) -> tuple[dict, dict]:
     return expert, ours
 
 
+def _ours_args(data: dict, dem: str) -> list[str]:
+    """The timed child that plans and runs ours (run_ours) into ours.tif."""
+    return [
+        sys.executable,
+        os.path.abspath(__file__),
+        "--worker",
+        data["vrt"],
+        dem,
+        os.path.join(data["folder"], "ours.tif"),
+    ]
+
+
+def _result(text: str) -> dict:
+    """The child's last RESULT line."""
+    return json.loads([line for line in text.splitlines() if line.startswith("RESULT ")][-1][7:])
+
+
 def bench_case(data: dict, case: str, rows: int) -> dict:
     folder = data["folder"]
     dem = data["dems"][case]
@@ -221,18 +238,8 @@ def bench_case(data: dict, case: str, rows: int) -> dict:
         if os.path.exists(p):
             os.remove(p)
     out = {}
-    wall, cpu, rss, text = timed_child(
-        [
-            sys.executable,
-            os.path.abspath(__file__),
-            "--worker",
-            data["vrt"],
-            dem,
-            os.path.join(folder, "ours.tif"),
-        ],
-        folder,
-    )
-    r = json.loads([line for line in text.splitlines() if line.startswith("RESULT ")][-1][7:])
+    wall, cpu, rss, text = timed_child(_ours_args(data, dem), folder)
+    r = _result(text)
     out["ours"] = {"wall": wall, "cpu": cpu, "rss": rss, **r}
     grid = _grid_args(r)
     plain = ["gdalwarp", "-q", "-rpc", "-to", f"RPC_DEM={dem}", *grid, data["vrt"], "plain.tif"]
@@ -272,20 +279,12 @@ def forced_exact_case(data: dict, case: str) -> None:
     """Issue 12: when no fast method verifies, ours (the planning's failed measurements, then the
     exact warp with our creation options and overviews) against the plain exact command."""
     folder, dem = data["folder"], data["dems"][case]
-    args = [
-        sys.executable,
-        os.path.abspath(__file__),
-        "--worker",
-        data["vrt"],
-        dem,
-        os.path.join(folder, "ours.tif"),
-    ]
     os.environ["RPCORTHO_BENCH_FORCE_EXACT"] = "1"
     try:
-        wall, cpu, rss, text = timed_child(args, folder)
+        wall, cpu, rss, text = timed_child(_ours_args(data, dem), folder)
     finally:
         del os.environ["RPCORTHO_BENCH_FORCE_EXACT"]
-    r = json.loads([line for line in text.splitlines() if line.startswith("RESULT ")][-1][7:])
+    r = _result(text)
     plain = ["gdalwarp", "-q", "-rpc", "-to", f"RPC_DEM={dem}", *_grid_args(r), data["vrt"], "plain.tif"]
     if os.path.exists(os.path.join(folder, "plain.tif")):
         os.remove(os.path.join(folder, "plain.tif"))
