@@ -40,15 +40,22 @@ def dem_heights_gdal(
         bilinear = valid & (u > left - 0.5) & (u < right - 0.5) & (v > top - 0.5) & (v < bottom - 0.5)
     h = np.full(u.shape, np.nan)
     if bilinear.any():
-        ub, vb = us[bilinear], vs[bilinear]
+        every = bool(bilinear.all())  # the usual case (the lattice on the DEM): no subsets
+        ub, vb = (us, vs) if every else (us[bilinear], vs[bilinear])
         iu = np.clip(np.floor(ub), 0, cols - 2).astype(np.int64)
         iv = np.clip(np.floor(vb), 0, rows - 2).astype(np.int64)
         fu, fv = ub - iu, vb - iv
-        z00, z01 = z[iv, iu], z[iv, iu + 1]
-        z10, z11 = z[iv + 1, iu], z[iv + 1, iu + 1]
+        idx = iv * cols + iu  # the four samples by flat index: the same values, faster
+        flat = z.ravel()
+        z00, z01 = flat.take(idx), flat.take(idx + 1)
+        idx += cols
+        z10, z11 = flat.take(idx), flat.take(idx + 1)
         top_row = z00 + fu * (z01 - z00)
         bottom_row = z10 + fu * (z11 - z10)
-        h[bilinear] = top_row + fv * (bottom_row - top_row)
+        if every:
+            h = top_row + fv * (bottom_row - top_row)
+        else:
+            h[bilinear] = top_row + fv * (bottom_row - top_row)
     near = valid & ~bilinear
     if near.any():
         iu = np.clip(np.floor(u[near]), 0, cols - 1).astype(np.int64)

@@ -225,7 +225,7 @@ def _kinked_correction(pm, co: dict, out: list, t: np.ndarray, tr: np.ndarray, r
             edge = ~inside
             ue = u[edge].astype(np.float64) + np.broadcast_to(ur, u.shape)[edge] + 0.5
             ve = v[edge].astype(np.float64) + np.broadcast_to(vr, v.shape)[edge] + 0.5
-            h_edge, _ = dem_heights_gdal(pm.dem, ue, ve, getattr(pm, "dem_edges", None))
+            h_edge, _ = dem_heights_gdal(pm.dem, ue, ve, pm.dem_edges)
             u[edge] = np.broadcast_to(-ur, u.shape)[edge]
             v[edge] = np.broadcast_to(-vr, v.shape)[edge]
             valid = inside.copy()
