@@ -16,7 +16,8 @@ convention, method.md §5).  Ours reproduces exactly that:
   of every coarse lattice cell against PROJ itself; a difference over ``PROJ_TOLERANCE_PX`` of a
   source pixel (a grid-based datum shift has kinks at its grid's nodes) and PROJ is evaluated at
   every node instead;
-* GDAL's bilinear DEM (pixelmap._node_heights, the DEM window read as float64);
+* GDAL's DEM height, its edge rules included (core/ortho/demedge.py via pixelmap._node_heights,
+  the DEM window read as float64);
 * the RPC polynomials (core/rpc/model.py's terms), GDAL's longitude wrap (|lon − LONG_OFF| >
   270° moved by 360°) and ½ px; ∂F/∂h analytically (the quotient rule on the terms' derivative).
 
@@ -26,9 +27,10 @@ without the last would make GDAL shift heights): anything else and GDAL's transf
 the nodes (:func:`own_evaluation_unavailable`).  The independent check
 (:func:`check_against_gdal`): ours against GDAL's exact transformer with the plan's options at
 ``NODE_CHECK_POINTS`` nodes spread over the lattice and at the nodes beside an edge of the DEM
-(the validity must be the same, the positions within ``NODE_AGREEMENT_PX``; the nodes in the
-DEM's outer band, where GDAL 3.6 applies edge rules of its own, get GDAL's exact values:
-:func:`take_dem_edge_from_gdal`), and against GDAL's RPC transformer at a
+(the validity must be the same, the positions within ``NODE_AGREEMENT_PX``; the nodes just
+beyond the DEM where ours gives no height get GDAL's exact values, :func:`take_dem_edge_from_gdal`:
+the same NaN but for a point on the edge rules' limits, where GDAL's rounding decides), and
+against GDAL's RPC transformer at a
 constant height (``RPC_HEIGHT``, the top of the DEM's range: F off the DEM surface, where ∂F/∂h
 comes from).  Any difference — another PROJ pipeline than GDAL's, a vertical shift, an RPC
 option, a DEM edge rule — fails it and GDAL's transformers evaluate the nodes
@@ -284,11 +286,11 @@ def take_dem_edge_from_gdal(
     dem_size: tuple[int, int],
     values: np.ndarray,
 ) -> int:
-    """GDAL's exact transform into ``values`` (NaN where it fails) at the nodes in the DEM's
-    outer band, where ours has no four cell centres around the point but GDAL 3.6 may still
-    give a height by its own edge rules (measured: accepted from −1 to the DEM's width in cells,
-    extrapolating from the first two cells on the left and top, other values on the right and
-    bottom), not replicated: its values are taken.  Returns how many nodes."""
+    """GDAL's exact transform into ``values`` (NaN where it fails) at the nodes within 1.5 DEM
+    cells of the DEM's edge where ours (demedge.py, GDAL 3.6's edge rules replicated) gives no
+    height: GDAL fails there too, but for a node exactly on the rules' limits (u = −1, W …),
+    where GDAL's own rounding of the position decides — its value is then taken.  Returns how
+    many nodes."""
     u, v = geo[:, 2], geo[:, 3]
     w, h = dem_size
     with np.errstate(invalid="ignore"):
